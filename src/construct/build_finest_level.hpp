@@ -1,0 +1,28 @@
+#pragma once
+// Construction of the finest level T_N of a tile (DESIGN.md section 3).
+#include <string>
+#include <vector>
+
+#include "config/job_config.hpp"
+#include "io/terrain_samples.hpp"
+#include "io/vector_layer.hpp"
+#include "model/tn_model.hpp"
+
+namespace tnm {
+
+// One network's input, already in the working CRS and clipped to the domain.
+struct NetworkData {
+  NetworkInput input;  // name, class, z rule
+  VectorLayer layer;
+};
+
+// Builds T_N: terrain samples and every network vertex and link in one constrained
+// Delaunay triangulation (CGAL, exact predicates, exact constraint intersections);
+// crossings become nodes in both networks (bridges per rules.bridges); z resolved per
+// rule; snap removal; lakes flat; rivers monotone (rules.rivers_monotone).
+// The result has one level (the finest, tolerance 0) and a filled report.
+// Throws InputError for data that cannot be triangulated (e.g. fewer than 3 samples).
+TNModel build_finest_level(const TerrainSamples& terrain, const std::vector<NetworkData>& networks,
+                           const RulesSection& rules, const std::string& crs_wkt);
+
+}  // namespace tnm

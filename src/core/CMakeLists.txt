@@ -1,0 +1,3 @@
+tnm_module(core
+  SOURCES log.cpp timer.cpp checksum.cpp
+  PUBLIC_DEPS spdlog::spdlog fmt::fmt)

@@ -1,0 +1,4 @@
+tnm_module(geo
+  SOURCES utm.cpp
+  PUBLIC_DEPS tnm_core
+  PRIVATE_DEPS GeographicLib::GeographicLib)

@@ -1,0 +1,31 @@
+#pragma once
+// Terrain samples of a tile in the working CRS, as read by io/ (raster posts or
+// scattered points), plus the domain outline that networks are clipped to.
+#include <cstdint>
+#include <vector>
+
+#include "core/geometry.hpp"
+#include "core/ids.hpp"
+
+namespace tnm {
+
+struct TerrainSamples {
+  std::vector<Vec3> points;          // working CRS; nodata / invalid samples excluded
+
+  // Raster input only (grid_cols > 0): the post grid in raster order (row 0 = first
+  // raster row), post_index[r * grid_cols + c] = index into points or kNone (nodata).
+  int grid_cols = 0;
+  int grid_rows = 0;
+  std::vector<std::uint32_t> post_index;
+
+  // Counterclockwise outline of the area the samples cover, in the working CRS (for a
+  // raster: the rectangle through the outer post centres, densified and reprojected;
+  // for points: their convex hull). Networks are clipped to it.
+  std::vector<Vec2> domain;
+
+  std::uint64_t nodata_skipped = 0;  // posts skipped as nodata
+  std::uint64_t invalid_skipped = 0; // NaN / Inf heights skipped (on_bad_sample: skip)
+  std::uint64_t duplicates_skipped = 0;  // duplicate x,y dropped (scattered points)
+};
+
+}  // namespace tnm
