@@ -1,0 +1,192 @@
+#include "app/commands.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "config/load_config.hpp"
+#include "core/error.hpp"
+#include "core/timer.hpp"
+#include "export/exporters.hpp"
+#include "pipeline/run_job.hpp"
+#include "store/manifest.hpp"
+#include "store/tile_file.hpp"
+
+namespace tnm {
+namespace fs = std::filesystem;
+namespace {
+
+struct Args {
+  std::string config;
+  int threads = -1;
+  bool dry_run = false;
+  std::string progress = "auto";
+  std::string store;
+  bool json = false;
+  std::optional<int> level;
+  std::optional<double> tolerance;
+  std::string format;
+  std::string output;
+  std::string networks;
+};
+Args args;
+
+void print_run_summary(const RunSummary& s, double seconds) {
+  std::cout << fmt::format("\ntnm run: store written to {}\n", fs::absolute(s.store).lexically_normal().string());
+  std::cout << fmt::format("  working CRS   {}\n", s.crs_name);
+  std::cout << fmt::format("  samples       {} (cells {})\n", s.samples, s.cells);
+  std::cout << fmt::format("  networks      {} nodes, {} links, {} bridges\n", s.nodes, s.links, s.bridges);
+  std::cout << fmt::format("  {:>5} {:>10} {:>10} {:>10} {:>12} {:>10} {:>10}\n", "level", "tolerance",
+                           "vertices", "triangles", "link verts", "max err", "rmse");
+  for (auto it = s.levels.rbegin(); it != s.levels.rend(); ++it)
+    std::cout << fmt::format("  {:>5} {:>10.3f} {:>10} {:>10} {:>12} {:>10.3f} {:>10.3f}\n", it->level,
+                             it->tolerance, it->vertices, it->triangles, it->link_vertices, it->max_error,
+                             it->rmse);
+  std::cout << "  stages       ";
+  for (const auto& st : s.stages) std::cout << fmt::format(" {} {:.2f}s", st.stage, st.seconds);
+  std::cout << fmt::format("\n  total         {:.2f} s, peak memory {:.1f} MiB\n", seconds,
+                           peak_rss_bytes() / 1048576.0);
+  for (const auto& e : s.exports) std::cout << fmt::format("  export        {}\n", e.string());
+  if (!s.warnings.empty()) {
+    std::cout << fmt::format("  warnings      {} (first: {})\n", s.warnings.size(), s.warnings.front());
+  }
+}
+
+int cmd_run() {
+  Timer t;
+  const JobConfig cfg = load_config(args.config);
+  RunOptions opt;
+  opt.threads = args.threads;
+  opt.dry_run = args.dry_run;
+  const RunSummary s = run_job(cfg, opt);
+  if (args.dry_run) {
+    std::cout << fmt::format("tnm run --dry-run: {} samples read, CRS {}; nothing written\n", s.samples,
+                             s.crs_name);
+    return 0;
+  }
+  print_run_summary(s, t.seconds());
+  return 0;
+}
+
+int cmd_validate() {
+  const JobConfig cfg = load_config(args.config);
+  const auto warnings = validate_job(cfg);
+  for (const auto& w : warnings) std::cout << "warning: " << w << "\n";
+  std::cout << fmt::format("{}: valid ({} terrain input(s), {} network(s))\n", args.config, cfg.terrain.size(),
+                           cfg.networks.size());
+  return 0;
+}
+
+int cmd_info() {
+  const Manifest m = read_manifest(args.store);
+  if (args.json) {
+    std::cout << to_json(m).dump(2) << "\n";
+    return 0;
+  }
+  std::cout << fmt::format("store     {}\njob       {}\nCRS       {}\ntiles     {}\nnetworks  ", args.store,
+                           m.job_name, m.crs_name, m.tiles.size());
+  for (std::size_t i = 0; i < m.networks.size(); ++i) std::cout << (i ? ", " : "") << m.networks[i];
+  std::cout << "\n";
+  if (m.summary.is_object())
+    for (const char* k : {"samples", "nodes", "links", "bridges"})
+      if (m.summary.contains(k)) std::cout << fmt::format("{:<9} {}\n", k, m.summary[k].dump());
+  std::cout << fmt::format("{:>5} {:>10} {:>10} {:>10} {:>10} {:>12} {:>10} {:>10}\n", "level", "tolerance",
+                           "horizontal", "vertices", "triangles", "link verts", "max err", "rmse");
+  for (auto it = m.levels.rbegin(); it != m.levels.rend(); ++it)
+    std::cout << fmt::format("{:>5} {:>10.3f} {:>10.3f} {:>10} {:>10} {:>12} {:>10.4f} {:>10.4f}\n", it->level,
+                             it->tolerance, it->horizontal, it->vertices, it->triangles, it->link_vertices,
+                             it->max_error, it->rmse);
+  return 0;
+}
+
+std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : s) {
+    if (c == ',') { if (!cur.empty()) out.push_back(cur); cur.clear(); }
+    else cur += c;
+  }
+  if (!cur.empty()) out.push_back(cur);
+  return out;
+}
+
+int cmd_export() {
+  const Manifest m = read_manifest(args.store);
+  if (m.levels.empty()) throw RuntimeError(args.store + ": the manifest lists no levels");
+  const int nlev = static_cast<int>(m.levels.size());
+  int level = 0;
+  if (args.level && args.tolerance) throw ConfigError("export: give --level or --tolerance, not both");
+  if (args.level) {
+    level = *args.level;
+    if (level < 0 || level >= nlev)
+      throw ConfigError(fmt::format("--level: {} is out of range (expected 0..{}; 0 is the coarsest)", level, nlev - 1));
+  } else if (args.tolerance) {
+    // The coarsest level whose certified tolerance is within the request.
+    level = -1;
+    for (int k = 0; k < nlev; ++k)
+      if (m.levels[k].tolerance <= *args.tolerance) { level = k; break; }
+    if (level < 0) throw ConfigError(fmt::format("--tolerance: no level has ε ≤ {}", *args.tolerance));
+  } else {
+    throw ConfigError("export: --level K or --tolerance E is required");
+  }
+  if (m.tiles.size() != 1)
+    throw RuntimeError(fmt::format("{}: {} tiles; merging tiles on export is not implemented yet", args.store,
+                                   m.tiles.size()));
+  const fs::path tile_path = fs::path(args.store) / m.tiles[0].file;
+  const TNModel model = read_tile(tile_path);
+  ExportOptions eo;
+  eo.level = static_cast<std::size_t>(level);
+  eo.networks = split_list(args.networks);
+  const fs::path out = args.output;
+  if (out.has_parent_path()) fs::create_directories(out.parent_path());
+  if (args.format == "ply") export_ply(model, eo, out);
+  else if (args.format == "obj") export_obj(model, eo, out);
+  else if (args.format == "gpkg") export_gpkg(model, eo, out);
+  else
+    throw ConfigError(fmt::format("--format: '{}' is not supported (expected ply, obj or gpkg)", args.format));
+  std::cout << fmt::format("exported level {} (ε = {} m) to {}\n", level, m.levels[level].tolerance, out.string());
+  return 0;
+}
+
+}  // namespace
+
+void register_commands(CLI::App& app) {
+  auto* run = app.add_subcommand("run", "Run a job: build the store from a config");
+  run->add_option("config", args.config, "job config (YAML)")->required();
+  run->add_option("--threads", args.threads, "worker threads (default: job.threads)");
+  run->add_flag("--dry-run", args.dry_run, "read and check the inputs, write nothing");
+  run->add_option("--progress", args.progress, "auto, plain or none")
+      ->check(CLI::IsMember({"auto", "plain", "none"}));
+
+  auto* validate = app.add_subcommand("validate", "Check a config and open every input; write nothing");
+  validate->add_option("config", args.config, "job config (YAML)")->required();
+
+  auto* info = app.add_subcommand("info", "Levels, tolerances, tiles, counts and max errors of a store");
+  info->add_option("store", args.store, "store directory")->required();
+  info->add_flag("--json", args.json, "print the manifest as JSON");
+
+  auto* exp = app.add_subcommand("export", "Export a level of a store");
+  exp->add_option("store", args.store, "store directory")->required();
+  exp->add_option("--level", args.level, "level (0 = coarsest)");
+  exp->add_option("--tolerance", args.tolerance, "coarsest level with certified ε ≤ this (m)");
+  exp->add_option("--format", args.format, "ply, obj or gpkg")->required();
+  exp->add_option("--networks", args.networks, "comma-separated network names (default: all)");
+  exp->add_option("-o,--output", args.output, "output file")->required();
+}
+
+int run_selected_command(CLI::App& app) {
+  const auto* sub = app.get_subcommands().front();
+  const std::string name = sub->get_name();
+  if (name == "run") return cmd_run();
+  if (name == "validate") return cmd_validate();
+  if (name == "info") return cmd_info();
+  if (name == "export") return cmd_export();
+  throw ConfigError("unknown command " + name);
+}
+
+}  // namespace tnm
