@@ -1,0 +1,48 @@
+# CLI integration tests: the tnm binary on the real data in ../shared/data and on
+# small inputs written by make_inputs.sh with GDAL's tools.
+set(WORK ${CMAKE_CURRENT_BINARY_DIR}/work)
+set(HERE ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_test(NAME cli.make_inputs COMMAND bash ${HERE}/make_inputs.sh ${WORK} ${TNM_SHARED_DATA})
+set_tests_properties(cli.make_inputs PROPERTIES FIXTURES_SETUP cli_inputs LABELS integration)
+
+# tnm_cli_case(NAME EXIT REGEX ARGS...): `tnm ARGS...` run in WORK exits with EXIT and
+# prints something matching REGEX.
+function(tnm_cli_case name exit regex)
+  add_test(NAME cli.${name} COMMAND bash ${HERE}/expect.sh ${exit} "${regex}" $<TARGET_FILE:tnm> ${ARGN}
+           WORKING_DIRECTORY ${WORK})
+  set_tests_properties(cli.${name} PROPERTIES FIXTURES_REQUIRED cli_inputs LABELS integration)
+endfunction()
+
+tnm_cli_case(good_run 0 "store written to" run good.yaml)
+tnm_cli_case(usage_no_command 2 "" )
+tnm_cli_case(usage_bad_option 2 "" run good.yaml --frobnicate)
+tnm_cli_case(unknown_key 2 "unknown_key.yaml:[0-9]+:[0-9]+: colour" run unknown_key.yaml)
+tnm_cli_case(missing_file 2 "terrain\\[0\\]\\.path.*missing\\.tif" run missing_file.yaml)
+tnm_cli_case(missing_layer 3 "layer 'nope' not found" run missing_layer.yaml)
+tnm_cli_case(raster_without_crs 3 "nocrs\\.tif.*no CRS" run nocrs.yaml)
+tnm_cli_case(all_nodata 3 "nodata\\.tif.*(nodata|no valid sample)" run nodata.yaml)
+tnm_cli_case(unclosed_lake 3 "unclosed_lake\\.geojson.*7.*(unclosed|not closed)" run unclosed_lake.yaml)
+tnm_cli_case(zero_length_link 3 "zero_length\\.geojson.*5.*zero-length" run zero_length.yaml)
+tnm_cli_case(self_intersecting_link 3 "self_intersecting\\.geojson.*9.*self-intersect" run self_intersecting.yaml)
+tnm_cli_case(info_not_a_store 1 "not a tnm store" info ${WORK})
+set_tests_properties(cli.good_run PROPERTIES FIXTURES_SETUP good_store)
+tnm_cli_case(good_info 0 "level" info out/good)
+tnm_cli_case(good_export_ply 0 "exported level" export out/good --level 3 --format ply -o good.ply)
+tnm_cli_case(good_export_bad_level 2 "--level" export out/good --level 9 --format ply -o x.ply)
+set_tests_properties(cli.good_info cli.good_export_ply cli.good_export_bad_level PROPERTIES
+                     FIXTURES_REQUIRED "cli_inputs;good_store")
+
+# Nothing half-written: a failed run leaves no tile file and no manifest.
+add_test(NAME cli.failed_run_leaves_nothing
+         COMMAND bash -c "! test -e out/self_intersecting/manifest.json && ! ls out/self_intersecting/tiles/*.tnt 2>/dev/null"
+         WORKING_DIRECTORY ${WORK})
+set_tests_properties(cli.failed_run_leaves_nothing PROPERTIES DEPENDS cli.self_intersecting_link
+                     FIXTURES_REQUIRED cli_inputs LABELS integration)
+
+# The README's demo job exactly as shipped (configs/demo.yaml, output in out/demo).
+add_test(NAME cli.demo_as_shipped COMMAND $<TARGET_FILE:tnm> run configs/demo.yaml WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.demo_as_shipped PROPERTIES LABELS integration)
+
+add_test(NAME cli.demo_checks COMMAND bash ${HERE}/check_demo.sh $<TARGET_FILE:tnm> ${WORK})
+set_tests_properties(cli.demo_checks PROPERTIES FIXTURES_REQUIRED cli_inputs LABELS integration RUN_SERIAL TRUE)
