@@ -1,0 +1,22 @@
+#pragma once
+// 1D decimation of a border's height profile into nested keep-sets, one per level
+// (DESIGN.md section 1, border pre-pass). Input: the border's finest vertices in order
+// along the border (position s, height z) and which are locked (ends, corners, link
+// crossings). For each tolerance ε_k (fine to coarse) the vertices of level k are a
+// subset of level k+1's, and every finest vertex lies within ε_k vertically of the
+// linear interpolation between the kept vertices around it. The result depends on
+// the profile alone, so both tiles of a border decimate it identically.
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace tnm {
+
+// Returns, per vertex, the coarsest level that keeps it: 0 = kept at every level,
+// N = tolerances.size() = only in the finest level. Greedy removal in order of the
+// error each removal causes (smallest first, ties by index); deterministic.
+std::vector<std::uint8_t> decimate_profile(std::span<const double> s, std::span<const double> z,
+                                           std::span<const std::uint8_t> locked,
+                                           std::span<const double> tolerances_fine_to_coarse);
+
+}  // namespace tnm
