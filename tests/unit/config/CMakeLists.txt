@@ -1,0 +1,1 @@
+tnm_unit_test(config SOURCES load_config_test.cpp DEPS tnm_config)
