@@ -9,6 +9,9 @@
 
 namespace tnm {
 
+// Version of the manifest.json layout; read_manifest refuses a newer one.
+inline constexpr int kManifestFormatVersion = 1;
+
 struct ManifestLevel {
   int level = 0;              // 0 = coarsest
   double tolerance = 0;       // certified ε_k (m)
@@ -39,8 +42,12 @@ struct Manifest {
   nlohmann::json summary;                 // counts: samples, nodes, links, bridges, ...
 };
 
+// Keys are written sorted (nlohmann::json objects are ordered maps), so the same
+// manifest always gives the same text.
 nlohmann::json to_json(const Manifest& m);
+// Throws RuntimeError naming `what` and every missing key (or the key of the wrong type).
 Manifest manifest_from_json(const nlohmann::json& j, const std::string& what);
+// Writes <store>/manifest.json atomically, pretty-printed.
 void write_manifest(const std::filesystem::path& store, const Manifest& m);
 // Throws RuntimeError if the store has no readable manifest.
 Manifest read_manifest(const std::filesystem::path& store);

@@ -1,0 +1,100 @@
+// write_file_atomic and read_file (declared in store/tile_file.hpp).
+//
+// Guarantee: after write_file_atomic returns, `path` holds exactly `bytes` and survives
+// a crash (data and directory entry fsynced); if it throws, `path` is unchanged and no
+// temporary file is left behind. A reader never sees a half-written file because the
+// new content only becomes visible through rename(2), which is atomic on POSIX.
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "core/error.hpp"
+#include "store/tile_file.hpp"
+
+namespace tnm {
+namespace {
+
+[[noreturn]] void fail_write(const std::filesystem::path& path, const std::string& step, int err) {
+  throw RuntimeError(path.string() + ": cannot write (" + step + ": " + std::strerror(err) + ")");
+}
+
+}  // namespace
+
+void write_file_atomic(const std::filesystem::path& path, const std::string& bytes) {
+  const std::string tmp = path.string() + ".tmp." + std::to_string(::getpid());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd < 0) fail_write(path, "create " + tmp, errno);
+
+  const auto abandon = [&](const std::string& step, int err, bool close_fd) {
+    if (close_fd) ::close(fd);
+    ::unlink(tmp.c_str());
+    fail_write(path, step, err);
+  };
+  const char* p = bytes.data();
+  std::size_t left = bytes.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd, p, left);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      abandon("write " + tmp, errno, true);
+    }
+    if (n == 0) abandon("write " + tmp, EIO, true);
+    p += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0) abandon("fsync " + tmp, errno, true);
+  if (::close(fd) != 0) abandon("close " + tmp, errno, false);
+  if (::rename(tmp.c_str(), path.c_str()) != 0) abandon("rename " + tmp, errno, false);
+
+  // Make the rename itself durable. Some file systems cannot fsync a directory
+  // (EINVAL); the file is in place by then, so that alone is not an error.
+  std::filesystem::path dir = path.parent_path();
+  if (dir.empty()) dir = ".";
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd < 0) fail_write(path, "open directory " + dir.string(), errno);
+  if (::fsync(dfd) != 0 && errno != EINVAL && errno != ENOTSUP) {
+    const int err = errno;
+    ::close(dfd);
+    fail_write(path, "fsync directory " + dir.string(), err);
+  }
+  ::close(dfd);
+}
+
+std::string read_file(const std::filesystem::path& path) {
+  const auto fail = [&](int err) -> void {
+    throw RuntimeError(path.string() + ": cannot read (" + std::strerror(err) + ")");
+  };
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) fail(errno);
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) {
+    const int err = errno;
+    ::close(fd);
+    fail(err);
+  }
+  if (S_ISDIR(st.st_mode)) {
+    ::close(fd);
+    fail(EISDIR);
+  }
+  std::string out;
+  out.reserve(static_cast<std::size_t>(st.st_size > 0 ? st.st_size : 0));
+  char buf[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const int err = errno;
+      ::close(fd);
+      fail(err);
+    }
+    if (n == 0) break;
+    out.append(buf, static_cast<std::size_t>(n));
+  }
+  ::close(fd);
+  return out;
+}
+
+}  // namespace tnm

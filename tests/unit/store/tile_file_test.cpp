@@ -1,0 +1,355 @@
+#include "store/tile_file.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "core/checksum.hpp"
+#include "core/error.hpp"
+#include "support/synthetic.hpp"
+#include "unit/store/tiny_model.hpp"
+
+namespace tnm {
+namespace {
+
+using ::testing::HasSubstr;
+
+// Compares every part of two models; doubles of the points bit by bit.
+void expect_same_model(const TNModel& a, const TNModel& b) {
+  EXPECT_EQ(a.crs_wkt, b.crs_wkt);
+  ASSERT_EQ(a.points.size(), b.points.size());
+  if (a.points.size()) {
+    EXPECT_EQ(std::memcmp(a.points.points().data(), b.points.points().data(), a.points.size() * sizeof(Vec3)), 0);
+  }
+  EXPECT_TRUE(std::equal(a.points.all_flags().begin(), a.points.all_flags().end(), b.points.all_flags().begin()));
+  EXPECT_EQ(a.points.level_sizes(), b.points.level_sizes());
+  EXPECT_EQ(a.networks, b.networks);
+  EXPECT_EQ(a.levels, b.levels);
+  EXPECT_EQ(a.bridges, b.bridges);
+  EXPECT_EQ(a.report, b.report);
+}
+
+// The framing of an encoded tile, parsed independently of the decoder (README.md).
+struct SectionPos {
+  std::string tag;
+  std::size_t header = 0, payload = 0, length = 0;  // byte offsets / payload length
+};
+std::uint32_t get_u32(const std::string& b, std::size_t at) {
+  std::uint32_t v = 0;
+  for (int i = 0; i < 4; ++i) v |= std::uint32_t(static_cast<unsigned char>(b[at + i])) << (8 * i);
+  return v;
+}
+std::uint64_t get_u64(const std::string& b, std::size_t at) {
+  std::uint64_t v = 0;
+  for (int i = 0; i < 8; ++i) v |= std::uint64_t(static_cast<unsigned char>(b[at + i])) << (8 * i);
+  return v;
+}
+void put_u32(std::string& b, std::size_t at, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) b[at + i] = static_cast<char>(v >> (8 * i));
+}
+void put_u64(std::string& b, std::size_t at, std::uint64_t v) {
+  for (int i = 0; i < 8; ++i) b[at + i] = static_cast<char>(v >> (8 * i));
+}
+std::vector<SectionPos> sections_of(const std::string& b) {
+  std::vector<SectionPos> out;
+  std::size_t at = 16;
+  for (std::uint32_t i = 0, n = get_u32(b, 12); i < n; ++i) {
+    SectionPos s{b.substr(at, 4), at, at + 12, get_u64(b, at + 4)};
+    out.push_back(s);
+    at = s.payload + s.length + 4;
+  }
+  return out;
+}
+// Recomputes the checksums of a section and of the trailer after a deliberate edit, so
+// the decoder sees a well-framed file with bad content.
+void reseal(std::string& b) {
+  for (const auto& s : sections_of(b)) put_u32(b, s.payload + s.length, crc32(b.data() + s.payload, s.length));
+  const std::size_t trailer = b.size() - 12;
+  put_u32(b, trailer + 8, crc32(b.data(), trailer));
+}
+
+std::string decode_error(const std::string& bytes) {
+  try {
+    decode_tile(bytes, "tiles/3_4.tnt");
+  } catch (const RuntimeError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(TileFile, TinyModelIsValid) {
+  const TNModel m = test::tiny_model();
+  for (std::size_t k = 0; k < m.levels.size(); ++k) {
+    EXPECT_THAT(check_mesh(m.levels[k].mesh, m.points), ::testing::IsEmpty()) << "level " << k;
+    EXPECT_THAT(check_links(m, k), ::testing::IsEmpty()) << "level " << k;
+  }
+  EXPECT_EQ(m.levels[0].mesh.num_triangles(), 18u);
+  EXPECT_EQ(m.levels[1].mesh.num_triangles(), 24u);
+  // Level 0 uses exactly the prefix [0, 16) of the points.
+  EXPECT_EQ(m.levels[0].mesh.vertex_bound(), 16u);
+}
+
+TEST(TileFile, RoundTripIsLossless) {
+  const TNModel m = test::tiny_model();
+  const std::string bytes = encode_tile(m);
+  expect_same_model(decode_tile(bytes, "tiny"), m);
+}
+
+TEST(TileFile, EmptyModelRoundTrips) {
+  const TNModel m;
+  expect_same_model(decode_tile(encode_tile(m), "empty"), m);
+}
+
+TEST(TileFile, EncodingIsDeterministic) {
+  const TNModel m = test::tiny_model();
+  const std::string a = encode_tile(m);
+  const TNModel copy = m;
+  EXPECT_EQ(encode_tile(copy), a);
+  EXPECT_EQ(encode_tile(decode_tile(a, "tiny")), a);
+}
+
+TEST(TileFile, LayoutMatchesTheReadme) {
+  const std::string b = encode_tile(test::tiny_model());
+  EXPECT_EQ(b.substr(0, 8), std::string("TNMTILE\0", 8));
+  EXPECT_EQ(get_u32(b, 8), kTileFormatVersion);
+  const auto secs = sections_of(b);
+  std::vector<std::string> tags;
+  for (const auto& s : secs) tags.push_back(s.tag);
+  EXPECT_THAT(tags, ::testing::ElementsAre("HEAD", "PNTS", "NETW", "LEVL", "BRDG", "REPT"));
+  for (const auto& s : secs) EXPECT_EQ(get_u32(b, s.payload + s.length), crc32(b.data() + s.payload, s.length));
+  const std::size_t trailer = secs.back().payload + secs.back().length + 4;
+  ASSERT_EQ(trailer + 12, b.size());
+  EXPECT_EQ(b.substr(trailer, 8), std::string("TNMEND\0\0", 8));
+  EXPECT_EQ(get_u32(b, trailer + 8), crc32(b.data(), trailer));
+  // PNTS starts with the coordinate count (3 per point).
+  EXPECT_EQ(get_u64(b, secs[1].payload), 3u * 20u);
+}
+
+// Random models with awkward values: -0.0, denormals, infinities, NaN in coordinates,
+// empty and binary strings, kNone references, empty networks and levels.
+TNModel random_model(std::uint64_t seed) {
+  test::Rng rng(seed);
+  const auto pick = [&](std::size_t n) { return static_cast<std::size_t>(rng.next() % n); };
+  const double specials[] = {-0.0, 0.0, std::numeric_limits<double>::denorm_min(), -1e308,
+                             std::numeric_limits<double>::infinity(), 0.1, std::nextafter(1.0, 2.0)};
+  const auto value = [&] { return pick(4) == 0 ? specials[pick(7)] : rng.uniform(-1e6, 1e6); };
+  const auto text = [&] {
+    std::string s(pick(12), '\0');
+    for (auto& ch : s) ch = static_cast<char>(rng.next() & 0xFF);
+    return s;
+  };
+  TNModel m;
+  m.crs_wkt = text();
+  const std::size_t np = pick(300);
+  for (std::size_t i = 0; i < np; ++i) {
+    Vec3 p{value(), value(), value()};
+    if (pick(50) == 0) p.z = std::numeric_limits<double>::quiet_NaN();
+    m.points.add(p, static_cast<std::uint8_t>(rng.next()));
+  }
+  const auto vertex = [&] { return np ? static_cast<VertexId>(pick(np)) : kNone; };
+  std::vector<std::uint32_t> ls;
+  for (std::size_t k = 0, n = pick(4); k < n; ++k) ls.push_back(static_cast<std::uint32_t>(np * (k + 1) / n));
+  m.points.set_level_sizes(ls);
+  for (std::size_t n = 0, nn = pick(4); n < nn; ++n) {
+    CurveNetwork net{text(), static_cast<NetworkClass>(pick(6)), {}, {}, {}};
+    for (std::size_t f = 0, nf = pick(4); f < nf; ++f) net.fields.push_back({text(), static_cast<Field::Type>(pick(3))});
+    for (std::size_t i = 0, ni = pick(6); i < ni; ++i)
+      net.nodes.push_back({static_cast<NodeId>(i), pick(5) ? vertex() : kNone, static_cast<NodeKind>(pick(5)),
+                           pick(2) == 0, value()});
+    for (std::size_t i = 0, nl = pick(6); i < nl; ++i) {
+      Link l{static_cast<LinkId>(i), kNone, kNone, static_cast<std::int64_t>(rng.next()),
+             static_cast<std::uint32_t>(rng.next()), {}};
+      if (!net.nodes.empty()) {
+        l.from = static_cast<NodeId>(pick(net.nodes.size()));
+        l.to = static_cast<NodeId>(pick(net.nodes.size()));
+      }
+      for (std::size_t f = 0; f < net.fields.size(); ++f) l.values.push_back(text());
+      net.links.push_back(l);
+    }
+    m.networks.push_back(net);
+  }
+  for (std::size_t k = 0, nk = np ? pick(4) : 0; k < nk; ++k) {
+    Level lv;
+    lv.tolerance = value();
+    lv.horizontal = value();
+    lv.max_error = value();
+    const std::size_t nt = pick(50);
+    for (std::size_t t = 0; t < nt; ++t) lv.mesh.add_triangle(vertex(), vertex(), vertex());
+    for (HalfEdgeId h = 0; h < lv.mesh.num_half_edges(); ++h) {
+      lv.mesh.set_twin(h, pick(3) ? static_cast<HalfEdgeId>(pick(lv.mesh.num_half_edges())) : kNone);
+      lv.mesh.set_flags(h, static_cast<std::uint8_t>(rng.next()));
+    }
+    for (const auto& net : m.networks) {
+      LinkChains c;
+      for (std::size_t l = 0; l < net.links.size(); ++l) {
+        std::vector<VertexId> chain(pick(5));
+        for (auto& v : chain) v = vertex();
+        c.add_chain(chain);
+      }
+      lv.chains.push_back(c);
+    }
+    m.levels.push_back(lv);
+  }
+  if (!m.networks.empty())
+    for (std::size_t i = 0, nb = pick(4); i < nb; ++i) {
+      const auto un = static_cast<std::uint32_t>(pick(m.networks.size()));
+      const auto ln = static_cast<std::uint32_t>(pick(m.networks.size()));
+      const auto node = [&](std::uint32_t n) {
+        return m.networks[n].nodes.empty() ? kNone : static_cast<NodeId>(pick(m.networks[n].nodes.size()));
+      };
+      m.bridges.push_back({un, node(un), ln, node(ln), vertex(), value(), value()});
+    }
+  m.report = {rng.next(), rng.next(), rng.next(), rng.next(), rng.next(), rng.next(), rng.next(), rng.next(),
+              value(),    rng.next(), rng.next(), {}};
+  for (std::size_t i = 0, nw = pick(4); i < nw; ++i) m.report.warnings.push_back(text());
+  return m;
+}
+
+TEST(TileFile, RandomModelsRoundTripBitExactly) {
+  for (std::uint64_t seed = 1; seed <= 200; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const TNModel m = random_model(seed);
+    const std::string bytes = encode_tile(m);
+    const TNModel back = decode_tile(bytes, "random");
+    expect_same_model(back, m);
+    EXPECT_EQ(encode_tile(back), bytes);
+    if (::testing::Test::HasFailure()) break;
+  }
+}
+
+TEST(TileFile, LargeModelRoundTrips) {
+  // A 300 x 300 grid (179 402 triangles): checks speed and the bulk array paths.
+  const auto grid = test::fractal_grid(300, 300, 2.0, 7);
+  TNModel m;
+  for (const auto& p : grid.posts()) m.points.add(p, kPointTerrain);
+  Level lv;
+  for (int r = 0; r + 1 < grid.rows; ++r)
+    for (int c = 0; c + 1 < grid.cols; ++c) {
+      const VertexId a = r * grid.cols + c, b = a + 1, d = a + grid.cols, e = d + 1;
+      lv.mesh.add_triangle(a, b, e);
+      lv.mesh.add_triangle(a, e, d);
+    }
+  lv.mesh.build_twins();
+  m.levels.push_back(lv);
+  m.points.set_level_sizes({static_cast<std::uint32_t>(m.points.size())});
+  const std::string bytes = encode_tile(m);
+  expect_same_model(decode_tile(bytes, "large"), m);
+}
+
+TEST(TileFile, EncodeRefusesAStructurallyBrokenModel) {
+  TNModel m = test::tiny_model();
+  m.levels[0].chains.pop_back();
+  try {
+    encode_tile(m);
+    FAIL() << "no error";
+  } catch (const RuntimeError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("level 0: 2 chain sets for 3 networks"));
+  }
+}
+
+TEST(TileFile, WrongMagicIsRefused) {
+  std::string b = encode_tile(test::tiny_model());
+  b[0] = 'X';
+  EXPECT_THAT(decode_error(b), HasSubstr("tiles/3_4.tnt: not a tnm tile file"));
+  EXPECT_THAT(decode_error("PK\3\4 a zip file"), HasSubstr("not a tnm tile file"));
+  EXPECT_THAT(decode_error("abc"), HasSubstr("not a tnm tile file"));
+}
+
+TEST(TileFile, FutureVersionIsRefused) {
+  std::string b = encode_tile(test::tiny_model());
+  put_u32(b, 8, 2);
+  reseal(b);
+  EXPECT_THAT(decode_error(b), HasSubstr("tiles/3_4.tnt: format version 2, this tnm reads 1"));
+}
+
+TEST(TileFile, FlippedByteInEachSectionNamesTheSection) {
+  const std::string good = encode_tile(test::tiny_model());
+  for (const auto& s : sections_of(good)) {
+    for (std::size_t at : {s.payload, s.payload + s.length / 2, s.payload + s.length - 1}) {
+      std::string b = good;
+      b[at] = static_cast<char>(b[at] ^ 0x10);
+      EXPECT_THAT(decode_error(b), HasSubstr("tiles/3_4.tnt: section " + s.tag + " checksum mismatch"))
+          << "byte " << at;
+    }
+  }
+}
+
+TEST(TileFile, EverySingleByteFlipIsRefused) {
+  const std::string good = encode_tile(test::tiny_model());
+  for (std::size_t at = 0; at < good.size(); ++at)
+    for (unsigned char mask : {0x01, 0x80}) {
+      std::string b = good;
+      b[at] = static_cast<char>(b[at] ^ mask);
+      ASSERT_THAT(decode_error(b), HasSubstr("tiles/3_4.tnt: ")) << "byte " << at << " mask " << int(mask);
+    }
+}
+
+TEST(TileFile, EveryTruncationIsRefusedAsTruncated) {
+  const std::string good = encode_tile(test::tiny_model());
+  for (std::size_t len = 0; len < good.size(); ++len)
+    ASSERT_THAT(decode_error(good.substr(0, len)), HasSubstr("tiles/3_4.tnt: truncated at byte " + std::to_string(len)))
+        << "length " << len;
+}
+
+TEST(TileFile, TrailingGarbageIsRefused) {
+  const std::string good = encode_tile(test::tiny_model());
+  EXPECT_THAT(decode_error(good + "x"), HasSubstr("1 bytes of trailing garbage after the trailer at byte " +
+                                                   std::to_string(good.size())));
+  EXPECT_THAT(decode_error(good + good), HasSubstr("trailing garbage"));
+}
+
+TEST(TileFile, ImplausibleCountsAreRefusedBeforeAllocating) {
+  const std::string good = encode_tile(test::tiny_model());
+  const auto secs = sections_of(good);
+  // The network count (first u64 of NETW), the coordinate count (first u64 of PNTS) and
+  // the first level's half-edge count, each set to 2^62 with valid checksums.
+  const std::size_t levl_first_mesh = secs[3].payload + 8 + 24;
+  for (auto [at, tag] : {std::pair{secs[2].payload, "NETW"}, std::pair{secs[1].payload, "PNTS"},
+                         std::pair{levl_first_mesh, "LEVL"}}) {
+    std::string b = good;
+    put_u64(b, at, 1ull << 62);
+    reseal(b);
+    EXPECT_THAT(decode_error(b), HasSubstr(std::string("section ") + tag + ": implausible count 4611686018427387904"));
+  }
+  // A section length beyond the end of the file.
+  std::string b = good;
+  put_u64(b, secs[3].header + 4, ~0ull);
+  EXPECT_THAT(decode_error(b), HasSubstr("truncated at byte " + std::to_string(good.size()) + " (section LEVL"));
+}
+
+TEST(TileFile, OutOfRangeIndicesAreRefusedEvenWithValidChecksums) {
+  const std::string good = encode_tile(test::tiny_model());
+  const auto secs = sections_of(good);
+  std::string b = good;
+  put_u32(b, secs[3].payload + 8 + 24 + 8, 999);  // first origin of level 0
+  reseal(b);
+  EXPECT_THAT(decode_error(b), HasSubstr("inconsistent tile: level 0: half-edge 0 origin 999 out of range"));
+  b = good;
+  b[secs[2].payload + 8 + 8 + 6] = 9;  // class byte of network "rivers"
+  reseal(b);
+  EXPECT_THAT(decode_error(b), HasSubstr("section NETW: unknown network class 9"));
+}
+
+TEST(TileFile, UnknownSectionsAreSkippedAndMissingOnesRefused) {
+  const std::string good = encode_tile(test::tiny_model());
+  const auto secs = sections_of(good);
+  // Insert an optional section "XTRA" before the trailer.
+  std::string extra = "XTRA" + std::string(8, '\0') + "hello" + std::string(4, '\0');
+  put_u64(extra, 4, 5);
+  put_u32(extra, 17, crc32("hello", 5));
+  std::string b = good.substr(0, good.size() - 12) + extra + good.substr(good.size() - 12);
+  put_u32(b, 12, 7);
+  reseal(b);
+  expect_same_model(decode_tile(b, "extra"), test::tiny_model());
+  // Renaming BRDG makes it unknown, so the tile lacks its bridges.
+  b = good;
+  b.replace(secs[4].header, 4, "BRDX");
+  reseal(b);
+  EXPECT_THAT(decode_error(b), HasSubstr("missing section BRDG"));
+}
+
+}  // namespace
+}  // namespace tnm
