@@ -13,7 +13,8 @@
 namespace tnm::store_detail {
 
 inline constexpr bool kHostLittleEndian = std::endian::native == std::endian::little;
-static_assert(kHostLittleEndian || std::endian::native == std::endian::big, "mixed-endian hosts are not supported");
+static_assert(kHostLittleEndian || std::endian::native == std::endian::big,
+              "mixed-endian hosts are not supported");
 
 class ByteWriter {
  public:
@@ -48,8 +49,10 @@ class ByteWriter {
  private:
   template <class T>
   static auto to_bits(T v) {
-    if constexpr (std::is_same_v<T, double>) return std::bit_cast<std::uint64_t>(v);
-    else return v;
+    if constexpr (std::is_same_v<T, double>)
+      return std::bit_cast<std::uint64_t>(v);
+    else
+      return v;
   }
   template <class U>
   void put_le(U v) {
@@ -67,7 +70,10 @@ class ByteReader {
   ByteReader(std::string_view data, std::size_t base, std::string context)
       : data_(data), base_(base), context_(std::move(context)) {}
 
-  std::uint8_t u8() { need(1); return static_cast<std::uint8_t>(data_[pos_++]); }
+  std::uint8_t u8() {
+    need(1);
+    return static_cast<std::uint8_t>(data_[pos_++]);
+  }
   std::uint32_t u32() { return get_le<std::uint32_t>(); }
   std::uint64_t u64() { return get_le<std::uint64_t>(); }
   std::int64_t i64() { return static_cast<std::int64_t>(get_le<std::uint64_t>()); }
@@ -93,8 +99,10 @@ class ByteReader {
       pos_ += n * sizeof(T);
     } else {
       for (auto& v : out) {
-        if constexpr (std::is_same_v<T, double>) v = f64();
-        else v = get_le<T>();
+        if constexpr (std::is_same_v<T, double>)
+          v = f64();
+        else
+          v = get_le<T>();
       }
     }
   }

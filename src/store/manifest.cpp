@@ -15,7 +15,8 @@ using nlohmann::json;
 // broken manifest is reported in one message rather than one key per run.
 class KeyReader {
  public:
-  KeyReader(std::string what, std::vector<std::string>& missing) : what_(std::move(what)), missing_(missing) {}
+  KeyReader(std::string what, std::vector<std::string>& missing)
+      : what_(std::move(what)), missing_(missing) {}
 
   template <class T>
   void get(const json& obj, const std::string& prefix, const char* key, T& out) {
@@ -27,8 +28,8 @@ class KeyReader {
     try {
       obj.at(key).get_to(out);
     } catch (const json::exception& e) {
-      throw RuntimeError(what_ + ": key " + name + " has the wrong type (" + type_name<T>() + " expected, found " +
-                         obj.at(key).type_name() + ")");
+      throw RuntimeError(what_ + ": key " + name + " has the wrong type (" + type_name<T>() +
+                         " expected, found " + obj.at(key).type_name() + ")");
     }
   }
   // Like get() for a value that must be an array; returns a null pointer if missing.
@@ -47,11 +48,16 @@ class KeyReader {
  private:
   template <class T>
   static const char* type_name() {
-    if constexpr (std::is_same_v<T, std::string>) return "string";
-    else if constexpr (std::is_integral_v<T> && std::is_unsigned_v<T>) return "unsigned integer";
-    else if constexpr (std::is_integral_v<T>) return "integer";
-    else if constexpr (std::is_floating_point_v<T>) return "number";
-    else return "value";
+    if constexpr (std::is_same_v<T, std::string>)
+      return "string";
+    else if constexpr (std::is_integral_v<T> && std::is_unsigned_v<T>)
+      return "unsigned integer";
+    else if constexpr (std::is_integral_v<T>)
+      return "integer";
+    else if constexpr (std::is_floating_point_v<T>)
+      return "number";
+    else
+      return "value";
   }
   std::string what_;
   std::vector<std::string>& missing_;
@@ -112,15 +118,16 @@ json to_json(const Manifest& m) {
 }
 
 Manifest manifest_from_json(const json& j, const std::string& what) {
-  if (!j.is_object()) throw RuntimeError(what + ": manifest is not a JSON object (found " + std::string(j.type_name()) + ")");
+  if (!j.is_object())
+    throw RuntimeError(what + ": manifest is not a JSON object (found " + std::string(j.type_name()) + ")");
   Manifest m;
   std::vector<std::string> missing;
   KeyReader r(what, missing);
   require_integer<int>(j, "format_version", "format_version", what);
   r.get(j, "", "format_version", m.format_version);
   if (missing.empty() && (m.format_version > kManifestFormatVersion || m.format_version < 1))
-    throw RuntimeError(what + ": manifest format version " + std::to_string(m.format_version) + ", this tnm reads " +
-                       std::to_string(kManifestFormatVersion));
+    throw RuntimeError(what + ": manifest format version " + std::to_string(m.format_version) +
+                       ", this tnm reads " + std::to_string(kManifestFormatVersion));
   r.get(j, "", "tnm_version", m.tnm_version);
   r.get(j, "", "job_name", m.job_name);
   r.get(j, "", "crs_wkt", m.crs_wkt);
@@ -164,8 +171,10 @@ Manifest manifest_from_json(const json& j, const std::string& what) {
     }
   }
   r.get(j, "", "networks", m.networks);
-  if (!j.contains("summary")) missing.push_back("summary");
-  else m.summary = j.at("summary");
+  if (!j.contains("summary"))
+    missing.push_back("summary");
+  else
+    m.summary = j.at("summary");
   if (!missing.empty()) {
     std::string list;
     for (const auto& k : missing) list += (list.empty() ? "" : ", ") + k;

@@ -54,8 +54,9 @@ std::optional<std::string> structural_problem(const TNModel& m) {
   const std::size_t np = m.points.size();
   const auto& ls = m.points.level_sizes();
   for (std::size_t k = 0; k < ls.size(); ++k) {
-    if (ls[k] > np) return "level_sizes[" + std::to_string(k) + "] = " + std::to_string(ls[k]) + " > " +
-                           std::to_string(np) + " points";
+    if (ls[k] > np)
+      return "level_sizes[" + std::to_string(k) + "] = " + std::to_string(ls[k]) + " > " +
+             std::to_string(np) + " points";
     if (k && ls[k] < ls[k - 1]) return "level_sizes decrease at " + std::to_string(k);
   }
   const auto in_points = [np](VertexId v) { return v < np; };
@@ -226,7 +227,8 @@ template <class E>
 E read_enum(ByteReader& r, std::uint8_t max, const char* what) {
   const std::size_t at = r.offset();
   const std::uint8_t v = r.u8();
-  if (v > max) r.fail("unknown " + std::string(what) + " " + std::to_string(v) + " at byte " + std::to_string(at));
+  if (v > max)
+    r.fail("unknown " + std::string(what) + " " + std::to_string(v) + " at byte " + std::to_string(at));
   return static_cast<E>(v);
 }
 
@@ -251,7 +253,8 @@ void decode_points(ByteReader& r, PointStore& p) {
   std::vector<std::uint32_t> level_sizes;
   r.array(level_sizes);
   p.reserve(flags.size());
-  for (std::size_t i = 0; i < flags.size(); ++i) p.add({xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]}, flags[i]);
+  for (std::size_t i = 0; i < flags.size(); ++i)
+    p.add({xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]}, flags[i]);
   p.set_level_sizes(std::move(level_sizes));
 }
 
@@ -317,9 +320,9 @@ void decode_bridges(ByteReader& r, std::vector<Bridge>& bridges) {
 }
 
 void decode_report(ByteReader& r, ConstructionReport& rep) {
-  for (std::uint64_t* v : {&rep.samples_read, &rep.samples_nodata, &rep.samples_snapped, &rep.samples_lake_set,
-                           &rep.samples_lake_dropped, &rep.samples_duplicate, &rep.river_violations,
-                           &rep.river_fixed})
+  for (std::uint64_t* v :
+       {&rep.samples_read, &rep.samples_nodata, &rep.samples_snapped, &rep.samples_lake_set,
+        &rep.samples_lake_dropped, &rep.samples_duplicate, &rep.river_violations, &rep.river_fixed})
     *v = r.u64();
   rep.river_max_change = r.f64();
   rep.crossings = r.u64();
@@ -361,7 +364,8 @@ TNModel decode_tile(const std::string& bytes, const std::string& what) {
   const std::string_view all(bytes);
   // Every proper prefix of a tile file (an empty file included) reports "truncated".
   if (all.size() < sizeof kMagic) {
-    if (std::memcmp(all.data(), kMagic, all.size()) != 0) throw RuntimeError(what + ": not a tnm tile file (bad magic)");
+    if (std::memcmp(all.data(), kMagic, all.size()) != 0)
+      throw RuntimeError(what + ": not a tnm tile file (bad magic)");
     throw RuntimeError(what + ": truncated at byte " + std::to_string(all.size()));
   }
   if (std::memcmp(all.data(), kMagic, sizeof kMagic) != 0)
@@ -377,9 +381,9 @@ TNModel decode_tile(const std::string& bytes, const std::string& what) {
   const std::uint32_t num_sections = top.u32();
   // A truncated file and a corrupt count look alike here; either way nothing is read.
   if (num_sections > top.remaining() / kSectionOverhead)
-    top.fail("truncated at byte " + std::to_string(all.size()) + " (the header at byte " + std::to_string(count_at) +
-             " declares " + std::to_string(num_sections) + " sections, " + std::to_string(top.remaining()) +
-             " bytes remain)");
+    top.fail("truncated at byte " + std::to_string(all.size()) + " (the header at byte " +
+             std::to_string(count_at) + " declares " + std::to_string(num_sections) + " sections, " +
+             std::to_string(top.remaining()) + " bytes remain)");
 
   // Pass 1: frame every section and check its checksum before decoding anything.
   std::array<SectionView, kTags.size()> sections{};
@@ -410,9 +414,11 @@ TNModel decode_tile(const std::string& bytes, const std::string& what) {
   if (top.bytes(sizeof kTrailer) != std::string_view(kTrailer, sizeof kTrailer))
     throw RuntimeError(what + ": expected the trailer at byte " + std::to_string(trailer_at) +
                        " (section count or a section length is corrupt)");
-  if (top.u32() != crc32(all.data(), trailer_at)) throw RuntimeError(what + ": file checksum mismatch (trailer)");
+  if (top.u32() != crc32(all.data(), trailer_at))
+    throw RuntimeError(what + ": file checksum mismatch (trailer)");
   if (top.remaining())
-    throw RuntimeError(what + ": " + std::to_string(top.remaining()) + " bytes of trailing garbage after the trailer at byte " +
+    throw RuntimeError(what + ": " + std::to_string(top.remaining()) +
+                       " bytes of trailing garbage after the trailer at byte " +
                        std::to_string(top.offset()));
   for (std::size_t t = 0; t < kTags.size(); ++t)
     if (!sections[t].present) throw RuntimeError(what + ": missing section " + kTags[t]);
@@ -436,8 +442,8 @@ TNModel decode_tile(const std::string& bytes, const std::string& what) {
 
   const auto check_count = [&](const char* name, std::uint64_t declared, std::size_t found, const char* tag) {
     if (declared != found)
-      throw RuntimeError(what + ": section HEAD declares " + std::to_string(declared) + " " + name + ", section " +
-                         tag + " holds " + std::to_string(found));
+      throw RuntimeError(what + ": section HEAD declares " + std::to_string(declared) + " " + name +
+                         ", section " + tag + " holds " + std::to_string(found));
   };
   check_count("points", head.points, m.points.size(), "PNTS");
   check_count("networks", head.networks, m.networks.size(), "NETW");

@@ -20,8 +20,10 @@ Manifest sample_manifest() {
   m.crs_wkt = "PROJCRS[\"WGS 84 / UTM zone 33N\"]";
   m.crs_name = "WGS 84 / UTM zone 33N (EPSG:32633)";
   m.config_hash = "0123456789abcdef";
-  m.levels = {{0, 8, 16, 1200, 2300, 140, 7.99, 2.5}, {1, 0.1, 1, 98765432109ull, 197530864000ull, 5000, 0.0999, 0.03}};
-  m.tiles = {{0, 0, "tiles/0_0.tnt", 0xFFFFFFFFu, 123456789012ull, "aa55"}, {1, 0, "tiles/1_0.tnt", 7, 99, "bb66"}};
+  m.levels = {{0, 8, 16, 1200, 2300, 140, 7.99, 2.5},
+              {1, 0.1, 1, 98765432109ull, 197530864000ull, 5000, 0.0999, 0.03}};
+  m.tiles = {{0, 0, "tiles/0_0.tnt", 0xFFFFFFFFu, 123456789012ull, "aa55"},
+             {1, 0, "tiles/1_0.tnt", 7, 99, "bb66"}};
   m.networks = {"rivers", "lakes", "roads"};
   m.summary = {{"samples", 1234567}, {"links", 42}, {"bridges", 3}};
   return m;
@@ -103,20 +105,25 @@ TEST(Manifest, MissingKeysAreAllNamed) {
 TEST(Manifest, WrongTypesAreNamed) {
   nlohmann::json j = to_json(sample_manifest());
   j["tiles"][0]["bytes"] = "many";
-  EXPECT_THAT(error_of([&] { manifest_from_json(j, "m.json"); }), HasSubstr("m.json: key tiles[0].bytes must be an integer"));
+  EXPECT_THAT(error_of([&] { manifest_from_json(j, "m.json"); }),
+              HasSubstr("m.json: key tiles[0].bytes must be an integer"));
   j = to_json(sample_manifest());
   j["tiles"][1]["crc32"] = 1ull << 33;
-  EXPECT_THAT(error_of([&] { manifest_from_json(j, "m.json"); }), HasSubstr("key tiles[1].crc32 must be an integer"));
+  EXPECT_THAT(error_of([&] { manifest_from_json(j, "m.json"); }),
+              HasSubstr("key tiles[1].crc32 must be an integer"));
   j = to_json(sample_manifest());
   j["levels"][0]["tolerance"] = "8m";
-  EXPECT_THAT(error_of([&] { manifest_from_json(j, "m.json"); }), HasSubstr("key levels[0].tolerance has the wrong type"));
-  EXPECT_THAT(error_of([&] { manifest_from_json(nlohmann::json::array(), "m.json"); }), HasSubstr("not a JSON object"));
+  EXPECT_THAT(error_of([&] { manifest_from_json(j, "m.json"); }),
+              HasSubstr("key levels[0].tolerance has the wrong type"));
+  EXPECT_THAT(error_of([&] { manifest_from_json(nlohmann::json::array(), "m.json"); }),
+              HasSubstr("not a JSON object"));
 }
 
 TEST(Manifest, NewerFormatIsRefused) {
   nlohmann::json j = to_json(sample_manifest());
   j["format_version"] = kManifestFormatVersion + 1;
-  EXPECT_THAT(error_of([&] { manifest_from_json(j, "m.json"); }), HasSubstr("manifest format version 2, this tnm reads 1"));
+  EXPECT_THAT(error_of([&] { manifest_from_json(j, "m.json"); }),
+              HasSubstr("manifest format version 2, this tnm reads 1"));
 }
 
 TEST_F(ManifestFiles, WriteReadRoundTripPrettySortedStable) {
@@ -130,8 +137,9 @@ TEST_F(ManifestFiles, WriteReadRoundTripPrettySortedStable) {
   EXPECT_EQ(text.back(), '\n');
   // Top-level keys in sorted order.
   std::vector<std::size_t> at;
-  for (const char* k : {"\"config_hash\"", "\"crs_name\"", "\"crs_wkt\"", "\"format_version\"", "\"job_name\"",
-                        "\"levels\"", "\"networks\"", "\"summary\"", "\"tiles\"", "\"tnm_version\""})
+  for (const char* k :
+       {"\"config_hash\"", "\"crs_name\"", "\"crs_wkt\"", "\"format_version\"", "\"job_name\"", "\"levels\"",
+        "\"networks\"", "\"summary\"", "\"tiles\"", "\"tnm_version\""})
     at.push_back(text.find(std::string("\n  ") + k));
   for (std::size_t i = 0; i < at.size(); ++i) ASSERT_NE(at[i], std::string::npos) << i;
   EXPECT_TRUE(std::is_sorted(at.begin(), at.end()));
@@ -140,9 +148,11 @@ TEST_F(ManifestFiles, WriteReadRoundTripPrettySortedStable) {
 
 TEST_F(ManifestFiles, NotAStore) {
   EXPECT_EQ(error_of([&] { read_manifest(dir_); }), dir_.string() + ": not a tnm store (no manifest.json)");
-  EXPECT_EQ(error_of([&] { read_manifest(dir_ / "nope"); }), (dir_ / "nope").string() + ": not a tnm store (no manifest.json)");
+  EXPECT_EQ(error_of([&] { read_manifest(dir_ / "nope"); }),
+            (dir_ / "nope").string() + ": not a tnm store (no manifest.json)");
   write_file_atomic(dir_ / "manifest.json", "{\"format_version\": 1,");
-  EXPECT_THAT(error_of([&] { read_manifest(dir_); }), HasSubstr((dir_ / "manifest.json").string() + ": not valid JSON"));
+  EXPECT_THAT(error_of([&] { read_manifest(dir_); }),
+              HasSubstr((dir_ / "manifest.json").string() + ": not valid JSON"));
 }
 
 }  // namespace

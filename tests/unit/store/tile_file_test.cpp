@@ -22,9 +22,11 @@ void expect_same_model(const TNModel& a, const TNModel& b) {
   EXPECT_EQ(a.crs_wkt, b.crs_wkt);
   ASSERT_EQ(a.points.size(), b.points.size());
   if (a.points.size()) {
-    EXPECT_EQ(std::memcmp(a.points.points().data(), b.points.points().data(), a.points.size() * sizeof(Vec3)), 0);
+    EXPECT_EQ(std::memcmp(a.points.points().data(), b.points.points().data(), a.points.size() * sizeof(Vec3)),
+              0);
   }
-  EXPECT_TRUE(std::equal(a.points.all_flags().begin(), a.points.all_flags().end(), b.points.all_flags().begin()));
+  EXPECT_TRUE(
+      std::equal(a.points.all_flags().begin(), a.points.all_flags().end(), b.points.all_flags().begin()));
   EXPECT_EQ(a.points.level_sizes(), b.points.level_sizes());
   EXPECT_EQ(a.networks, b.networks);
   EXPECT_EQ(a.levels, b.levels);
@@ -66,7 +68,8 @@ std::vector<SectionPos> sections_of(const std::string& b) {
 // Recomputes the checksums of a section and of the trailer after a deliberate edit, so
 // the decoder sees a well-framed file with bad content.
 void reseal(std::string& b) {
-  for (const auto& s : sections_of(b)) put_u32(b, s.payload + s.length, crc32(b.data() + s.payload, s.length));
+  for (const auto& s : sections_of(b))
+    put_u32(b, s.payload + s.length, crc32(b.data() + s.payload, s.length));
   const std::size_t trailer = b.size() - 12;
   put_u32(b, trailer + 8, crc32(b.data(), trailer));
 }
@@ -119,7 +122,8 @@ TEST(TileFile, LayoutMatchesTheReadme) {
   std::vector<std::string> tags;
   for (const auto& s : secs) tags.push_back(s.tag);
   EXPECT_THAT(tags, ::testing::ElementsAre("HEAD", "PNTS", "NETW", "LEVL", "BRDG", "REPT"));
-  for (const auto& s : secs) EXPECT_EQ(get_u32(b, s.payload + s.length), crc32(b.data() + s.payload, s.length));
+  for (const auto& s : secs)
+    EXPECT_EQ(get_u32(b, s.payload + s.length), crc32(b.data() + s.payload, s.length));
   const std::size_t trailer = secs.back().payload + secs.back().length + 4;
   ASSERT_EQ(trailer + 12, b.size());
   EXPECT_EQ(b.substr(trailer, 8), std::string("TNMEND\0\0", 8));
@@ -133,8 +137,13 @@ TEST(TileFile, LayoutMatchesTheReadme) {
 TNModel random_model(std::uint64_t seed) {
   test::Rng rng(seed);
   const auto pick = [&](std::size_t n) { return static_cast<std::size_t>(rng.next() % n); };
-  const double specials[] = {-0.0, 0.0, std::numeric_limits<double>::denorm_min(), -1e308,
-                             std::numeric_limits<double>::infinity(), 0.1, std::nextafter(1.0, 2.0)};
+  const double specials[] = {-0.0,
+                             0.0,
+                             std::numeric_limits<double>::denorm_min(),
+                             -1e308,
+                             std::numeric_limits<double>::infinity(),
+                             0.1,
+                             std::nextafter(1.0, 2.0)};
   const auto value = [&] { return pick(4) == 0 ? specials[pick(7)] : rng.uniform(-1e6, 1e6); };
   const auto text = [&] {
     std::string s(pick(12), '\0');
@@ -155,13 +164,18 @@ TNModel random_model(std::uint64_t seed) {
   m.points.set_level_sizes(ls);
   for (std::size_t n = 0, nn = pick(4); n < nn; ++n) {
     CurveNetwork net{text(), static_cast<NetworkClass>(pick(6)), {}, {}, {}};
-    for (std::size_t f = 0, nf = pick(4); f < nf; ++f) net.fields.push_back({text(), static_cast<Field::Type>(pick(3))});
+    for (std::size_t f = 0, nf = pick(4); f < nf; ++f)
+      net.fields.push_back({text(), static_cast<Field::Type>(pick(3))});
     for (std::size_t i = 0, ni = pick(6); i < ni; ++i)
       net.nodes.push_back({static_cast<NodeId>(i), pick(5) ? vertex() : kNone, static_cast<NodeKind>(pick(5)),
                            pick(2) == 0, value()});
     for (std::size_t i = 0, nl = pick(6); i < nl; ++i) {
-      Link l{static_cast<LinkId>(i), kNone, kNone, static_cast<std::int64_t>(rng.next()),
-             static_cast<std::uint32_t>(rng.next()), {}};
+      Link l{static_cast<LinkId>(i),
+             kNone,
+             kNone,
+             static_cast<std::int64_t>(rng.next()),
+             static_cast<std::uint32_t>(rng.next()),
+             {}};
       if (!net.nodes.empty()) {
         l.from = static_cast<NodeId>(pick(net.nodes.size()));
         l.to = static_cast<NodeId>(pick(net.nodes.size()));
@@ -202,8 +216,8 @@ TNModel random_model(std::uint64_t seed) {
       };
       m.bridges.push_back({un, node(un), ln, node(ln), vertex(), value(), value()});
     }
-  m.report = {rng.next(), rng.next(), rng.next(), rng.next(), rng.next(), rng.next(), rng.next(), rng.next(),
-              value(),    rng.next(), rng.next(), {}};
+  m.report = {rng.next(), rng.next(), rng.next(), rng.next(), rng.next(), rng.next(),
+              rng.next(), rng.next(), value(),    rng.next(), rng.next(), {}};
   for (std::size_t i = 0, nw = pick(4); i < nw; ++i) m.report.warnings.push_back(text());
   return m;
 }
@@ -290,14 +304,15 @@ TEST(TileFile, EverySingleByteFlipIsRefused) {
 TEST(TileFile, EveryTruncationIsRefusedAsTruncated) {
   const std::string good = encode_tile(test::tiny_model());
   for (std::size_t len = 0; len < good.size(); ++len)
-    ASSERT_THAT(decode_error(good.substr(0, len)), HasSubstr("tiles/3_4.tnt: truncated at byte " + std::to_string(len)))
+    ASSERT_THAT(decode_error(good.substr(0, len)),
+                HasSubstr("tiles/3_4.tnt: truncated at byte " + std::to_string(len)))
         << "length " << len;
 }
 
 TEST(TileFile, TrailingGarbageIsRefused) {
   const std::string good = encode_tile(test::tiny_model());
   EXPECT_THAT(decode_error(good + "x"), HasSubstr("1 bytes of trailing garbage after the trailer at byte " +
-                                                   std::to_string(good.size())));
+                                                  std::to_string(good.size())));
   EXPECT_THAT(decode_error(good + good), HasSubstr("trailing garbage"));
 }
 
@@ -312,12 +327,14 @@ TEST(TileFile, ImplausibleCountsAreRefusedBeforeAllocating) {
     std::string b = good;
     put_u64(b, at, 1ull << 62);
     reseal(b);
-    EXPECT_THAT(decode_error(b), HasSubstr(std::string("section ") + tag + ": implausible count 4611686018427387904"));
+    EXPECT_THAT(decode_error(b),
+                HasSubstr(std::string("section ") + tag + ": implausible count 4611686018427387904"));
   }
   // A section length beyond the end of the file.
   std::string b = good;
   put_u64(b, secs[3].header + 4, ~0ull);
-  EXPECT_THAT(decode_error(b), HasSubstr("truncated at byte " + std::to_string(good.size()) + " (section LEVL"));
+  EXPECT_THAT(decode_error(b),
+              HasSubstr("truncated at byte " + std::to_string(good.size()) + " (section LEVL"));
 }
 
 TEST(TileFile, OutOfRangeIndicesAreRefusedEvenWithValidChecksums) {

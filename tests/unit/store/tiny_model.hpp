@@ -53,9 +53,9 @@ inline std::vector<std::array<VertexId, 3>> fine_triangles() {
 }
 
 inline std::vector<std::array<VertexId, 3>> coarse_triangles() {
-  return {{0, 3, 7},   {3, 8, 7},   {0, 7, 5},   {3, 4, 9},    {3, 9, 8},    {10, 11, 16},
-          {10, 16, 15}, {8, 9, 14},  {8, 14, 13}, {13, 14, 19}, {13, 19, 18}, {5, 7, 11},
-          {5, 11, 10}, {7, 8, 13},  {7, 13, 11}, {11, 13, 17}, {13, 18, 17}, {11, 17, 16}};
+  return {{0, 3, 7},    {3, 8, 7},  {0, 7, 5},   {3, 4, 9},    {3, 9, 8},    {10, 11, 16},
+          {10, 16, 15}, {8, 9, 14}, {8, 14, 13}, {13, 14, 19}, {13, 19, 18}, {5, 7, 11},
+          {5, 11, 10},  {7, 8, 13}, {7, 13, 11}, {11, 13, 17}, {13, 18, 17}, {11, 17, 16}};
 }
 
 inline void mark_chain_edges(Mesh& mesh, const LinkChains& chains, NetworkClass cls) {
@@ -63,7 +63,8 @@ inline void mark_chain_edges(Mesh& mesh, const LinkChains& chains, NetworkClass 
     const auto c = chains.chain(static_cast<LinkId>(l));
     for (std::size_t i = 0; i + 1 < c.size(); ++i)
       for (HalfEdgeId h = 0; h < mesh.num_half_edges(); ++h)
-        if ((mesh.origin(h) == c[i] && mesh.dest(h) == c[i + 1]) || (mesh.origin(h) == c[i + 1] && mesh.dest(h) == c[i]))
+        if ((mesh.origin(h) == c[i] && mesh.dest(h) == c[i + 1]) ||
+            (mesh.origin(h) == c[i + 1] && mesh.dest(h) == c[i]))
           mesh.add_flags(h, kEdgeConstrained | edge_flag(cls));
   }
 }
@@ -74,7 +75,8 @@ inline TNModel tiny_model() {
       "PROJCS[\"WGS 84 / UTM zone 33N\",GEOGCS[\"WGS 84\",DATUM[\"WGS_1984\",SPHEROID[\"WGS 84\",6378137,"
       "298.257223563]],PRIMEM[\"Greenwich\",0],UNIT[\"degree\",0.0174532925199433]],PROJECTION["
       "\"Transverse_Mercator\"],PARAMETER[\"latitude_of_origin\",0],PARAMETER[\"central_meridian\",15],"
-      "PARAMETER[\"scale_factor\",0.9996],PARAMETER[\"false_easting\",500000],PARAMETER[\"false_northing\",0],"
+      "PARAMETER[\"scale_factor\",0.9996],PARAMETER[\"false_easting\",500000],PARAMETER[\"false_northing\",0]"
+      ","
       "UNIT[\"metre\",1],AUTHORITY[\"EPSG\",\"32633\"]]";
   for (int r = 0; r < 4; ++r)
     for (int c = 0; c < 5; ++c) {
@@ -88,7 +90,8 @@ inline TNModel tiny_model() {
   for (VertexId v : {5u, 8u, 9u, 10u, 3u, 18u}) m.points.add_flags(v, kPointNode);
 
   CurveNetwork rivers{"rivers", NetworkClass::river, {}, {}, {}};
-  rivers.fields = {{"name", Field::Type::string}, {"width", Field::Type::real}, {"strahler", Field::Type::integer}};
+  rivers.fields = {
+      {"name", Field::Type::string}, {"width", Field::Type::real}, {"strahler", Field::Type::integer}};
   rivers.nodes = {{0, 5, NodeKind::end}, {1, 8, NodeKind::bridge}, {2, 9, NodeKind::end}};
   rivers.links = {{0, 0, 1, 17, 0, {"Elbe", "12.5", "3"}}, {1, 1, 2, 17, 1, {"Elbe", "", "3"}}};
   CurveNetwork lakes{"lakes", NetworkClass::lake, {{"hoh", Field::Type::real}}, {{0, 10, NodeKind::end}}, {}};
@@ -104,7 +107,8 @@ inline TNModel tiny_model() {
     for (const auto& c : cs) lc.add_chain(c);
     return lc;
   };
-  const auto make_level = [&](const std::vector<std::array<VertexId, 3>>& tris, std::vector<VertexId> river0) {
+  const auto make_level = [&](const std::vector<std::array<VertexId, 3>>& tris,
+                              std::vector<VertexId> river0) {
     Level lv;
     for (const auto& t : tris) lv.mesh.add_triangle(t[0], t[1], t[2]);
     lv.mesh.build_twins();
