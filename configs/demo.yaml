@@ -1,10 +1,8 @@
 # The demo job: the PRISM 4 km DEM of the northern Rockies with the GSHHG/WDBII rivers,
 # lakes and state borders over the same window (../../shared/data, see its README.md).
 # Run from the repository root:  tnm run configs/demo.yaml   (writes out/demo)
-job:
-  name: demo
-  output: ../out/demo          # relative to this file: <repo>/out/demo (gitignored)
-  threads: 0                   # all cores
+# output is relative to this file: <repo>/out/demo (gitignored); threads 0 = all cores.
+job: {name: demo, output: ../out/demo, threads: 0}
 
 crs: auto                      # UTM zone of the domain's centre
 

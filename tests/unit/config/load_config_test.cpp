@@ -534,6 +534,62 @@ TEST(LoadConfig, EveryExampleConfigLoads) {
   }
 }
 
+// configs/README.md stays true to the code: its overview config loads, and its error
+// example gives exactly the messages it shows.
+std::vector<std::string> fenced_blocks(const fs::path& markdown) {
+  std::ifstream in(markdown);
+  std::vector<std::string> blocks;
+  bool inside = false;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("```", 0) == 0) {
+      if (!inside) blocks.emplace_back();
+      inside = !inside;
+    } else if (inside) {
+      blocks.back() += line + "\n";
+    }
+  }
+  return blocks;
+}
+
+std::string replace_all(std::string s, const std::string& from, const std::string& to) {
+  for (auto at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size()))
+    s.replace(at, from.size(), to);
+  return s;
+}
+
+TEST(LoadConfig, ReadmeOverviewLoads) {
+  auto blocks = fenced_blocks(fs::path(TNM_SOURCE_DIR) / "configs/README.md");
+  auto overview = std::find_if(blocks.begin(), blocks.end(),
+                               [](const std::string& b) { return b.find("memory_limit: 8GiB") != std::string::npos; });
+  ASSERT_NE(overview, blocks.end());
+  TempDir dir;
+  dir.touch("roads.gpkg");
+  JobConfig cfg = load_config(dir.write("overview.yaml", *overview));
+  EXPECT_EQ(cfg.num_levels(), 5u);
+  EXPECT_EQ(cfg.networks.size(), 4u);
+  EXPECT_EQ(cfg.rules.bridges.size(), 2u);
+  EXPECT_EQ(cfg.job.memory_limit, 8ull << 30);
+}
+
+TEST(LoadConfig, ReadmeErrorExampleMatchesTheCode) {
+  auto blocks = fenced_blocks(fs::path(TNM_SOURCE_DIR) / "configs/README.md");
+  auto example = std::find_if(blocks.begin(), blocks.end(),
+                              [](const std::string& b) { return b.find("  thread: 4") != std::string::npos; });
+  ASSERT_NE(example, blocks.end());
+  ASSERT_LT(std::distance(blocks.begin(), example) + 2, static_cast<std::ptrdiff_t>(blocks.size()));
+  TempDir dir;
+  // The README shows the file as "demo.yaml" and the missing input under /data/jobs.
+  auto shown = [&](const std::string& msg) {
+    return replace_all(replace_all(msg, (dir.path() / "demo.yaml").string(), "demo.yaml"), dir.path().string(),
+                       "/data/jobs") +
+           "\n";
+  };
+  EXPECT_EQ(shown(config_error(dir.write("demo.yaml", *example))), example[1]);
+  std::string fixed = replace_all(*example, "lakee", "lake");
+  std::string msg = shown(config_error(dir.write("demo.yaml", fixed)));
+  EXPECT_NE(msg.find(example[2]), std::string::npos) << msg << "\nshould contain\n" << example[2];
+}
+
 TEST(LoadConfig, DemoConfigIsTheRockiesJob) {
   JobConfig cfg = load_config(fs::path(TNM_SOURCE_DIR) / "configs/demo.yaml");
   EXPECT_EQ(cfg.job.name, "demo");
