@@ -4,6 +4,7 @@
 // its line and column, names the key path ("networks[1].class") and what was expected.
 #include "config/load_config.hpp"
 
+#include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -20,8 +21,6 @@
 #include <utility>
 #include <vector>
 
-#include <fmt/format.h>
-
 #include "core/error.hpp"
 
 namespace tnm {
@@ -31,14 +30,16 @@ namespace fs = std::filesystem;
 using Names = std::span<const char* const>;
 
 // Allowed keys and values, in the order the messages list them.
-constexpr const char* kTopKeys[] = {"job", "crs", "terrain", "networks", "tiling", "levels", "rules", "outputs"};
+constexpr const char* kTopKeys[] = {"job",    "crs",    "terrain", "networks",
+                                    "tiling", "levels", "rules",   "outputs"};
 constexpr const char* kJobKeys[] = {"name", "output", "threads", "memory_limit"};
 constexpr const char* kTerrainKeys[] = {"path", "kind", "layer", "band", "nodata", "z_field", "crs"};
 constexpr const char* kNetworkKeys[] = {"name", "path", "layer", "class", "z", "z_field", "where", "crs"};
 constexpr const char* kTilingKeys[] = {"tile_size", "halo"};
 constexpr const char* kLevelsKeys[] = {"tolerances", "horizontal", "target"};
 constexpr const char* kTargetKeys[] = {"percent"};
-constexpr const char* kRulesKeys[] = {"snap", "lakes", "rivers", "bridges", "on_bad_feature", "on_bad_sample"};
+constexpr const char* kRulesKeys[] = {"snap",    "lakes",          "rivers",
+                                      "bridges", "on_bad_feature", "on_bad_sample"};
 constexpr const char* kLakesKeys[] = {"drop_interior"};
 constexpr const char* kRiversKeys[] = {"monotone", "flow"};
 constexpr const char* kOutputKeys[] = {"format", "level", "path"};
@@ -125,9 +126,8 @@ std::optional<std::uint64_t> parse_size(std::string_view text) {
   std::string unit = split == std::string::npos ? std::string() : trim(s.substr(split));
   std::transform(unit.begin(), unit.end(), unit.begin(), [](unsigned char c) { return std::tolower(c); });
   static const std::pair<const char*, double> kUnits[] = {
-      {"", 1},      {"b", 1},         {"kb", 1e3},           {"mb", 1e6},
-      {"gb", 1e9},  {"tb", 1e12},     {"kib", 1024.0},       {"mib", 1048576.0},
-      {"gib", 1073741824.0},          {"tib", 1099511627776.0}};
+      {"", 1},      {"b", 1},        {"kb", 1e3},        {"mb", 1e6},           {"gb", 1e9},
+      {"tb", 1e12}, {"kib", 1024.0}, {"mib", 1048576.0}, {"gib", 1073741824.0}, {"tib", 1099511627776.0}};
   auto v = parse_double(number);
   if (!v || *v < 0) return std::nullopt;
   for (const auto& [name, factor] : kUnits) {
@@ -200,8 +200,9 @@ class Walker {
     int line = mark.line < 0 ? 1 : mark.line + 1;
     int column = mark.column < 0 ? 1 : mark.column + 1;
     // The document itself has no key path: call it "config".
-    problems_.push_back({line, column, fmt::format("{}:{}:{}: {}: {}", file_, line, column,
-                                                   path.empty() ? "config" : path, what)});
+    problems_.push_back(
+        {line, column,
+         fmt::format("{}:{}:{}: {}: {}", file_, line, column, path.empty() ? "config" : path, what)});
   }
   void fail(const Value& v, const std::string& what) { fail(v.mark, v.path, what); }
 
@@ -230,24 +231,26 @@ class Walker {
       return m;
     }
     m.valid = true;
-    for (auto it = v.node.begin(); it != v.node.end(); ++it) {
-      const YAML::Node& key = it->first;
+    for (const auto& kv : v.node) {  // kv is a temporary pair: copy, do not alias, its parts
+      const YAML::Node key = kv.first;
       if (!key.IsScalar()) {
-        fail(key.Mark(), v.path, fmt::format("got {} as a key (expected {})", describe(key), one_of(allowed)));
+        fail(key.Mark(), v.path,
+             fmt::format("got {} as a key (expected {})", describe(key), one_of(allowed)));
         continue;
       }
       std::string name = key.Scalar();
       std::string path = child(v.path, name);
       if (!contains(allowed, name)) {
         fail(key.Mark(), path,
-             fmt::format("unknown key '{}' (expected {}){}", name, one_of(allowed), suggestion(name, allowed)));
+             fmt::format("unknown key '{}' (expected {}){}", name, one_of(allowed),
+                         suggestion(name, allowed)));
         continue;
       }
       if (m.get(name)) {
         fail(key.Mark(), path, fmt::format("duplicate key '{}' (expected each key once)", name));
         continue;
       }
-      const YAML::Node& value = it->second;
+      const YAML::Node value = kv.second;
       m.entries_.emplace_back(name, Value{value, value.IsNull() ? key.Mark() : value.Mark(), path});
     }
     return m;
@@ -317,7 +320,8 @@ class Walker {
     auto s = scalar(v, one_of(options));
     if (!s) return std::nullopt;
     if (contains(options, *s)) return s;
-    fail(v, fmt::format("unknown {} '{}' (expected {}){}", noun, *s, one_of(options), suggestion(*s, options)));
+    fail(v,
+         fmt::format("unknown {} '{}' (expected {}){}", noun, *s, one_of(options), suggestion(*s, options)));
     return std::nullopt;
   }
 
@@ -397,7 +401,8 @@ void read_job(Walker& w, const Value& v, JobSection& job) {
     if (auto p = w.output_path(*e, "the store directory")) {
       std::error_code ec;
       if (fs::exists(*p, ec) && !fs::is_directory(*p, ec))
-        w.fail(*e, fmt::format("{} exists and is not a directory (expected the store directory)", p->string()));
+        w.fail(*e,
+               fmt::format("{} exists and is not a directory (expected the store directory)", p->string()));
       else
         job.output = *p;
     }
@@ -460,9 +465,8 @@ void read_terrain(Walker& w, const Value& v, std::vector<TerrainInput>& out) {
 }
 
 bool valid_network_name(const std::string& s) {
-  return !s.empty() && std::all_of(s.begin(), s.end(), [](unsigned char c) {
-    return std::isalnum(c) || c == '_' || c == '-';
-  });
+  return !s.empty() && std::all_of(s.begin(), s.end(),
+                                   [](unsigned char c) { return std::isalnum(c) || c == '_' || c == '-'; });
 }
 
 // Returns whether the class of every network is known (bridge rules are checked
@@ -489,8 +493,8 @@ bool read_networks(Walker& w, const Value& v, std::vector<NetworkInput>& out) {
           w.fail(*e, fmt::format("'{}' has characters other than letters, digits, _ or - (expected {})", *s,
                                  expected));
         } else if (auto [it, inserted] = names.emplace(*s, item.path); !inserted) {
-          w.fail(*e, fmt::format("duplicate network name '{}', already used by {} (expected unique names)", *s,
-                                 it->second));
+          w.fail(*e, fmt::format("duplicate network name '{}', already used by {} (expected unique names)",
+                                 *s, it->second));
         } else {
           n.name = *s;
         }
@@ -584,7 +588,8 @@ std::size_t read_levels(Walker& w, const Value* v, const Map& top, LevelsSection
       for (const auto& entry : values) {
         const auto& [d, item] = entry;
         if (d <= 0) {
-          w.fail(*item, fmt::format("{} is not > 0 (expected a tolerance in metres > 0)", item->node.Scalar()));
+          w.fail(*item,
+                 fmt::format("{} is not > 0 (expected a tolerance in metres > 0)", item->node.Scalar()));
           continue;
         }
         if (prev && d <= prev->first)
@@ -641,8 +646,8 @@ std::size_t read_levels(Walker& w, const Value* v, const Map& top, LevelsSection
       }
       if (!all) levels.horizontal.clear();
       if (count > 0 && items->size() != count)
-        w.fail(*h, fmt::format("{} values for {} {} (expected one horizontal tolerance per {})", items->size(),
-                               count, tol ? "tolerances" : "target percentages",
+        w.fail(*h, fmt::format("{} values for {} {} (expected one horizontal tolerance per {})",
+                               items->size(), count, tol ? "tolerances" : "target percentages",
                                tol ? "vertical tolerance" : "target percentage"));
     }
   }
@@ -659,7 +664,8 @@ std::optional<NetworkClass> bridge_class(Walker& w, const Value& item, const Val
            fmt::format("unknown class '{}' (expected {}){}", *s, one_of(kClasses), suggestion(*s, kClasses)));
     return std::nullopt;
   }
-  bool used = std::any_of(networks.begin(), networks.end(), [&](const NetworkInput& n) { return n.cls == *c; });
+  bool used =
+      std::any_of(networks.begin(), networks.end(), [&](const NetworkInput& n) { return n.cls == *c; });
   if (!used && networks_ok) {
     std::vector<const char*> have;
     for (const NetworkInput& n : networks)
@@ -690,7 +696,7 @@ void read_rules(Walker& w, const Value& v, const std::vector<NetworkInput>& netw
     if (rivers.valid) {
       if (auto* d = rivers.get("monotone"))
         if (auto s = w.choice(*d, "monotone rule", kMonotone))
-          rules.rivers_monotone = *s == "off" ? MonotoneRule::off
+          rules.rivers_monotone = *s == "off"      ? MonotoneRule::off
                                   : *s == "report" ? MonotoneRule::report
                                                    : MonotoneRule::fix;
       if (auto* d = rivers.get("flow"))
@@ -761,9 +767,10 @@ void read_outputs(Walker& w, const Value& v, std::size_t num_levels, std::vector
       if (auto p = w.output_path(*e, "an output file or directory")) o.path = *p;
     // Two outputs writing the same file would overwrite each other.
     if (!o.format.empty()) {
-      std::string target = o.path.empty() ? fmt::format("{} level {}", o.format, o.level.value_or(0))
-                                          : o.path.string();
-      auto it = std::find_if(targets.begin(), targets.end(), [&](const auto& t) { return t.first == target; });
+      std::string target =
+          o.path.empty() ? fmt::format("{} level {}", o.format, o.level.value_or(0)) : o.path.string();
+      auto it =
+          std::find_if(targets.begin(), targets.end(), [&](const auto& t) { return t.first == target; });
       if (it != targets.end())
         w.fail(item, fmt::format("writes the same {} as {} (expected distinct outputs)",
                                  o.path.empty() ? "format and level" : "path", it->second));
@@ -780,7 +787,8 @@ JobConfig load_config(const std::filesystem::path& file) {
   const std::string name = file.string();
   std::error_code ec;
   if (!fs::exists(file, ec)) throw ConfigError(fmt::format("{}: config file not found", name));
-  if (fs::is_directory(file, ec)) throw ConfigError(fmt::format("{}: is a directory (expected a YAML file)", name));
+  if (fs::is_directory(file, ec))
+    throw ConfigError(fmt::format("{}: is a directory (expected a YAML file)", name));
 
   YAML::Node root;
   try {

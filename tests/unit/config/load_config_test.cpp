@@ -98,7 +98,8 @@ struct BrokenCase {
 const std::vector<BrokenCase>& broken_cases() {
   static const std::vector<BrokenCase> cases = {
       {"unknown_top_key", kBase + "tilling: {tile_size: 10}\n", "tilling", "3:1",
-       "unknown key 'tilling' (expected job, crs, terrain, networks, tiling, levels, rules or outputs); did you "
+       "unknown key 'tilling' (expected job, crs, terrain, networks, tiling, levels, rules or outputs); did "
+       "you "
        "mean 'tiling'?"},
       {"unknown_job_key", "job: {name: a, thread: 2}\n" + kBase, "job.thread", "1:16",
        "unknown key 'thread' (expected name, output, threads or memory_limit); did you mean 'threads'?"},
@@ -116,7 +117,8 @@ const std::vector<BrokenCase>& broken_cases() {
        "is not a size"},
       {"output_is_a_file", "job: {output: dem.tif}\n" + kBase, "job.output", "1:15",
        "exists and is not a directory"},
-      {"crs_empty", kBase + "crs: ''\n", "crs", "3:6", "empty string (expected auto, EPSG:n, WKT or a PROJ string)"},
+      {"crs_empty", kBase + "crs: ''\n", "crs", "3:6",
+       "empty string (expected auto, EPSG:n, WKT or a PROJ string)"},
       {"crs_map", kBase + "crs: {epsg: 25833}\n", "crs", "3:6", "got a map (expected auto, EPSG:n"},
       {"crs_bare_number", kBase + "crs: 25833\n", "crs", "3:6", "bare number '25833'"},
       {"terrain_missing", kLevels, "terrain", "1:1", "missing (expected a list of terrain inputs"},
@@ -126,52 +128,56 @@ const std::vector<BrokenCase>& broken_cases() {
       {"terrain_path_missing", "terrain: [{kind: raster}]\n" + kLevels, "terrain[0].path", "1:11", "missing"},
       {"terrain_file_not_found", "terrain: [{path: nope.tif}]\n" + kLevels, "terrain[0].path", "1:18",
        "file not found: "},
-      {"terrain_kind_unknown", "terrain: [{path: dem.tif, kind: grid}]\n" + kLevels, "terrain[0].kind", "1:33",
-       "unknown kind 'grid' (expected auto, raster or points)"},
+      {"terrain_kind_unknown", "terrain: [{path: dem.tif, kind: grid}]\n" + kLevels, "terrain[0].kind",
+       "1:33", "unknown kind 'grid' (expected auto, raster or points)"},
       {"terrain_band_zero", "terrain: [{path: dem.tif, band: 0}]\n" + kLevels, "terrain[0].band", "1:33",
        "0 is out of range (expected a band number >= 1)"},
-      {"terrain_nodata_not_number", "terrain: [{path: dem.tif, nodata: none}]\n" + kLevels, "terrain[0].nodata",
-       "1:35", "'none' is not a number"},
+      {"terrain_nodata_not_number", "terrain: [{path: dem.tif, nodata: none}]\n" + kLevels,
+       "terrain[0].nodata", "1:35", "'none' is not a number"},
       {"terrain_unknown_key_block", "terrain:\n  - path: dem.tif\n    bnad: 2\n" + kLevels, "terrain[0].bnad",
-       "3:5", "unknown key 'bnad' (expected path, kind, layer, band, nodata, z_field or crs); did you mean 'band'?"},
+       "3:5",
+       "unknown key 'bnad' (expected path, kind, layer, band, nodata, z_field or crs); did you mean 'band'?"},
       {"terrain_crs_auto", "terrain: [{path: dem.tif, crs: auto}]\n" + kLevels, "terrain[0].crs", "1:32",
        "'auto' is only for the working crs"},
       {"network_class_unknown",
-       kBase +
-           "networks:\n"
-           "  - name: rivers\n"
-           "    path: hydro.gpkg\n"
-           "    class: river\n"
-           "  - name: lakes\n"
-           "    path: hydro.gpkg\n"
-           "    class: lakee\n",
-       "networks[1].class", "9:12", "unknown class 'lakee' (expected river, lake, road, rail, coast or other)"},
-      {"network_name_missing", kBase + "networks: [{path: hydro.gpkg, class: river}]\n", "networks[0].name", "3:12",
-       "missing"},
+       kBase + "networks:\n"
+               "  - name: rivers\n"
+               "    path: hydro.gpkg\n"
+               "    class: river\n"
+               "  - name: lakes\n"
+               "    path: hydro.gpkg\n"
+               "    class: lakee\n",
+       "networks[1].class", "9:12",
+       "unknown class 'lakee' (expected river, lake, road, rail, coast or other)"},
+      {"network_name_missing", kBase + "networks: [{path: hydro.gpkg, class: river}]\n", "networks[0].name",
+       "3:12", "missing"},
       {"network_path_missing", kBase + "networks: [{name: r, class: river}]\n", "networks[0].path", "3:12",
        "missing"},
-      {"network_class_missing", kBase + "networks: [{name: r, path: hydro.gpkg}]\n", "networks[0].class", "3:12",
-       "missing (expected river, lake, road, rail, coast or other)"},
+      {"network_class_missing", kBase + "networks: [{name: r, path: hydro.gpkg}]\n", "networks[0].class",
+       "3:12", "missing (expected river, lake, road, rail, coast or other)"},
       {"network_file_not_found", kBase + "networks: [{name: r, path: roads.gpkg, class: road}]\n",
        "networks[0].path", "3:28", "file not found: "},
       {"network_names_duplicate",
-       kBase + "networks:\n  - {name: r, path: hydro.gpkg, class: river}\n  - {name: r, path: hydro.gpkg, class: lake}\n",
+       kBase + "networks:\n  - {name: r, path: hydro.gpkg, class: river}\n  - {name: r, path: hydro.gpkg, "
+               "class: lake}\n",
        "networks[1].name", "5:12", "duplicate network name 'r', already used by networks[0]"},
       {"network_name_with_comma", kBase + "networks: [{name: 'a,b', path: hydro.gpkg, class: river}]\n",
        "networks[0].name", "3:19", "has characters other than letters"},
       {"network_z_unknown", kBase + "networks: [{name: r, path: hydro.gpkg, class: river, z: height}]\n",
        "networks[0].z", "3:57", "unknown z source 'height' (expected geometry, attribute or sample)"},
       {"network_z_attribute_without_field",
-       kBase + "networks: [{name: l, path: hydro.gpkg, class: lake, z: attribute}]\n", "networks[0].z_field", "3:12",
-       "missing (expected the attribute holding the heights"},
+       kBase + "networks: [{name: l, path: hydro.gpkg, class: lake, z: attribute}]\n", "networks[0].z_field",
+       "3:12", "missing (expected the attribute holding the heights"},
       {"network_z_field_without_attribute",
        kBase + "networks: [{name: l, path: hydro.gpkg, class: lake, z_field: hoh}]\n", "networks[0].z_field",
        "3:62", "is only used with z: attribute"},
       {"network_is_a_list", kBase + "networks: [[rivers]]\n", "networks[0]", "3:12",
        "got a list of 1 (expected a map with name, path"},
-      {"tile_size_negative", kBase + "tiling: {tile_size: -5}\n", "tiling.tile_size", "3:21", "-5 is negative"},
+      {"tile_size_negative", kBase + "tiling: {tile_size: -5}\n", "tiling.tile_size", "3:21",
+       "-5 is negative"},
       {"halo_negative", kBase + "tiling: {halo: -1}\n", "tiling.halo", "3:16", "-1 is negative"},
-      {"tiling_is_a_list", kBase + "tiling: [5000, 100]\n", "tiling", "3:9", "got a list of 2 (expected a map"},
+      {"tiling_is_a_list", kBase + "tiling: [5000, 100]\n", "tiling", "3:9",
+       "got a list of 2 (expected a map"},
       {"levels_missing", kTerrain, "levels", "1:1", "missing (expected levels.tolerances"},
       {"tolerances_missing", kTerrain + "levels: {horizontal: [1]}\n", "levels.tolerances", "2:9",
        "missing (expected levels.tolerances"},
@@ -179,41 +185,43 @@ const std::vector<BrokenCase>& broken_cases() {
        "0 is not > 0"},
       {"tolerance_negative", kTerrain + "levels: {tolerances: [-1, 2]}\n", "levels.tolerances[0]", "2:23",
        "-1 is not > 0"},
-      {"tolerances_not_increasing", kTerrain + "levels: {tolerances: [1, 4, 2]}\n", "levels.tolerances[2]", "2:29",
-       "2 is not greater than the previous tolerance 4 (expected strictly increasing"},
+      {"tolerances_not_increasing", kTerrain + "levels: {tolerances: [1, 4, 2]}\n", "levels.tolerances[2]",
+       "2:29", "2 is not greater than the previous tolerance 4 (expected strictly increasing"},
       {"tolerances_equal", kTerrain + "levels: {tolerances: [1, 1]}\n", "levels.tolerances[1]", "2:26",
        "is not greater than the previous tolerance 1"},
       {"tolerance_not_a_number", kTerrain + "levels: {tolerances: [1, a]}\n", "levels.tolerances[1]", "2:26",
        "'a' is not a number"},
       {"tolerances_is_a_map", kTerrain + "levels: {tolerances: {a: 1}}\n", "levels.tolerances", "2:22",
        "got a map (expected a list of"},
-      {"tolerances_empty", kTerrain + "levels: {tolerances: []}\n", "levels.tolerances", "2:22", "empty list"},
+      {"tolerances_empty", kTerrain + "levels: {tolerances: []}\n", "levels.tolerances", "2:22",
+       "empty list"},
       {"horizontal_wrong_length", kTerrain + "levels: {tolerances: [1, 2, 4], horizontal: [1, 2]}\n",
        "levels.horizontal", "2:45", "2 values for 3 tolerances"},
       {"horizontal_negative", kTerrain + "levels: {tolerances: [1, 2], horizontal: [1, -2]}\n",
        "levels.horizontal[1]", "2:46", "-2 is negative"},
       {"tolerances_and_target", kTerrain + "levels: {tolerances: [1, 2], target: {percent: [50]}}\n",
        "levels.target", "2:38", "given together with levels.tolerances"},
-      {"target_not_decreasing", kTerrain + "levels: {target: {percent: [50, 60]}}\n", "levels.target.percent[1]",
-       "2:33", "60 is not less than the previous percentage 50"},
-      {"target_out_of_range", kTerrain + "levels: {target: {percent: [100]}}\n", "levels.target.percent[0]", "2:29",
-       "100 is out of range (expected a percentage in (0, 100))"},
-      {"target_percent_missing", kTerrain + "levels: {target: {share: [50]}}\n", "levels.target.share", "2:19",
-       "unknown key 'share' (expected percent)"},
+      {"target_not_decreasing", kTerrain + "levels: {target: {percent: [50, 60]}}\n",
+       "levels.target.percent[1]", "2:33", "60 is not less than the previous percentage 50"},
+      {"target_out_of_range", kTerrain + "levels: {target: {percent: [100]}}\n", "levels.target.percent[0]",
+       "2:29", "100 is out of range (expected a percentage in (0, 100))"},
+      {"target_percent_missing", kTerrain + "levels: {target: {share: [50]}}\n", "levels.target.share",
+       "2:19", "unknown key 'share' (expected percent)"},
       {"snap_negative", kBase + "rules: {snap: -0.5}\n", "rules.snap", "3:15", "-0.5 is negative"},
       {"monotone_unknown", kBase + "rules: {rivers: {monotone: yes}}\n", "rules.rivers.monotone", "3:28",
        "unknown monotone rule 'yes' (expected off, report or fix)"},
       {"flow_unknown", kBase + "rules: {rivers: {flow: upstream}}\n", "rules.rivers.flow", "3:24",
        "unknown flow direction 'upstream' (expected digitized or auto)"},
-      {"drop_interior_not_bool", kBase + "rules: {lakes: {drop_interior: maybe}}\n", "rules.lakes.drop_interior",
-       "3:32", "got 'maybe' (expected true or false)"},
+      {"drop_interior_not_bool", kBase + "rules: {lakes: {drop_interior: maybe}}\n",
+       "rules.lakes.drop_interior", "3:32", "got 'maybe' (expected true or false)"},
       {"on_bad_feature_unknown", kBase + "rules: {on_bad_feature: ignore}\n", "rules.on_bad_feature", "3:25",
        "unknown value 'ignore' (expected fail or skip)"},
       {"on_bad_sample_unknown", kBase + "rules: {on_bad_sample: warn}\n", "rules.on_bad_sample", "3:24",
        "unknown value 'warn' (expected fail or skip)"},
       {"bridge_not_a_pair", kRoadRiver + "  bridges: [[road, river, road]]\n", "rules.bridges[0]", "7:13",
        "got a list of 3 (expected a pair [upper, lower]"},
-      {"bridge_scalar", kRoadRiver + "  bridges: [road]\n", "rules.bridges[0]", "7:13", "got 'road' (expected a pair"},
+      {"bridge_scalar", kRoadRiver + "  bridges: [road]\n", "rules.bridges[0]", "7:13",
+       "got 'road' (expected a pair"},
       {"bridge_unused_class", kRoadRiver + "  bridges: [[rail, river]]\n", "rules.bridges[0]", "7:14",
        "class 'rail' is not used by any network (expected a class of a configured network: road or river)"},
       {"bridge_unknown_class", kRoadRiver + "  bridges: [[road, creek]]\n", "rules.bridges[0]", "7:20",
@@ -231,10 +239,12 @@ const std::vector<BrokenCase>& broken_cases() {
        "-1 is out of range"},
       {"output_unknown_key", kBase + "outputs: [{format: ply, file: a.ply}]\n", "outputs[0].file", "3:25",
        "unknown key 'file' (expected format, level or path)"},
-      {"outputs_is_a_map", kBase + "outputs: {format: ply}\n", "outputs", "3:10", "got a map (expected a list"},
+      {"outputs_is_a_map", kBase + "outputs: {format: ply}\n", "outputs", "3:10",
+       "got a map (expected a list"},
       {"outputs_duplicate", kBase + "outputs: [{format: ply, path: a.ply}, {format: obj, path: a.ply}]\n",
        "outputs[1]", "3:39", "writes the same path as outputs[0]"},
-      {"top_is_a_list", "- terrain\n- levels\n", "config", "1:1", "got a list of 2 (expected a map with job, crs"},
+      {"top_is_a_list", "- terrain\n- levels\n", "config", "1:1",
+       "got a list of 2 (expected a map with job, crs"},
       {"empty_file", "# nothing here\n", "config", "1:1", "empty file"},
   };
   return cases;
@@ -252,7 +262,8 @@ TEST_P(BrokenConfig, ReportsFileLineColumnKeyAndWhat) {
   for (const std::string& line : lines(msg))
     if (line.rfind(prefix, 0) == 0 && line.find(c.what) != std::string::npos) found = true;
   EXPECT_TRUE(found) << "expected a line starting with\n  " << prefix << "\ncontaining\n  " << c.what
-                     << "\ngot:\n" << msg;
+                     << "\ngot:\n"
+                     << msg;
 }
 
 INSTANTIATE_TEST_SUITE_P(Table, BrokenConfig, ::testing::ValuesIn(broken_cases()),
@@ -272,11 +283,11 @@ TEST(LoadConfig, FileNotFoundNamesTheAbsolutePath) {
 TEST(LoadConfig, ReportsEveryProblemInOneErrorInFileOrder) {
   TempDir dir;
   fs::path file = dir.write("job.yaml",
-                            "job: {threads: -2}\n"                         // 1
-                            "terrain: [{path: dem.tif}]\n"                 // 2
-                            "networks:\n"                                  // 3
+                            "job: {threads: -2}\n"                             // 1
+                            "terrain: [{path: dem.tif}]\n"                     // 2
+                            "networks:\n"                                      // 3
                             "  - {name: r, path: hydro.gpkg, class: lakee}\n"  // 4
-                            "levels: {tolerances: [4, 2]}\n");             // 5
+                            "levels: {tolerances: [4, 2]}\n");                 // 5
   std::string msg = config_error(file);
   auto got = lines(msg);
   ASSERT_EQ(got.size(), 3u) << msg;
@@ -445,9 +456,10 @@ outputs:
 
 TEST(LoadConfig, TargetPercentInsteadOfTolerances) {
   TempDir dir;
-  fs::path file = dir.write("job.yaml", kTerrain +
-                                            "levels: {target: {percent: [50, 25, 10]}, horizontal: [2, 4, 8]}\n"
-                                            "outputs: [{format: ply, level: 3}]\n");
+  fs::path file =
+      dir.write("job.yaml", kTerrain +
+                                "levels: {target: {percent: [50, 25, 10]}, horizontal: [2, 4, 8]}\n"
+                                "outputs: [{format: ply, level: 3}]\n");
   JobConfig cfg = load_config(file);
   EXPECT_TRUE(cfg.levels.tolerances.empty());
   EXPECT_EQ(cfg.levels.target_percent, (std::vector<double>{50, 25, 10}));
@@ -457,9 +469,10 @@ TEST(LoadConfig, TargetPercentInsteadOfTolerances) {
 
 TEST(LoadConfig, MemoryLimitSizes) {
   const std::pair<const char*, std::uint64_t> cases[] = {
-      {"8GiB", 8ull << 30}, {"512MiB", 512ull << 20}, {"512 MiB", 512ull << 20}, {"2GB", 2000000000ull},
-      {"4096", 4096},       {"100B", 100},            {"1.5KiB", 1536},         {"3tib", 3ull << 40},
-      {"0", 0},             {"10kB", 10000}};
+      {"8GiB", 8ull << 30},   {"512MiB", 512ull << 20}, {"512 MiB", 512ull << 20},
+      {"2GB", 2000000000ull}, {"4096", 4096},           {"100B", 100},
+      {"1.5KiB", 1536},       {"3tib", 3ull << 40},     {"0", 0},
+      {"10kB", 10000}};
   for (const auto& [text, bytes] : cases) {
     TempDir dir;
     fs::path file = dir.write("job.yaml", "job: {memory_limit: " + std::string(text) + "}\n" + kBase);
@@ -475,11 +488,13 @@ TEST(LoadConfig, RelativePathsResolveAgainstTheConfigDirectory) {
                             "job: {output: ../out/job1}\n"
                             "terrain: [{path: ../../data/dem.tif}]\n"
                             "networks:\n"
-                            "  - {name: roads, path: " + abs_roads.string() + ", class: road}\n"
-                            "  - {name: pg, path: 'PG:dbname=gis', class: road}\n"
-                            "  - {name: zip, path: /vsizip/x.zip/a.shp, class: road}\n"
-                            "levels: {tolerances: [1]}\n"
-                            "outputs: [{format: ply, path: exports/a.ply}]\n");
+                            "  - {name: roads, path: " +
+                                abs_roads.string() +
+                                ", class: road}\n"
+                                "  - {name: pg, path: 'PG:dbname=gis', class: road}\n"
+                                "  - {name: zip, path: /vsizip/x.zip/a.shp, class: road}\n"
+                                "levels: {tolerances: [1]}\n"
+                                "outputs: [{format: ply, path: exports/a.ply}]\n");
   // Load through a path relative to the working directory, too.
   fs::path rel = fs::relative(file, fs::current_path());
   for (const fs::path& f : {file, rel}) {
@@ -515,7 +530,8 @@ TEST(LoadConfig, EveryExampleConfigLoads) {
       const std::string marker = "file not found: ";
       for (const std::string& line : problems) {
         auto at = line.find(marker);
-        ASSERT_NE(at, std::string::npos) << "national.yaml has a problem other than a missing input: " << line;
+        ASSERT_NE(at, std::string::npos)
+            << "national.yaml has a problem other than a missing input: " << line;
         fs::path missing = line.substr(at + marker.size());
         dir.touch(fs::relative(missing, configs));
       }
@@ -530,7 +546,8 @@ TEST(LoadConfig, EveryExampleConfigLoads) {
     EXPECT_FALSE(cfg.terrain.empty());
     for (const TerrainInput& t : cfg.terrain) EXPECT_TRUE(fs::exists(t.path)) << t.path;
     // Every example writes into the repository's out/ (gitignored).
-    EXPECT_EQ(cfg.job.output.parent_path(), fs::path(TNM_SOURCE_DIR).lexically_normal() / "out") << cfg.job.output;
+    EXPECT_EQ(cfg.job.output.parent_path(), fs::path(TNM_SOURCE_DIR).lexically_normal() / "out")
+        << cfg.job.output;
   }
 }
 
@@ -559,8 +576,9 @@ std::string replace_all(std::string s, const std::string& from, const std::strin
 
 TEST(LoadConfig, ReadmeOverviewLoads) {
   auto blocks = fenced_blocks(fs::path(TNM_SOURCE_DIR) / "configs/README.md");
-  auto overview = std::find_if(blocks.begin(), blocks.end(),
-                               [](const std::string& b) { return b.find("memory_limit: 8GiB") != std::string::npos; });
+  auto overview = std::find_if(blocks.begin(), blocks.end(), [](const std::string& b) {
+    return b.find("memory_limit: 8GiB") != std::string::npos;
+  });
   ASSERT_NE(overview, blocks.end());
   TempDir dir;
   dir.touch("roads.gpkg");
@@ -573,15 +591,16 @@ TEST(LoadConfig, ReadmeOverviewLoads) {
 
 TEST(LoadConfig, ReadmeErrorExampleMatchesTheCode) {
   auto blocks = fenced_blocks(fs::path(TNM_SOURCE_DIR) / "configs/README.md");
-  auto example = std::find_if(blocks.begin(), blocks.end(),
-                              [](const std::string& b) { return b.find("  thread: 4") != std::string::npos; });
+  auto example = std::find_if(blocks.begin(), blocks.end(), [](const std::string& b) {
+    return b.find("  thread: 4") != std::string::npos;
+  });
   ASSERT_NE(example, blocks.end());
   ASSERT_LT(std::distance(blocks.begin(), example) + 2, static_cast<std::ptrdiff_t>(blocks.size()));
   TempDir dir;
   // The README shows the file as "demo.yaml" and the missing input under /data/jobs.
   auto shown = [&](const std::string& msg) {
-    return replace_all(replace_all(msg, (dir.path() / "demo.yaml").string(), "demo.yaml"), dir.path().string(),
-                       "/data/jobs") +
+    return replace_all(replace_all(msg, (dir.path() / "demo.yaml").string(), "demo.yaml"),
+                       dir.path().string(), "/data/jobs") +
            "\n";
   };
   EXPECT_EQ(shown(config_error(dir.write("demo.yaml", *example))), example[1]);
@@ -595,7 +614,8 @@ TEST(LoadConfig, DemoConfigIsTheRockiesJob) {
   EXPECT_EQ(cfg.job.name, "demo");
   EXPECT_EQ(cfg.crs, "auto");
   ASSERT_EQ(cfg.terrain.size(), 1u);
-  EXPECT_EQ(cfg.terrain[0].path, (fs::path(TNM_SHARED_DATA) / "rockies_north_prism_dem.tif").lexically_normal());
+  EXPECT_EQ(cfg.terrain[0].path,
+            (fs::path(TNM_SHARED_DATA) / "rockies_north_prism_dem.tif").lexically_normal());
   ASSERT_EQ(cfg.networks.size(), 3u);
   EXPECT_EQ(cfg.networks[0].cls, NetworkClass::river);
   EXPECT_EQ(cfg.networks[1].cls, NetworkClass::lake);
