@@ -22,10 +22,12 @@ std::string crs_name(const std::string& wkt);
 // Whether two CRS definitions are the same CRS.
 bool same_crs(const std::string& a, const std::string& b);
 
-// Point transformation between two CRS (identity when they are the same).
+// Point transformation between two CRS (identity when they are the same). A local
+// (engineering) CRS can only be "transformed" to itself: anything else throws
+// InputError naming `what` (e.g. the file being read).
 class Transform {
  public:
-  Transform(const std::string& src_wkt, const std::string& dst_wkt);
+  Transform(const std::string& src_wkt, const std::string& dst_wkt, const std::string& what = "");
   ~Transform();
   Transform(Transform&&) noexcept;
   Transform& operator=(Transform&&) noexcept;
@@ -33,6 +35,9 @@ class Transform {
   // In place; throws InputError naming `what` if any point fails to transform.
   void apply(std::span<double> x, std::span<double> y, const std::string& what) const;
   Vec2 apply(Vec2 p, const std::string& what) const;
+  // Bounding box of the transformed box, its edges densified (GDAL TransformBounds,
+  // 21 points per edge). Throws InputError naming `what` on failure.
+  Box2 apply_bounds(const Box2& box, const std::string& what) const;
 
  private:
   struct Impl;

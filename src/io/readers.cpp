@@ -1,0 +1,103 @@
+#include "io/readers.hpp"
+
+#include <algorithm>
+#include <cctype>
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+#include "io/crs.hpp"
+#include "io/terrain_readers.hpp"
+
+namespace tnm {
+namespace io_detail {
+
+std::string terrain_crs(const OGRSpatialReference* srs, const TerrainInput& in,
+                        const std::string& path, const char* kind) {
+  if (!in.crs.empty()) return resolve_crs(in.crs, path + ": crs");
+  if (srs == nullptr || srs->IsEmpty()) {
+    throw InputError(fmt::format(
+        "{}: {} has no CRS (set terrain[i].crs or a georeferenced file)", path, kind));
+  }
+  return to_wkt2(*srs);
+}
+
+Box2 lonlat_box(const Box2& extent, const std::string& crs_wkt, const std::string& path) {
+  if (is_local(crs_wkt) || extent.empty()) return Box2{};
+  static const std::string wgs84 = resolve_crs("EPSG:4326", "EPSG:4326");
+  return Transform(crs_wkt, wgs84, path).apply_bounds(extent, path + ": extent to lon/lat");
+}
+
+}  // namespace io_detail
+
+namespace {
+
+struct Opened {
+  GDALDatasetUniquePtr ds;
+  bool raster = false;
+};
+
+bool looks_like_csv(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext == ".csv" || ext == ".txt" || ext == ".tsv" || path.rfind("CSV:", 0) == 0;
+}
+
+Opened open_terrain(const TerrainInput& in, const std::string& path) {
+  io_detail::ensure_gdal();
+  io_detail::require_exists(path);
+  if (in.kind != "auto" && in.kind != "raster" && in.kind != "points") {
+    throw ConfigError(fmt::format("{}: kind: '{}' is not one of auto, raster, points", path, in.kind));
+  }
+  io_detail::GdalErrorCapture errors;
+  Opened o;
+  if (in.kind != "points") {
+    o.ds.reset(GDALDataset::FromHandle(
+        GDALOpenEx(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY, nullptr, nullptr, nullptr)));
+    if (o.ds) {
+      o.raster = true;
+      return o;
+    }
+    if (in.kind == "raster") {
+      throw InputError(fmt::format("{}: GDAL cannot read it as a raster{}", path, errors.suffix()));
+    }
+  }
+  // Scattered points. For CSV, name the coordinate columns (x, y, z) so that the
+  // driver builds point geometries.
+  const char* csv_xyz[] = {"X_POSSIBLE_NAMES=x,X,easting,lon,longitude",
+                           "Y_POSSIBLE_NAMES=y,Y,northing,lat,latitude", "Z_POSSIBLE_NAMES=z,Z",
+                           nullptr};
+  const char* csv_xy[] = {csv_xyz[0], csv_xyz[1], nullptr};
+  const char* const* options = looks_like_csv(path) ? (in.z_field.empty() ? csv_xyz : csv_xy) : nullptr;
+  CPLErrorReset();
+  o.ds.reset(GDALDataset::FromHandle(GDALOpenEx(path.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY,
+                                                nullptr, options, nullptr)));
+  if (!o.ds) {
+    throw InputError(fmt::format("{}: GDAL cannot read it as {}{}", path,
+                                 in.kind == "points" ? "a point vector" : "a raster or a vector",
+                                 errors.suffix()));
+  }
+  return o;
+}
+
+}  // namespace
+
+TerrainInfo inspect_terrain(const TerrainInput& in, const std::filesystem::path& base_dir) {
+  const std::string path = io_detail::resolve_path(in.path, base_dir);
+  Opened o = open_terrain(in, path);
+  return o.raster ? io_detail::inspect_raster(*o.ds, in, path)
+                  : io_detail::inspect_points(*o.ds, in, path);
+}
+
+TerrainSamples read_terrain(const TerrainInput& in, const std::filesystem::path& base_dir,
+                            const std::string& working_wkt, const std::string& on_bad_sample) {
+  if (on_bad_sample != "fail" && on_bad_sample != "skip") {
+    throw ConfigError(fmt::format("rules.on_bad_sample: '{}' is not one of fail, skip", on_bad_sample));
+  }
+  const std::string path = io_detail::resolve_path(in.path, base_dir);
+  Opened o = open_terrain(in, path);
+  return o.raster ? io_detail::read_raster(*o.ds, in, path, working_wkt, on_bad_sample)
+                  : io_detail::read_points(*o.ds, in, path, working_wkt, on_bad_sample);
+}
+
+}  // namespace tnm

@@ -1,0 +1,1 @@
+tnm_unit_test(geo SOURCES utm_test.cpp DEPS tnm_geo)
