@@ -1,0 +1,117 @@
+// build_finest_level: the construction of T_N, read top to bottom as DESIGN.md
+// section 3 lists it. Each step is its own file and works on flat arrays in the pre-id
+// space of work_points.hpp; CGAL is used by sample_heights.cpp and cdt_build.cpp only.
+#include "construct/build_finest_level.hpp"
+
+#include <cmath>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "construct/cdt_build.hpp"
+#include "construct/lake_index.hpp"
+#include "construct/lakes.hpp"
+#include "construct/network_heights.hpp"
+#include "construct/network_parts.hpp"
+#include "construct/orient.hpp"
+#include "construct/river_profile.hpp"
+#include "construct/snap.hpp"
+#include "construct/to_model.hpp"
+#include "construct/topology.hpp"
+#include "construct/work_points.hpp"
+#include "core/error.hpp"
+#include "core/timer.hpp"
+
+namespace tnm {
+namespace {
+
+void validate_terrain(const TerrainSamples& terrain) {
+  const auto& p = terrain.points;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!std::isfinite(p[i].x) || !std::isfinite(p[i].y) || !std::isfinite(p[i].z))
+      throw InputError(fmt::format("terrain: sample {} ({}, {}, {}) is not finite", i, p[i].x, p[i].y, p[i].z));
+  std::size_t b = 1;
+  while (b < p.size() && p[b].xy() == p[0].xy()) ++b;
+  std::size_t c = b + 1;
+  while (c < p.size() && orient2d_filtered(p[0].xy(), p[b].xy(), p[c].xy()) == 0) ++c;
+  if (c >= p.size())
+    throw InputError(fmt::format("terrain: {} samples, fewer than 3 of them non-collinear; nothing to triangulate",
+                                 p.size()));
+  if (terrain.grid_cols > 0 &&
+      terrain.post_index.size() != static_cast<std::size_t>(terrain.grid_cols) * terrain.grid_rows)
+    throw InputError(fmt::format("terrain: raster grid {} x {} but {} post indices", terrain.grid_cols,
+                                 terrain.grid_rows, terrain.post_index.size()));
+}
+
+// Terrain samples first (flagged, raster grid corners kPointCorner), then the network
+// vertices (flags set when the triangulation gives them a vertex of their own).
+WorkPoints initial_points(const TerrainSamples& terrain, const NetworkParts& net) {
+  WorkPoints w;
+  const std::size_t T = terrain.points.size();
+  w.first_network = static_cast<std::uint32_t>(T);
+  w.first_steiner = static_cast<std::uint32_t>(T + net.size());
+  w.xyz.reserve(T + net.size());
+  w.xyz.insert(w.xyz.end(), terrain.points.begin(), terrain.points.end());
+  w.xyz.insert(w.xyz.end(), net.xyz.begin(), net.xyz.end());
+  w.flags.assign(T, kPointTerrain);
+  w.flags.resize(T + net.size(), 0);
+  if (terrain.grid_cols > 0 && terrain.grid_rows > 0) {
+    const std::size_t cols = terrain.grid_cols, rows = terrain.grid_rows;
+    for (const std::size_t post : {std::size_t{0}, cols - 1, (rows - 1) * cols, rows * cols - 1}) {
+      const std::uint32_t i = terrain.post_index[post];
+      if (i != kNone && i < T) w.flags[i] |= kPointCorner;
+    }
+  }
+  return w;
+}
+
+}  // namespace
+
+TNModel build_finest_level(const TerrainSamples& terrain, const std::vector<NetworkData>& networks,
+                           const RulesSection& rules, const std::string& crs_wkt) {
+  Timer total, step;
+  auto lap = [&](const char* what) {
+    spdlog::debug("construct: {} {:.3f} s", what, step.seconds());
+    step.reset();
+  };
+  ConstructionReport report;
+  report.samples_read = terrain.points.size();
+  report.samples_nodata = terrain.nodata_skipped;
+  report.samples_duplicate = terrain.duplicates_skipped;
+  validate_terrain(terrain);
+
+  // 1. Heights of the networks: sampled, lake levels, vertices inside lakes.
+  NetworkParts net = gather_network_parts(networks, &report.warnings);
+  const std::vector<Lake> lakes = resolve_network_heights(net, networks, terrain.points, &report.warnings);
+  const LakeIndex lake_index(lake_rings(net, lakes));
+  flatten_vertices_in_lakes(net, lake_index, lakes);
+  lap("network heights");
+
+  // 2. Snap, 3. lakes: which terrain samples stay, and at what height.
+  WorkPoints points = initial_points(terrain, net);
+  report.samples_snapped = snap_samples(points, net, rules.snap);
+  apply_lakes_to_samples(points, lake_index, lakes, rules.lakes_drop_interior, &report);
+  lap("snap and lakes");
+
+  // 4. The constrained Delaunay triangulation.
+  const CdtResult cdt = build_cdt(points, net);
+  report.samples_duplicate += cdt.duplicates;
+  lap("cdt");
+
+  // 5. Nodes, links, bridges and vertex heights; 6. river profiles.
+  Topology topo = build_topology(net, cdt, networks, rules, points);
+  report.crossings = topo.crossings;
+  report.junctions = topo.junctions;
+  fix_river_profiles(topo, net, cdt, rules, points, &report);
+  lap("topology and rivers");
+
+  // 7. The finest level.
+  TNModel model = to_model(points, cdt, std::move(topo), crs_wkt, std::move(report));
+  lap("model");
+  spdlog::debug("construct: {} points, {} triangles, {} intersections ({} snapped) in {:.3f} s",
+                model.points.size(), model.finest().mesh.num_triangles(), cdt.intersections,
+                cdt.intersections_snapped, total.seconds());
+  return model;
+}
+
+}  // namespace tnm

@@ -1,0 +1,165 @@
+#include "construct/river_profile.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <span>
+#include <unordered_map>
+
+#include <fmt/format.h>
+
+#include "model/point_store.hpp"
+
+namespace tnm {
+namespace {
+
+// Pool-adjacent-violators: replaces h by its least-squares non-increasing fit.
+void isotonic_nonincreasing(std::span<double> h) {
+  std::vector<double> sum;
+  std::vector<std::size_t> cnt;
+  for (const double x : h) {
+    sum.push_back(x);
+    cnt.push_back(1);
+    while (sum.size() >= 2) {
+      const std::size_t b = sum.size() - 1;
+      // Merge while the earlier block's mean is below the later one's (an uphill step).
+      if (!(sum[b - 1] * static_cast<double>(cnt[b]) < sum[b] * static_cast<double>(cnt[b - 1]))) break;
+      sum[b - 1] += sum[b];
+      cnt[b - 1] += cnt[b];
+      sum.pop_back();
+      cnt.pop_back();
+    }
+  }
+  std::size_t k = 0;
+  for (std::size_t b = 0; b < sum.size(); ++b) {
+    const double mean = sum[b] / static_cast<double>(cnt[b]);
+    for (std::size_t i = 0; i < cnt[b]; ++i) h[k++] = mean;
+  }
+}
+
+}  // namespace
+
+void fix_river_profiles(const Topology& topo, const NetworkParts& net, const CdtResult& cdt,
+                        const RulesSection& rules, WorkPoints& points, ConstructionReport* report) {
+  if (rules.rivers_monotone == MonotoneRule::off) return;
+  std::vector<VertexId> bridge_vertices;
+  for (const Bridge& b : topo.bridges) bridge_vertices.push_back(b.vertex);
+  std::sort(bridge_vertices.begin(), bridge_vertices.end());
+  auto pinned = [&](VertexId v) {
+    return (points.flags[v] & kPointLake) != 0 || std::binary_search(bridge_vertices.begin(), bridge_vertices.end(), v);
+  };
+  auto& z = points.xyz;
+
+  // Each river link in flow order.
+  struct RiverLink {
+    std::uint32_t network;
+    LinkId link;
+    std::vector<VertexId> seq;
+    std::uint64_t uphill = 0;
+  };
+  std::vector<RiverLink> links;
+  for (std::uint32_t n = 0; n < topo.networks.size(); ++n) {
+    if (topo.networks[n].cls != NetworkClass::river) continue;
+    for (LinkId l = 0; l < topo.networks[n].links.size(); ++l) {
+      const std::uint32_t c = topo.link_part[n][l];
+      const auto& ch = cdt.chains[c];
+      const bool reverse = rules.rivers_flow == FlowDirection::auto_detect && !net.parts[c].closed &&
+                           z[ch.front().vertex].z < z[ch.back().vertex].z;
+      const auto chain = topo.chains[n].chain(l);
+      RiverLink rl{n, l, {chain.begin(), chain.end()}, 0};
+      if (reverse) std::reverse(rl.seq.begin(), rl.seq.end());
+      for (std::size_t i = 0; i + 1 < rl.seq.size(); ++i)
+        if (z[rl.seq[i + 1]].z > z[rl.seq[i]].z) ++rl.uphill;
+      report->river_violations += rl.uphill;
+      links.push_back(std::move(rl));
+    }
+  }
+  auto label = [&](const RiverLink& rl) {
+    return fmt::format("river {} feature {}", topo.networks[rl.network].name,
+                       topo.networks[rl.network].links[rl.link].feature);
+  };
+  if (rules.rivers_monotone == MonotoneRule::report) {
+    for (const RiverLink& rl : links)
+      if (rl.uphill) report->warnings.push_back(fmt::format("{}: {} uphill steps (not fixed)", label(rl), rl.uphill));
+    return;
+  }
+
+  std::unordered_map<VertexId, double> original, fitted;
+  std::vector<VertexId> frozen;  // vertices of spans that cannot be made monotone
+  std::vector<double> h;
+  for (const RiverLink& rl : links) {
+    const std::size_t m = rl.seq.size();
+    h.resize(m);
+    for (std::size_t i = 0; i < m; ++i) {
+      h[i] = z[rl.seq[i]].z;
+      original.emplace(rl.seq[i], h[i]);
+    }
+    if (rl.uphill) {
+      // Spans between pins: [lo, hi) free vertices bounded above by the pin before
+      // (or +inf) and below by the pin after (or -inf).
+      std::size_t i = 0;
+      while (i < m) {
+        if (pinned(rl.seq[i])) { ++i; continue; }
+        std::size_t j = i;
+        while (j < m && !pinned(rl.seq[j])) ++j;
+        const double upper = i > 0 ? h[i - 1] : std::numeric_limits<double>::infinity();
+        const double lower = j < m ? h[j] : -std::numeric_limits<double>::infinity();
+        if (upper < lower) {
+          report->warnings.push_back(fmt::format("{}: rises from {:.3f} to {:.3f} m between fixed heights "
+                                                 "(lake or bridge), left as is", label(rl), upper, lower));
+          for (std::size_t k = i; k < j; ++k) frozen.push_back(rl.seq[k]);
+        } else {
+          isotonic_nonincreasing(std::span<double>(h.data() + i, j - i));
+          for (std::size_t k = i; k < j; ++k) h[k] = std::clamp(h[k], lower, upper);
+        }
+        i = j;
+      }
+      for (std::size_t k = 0; k + 1 < m; ++k)
+        if (pinned(rl.seq[k]) && pinned(rl.seq[k + 1]) && h[k] < h[k + 1])
+          report->warnings.push_back(fmt::format("{}: rises from {:.3f} to {:.3f} m between fixed heights "
+                                                 "(lake or bridge), left as is", label(rl), h[k], h[k + 1]));
+    }
+    for (std::size_t k = 0; k < m; ++k) {
+      auto [it, fresh] = fitted.emplace(rl.seq[k], h[k]);
+      if (!fresh) it->second = std::min(it->second, h[k]);
+    }
+  }
+  std::sort(frozen.begin(), frozen.end());
+  auto is_frozen = [&](VertexId v) { return std::binary_search(frozen.begin(), frozen.end(), v); };
+  for (const RiverLink& rl : links)
+    for (const VertexId v : rl.seq)
+      if (!pinned(v) && !is_frozen(v)) z[v].z = fitted.at(v);
+
+  // Shared vertices may now step up into another link: running minima downstream.
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (const RiverLink& rl : links)
+      for (std::size_t i = 1; i < rl.seq.size(); ++i) {
+        const VertexId v = rl.seq[i];
+        if (z[v].z > z[rl.seq[i - 1]].z && !pinned(v) && !is_frozen(v)) {
+          z[v].z = z[rl.seq[i - 1]].z;
+          changed = true;
+        }
+      }
+  }
+
+  std::vector<VertexId> touched;
+  touched.reserve(original.size());
+  for (const auto& [v, z0] : original) touched.push_back(v);
+  std::sort(touched.begin(), touched.end());  // unordered_map order must not leak into results
+  for (const VertexId v : touched) {
+    const double d = std::abs(z[v].z - original.at(v));
+    if (d > 0) {
+      ++report->river_fixed;
+      report->river_max_change = std::max(report->river_max_change, d);
+    }
+  }
+  for (const RiverLink& rl : links) {
+    if (!rl.uphill) continue;
+    double worst = 0;
+    for (const VertexId v : rl.seq) worst = std::max(worst, std::abs(z[v].z - original.at(v)));
+    report->warnings.push_back(fmt::format("{}: {} uphill steps, max change {:.3f} m", label(rl), rl.uphill, worst));
+  }
+}
+
+}  // namespace tnm

@@ -1,0 +1,29 @@
+#pragma once
+// River profiles (DESIGN.md section 3, step 3): heights along every river link must be
+// non-increasing downstream.
+//
+// Least-squares isotonic regression (pool-adjacent-violators, Ayer et al. 1955; Barlow
+// et al. 1972) along each link in flow order, with lake and bridge vertices pinned:
+// between two pins the fit is clamped to the pins' range, which is the exact
+// constrained least-squares solution; a span whose pins themselves rise is reported
+// and left. Vertices shared by several river links take the lowest of their fits, then
+// running minima are applied downstream until every link is non-increasing (values
+// only go down, so this terminates). Guarantee: with monotone: fix every river link is
+// non-increasing downstream except across reported pinned spans.
+#include "config/job_config.hpp"
+#include "construct/cdt_build.hpp"
+#include "construct/network_parts.hpp"
+#include "construct/topology.hpp"
+#include "construct/work_points.hpp"
+#include "model/tn_model.hpp"
+
+namespace tnm {
+
+// Flow: rules.rivers_flow digitized = part order; auto_detect = per part, downstream
+// towards its lower end. Counts uphill steps into report->river_violations (unless
+// monotone is off); with fix changes points z and fills river_fixed, river_max_change
+// and one warning per link fixed.
+void fix_river_profiles(const Topology& topo, const NetworkParts& net, const CdtResult& cdt,
+                        const RulesSection& rules, WorkPoints& points, ConstructionReport* report);
+
+}  // namespace tnm
