@@ -8,6 +8,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -120,8 +121,8 @@ std::optional<long long> parse_integer(std::string_view s) {
 // KB/MB/GB/TB are powers of 1000, KiB/MiB/GiB/TiB powers of 1024.
 std::optional<std::uint64_t> parse_size(std::string_view text) {
   std::string s = trim(text);
+  // The number may have an exponent ("1e9"); no unit starts with 'e', so this split is safe.
   std::size_t split = s.find_first_not_of("+-0123456789.eE");
-  // An 'e' that starts the unit ("1e") is not part of the number; sizes have no E unit.
   std::string number = trim(s.substr(0, split));
   std::string unit = split == std::string::npos ? std::string() : trim(s.substr(split));
   std::transform(unit.begin(), unit.end(), unit.begin(), [](unsigned char c) { return std::tolower(c); });
