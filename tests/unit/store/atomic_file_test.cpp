@@ -76,9 +76,15 @@ TEST_F(AtomicFile, ReadOnlyDirectoryKeepsTheOldFile) {
   const fs::path p = dir_ / "tile.tnt";
   write_file_atomic(p, "old");
   ASSERT_EQ(::chmod(dir_.c_str(), 0555), 0);
-  if (::geteuid() == 0) GTEST_SKIP() << "running as root: directory permissions are not enforced";
+  // Root ignores directory permissions: run the write as "nobody" when we are root
+  // (the real uid stays 0, so seteuid(0) restores it), else skip.
+  const bool as_root = ::geteuid() == 0;
+  if (as_root && ::seteuid(65534) != 0) GTEST_SKIP() << "running as root and cannot drop to uid 65534";
   const std::string msg = error_of([&] { write_file_atomic(p, "new"); });
-  EXPECT_THAT(msg, HasSubstr(p.string() + ": cannot write ("));
+  if (as_root) {
+    ASSERT_EQ(::seteuid(0), 0);
+  }
+  EXPECT_THAT(msg, HasSubstr(p.string() + ": cannot write (create " + p.string() + ".tmp."));
   EXPECT_THAT(msg, HasSubstr("Permission denied"));
   EXPECT_EQ(read_file(p), "old");
   EXPECT_THAT(temp_files(), ::testing::IsEmpty());

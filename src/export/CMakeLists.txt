@@ -1,0 +1,5 @@
+# Exports of one level to files users open: PLY, OBJ, GeoPackage. GDAL only here (PRIVATE).
+tnm_module(export
+  SOURCES level_surface.cpp output_file.cpp network_selection.cpp export_ply.cpp export_obj.cpp export_gpkg.cpp
+  PUBLIC_DEPS tnm_model
+  PRIVATE_DEPS GDAL::GDAL)

@@ -1,0 +1,382 @@
+// export_gpkg: one level of a TNModel as a GeoPackage through GDAL's GPKG driver.
+//
+// Layers: "terrain" (Polygon Z, one feature per triangle), one LineString Z layer per
+// network (its links' chains at the level), "nodes" (Point Z) and "bridges" (Point Z).
+// The file is written under a temporary name in the same directory and renamed over
+// the target only when GDAL has closed it without error; each layer is written in one
+// transaction (SQLite commits per statement otherwise, which is 100x slower).
+#include <gdal_priv.h>
+#include <ogrsf_frmts.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <climits>
+#include <cstdlib>
+#include <mutex>
+#include <set>
+
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "export/exporters.hpp"
+#include "export/level_surface.hpp"
+#include "export/network_selection.hpp"
+
+namespace tnm {
+namespace {
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+// GDAL reports through a per-thread handler stack: warnings go to our log, errors are
+// picked up with CPLGetLastErrorMsg() and thrown.
+void CPL_STDCALL log_gdal_message(CPLErr level, CPLErrorNum, const char* msg) {
+  if (level == CE_Warning)
+    spdlog::warn("gdal: {}", msg);
+  else
+    spdlog::debug("gdal: {}", msg);
+}
+struct GdalHandlerScope {
+  GdalHandlerScope() { CPLPushErrorHandler(log_gdal_message); }
+  ~GdalHandlerScope() { CPLPopErrorHandler(); }
+};
+
+// A 32-bit integer field value, NULL for kNone. Ids of one tile stay far below 2^31;
+// one that does not would be silently clamped by OGR, so it is refused instead.
+void set_id(OGRFeature& f, int field, std::uint32_t v) {
+  if (v == kNone) {
+    f.SetFieldNull(field);
+    return;
+  }
+  if (v > static_cast<std::uint32_t>(INT_MAX))
+    throw RuntimeError("export gpkg: id " + std::to_string(v) + " of field " +
+                       f.GetDefnRef()->GetFieldDefn(field)->GetNameRef() +
+                       " does not fit a 32-bit integer field");
+  f.SetField(field, static_cast<int>(v));
+}
+
+class GpkgWriter {
+ public:
+  GpkgWriter(const std::filesystem::path& out, const std::string& crs_wkt)
+      : out_(out), tmp_(out.string() + ".tmp." + std::to_string(::getpid()) + ".gpkg") {
+    static std::once_flag registered;
+    std::call_once(registered, [] { GDALAllRegister(); });
+    GDALDriver* driver = GetGDALDriverManager()->GetDriverByName("GPKG");
+    if (!driver) throw RuntimeError(out_.string() + ": GDAL has no GPKG driver");
+    if (!crs_wkt.empty()) {
+      srs_ = std::make_unique<OGRSpatialReference>();
+      if (srs_->importFromWkt(crs_wkt.c_str()) != OGRERR_NONE)
+        throw RuntimeError(out_.string() + ": GDAL cannot parse the model's CRS (" + crs_wkt.substr(0, 80) +
+                           "...)");
+      srs_->SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+    } else {
+      spdlog::warn("export {}: the model has no CRS; layers are written without one", out_.string());
+    }
+    remove_temp();
+    CPLErrorReset();
+    ds_ = driver->Create(tmp_.c_str(), 0, 0, 0, GDT_Unknown, nullptr);
+    if (!ds_) fail("cannot create " + tmp_);
+  }
+
+  ~GpkgWriter() {
+    if (ds_) GDALClose(ds_);
+    if (!committed_) remove_temp();
+  }
+
+  OGRLayer* create_layer(const std::string& name, OGRwkbGeometryType type,
+                         const std::vector<std::pair<std::string, OGRFieldType>>& fields) {
+    CPLErrorReset();
+    OGRLayer* layer = ds_->CreateLayer(name.c_str(), srs_.get(), type, nullptr);
+    if (!layer) fail("cannot create layer " + name);
+    for (const auto& [fname, ftype] : fields) {
+      OGRFieldDefn defn(fname.c_str(), ftype);
+      if (layer->CreateField(&defn) != OGRERR_NONE)
+        fail("cannot create field " + fname + " of layer " + name);
+    }
+    return layer;
+  }
+
+  void begin(const std::string& layer) {
+    if (ds_->StartTransaction() != OGRERR_NONE) fail("cannot start a transaction for layer " + layer);
+  }
+  void end(const std::string& layer) {
+    if (ds_->CommitTransaction() != OGRERR_NONE) fail("cannot commit layer " + layer);
+  }
+  void insert(OGRLayer* layer, OGRFeature& f) {
+    f.SetFID(OGRNullFID);
+    if (layer->CreateFeature(&f) != OGRERR_NONE)
+      fail("cannot write a feature of layer " + std::string(layer->GetName()));
+  }
+
+  void commit() {
+    CPLErrorReset();
+    GDALDataset* ds = ds_;
+    ds_ = nullptr;
+    GDALClose(ds);  // returns void in GDAL 3.6; a failed flush shows as the last error
+    if (CPLGetLastErrorType() == CE_Failure) fail("cannot finish " + tmp_);
+    std::error_code ec;
+    std::filesystem::rename(tmp_, out_, ec);
+    if (ec) fail("cannot rename " + tmp_ + " (" + ec.message() + ")");
+    committed_ = true;
+  }
+
+  [[noreturn]] void fail(const std::string& what) const {
+    const std::string gdal = CPLGetLastErrorMsg();
+    throw RuntimeError(out_.string() + ": " + what + (gdal.empty() ? "" : " (" + gdal + ")"));
+  }
+
+ private:
+  void remove_temp() const {
+    for (const char* suffix : {"", "-journal", "-wal", "-shm"}) std::remove((tmp_ + suffix).c_str());
+  }
+
+  std::filesystem::path out_;
+  std::string tmp_;
+  std::unique_ptr<OGRSpatialReference> srs_;
+  GDALDataset* ds_ = nullptr;
+  bool committed_ = false;
+};
+
+void write_terrain(GpkgWriter& w, const LevelSurface& s) {
+  OGRLayer* layer =
+      w.create_layer("terrain", wkbPolygon25D, {{"level", OFTInteger}, {"triangle", OFTInteger}});
+  w.begin("terrain");
+  OGRFeature f(layer->GetLayerDefn());
+  f.SetField(0, s.level);
+  for (std::size_t t = 0; t < s.triangles.size(); ++t) {
+    auto ring = std::make_unique<OGRLinearRing>();
+    ring->setNumPoints(4);
+    for (int i = 0; i < 4; ++i) {
+      const Vec3& v = s.vertices[s.triangles[t][i % 3]];
+      ring->setPoint(i, v.x, v.y, v.z);
+    }
+    auto poly = std::make_unique<OGRPolygon>();
+    poly->addRingDirectly(ring.release());
+    f.SetGeometryDirectly(poly.release());
+    f.SetField(1, static_cast<int>(t));
+    w.insert(layer, f);
+  }
+  w.end("terrain");
+}
+
+// Column names of a network layer: the fixed ones, then the input fields, renamed with
+// a suffix where they would clash (SQLite compares column names case-insensitively,
+// and "fid"/"geom" are the GeoPackage's own columns).
+std::vector<std::string> network_column_names(const CurveNetwork& net) {
+  std::set<std::string> used = {"fid", "geom", "link_id", "from_node", "to_node", "feature", "part"};
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < net.fields.size(); ++i) {
+    const std::string base = net.fields[i].name.empty() ? "field_" + std::to_string(i) : net.fields[i].name;
+    std::string name = base;
+    for (int k = 2; used.count(lower(name)); ++k) name = base + "_" + std::to_string(k);
+    if (name != net.fields[i].name)
+      spdlog::warn("export gpkg: network {}: input field '{}' written as '{}'", net.name, net.fields[i].name,
+                   name);
+    used.insert(lower(name));
+    out.push_back(name);
+  }
+  return out;
+}
+
+// Sets an input attribute (kept as text in Link::values) with its field's type; an
+// empty value is NULL. Returns false (and leaves NULL) for a number that does not parse.
+bool set_attribute(OGRFeature& f, int field, Field::Type type, const std::string& value) {
+  if (value.empty()) {
+    f.SetFieldNull(field);
+    return true;
+  }
+  const char* b = value.data();
+  const char* e = b + value.size();
+  switch (type) {
+    case Field::Type::string:
+      f.SetField(field, value.c_str());
+      return true;
+    case Field::Type::integer: {
+      std::int64_t v = 0;
+      const auto r = std::from_chars(b, e, v);
+      if (r.ec != std::errc() || r.ptr != e) break;
+      f.SetField(field, static_cast<GIntBig>(v));
+      return true;
+    }
+    case Field::Type::real: {
+      double v = 0;
+      const auto r = std::from_chars(b, e, v);
+      if (r.ec != std::errc() || r.ptr != e) break;
+      f.SetField(field, v);
+      return true;
+    }
+  }
+  f.SetFieldNull(field);
+  return false;
+}
+
+double node_z(const TNModel& m, const Node& n) { return n.has_own_z ? n.own_z : m.points[n.vertex].z; }
+
+void write_network(GpkgWriter& w, const TNModel& m, std::size_t level, std::size_t n) {
+  const CurveNetwork& net = m.networks[n];
+  const LinkChains& chains = m.levels[level].chains[n];
+  std::vector<std::pair<std::string, OGRFieldType>> fields = {{"link_id", OFTInteger},
+                                                              {"from_node", OFTInteger},
+                                                              {"to_node", OFTInteger},
+                                                              {"feature", OFTInteger64},
+                                                              {"part", OFTInteger}};
+  const auto names = network_column_names(net);
+  for (std::size_t i = 0; i < net.fields.size(); ++i) {
+    const Field::Type t = net.fields[i].type;
+    fields.push_back({names[i], t == Field::Type::integer ? OFTInteger64
+                                : t == Field::Type::real  ? OFTReal
+                                                          : OFTString});
+  }
+  OGRLayer* layer = w.create_layer(net.name, wkbLineString25D, fields);
+  w.begin(net.name);
+  OGRFeature f(layer->GetLayerDefn());
+  std::vector<std::size_t> bad(net.fields.size(), 0);
+  for (std::size_t l = 0; l < net.links.size(); ++l) {
+    const Link& link = net.links[l];
+    set_id(f, 0, link.id);
+    set_id(f, 1, link.from);
+    set_id(f, 2, link.to);
+    f.SetField(3, static_cast<GIntBig>(link.feature));
+    set_id(f, 4, link.part);
+    for (std::size_t i = 0; i < net.fields.size(); ++i) {
+      const int field = static_cast<int>(5 + i);
+      if (i >= link.values.size())
+        f.SetFieldNull(field);
+      else if (!set_attribute(f, field, net.fields[i].type, link.values[i]))
+        ++bad[i];
+    }
+    const auto chain = chains.chain(static_cast<LinkId>(l));
+    if (chain.size() >= 2) {
+      auto line = std::make_unique<OGRLineString>();
+      line->setNumPoints(static_cast<int>(chain.size()));
+      for (std::size_t i = 0; i < chain.size(); ++i) {
+        const Vec3& p = m.points[chain[i]];
+        line->setPoint(static_cast<int>(i), p.x, p.y, p.z);
+      }
+      // A chain ends at its nodes; a node with its own z (a bridge deck) lifts the line.
+      const auto end_z = [&](NodeId node, int i) {
+        if (node != kNone && node < net.nodes.size() && net.nodes[node].has_own_z)
+          line->setZ(i, net.nodes[node].own_z);
+      };
+      end_z(link.from, 0);
+      end_z(link.to, static_cast<int>(chain.size()) - 1);
+      f.SetGeometryDirectly(line.release());
+    } else {
+      f.SetGeometryDirectly(nullptr);
+    }
+    w.insert(layer, f);
+  }
+  w.end(net.name);
+  for (std::size_t i = 0; i < bad.size(); ++i)
+    if (bad[i])
+      spdlog::warn("export gpkg: network {} field {}: {} values are not {} numbers, written as NULL",
+                   net.name, net.fields[i].name, bad[i],
+                   net.fields[i].type == Field::Type::integer ? "integer" : "real");
+}
+
+void write_nodes(GpkgWriter& w, const TNModel& m, const std::vector<std::size_t>& nets) {
+  OGRLayer* layer = w.create_layer(
+      "nodes", wkbPoint25D,
+      {{"network", OFTString}, {"node_id", OFTInteger}, {"kind", OFTString}, {"own_z", OFTReal}});
+  w.begin("nodes");
+  OGRFeature f(layer->GetLayerDefn());
+  for (std::size_t n : nets) {
+    const CurveNetwork& net = m.networks[n];
+    f.SetField(0, net.name.c_str());
+    for (const Node& node : net.nodes) {
+      set_id(f, 1, node.id);
+      f.SetField(2, to_string(node.kind));
+      if (node.has_own_z)
+        f.SetField(3, node.own_z);
+      else
+        f.SetFieldNull(3);
+      if (node.vertex != kNone) {
+        const Vec3& p = m.points[node.vertex];
+        f.SetGeometryDirectly(new OGRPoint(p.x, p.y, node_z(m, node)));
+      } else {
+        f.SetGeometryDirectly(nullptr);
+      }
+      w.insert(layer, f);
+    }
+  }
+  w.end("nodes");
+}
+
+void write_bridges(GpkgWriter& w, const TNModel& m, const std::vector<std::size_t>& nets) {
+  OGRLayer* layer = w.create_layer("bridges", wkbPoint25D,
+                                   {{"upper_network", OFTString},
+                                    {"upper_node", OFTInteger},
+                                    {"lower_network", OFTString},
+                                    {"lower_node", OFTInteger},
+                                    {"deck_z", OFTReal},
+                                    {"water_z", OFTReal}});
+  const auto selected = [&](std::uint32_t n) { return std::find(nets.begin(), nets.end(), n) != nets.end(); };
+  const auto set_network = [&](OGRFeature& f, int field, std::uint32_t n) {
+    if (n < m.networks.size())
+      f.SetField(field, m.networks[n].name.c_str());
+    else
+      f.SetFieldNull(field);
+  };
+  w.begin("bridges");
+  OGRFeature f(layer->GetLayerDefn());
+  for (const Bridge& b : m.bridges) {
+    if (!selected(b.upper_network) && !selected(b.lower_network)) continue;
+    set_network(f, 0, b.upper_network);
+    set_id(f, 1, b.upper_node);
+    set_network(f, 2, b.lower_network);
+    set_id(f, 3, b.lower_node);
+    f.SetField(4, b.deck_z);
+    f.SetField(5, b.water_z);
+    // The point is the deck: the bridge vertex's position at the upper network's z.
+    if (b.vertex != kNone) {
+      const Vec3& p = m.points[b.vertex];
+      f.SetGeometryDirectly(new OGRPoint(p.x, p.y, b.deck_z));
+    } else {
+      f.SetGeometryDirectly(nullptr);
+    }
+    w.insert(layer, f);
+  }
+  w.end("bridges");
+}
+
+// Layer names are SQLite table names: unique case-insensitively, and not the fixed
+// layers' or the GeoPackage's own ("gpkg_*", "rtree_*").
+void check_layer_names(const TNModel& m, const std::vector<std::size_t>& nets) {
+  std::set<std::string> used = {"terrain", "nodes", "bridges"};
+  for (std::size_t n : nets) {
+    const std::string& name = m.networks[n].name;
+    const std::string l = lower(name);
+    if (name.empty() || l.rfind("gpkg_", 0) == 0 || l.rfind("rtree_", 0) == 0 || l.rfind("sqlite_", 0) == 0 ||
+        !used.insert(l).second)
+      throw ConfigError(
+          "export gpkg: network name '" + name +
+          "' cannot be a layer name (empty, reserved, or clashes with another layer: terrain, nodes, "
+          "bridges and the network names must differ ignoring case)");
+  }
+}
+
+}  // namespace
+
+void export_gpkg(const TNModel& model, const ExportOptions& opt, const std::filesystem::path& out) {
+  check_export_level(model, opt.level);
+  const std::vector<std::size_t> nets = select_networks(model, opt.networks);
+  check_layer_names(model, nets);
+  if (model.levels[opt.level].chains.size() != model.networks.size())
+    throw RuntimeError("export: level " + std::to_string(opt.level) + " has " +
+                       std::to_string(model.levels[opt.level].chains.size()) + " chain sets for " +
+                       std::to_string(model.networks.size()) + " networks");
+  const LevelSurface surface = level_surface(model, opt.level);
+
+  GdalHandlerScope handler;
+  GpkgWriter w(out, model.crs_wkt);
+  write_terrain(w, surface);
+  for (std::size_t n : nets) write_network(w, model, opt.level, n);
+  write_nodes(w, model, nets);
+  write_bridges(w, model, nets);
+  w.commit();
+}
+
+}  // namespace tnm
