@@ -67,6 +67,12 @@ OGRSpatialReference parse_srs(const std::string& wkt, const std::string& what) {
   return srs;
 }
 
+bool has_crs(const OGRSpatialReference* srs) {
+  if (srs == nullptr || srs->IsEmpty()) return false;
+  const char* name = srs->GetName();
+  return !(name && EQUALN(name, "Undefined ", 10) && srs->GetAuthorityName(nullptr) == nullptr);
+}
+
 std::string to_wkt2(const OGRSpatialReference& srs) {
   char* out = nullptr;
   const char* options[] = {"FORMAT=WKT2_2019", nullptr};

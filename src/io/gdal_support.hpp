@@ -36,6 +36,11 @@ void require_exists(const std::string& path);
 // Parses a CRS given as WKT (or anything SetFromUserInput takes) into an SRS with
 // traditional GIS axis order. Throws InputError naming `what` if it cannot.
 OGRSpatialReference parse_srs(const std::string& wkt, const std::string& what);
+// Whether a dataset or layer SRS is a real CRS: not null, not empty and not one of
+// GeoPackage's placeholders for "none" (srs_id 0 / -1: "Undefined geographic SRS",
+// "Undefined Cartesian SRS").
+bool has_crs(const OGRSpatialReference* srs);
+
 // WKT2_2019 of an SRS.
 std::string to_wkt2(const OGRSpatialReference& srs);
 

@@ -15,7 +15,7 @@ namespace io_detail {
 std::string terrain_crs(const OGRSpatialReference* srs, const TerrainInput& in,
                         const std::string& path, const char* kind) {
   if (!in.crs.empty()) return resolve_crs(in.crs, path + ": crs");
-  if (srs == nullptr || srs->IsEmpty()) {
+  if (!has_crs(srs)) {
     throw InputError(fmt::format(
         "{}: {} has no CRS (set terrain[i].crs or a georeferenced file)", path, kind));
   }

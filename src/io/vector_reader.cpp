@@ -407,7 +407,7 @@ VectorLayer read_network(const NetworkInput& in, const std::filesystem::path& ba
   std::string src_wkt;
   if (!in.crs.empty()) {
     src_wkt = resolve_crs(in.crs, fmt::format("networks[{}].crs", in.name));
-  } else if (const OGRSpatialReference* srs = layer->GetSpatialRef(); srs && !srs->IsEmpty()) {
+  } else if (const OGRSpatialReference* srs = layer->GetSpatialRef(); io_detail::has_crs(srs)) {
     src_wkt = io_detail::to_wkt2(*srs);
   } else {
     throw InputError(fmt::format("{}: layer has no CRS (set networks[{}].crs)", where, in.name));

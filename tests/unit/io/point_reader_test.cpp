@@ -1,0 +1,149 @@
+#include <cmath>
+#include <fstream>
+#include <iostream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <ogr_core.h>
+
+#include "core/error.hpp"
+#include "core/timer.hpp"
+#include "io/convex_hull.hpp"
+#include "io/crs.hpp"
+#include "io/readers.hpp"
+#include "model/predicates.hpp"
+#include "gdal_fixtures.hpp"
+
+namespace tnm {
+namespace {
+
+using testing::HasSubstr;
+
+template <class F>
+void expect_input_error(F&& f, const std::vector<std::string>& parts) {
+  try {
+    f();
+    ADD_FAILURE() << "expected InputError";
+  } catch (const InputError& e) {
+    for (const auto& p : parts) EXPECT_THAT(e.what(), HasSubstr(p));
+  }
+}
+
+const std::string& lidar_crs() {
+  static const std::string w =
+      inspect_terrain(test::terrain(test::shared("cgal_b9_lidar.gpkg"), "points"), {}).crs_wkt;
+  return w;
+}
+
+void expect_hull_contains_all(const TerrainSamples& s) {
+  ASSERT_GE(s.domain.size(), 3u);
+  EXPECT_GT(io_detail::signed_area2(s.domain), 0.0);
+  for (const Vec3& p : s.points)
+    for (std::size_t i = 0; i < s.domain.size(); ++i)
+      ASSERT_GE(orient2d(s.domain[i], s.domain[(i + 1) % s.domain.size()], p.xy()), 0);
+}
+
+TEST(PointReader, LidarGeoPackage) {
+  const TerrainInput in = test::terrain(test::shared("cgal_b9_lidar.gpkg"), "points");
+  const TerrainInfo info = inspect_terrain(in, {});
+  EXPECT_FALSE(info.is_raster);
+  EXPECT_EQ(info.count, 22300u);
+  EXPECT_TRUE(is_local(info.crs_wkt));
+  EXPECT_TRUE(info.lonlat.empty());
+  EXPECT_NEAR(info.extent.min_x, 596648.0625, 1e-6);
+  EXPECT_NEAR(info.extent.max_y, 243731.984375, 1e-6);
+
+  Timer t;
+  const TerrainSamples s = read_terrain(in, {}, info.crs_wkt, "skip");
+  std::cout << "[ time ] cgal_b9_lidar.gpkg:points (22,300 PointZ): " << t.seconds() << " s\n";
+  EXPECT_EQ(s.points.size(), 22299u);
+  EXPECT_EQ(s.duplicates_skipped, 1u);
+  EXPECT_EQ(s.grid_cols, 0);
+  EXPECT_TRUE(s.post_index.empty());
+  // The duplicated x,y keeps the first z in file order (README: 83.35 and 75.78).
+  int found = 0;
+  for (const Vec3& p : s.points)
+    if (p.x == 596663.0 && p.y == 243703.90625) {
+      ++found;
+      EXPECT_NEAR(p.z, 83.35, 0.01);
+    }
+  EXPECT_EQ(found, 1);
+  expect_hull_contains_all(s);
+}
+
+TEST(PointReader, LidarCsvMatchesGeoPackage) {
+  TerrainInput in = test::terrain(test::shared("cgal_b9_lidar.csv"));
+  expect_input_error([&] { inspect_terrain(in, {}); }, {"cgal_b9_lidar.csv", "has no CRS"});
+  in.crs = lidar_crs();
+  const TerrainInfo info = inspect_terrain(in, {});
+  EXPECT_EQ(info.count, 22300u);
+  Timer t;
+  const TerrainSamples csv = read_terrain(in, {}, lidar_crs(), "skip");
+  std::cout << "[ time ] cgal_b9_lidar.csv (22,300 rows): " << t.seconds() << " s\n";
+  const TerrainSamples gpkg =
+      read_terrain(test::terrain(test::shared("cgal_b9_lidar.gpkg"), "points"), {}, lidar_crs(), "skip");
+  ASSERT_EQ(csv.points.size(), 22299u);
+  EXPECT_EQ(csv.duplicates_skipped, 1u);
+  ASSERT_EQ(csv.points.size(), gpkg.points.size());
+  // File order is kept; the CSV prints 6 decimals.
+  EXPECT_EQ(csv.points[0].x, 596732.4375);
+  EXPECT_EQ(csv.points[0].y, 243629.125);
+  for (std::size_t i = 0; i < csv.points.size(); ++i) {
+    ASSERT_NEAR(csv.points[i].x, gpkg.points[i].x, 1e-6) << i;
+    ASSERT_NEAR(csv.points[i].y, gpkg.points[i].y, 1e-6) << i;
+    ASSERT_NEAR(csv.points[i].z, gpkg.points[i].z, 1e-6) << i;
+  }
+  expect_hull_contains_all(csv);
+}
+
+TEST(PointReader, GroundLayerAndMissingLayer) {
+  const TerrainSamples g = read_terrain(test::terrain(test::shared("cgal_b9_lidar.gpkg"), "ground"), {},
+                                        lidar_crs(), "skip");
+  EXPECT_EQ(g.points.size() + g.duplicates_skipped, 1567u);
+  expect_input_error(
+      [&] { read_terrain(test::terrain(test::shared("cgal_b9_lidar.gpkg"), "roofs"), {}, lidar_crs(), "skip"); },
+      {"cgal_b9_lidar.gpkg: layer 'roofs' not found (layers: ", "points", "ground"});
+}
+
+TEST(PointReader, CsvWithZField_NaN_AndReprojection) {
+  test::TempDir dir;
+  {
+    std::ofstream f(dir.file("pts.csv"));
+    f << "x,y,elev\n-105.0,45.0,100\n-104.9,45.0,101\n-105.0,45.1,nan\n-104.9,45.1,103\n-105.0,45.0,99\n";
+  }
+  TerrainInput in = test::terrain(dir.file("pts.csv"), "", [](TerrainInput& t) {
+    t.z_field = "elev";
+    t.crs = "EPSG:4326";
+  });
+  const std::string utm = resolve_crs("EPSG:32613", "crs");
+  const TerrainSamples s = read_terrain(in, {}, utm, "skip");
+  ASSERT_EQ(s.points.size(), 3u);
+  EXPECT_EQ(s.invalid_skipped, 1u);
+  EXPECT_EQ(s.duplicates_skipped, 1u);
+  EXPECT_NEAR(s.points[0].x, 500000.0, 1e-6);
+  EXPECT_EQ(s.points[0].z, 100.0);
+  EXPECT_EQ(s.points[2].z, 103.0);
+  EXPECT_EQ(s.domain.size(), 3u);
+  expect_input_error([&] { read_terrain(in, {}, utm, "fail"); }, {"pts.csv", "fid 3", "invalid height"});
+  in.z_field = "height";
+  expect_input_error([&] { read_terrain(in, {}, utm, "skip"); }, {"z_field 'height' not found", "elev"});
+}
+
+TEST(PointReader, PointsWithoutZNeedAZField) {
+  test::TempDir dir;
+  test::write_layer(dir.file("flat.gpkg"), "pts", test::epsg_wkt(32613), wkbPoint, {},
+                    {{"POINT (0 0)", {}}, {"POINT (1 0)", {}}, {"POINT (0 1)", {}}});
+  expect_input_error([&] { read_terrain(test::terrain(dir.file("flat.gpkg")), {}, resolve_crs("EPSG:32613", "c"), "skip"); },
+                     {"flat.gpkg:pts fid 1", "no Z"});
+}
+
+TEST(PointReader, CollinearPointsSpanNoArea) {
+  test::TempDir dir;
+  test::write_layer(dir.file("line.gpkg"), "pts", test::epsg_wkt(32613), wkbPoint25D, {},
+                    {{"POINT Z (0 0 1)", {}}, {"POINT Z (1 1 1)", {}}, {"POINT Z (2 2 1)", {}}});
+  expect_input_error([&] { read_terrain(test::terrain(dir.file("line.gpkg")), {}, resolve_crs("EPSG:32613", "c"), "skip"); },
+                     {"line.gpkg:pts", "span no area"});
+}
+
+}  // namespace
+}  // namespace tnm
