@@ -1,9 +1,9 @@
 #include "io/crs.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <limits>
-
-#include <fmt/format.h>
 
 #include "core/error.hpp"
 #include "io/gdal_support.hpp"
@@ -20,9 +20,8 @@ std::string resolve_crs(const std::string& spec, const std::string& what) {
     GdalErrorCapture errors;
     const char* options[] = {"ALLOW_NETWORK_ACCESS=NO", nullptr};
     if (spec.empty() || srs.SetFromUserInput(spec.c_str(), options) != OGRERR_NONE) {
-      throw ConfigError(fmt::format(
-          "{}: cannot resolve CRS '{}' (expected EPSG:n, WKT or a PROJ string){}", what, spec,
-          errors.suffix()));
+      throw ConfigError(fmt::format("{}: cannot resolve CRS '{}' (expected EPSG:n, WKT or a PROJ string){}",
+                                    what, spec, errors.suffix()));
     }
   }
   try {
@@ -32,9 +31,7 @@ std::string resolve_crs(const std::string& spec, const std::string& what) {
   }
 }
 
-bool is_geographic(const std::string& wkt) {
-  return parse_srs(wkt, "CRS").IsGeographic() != 0;
-}
+bool is_geographic(const std::string& wkt) { return parse_srs(wkt, "CRS").IsGeographic() != 0; }
 
 bool is_local(const std::string& wkt) {
   const OGRSpatialReference srs = parse_srs(wkt, "CRS");
@@ -88,16 +85,16 @@ Transform::Transform(const std::string& src_wkt, const std::string& dst_wkt, con
     return n;
   };
   if (src.IsLocal() || dst.IsLocal()) {
-    throw InputError(fmt::format(
-        "{}: cannot reproject from '{}' to '{}': a local engineering CRS has no datum and "
-        "cannot be reprojected; set crs: to the same CRS as the input",
-        who, name(src), name(dst)));
+    throw InputError(
+        fmt::format("{}: cannot reproject from '{}' to '{}': a local engineering CRS has no datum and "
+                    "cannot be reprojected; set crs: to the same CRS as the input",
+                    who, name(src), name(dst)));
   }
   GdalErrorCapture errors;
   std::unique_ptr<OGRCoordinateTransformation> ct(OGRCreateCoordinateTransformation(&src, &dst));
   if (!ct) {
-    throw InputError(fmt::format("{}: no coordinate operation from '{}' to '{}'{}", who, name(src),
-                                 name(dst), errors.suffix()));
+    throw InputError(fmt::format("{}: no coordinate operation from '{}' to '{}'{}", who, name(src), name(dst),
+                                 errors.suffix()));
   }
   impl_ = std::make_unique<Impl>(Impl{std::move(ct), name(src), name(dst)});
 }
@@ -123,9 +120,8 @@ void Transform::apply(std::span<double> x, std::span<double> y, const std::strin
                          ok.data());
     for (std::size_t i = 0; i < n; ++i) {
       if (!ok[i] || !std::isfinite(x[start + i]) || !std::isfinite(y[start + i])) {
-        throw InputError(fmt::format("{}: cannot transform point ({}, {}) from '{}' to '{}'{}",
-                                     what, in_x[i], in_y[i], impl_->src_name, impl_->dst_name,
-                                     errors.suffix()));
+        throw InputError(fmt::format("{}: cannot transform point ({}, {}) from '{}' to '{}'{}", what, in_x[i],
+                                     in_y[i], impl_->src_name, impl_->dst_name, errors.suffix()));
       }
     }
   }
@@ -142,13 +138,13 @@ Box2 Transform::apply_bounds(const Box2& box, const std::string& what) const {
   if (!impl_ || box.empty()) return box;
   GdalErrorCapture errors;
   Box2 out;
-  if (!impl_->ct->TransformBounds(box.min_x, box.min_y, box.max_x, box.max_y, &out.min_x,
-                                  &out.min_y, &out.max_x, &out.max_y, 21) ||
+  if (!impl_->ct->TransformBounds(box.min_x, box.min_y, box.max_x, box.max_y, &out.min_x, &out.min_y,
+                                  &out.max_x, &out.max_y, 21) ||
       !std::isfinite(out.min_x) || !std::isfinite(out.max_x) || !std::isfinite(out.min_y) ||
       !std::isfinite(out.max_y)) {
-    throw InputError(fmt::format("{}: cannot transform the extent {}..{}, {}..{} from '{}' to '{}'{}",
-                                 what, box.min_x, box.max_x, box.min_y, box.max_y, impl_->src_name,
-                                 impl_->dst_name, errors.suffix()));
+    throw InputError(fmt::format("{}: cannot transform the extent {}..{}, {}..{} from '{}' to '{}'{}", what,
+                                 box.min_x, box.max_x, box.min_y, box.max_y, impl_->src_name, impl_->dst_name,
+                                 errors.suffix()));
   }
   return out;
 }

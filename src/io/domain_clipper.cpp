@@ -29,7 +29,7 @@ DomainClipper::DomainClipper(std::vector<Vec2> outline) : outline_(std::move(out
   // Rounding of computed cut points is ~1e-16 relative; 1e-12 leaves room while
   // keeping "on the outline" far below any survey precision.
   tol_ = 1e-12 * std::max({box_.width(), box_.height(), std::abs(box_.max_x), std::abs(box_.max_y),
-                          std::abs(box_.min_x), std::abs(box_.min_y), 1.0});
+                           std::abs(box_.min_x), std::abs(box_.min_y), 1.0});
   const std::size_t m = outline_.size();
   const double cell = std::sqrt(w * h / static_cast<double>(m)) * 2;
   cols_ = std::clamp(static_cast<int>(w / cell) + 1, 1, 1024);

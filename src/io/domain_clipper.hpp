@@ -22,7 +22,7 @@ class DomainClipper {
     std::vector<Vec3> points;
     bool clipped_start = false;  // starts on the outline (cut there, or the line began on it)
     bool clipped_end = false;
-    bool whole = false;          // the piece is the entire input line, untouched
+    bool whole = false;  // the piece is the entire input line, untouched
   };
 
   const std::vector<Vec2>& outline() const { return outline_; }
@@ -39,7 +39,8 @@ class DomainClipper {
   std::vector<Piece> clip(std::span<const Vec3> line) const;
 
  private:
-  template <class F> void for_edges_near(const Box2& b, F&& f) const;
+  template <class F>
+  void for_edges_near(const Box2& b, F&& f) const;
 
   std::vector<Vec2> outline_;
   Box2 box_;
@@ -47,7 +48,7 @@ class DomainClipper {
   int cols_ = 1, rows_ = 1;
   double sx_ = 1, sy_ = 1;
   std::vector<std::uint32_t> cell_start_, cell_items_;  // edges per grid cell (CSR)
-  mutable std::vector<std::uint32_t> seen_;            // per-edge query stamps
+  mutable std::vector<std::uint32_t> seen_;             // per-edge query stamps
   mutable std::uint32_t stamp_ = 0;
 };
 

@@ -1,8 +1,8 @@
 #include "io/gdal_support.hpp"
 
-#include <mutex>
-
 #include <fmt/format.h>
+
+#include <mutex>
 
 #include "core/error.hpp"
 #include "core/log.hpp"
@@ -18,8 +18,8 @@ void CPL_STDCALL capture_handler(CPLErr cls, CPLErrorNum, const char* msg) {
 }
 
 bool is_virtual(const std::string& p) {
-  return p.rfind("/vsi", 0) == 0 || (p.find(':') != std::string::npos && p.find(':') > 1 &&
-                                     p.find('/') > p.find(':'));
+  return p.rfind("/vsi", 0) == 0 ||
+         (p.find(':') != std::string::npos && p.find(':') > 1 && p.find('/') > p.find(':'));
 }
 
 }  // namespace
@@ -60,8 +60,8 @@ OGRSpatialReference parse_srs(const std::string& wkt, const std::string& what) {
   OGRSpatialReference srs;
   const char* options[] = {"ALLOW_NETWORK_ACCESS=NO", nullptr};
   if (wkt.empty() || srs.SetFromUserInput(wkt.c_str(), options) != OGRERR_NONE) {
-    throw InputError(fmt::format("{}: invalid CRS definition '{}'{}", what,
-                                 wkt.substr(0, 80), errors.suffix()));
+    throw InputError(
+        fmt::format("{}: invalid CRS definition '{}'{}", what, wkt.substr(0, 80), errors.suffix()));
   }
   srs.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
   return srs;
@@ -79,8 +79,8 @@ std::string to_wkt2(const OGRSpatialReference& srs) {
   GdalErrorCapture errors;
   if (srs.exportToWkt(&out, options) != OGRERR_NONE || out == nullptr) {
     CPLFree(out);
-    throw InputError(fmt::format("CRS '{}' cannot be written as WKT2{}",
-                                 srs.GetName() ? srs.GetName() : "?", errors.suffix()));
+    throw InputError(fmt::format("CRS '{}' cannot be written as WKT2{}", srs.GetName() ? srs.GetName() : "?",
+                                 errors.suffix()));
   }
   std::string s(out);
   CPLFree(out);
@@ -101,21 +101,36 @@ OGRLayer* find_layer(GDALDataset& ds, const std::string& path, const std::string
 
 std::string geometry_type_name(OGRwkbGeometryType t) {
   switch (wkbFlatten(t)) {
-    case wkbPoint: return "Point";
-    case wkbLineString: return "LineString";
-    case wkbPolygon: return "Polygon";
-    case wkbMultiPoint: return "MultiPoint";
-    case wkbMultiLineString: return "MultiLineString";
-    case wkbMultiPolygon: return "MultiPolygon";
-    case wkbGeometryCollection: return "GeometryCollection";
-    case wkbCircularString: return "CircularString";
-    case wkbCompoundCurve: return "CompoundCurve";
-    case wkbCurvePolygon: return "CurvePolygon";
-    case wkbMultiCurve: return "MultiCurve";
-    case wkbMultiSurface: return "MultiSurface";
-    case wkbTIN: return "TIN";
-    case wkbPolyhedralSurface: return "PolyhedralSurface";
-    default: return OGRGeometryTypeToName(t);
+    case wkbPoint:
+      return "Point";
+    case wkbLineString:
+      return "LineString";
+    case wkbPolygon:
+      return "Polygon";
+    case wkbMultiPoint:
+      return "MultiPoint";
+    case wkbMultiLineString:
+      return "MultiLineString";
+    case wkbMultiPolygon:
+      return "MultiPolygon";
+    case wkbGeometryCollection:
+      return "GeometryCollection";
+    case wkbCircularString:
+      return "CircularString";
+    case wkbCompoundCurve:
+      return "CompoundCurve";
+    case wkbCurvePolygon:
+      return "CurvePolygon";
+    case wkbMultiCurve:
+      return "MultiCurve";
+    case wkbMultiSurface:
+      return "MultiSurface";
+    case wkbTIN:
+      return "TIN";
+    case wkbPolyhedralSurface:
+      return "PolyhedralSurface";
+    default:
+      return OGRGeometryTypeToName(t);
   }
 }
 

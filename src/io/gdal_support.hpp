@@ -1,13 +1,13 @@
 #pragma once
 // Internal helpers of io/: GDAL start-up, error capture, dataset opening and SRS
 // parsing. Not part of the module's API (GDAL types stay inside io/).
-#include <filesystem>
-#include <string>
-#include <vector>
-
 #include <gdal_priv.h>
 #include <ogr_spatialref.h>
 #include <ogrsf_frmts.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
 
 namespace tnm::io_detail {
 

@@ -1,10 +1,10 @@
 // Scattered terrain points from any OGR source (CSV, GeoPackage PointZ, ...), in
 // file order, reprojected to the working CRS.
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
-
-#include <fmt/format.h>
 
 #include "core/error.hpp"
 #include "io/convex_hull.hpp"
@@ -28,8 +28,8 @@ int z_field_index(OGRLayer& layer, const TerrainInput& in, const std::string& wh
   OGRFeatureDefn& defn = *layer.GetLayerDefn();
   const int i = defn.GetFieldIndex(in.z_field.c_str());
   if (i < 0) {
-    throw InputError(fmt::format("{}: z_field '{}' not found (fields: {})", where, in.z_field,
-                                 field_list(defn)));
+    throw InputError(
+        fmt::format("{}: z_field '{}' not found (fields: {})", where, in.z_field, field_list(defn)));
   }
   return i;
 }
@@ -77,13 +77,14 @@ TerrainSamples read_points(GDALDataset& ds, const TerrainInput& in, const std::s
   const auto add = [&](const OGRPoint& p, OGRFeature& f) {
     double z;
     if (zf >= 0) {
-      if (!f.IsFieldSetAndNotNull(zf)) return bad(f.GetFID(), fmt::format("z_field '{}' is null", in.z_field));
+      if (!f.IsFieldSetAndNotNull(zf))
+        return bad(f.GetFID(), fmt::format("z_field '{}' is null", in.z_field));
       z = f.GetFieldAsDouble(zf);
     } else {
       if (!p.Is3D()) {
         throw InputError(fmt::format(
-            "{} fid {}: the point has no Z (set terrain[i].z_field to read heights from an attribute)",
-            where, f.GetFID()));
+            "{} fid {}: the point has no Z (set terrain[i].z_field to read heights from an attribute)", where,
+            f.GetFID()));
       }
       z = p.getZ();
     }
@@ -104,7 +105,9 @@ TerrainSamples read_points(GDALDataset& ds, const TerrainInput& in, const std::s
         continue;
       }
       switch (wkbFlatten(g->getGeometryType())) {
-        case wkbPoint: add(*g->toPoint(), *f); break;
+        case wkbPoint:
+          add(*g->toPoint(), *f);
+          break;
         case wkbMultiPoint:
           for (const OGRPoint* p : *g->toMultiPoint()) add(*p, *f);
           break;

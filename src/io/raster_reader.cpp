@@ -1,8 +1,8 @@
 // Raster terrain: every post (cell centre) of a band, reprojected to the working CRS.
+#include <fmt/format.h>
+
 #include <cmath>
 #include <limits>
-
-#include <fmt/format.h>
 
 #include "core/error.hpp"
 #include "io/convex_hull.hpp"
@@ -84,8 +84,8 @@ TerrainSamples read_raster_window(GDALDataset& ds, const TerrainInput& in, const
                                    w.cols, w.row0, w.rows, ds.GetRasterXSize(), ds.GetRasterYSize()));
   }
   if (w.cols < 2 || w.rows < 2) {
-    throw InputError(fmt::format("{}: a raster needs at least 2 x 2 posts (window is {} x {})", path,
-                                 w.cols, w.rows));
+    throw InputError(
+        fmt::format("{}: a raster needs at least 2 x 2 posts (window is {} x {})", path, w.cols, w.rows));
   }
   const std::uint64_t n = static_cast<std::uint64_t>(w.cols) * w.rows;
   if (n >= kNone) throw InputError(fmt::format("{}: window of {} posts is too large", path, n));
@@ -93,8 +93,8 @@ TerrainSamples read_raster_window(GDALDataset& ds, const TerrainInput& in, const
   std::vector<double> z(n);
   {
     GdalErrorCapture errors;
-    if (band.RasterIO(GF_Read, w.col0, w.row0, w.cols, w.rows, z.data(), w.cols, w.rows, GDT_Float64, 0,
-                      0, nullptr) != CE_None) {
+    if (band.RasterIO(GF_Read, w.col0, w.row0, w.cols, w.rows, z.data(), w.cols, w.rows, GDT_Float64, 0, 0,
+                      nullptr) != CE_None) {
       throw InputError(fmt::format("{}: cannot read band {}{}", path, in.band, errors.suffix()));
     }
   }

@@ -1,9 +1,9 @@
 #include "io/readers.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cctype>
-
-#include <fmt/format.h>
 
 #include "core/error.hpp"
 #include "io/crs.hpp"
@@ -12,12 +12,12 @@
 namespace tnm {
 namespace io_detail {
 
-std::string terrain_crs(const OGRSpatialReference* srs, const TerrainInput& in,
-                        const std::string& path, const char* kind) {
+std::string terrain_crs(const OGRSpatialReference* srs, const TerrainInput& in, const std::string& path,
+                        const char* kind) {
   if (!in.crs.empty()) return resolve_crs(in.crs, path + ": crs");
   if (!has_crs(srs)) {
-    throw InputError(fmt::format(
-        "{}: {} has no CRS (set terrain[i].crs or a georeferenced file)", path, kind));
+    throw InputError(
+        fmt::format("{}: {} has no CRS (set terrain[i].crs or a georeferenced file)", path, kind));
   }
   return to_wkt2(*srs);
 }
@@ -65,13 +65,12 @@ Opened open_terrain(const TerrainInput& in, const std::string& path) {
   // Scattered points. For CSV, name the coordinate columns (x, y, z) so that the
   // driver builds point geometries.
   const char* csv_xyz[] = {"X_POSSIBLE_NAMES=x,X,easting,lon,longitude",
-                           "Y_POSSIBLE_NAMES=y,Y,northing,lat,latitude", "Z_POSSIBLE_NAMES=z,Z",
-                           nullptr};
+                           "Y_POSSIBLE_NAMES=y,Y,northing,lat,latitude", "Z_POSSIBLE_NAMES=z,Z", nullptr};
   const char* csv_xy[] = {csv_xyz[0], csv_xyz[1], nullptr};
   const char* const* options = looks_like_csv(path) ? (in.z_field.empty() ? csv_xyz : csv_xy) : nullptr;
   CPLErrorReset();
-  o.ds.reset(GDALDataset::FromHandle(GDALOpenEx(path.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY,
-                                                nullptr, options, nullptr)));
+  o.ds.reset(GDALDataset::FromHandle(
+      GDALOpenEx(path.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY, nullptr, options, nullptr)));
   if (!o.ds) {
     throw InputError(fmt::format("{}: GDAL cannot read it as {}{}", path,
                                  in.kind == "points" ? "a point vector" : "a raster or a vector",
@@ -85,8 +84,7 @@ Opened open_terrain(const TerrainInput& in, const std::string& path) {
 TerrainInfo inspect_terrain(const TerrainInput& in, const std::filesystem::path& base_dir) {
   const std::string path = io_detail::resolve_path(in.path, base_dir);
   Opened o = open_terrain(in, path);
-  return o.raster ? io_detail::inspect_raster(*o.ds, in, path)
-                  : io_detail::inspect_points(*o.ds, in, path);
+  return o.raster ? io_detail::inspect_raster(*o.ds, in, path) : io_detail::inspect_points(*o.ds, in, path);
 }
 
 TerrainSamples read_terrain(const TerrainInput& in, const std::filesystem::path& base_dir,

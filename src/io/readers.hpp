@@ -15,11 +15,11 @@ namespace tnm {
 struct TerrainInfo {
   std::string path;
   bool is_raster = false;
-  std::string crs_wkt;        // the input's CRS (from the file or TerrainInput::crs)
-  Box2 extent;                // in the input's CRS (raster: outer post centres)
-  Box2 lonlat;                // extent in WGS 84 lon/lat (empty if the CRS is local)
-  int cols = 0, rows = 0;     // raster size
-  std::uint64_t count = 0;    // raster: cols*rows; points: feature count
+  std::string crs_wkt;      // the input's CRS (from the file or TerrainInput::crs)
+  Box2 extent;              // in the input's CRS (raster: outer post centres)
+  Box2 lonlat;              // extent in WGS 84 lon/lat (empty if the CRS is local)
+  int cols = 0, rows = 0;   // raster size
+  std::uint64_t count = 0;  // raster: cols*rows; points: feature count
 };
 
 // Opens a terrain input and describes it. Throws InputError for a missing file, a

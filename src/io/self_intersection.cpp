@@ -26,8 +26,10 @@ Vec2 meeting_point(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
     const double t = std::clamp(cross(sub(c, a), sub(d, c)) / den, 0.0, 1.0);
     return {a.x + t * (b.x - a.x), a.y + t * (b.y - a.y)};
   }
-  for (Vec2 p : {c, d}) if (on_segment(p, a, b)) return p;
-  for (Vec2 p : {a, b}) if (on_segment(p, c, d)) return p;
+  for (Vec2 p : {c, d})
+    if (on_segment(p, a, b)) return p;
+  for (Vec2 p : {a, b})
+    if (on_segment(p, c, d)) return p;
   return a;
 }
 
@@ -48,8 +50,15 @@ std::optional<Vec2> find_self_intersection(std::span<const Vec3> points, bool cl
     if (adjacent) {
       // They share one vertex v; they meet elsewhere only if collinear and folding back.
       Vec2 u, v, w;
-      if (j == i + 1) { u = a_of(i); v = b_of(i); w = b_of(j); }
-      else { u = b_of(0); v = a_of(0); w = a_of(m - 1); }
+      if (j == i + 1) {
+        u = a_of(i);
+        v = b_of(i);
+        w = b_of(j);
+      } else {
+        u = b_of(0);
+        v = a_of(0);
+        w = a_of(m - 1);
+      }
       if (m == 2 && closed) return;  // handled by n < 3
       if (orient2d(u, v, w) == 0 && dot(sub(v, u), sub(w, v)) < 0) best = std::pair(i, j);
       return;
@@ -70,7 +79,9 @@ std::optional<Vec2> find_self_intersection(std::span<const Vec3> points, bool cl
     const double sx = cols / w, sy = rows / h;
     const auto cx = [&](double x) { return std::clamp(static_cast<int>((x - box.min_x) * sx), 0, cols - 1); };
     const auto cy = [&](double y) { return std::clamp(static_cast<int>((y - box.min_y) * sy), 0, rows - 1); };
-    struct Range { int c0, c1, r0, r1; };
+    struct Range {
+      int c0, c1, r0, r1;
+    };
     std::vector<Range> range(m);
     std::vector<std::uint32_t> count(static_cast<std::size_t>(cols) * rows + 1, 0);
     for (std::size_t i = 0; i < m; ++i) {

@@ -15,8 +15,8 @@ struct RasterWindow {
 
 // The CRS of a terrain input as WKT2: TerrainInput::crs if set, else the file's
 // (srs may be null); throws InputError "<path>: <kind> has no CRS ..." if neither.
-std::string terrain_crs(const OGRSpatialReference* srs, const TerrainInput& in,
-                        const std::string& path, const char* kind);
+std::string terrain_crs(const OGRSpatialReference* srs, const TerrainInput& in, const std::string& path,
+                        const char* kind);
 
 // WGS 84 lon/lat box of an extent in crs_wkt (empty when the CRS is local).
 Box2 lonlat_box(const Box2& extent, const std::string& crs_wkt, const std::string& path);

@@ -10,7 +10,7 @@
 namespace tnm {
 
 struct TerrainSamples {
-  std::vector<Vec3> points;          // working CRS; nodata / invalid samples excluded
+  std::vector<Vec3> points;  // working CRS; nodata / invalid samples excluded
 
   // Raster input only (grid_cols > 0): the post grid in raster order (row 0 = first
   // raster row), post_index[r * grid_cols + c] = index into points or kNone (nodata).
@@ -23,8 +23,8 @@ struct TerrainSamples {
   // for points: their convex hull). Networks are clipped to it.
   std::vector<Vec2> domain;
 
-  std::uint64_t nodata_skipped = 0;  // posts skipped as nodata
-  std::uint64_t invalid_skipped = 0; // NaN / Inf heights skipped (on_bad_sample: skip)
+  std::uint64_t nodata_skipped = 0;      // posts skipped as nodata
+  std::uint64_t invalid_skipped = 0;     // NaN / Inf heights skipped (on_bad_sample: skip)
   std::uint64_t duplicates_skipped = 0;  // duplicate x,y dropped (scattered points)
 };
 

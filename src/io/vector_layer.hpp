@@ -13,23 +13,23 @@
 namespace tnm {
 
 struct FeaturePart {
-  std::vector<Vec3> points;  // z = NaN where it is to be sampled from the terrain
-  bool closed = false;       // a ring: the last point connects back to the first
+  std::vector<Vec3> points;    // z = NaN where it is to be sampled from the terrain
+  bool closed = false;         // a ring: the last point connects back to the first
   bool clipped_start = false;  // the part starts where the domain outline cut it
   bool clipped_end = false;    // the part ends where the domain outline cut it
 };
 
 struct Feature {
-  std::int64_t fid = -1;             // OGR feature id
-  std::vector<FeaturePart> parts;    // after clipping: one or more pieces
-  std::vector<std::string> values;   // attribute values, in VectorLayer::fields order
+  std::int64_t fid = -1;            // OGR feature id
+  std::vector<FeaturePart> parts;   // after clipping: one or more pieces
+  std::vector<std::string> values;  // attribute values, in VectorLayer::fields order
 };
 
 struct VectorLayer {
-  std::string source;                // file path
-  std::string layer;                 // layer name
+  std::string source;  // file path
+  std::string layer;   // layer name
   std::vector<Field> fields;
-  std::vector<Feature> features;     // sorted by fid (deterministic)
+  std::vector<Feature> features;  // sorted by fid (deterministic)
 };
 
 }  // namespace tnm

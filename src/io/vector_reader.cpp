@@ -1,11 +1,11 @@
 // Network layers: OGR features -> parts in the working CRS, checked (zero length,
 // self-intersection, unclosed lakes, z) and clipped to the terrain domain.
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
-
-#include <fmt/format.h>
 
 #include "core/error.hpp"
 #include "core/log.hpp"
@@ -27,24 +27,30 @@ struct RawPart {
   enum class Kind { line, closed_line, ring };
   std::vector<Vec3> pts;  // as stored (a ring keeps its closing point here)
   Kind kind = Kind::line;
-  int polygon = -1;       // rings: index of their polygon within the feature
+  int polygon = -1;  // rings: index of their polygon within the feature
 };
 
 Field::Type field_type(OGRFieldType t) {
   switch (t) {
     case OFTInteger:
-    case OFTInteger64: return Field::Type::integer;
-    case OFTReal: return Field::Type::real;
-    default: return Field::Type::string;
+    case OFTInteger64:
+      return Field::Type::integer;
+    case OFTReal:
+      return Field::Type::real;
+    default:
+      return Field::Type::string;
   }
 }
 
 std::string field_value(OGRFeature& f, int i, Field::Type type) {
   if (!f.IsFieldSetAndNotNull(i)) return "";
   switch (type) {
-    case Field::Type::integer: return std::to_string(f.GetFieldAsInteger64(i));
-    case Field::Type::real: return fmt::format("{}", f.GetFieldAsDouble(i));  // shortest round-trip
-    default: return f.GetFieldAsString(i);
+    case Field::Type::integer:
+      return std::to_string(f.GetFieldAsInteger64(i));
+    case Field::Type::real:
+      return fmt::format("{}", f.GetFieldAsDouble(i));  // shortest round-trip
+    default:
+      return f.GetFieldAsString(i);
   }
 }
 
@@ -62,7 +68,8 @@ bool same_xy(const Vec3& a, const Vec3& b) { return a.x == b.x && a.y == b.y; }
 void dedupe(std::vector<Vec3>& pts, bool closed) {
   auto end = std::unique(pts.begin(), pts.end(), same_xy);
   pts.erase(end, pts.end());
-  if (closed) while (pts.size() > 1 && same_xy(pts.front(), pts.back())) pts.pop_back();
+  if (closed)
+    while (pts.size() > 1 && same_xy(pts.front(), pts.back())) pts.pop_back();
 }
 
 // z of a vertex produced by polygon clipping: the original vertex's z where it is
@@ -124,7 +131,8 @@ void collect_rings(const OGRGeometry* g, std::vector<std::vector<Vec3>>& out) {
     case wkbGeometryCollection:
       for (const OGRGeometry* h : *g->toGeometryCollection()) collect_rings(h, out);
       break;
-    default: break;  // points or lines where the polygon only touches the outline
+    default:
+      break;  // points or lines where the polygon only touches the outline
   }
 }
 
@@ -132,8 +140,12 @@ class NetworkReader {
  public:
   NetworkReader(const NetworkInput& in, std::string path, std::string layer, const std::vector<Vec2>& domain,
                 const std::string& on_bad_feature, std::vector<std::string>* warnings)
-      : in_(in), path_(std::move(path)), layer_(std::move(layer)), clipper_(domain),
-        skip_(on_bad_feature == "skip"), warnings_(warnings) {
+      : in_(in),
+        path_(std::move(path)),
+        layer_(std::move(layer)),
+        clipper_(domain),
+        skip_(on_bad_feature == "skip"),
+        warnings_(warnings) {
     OGRLinearRing* ring = new OGRLinearRing;
     for (Vec2 p : domain) ring->addPoint(p.x, p.y);
     ring->addPoint(domain.front().x, domain.front().y);
@@ -188,12 +200,14 @@ class NetworkReader {
       case wkbMultiLineString:
       case wkbMultiPolygon:
       case wkbGeometryCollection:
-        for (const OGRGeometry* h : *g->toGeometryCollection()) collect(h, fid, z_const, z_geom, parts, polygons);
+        for (const OGRGeometry* h : *g->toGeometryCollection())
+          collect(h, fid, z_const, z_geom, parts, polygons);
         return;
       default:
-        throw InputError(fmt::format("{}: geometry type {} does not fit class {}{}", where(fid),
-                                     io_detail::geometry_type_name(g->getGeometryType()), to_string(in_.cls),
-                                     lake ? " (a lake needs polygons or closed lines)" : " (expected lines or polygons)"));
+        throw InputError(
+            fmt::format("{}: geometry type {} does not fit class {}{}", where(fid),
+                        io_detail::geometry_type_name(g->getGeometryType()), to_string(in_.cls),
+                        lake ? " (a lake needs polygons or closed lines)" : " (expected lines or polygons)"));
     }
   }
 
@@ -261,7 +275,8 @@ class NetworkReader {
     GdalErrorCapture errors;
     std::unique_ptr<OGRGeometry> clipped(poly.Intersection(&domain_poly_));
     if (!clipped) {
-      bad(fid, fmt::format("cannot clip the polygon to the terrain domain (invalid polygon?){}", errors.suffix()));
+      bad(fid,
+          fmt::format("cannot clip the polygon to the terrain domain (invalid polygon?){}", errors.suffix()));
       return;
     }
     std::vector<std::vector<Vec3>> out;
@@ -280,7 +295,8 @@ class NetworkReader {
     Feature f;
     f.fid = of.GetFID();
     f.values.reserve(fields.size());
-    for (std::size_t i = 0; i < fields.size(); ++i) f.values.push_back(field_value(of, static_cast<int>(i), fields[i].type));
+    for (std::size_t i = 0; i < fields.size(); ++i)
+      f.values.push_back(field_value(of, static_cast<int>(i), fields[i].type));
     const OGRGeometry* g = of.GetGeometryRef();
     if (g == nullptr || g->IsEmpty()) {
       const std::string w = fmt::format("{}: no geometry (feature ignored)", where(f.fid));
@@ -331,8 +347,10 @@ class NetworkReader {
       dedupe(p.pts, closed);
       if (p.kind == RawPart::Kind::ring) {
         if (p.pts.size() < 3) {
-          if (p.pts.size() < 2) bad(f.fid, "zero-length link");
-          else bad(f.fid, fmt::format("self-intersecting link at ({}, {})", p.pts[1].x, p.pts[1].y));
+          if (p.pts.size() < 2)
+            bad(f.fid, "zero-length link");
+          else
+            bad(f.fid, fmt::format("self-intersecting link at ({}, {})", p.pts[1].x, p.pts[1].y));
           polygon_ok = false;
         } else if (polygon_ok && !check(f.fid, p.pts, true)) {
           polygon_ok = false;
@@ -347,11 +365,14 @@ class NetworkReader {
       }
       if (p.kind == RawPart::Kind::closed_line && p.pts.size() < 3) p.kind = RawPart::Kind::line;
       if (!check(f.fid, p.pts, p.kind == RawPart::Kind::closed_line)) continue;
-      if (p.kind == RawPart::Kind::closed_line) add_closed_line(p.pts, f);
-      else add_line_pieces(p.pts, f);
+      if (p.kind == RawPart::Kind::closed_line)
+        add_closed_line(p.pts, f);
+      else
+        add_line_pieces(p.pts, f);
     }
     for (FeaturePart& part : f.parts) dedupe(part.points, part.closed);
-    std::erase_if(f.parts, [](const FeaturePart& part) { return part.points.size() < (part.closed ? 3u : 2u); });
+    std::erase_if(f.parts,
+                  [](const FeaturePart& part) { return part.points.size() < (part.closed ? 3u : 2u); });
     if (!f.parts.empty()) out.push_back(std::move(f));
   }
 
@@ -379,7 +400,8 @@ VectorLayer read_network(const NetworkInput& in, const std::filesystem::path& ba
     GdalErrorCapture errors;
     ds.reset(GDALDataset::FromHandle(
         GDALOpenEx(path.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY, nullptr, nullptr, nullptr)));
-    if (!ds) throw InputError(fmt::format("{}: GDAL cannot read it as a vector source{}", path, errors.suffix()));
+    if (!ds)
+      throw InputError(fmt::format("{}: GDAL cannot read it as a vector source{}", path, errors.suffix()));
   }
   OGRLayer* layer = io_detail::find_layer(*ds, path, in.layer);
   VectorLayer out;
@@ -425,7 +447,8 @@ VectorLayer read_network(const NetworkInput& in, const std::filesystem::path& ba
     Box2 box = reader.clipper_.box();
     if (!tr.identity()) box = Transform(working_wkt, src_wkt, where).apply_bounds(box, where);
     if (box.min_x <= box.max_x && box.min_y <= box.max_y) {
-      const double pad = 0.01 * std::max(box.width(), box.height()) + 1e-9 * std::max(std::abs(box.max_x), std::abs(box.max_y));
+      const double pad = 0.01 * std::max(box.width(), box.height()) +
+                         1e-9 * std::max(std::abs(box.max_x), std::abs(box.max_y));
       layer->SetSpatialFilterRect(box.min_x - pad, box.min_y - pad, box.max_x + pad, box.max_y + pad);
     }
   } catch (const InputError&) {
@@ -436,8 +459,8 @@ VectorLayer read_network(const NetworkInput& in, const std::filesystem::path& ba
   for (auto& f : *layer) reader.process(*f, tr, z_index, out.fields, out.features);
   if (CPLGetLastErrorType() == CE_Failure) {
     if (!in.where.empty()) {
-      throw ConfigError(fmt::format("networks[{}].where: filter '{}' failed on {}{}", in.name, in.where, where,
-                                    errors.suffix()));
+      throw ConfigError(fmt::format("networks[{}].where: filter '{}' failed on {}{}", in.name, in.where,
+                                    where, errors.suffix()));
     }
     throw InputError(fmt::format("{}: read error{}", where, errors.suffix()));
   }

@@ -11,11 +11,16 @@ Box2 around(double lon, double lat, double half = 0.5) {
 }
 
 TEST(ChooseUtmUps, ZoneOfKnownCentres) {
-  struct Case { double lon, lat; int zone; bool north; int epsg; };
-  for (const Case& c : {Case{-105.0, 43.0, 13, true, 32613},   // Wyoming
-                        Case{9.2, 45.5, 32, true, 32632},      // Milan
-                        Case{151.2, -33.9, 56, false, 32756},  // Sydney
-                        Case{-1.5, 52.5, 30, true, 32630},     // Birmingham
+  struct Case {
+    double lon, lat;
+    int zone;
+    bool north;
+    int epsg;
+  };
+  for (const Case& c : {Case{-105.0, 43.0, 13, true, 32613},     // Wyoming
+                        Case{9.2, 45.5, 32, true, 32632},        // Milan
+                        Case{151.2, -33.9, 56, false, 32756},    // Sydney
+                        Case{-1.5, 52.5, 30, true, 32630},       // Birmingham
                         Case{174.76, -36.88, 60, false, 32760},  // Auckland
                         Case{-179.5, 10.0, 1, true, 32601}}) {
     const UtmChoice u = choose_utm_ups(around(c.lon, c.lat));

@@ -9,7 +9,8 @@ namespace tnm::io_detail {
 namespace {
 
 TEST(ConvexHull, SquareWithInteriorAndCollinearPoints) {
-  const std::vector<Vec3> pts{{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {2, 2, 0}, {1, 1, 0}, {0, 2, 0}, {0, 1, 0}, {2, 2, 5}};
+  const std::vector<Vec3> pts{{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {2, 2, 0},
+                              {1, 1, 0}, {0, 2, 0}, {0, 1, 0}, {2, 2, 5}};
   const auto h = convex_hull(pts);
   ASSERT_EQ(h.size(), 4u);
   EXPECT_EQ(h[0], (Vec2{0, 0}));
@@ -33,7 +34,10 @@ TEST(ConvexHull, RandomPointsAreAllInsideAStrictlyConvexCcwHull) {
     for (int i = 0; i < n; ++i) {
       // Snap to a coarse lattice half of the time to create collinear and duplicate points.
       double x = rng.uniform(-1e3, 1e3), y = rng.uniform(-1e3, 1e3);
-      if (seed % 2) { x = std::round(x / 100) * 100; y = std::round(y / 100) * 100; }
+      if (seed % 2) {
+        x = std::round(x / 100) * 100;
+        y = std::round(y / 100) * 100;
+      }
       pts.push_back({596000 + x, 243000 + y, 0});
     }
     const auto h = convex_hull(pts);

@@ -1,14 +1,14 @@
 #include "io/crs.hpp"
 
-#include <cmath>
-#include <vector>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <vector>
+
 #include "core/error.hpp"
-#include "io/readers.hpp"
 #include "gdal_fixtures.hpp"
+#include "io/readers.hpp"
 
 namespace tnm {
 namespace {

@@ -1,10 +1,10 @@
 #include "io/domain_clipper.hpp"
 
-#include <cmath>
-#include <memory>
-
 #include <gtest/gtest.h>
 #include <ogr_geometry.h>
+
+#include <cmath>
+#include <memory>
 
 #include "support/synthetic.hpp"
 
@@ -71,8 +71,9 @@ TEST(DomainClipper, MatchesGeosLengthOnRandomLines) {
   for (std::uint32_t seed = 1; seed <= 100; ++seed) {
     auto line = test::random_polyline(Box2{-100, -100, 1100, 1100}, 50 + seed % 200, seed);
     for (Vec3& p : line) p.z = p.x;  // z interpolates linearly: stays equal to x
-    line.erase(std::unique(line.begin(), line.end(), [](const Vec3& a, const Vec3& b) { return a.xy() == b.xy(); }),
-               line.end());
+    line.erase(
+        std::unique(line.begin(), line.end(), [](const Vec3& a, const Vec3& b) { return a.xy() == b.xy(); }),
+        line.end());
     const auto pieces = c.clip(line);
     double ours = 0;
     for (const auto& piece : pieces) {
@@ -87,7 +88,8 @@ TEST(DomainClipper, MatchesGeosLengthOnRandomLines) {
     std::unique_ptr<OGRGeometry> g(ls.Intersection(&poly));
     ASSERT_TRUE(g);
     double geos = 0;
-    if (wkbFlatten(g->getGeometryType()) == wkbLineString) geos = g->toLineString()->get_Length();
+    if (wkbFlatten(g->getGeometryType()) == wkbLineString)
+      geos = g->toLineString()->get_Length();
     else if (OGR_GT_IsSubClassOf(wkbFlatten(g->getGeometryType()), wkbGeometryCollection))
       for (const OGRGeometry* h : *g->toGeometryCollection())
         if (wkbFlatten(h->getGeometryType()) == wkbLineString) geos += h->toLineString()->get_Length();

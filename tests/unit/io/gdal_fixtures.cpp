@@ -1,13 +1,12 @@
 #include "gdal_fixtures.hpp"
 
-#include <atomic>
-#include <stdexcept>
-
-#include <unistd.h>
-
 #include <gdal_priv.h>
 #include <ogr_spatialref.h>
 #include <ogrsf_frmts.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <stdexcept>
 
 namespace tnm::test {
 
@@ -61,7 +60,10 @@ void write_layer(const std::string& path, const std::string& layer, const std::s
                  const std::vector<TestFeature>& features) {
   GDALAllRegister();
   const std::string ext = std::filesystem::path(path).extension().string();
-  const char* name = ext == ".gpkg" ? "GPKG" : ext == ".geojson" ? "GeoJSON" : ext == ".csv" ? "CSV" : "ESRI Shapefile";
+  const char* name = ext == ".gpkg"      ? "GPKG"
+                     : ext == ".geojson" ? "GeoJSON"
+                     : ext == ".csv"     ? "CSV"
+                                         : "ESRI Shapefile";
   GDALDriver* drv = GetGDALDriverManager()->GetDriverByName(name);
   GDALDatasetUniquePtr ds;
   if (std::filesystem::exists(path)) {
@@ -75,8 +77,7 @@ void write_layer(const std::string& path, const std::string& layer, const std::s
     s.importFromWkt(srs_wkt.c_str());
     s.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
   }
-  OGRLayer* l = ds->CreateLayer(layer.c_str(), srs_wkt.empty() ? nullptr : &s,
-                                geometry_type, nullptr);
+  OGRLayer* l = ds->CreateLayer(layer.c_str(), srs_wkt.empty() ? nullptr : &s, geometry_type, nullptr);
   if (!l) throw std::runtime_error("cannot create layer " + layer);
   for (const TestField& f : fields) {
     OGRFieldDefn fd(f.name.c_str(), f.type == TestField::Type::integer ? OFTInteger
@@ -87,8 +88,10 @@ void write_layer(const std::string& path, const std::string& layer, const std::s
   for (const TestFeature& tf : features) {
     OGRFeatureUniquePtr f(OGRFeature::CreateFeature(l->GetLayerDefn()));
     for (std::size_t i = 0; i < tf.values.size(); ++i) {
-      if (tf.values[i].empty()) f->SetFieldNull(static_cast<int>(i));
-      else f->SetField(static_cast<int>(i), tf.values[i].c_str());
+      if (tf.values[i].empty())
+        f->SetFieldNull(static_cast<int>(i));
+      else
+        f->SetField(static_cast<int>(i), tf.values[i].c_str());
     }
     if (!tf.wkt.empty()) {
       OGRGeometry* g = nullptr;

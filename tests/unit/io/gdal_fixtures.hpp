@@ -1,13 +1,13 @@
 #pragma once
 // Small GDAL/OGR inputs written by the io tests into a temporary directory (never
 // committed), and the paths of the shared real data.
+#include <ogr_core.h>
+
 #include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <ogr_core.h>
 
 #include "config/job_config.hpp"
 
@@ -59,8 +59,8 @@ void write_geotiff(const std::string& path, int cols, int rows, const std::vecto
                    std::optional<double> nodata = std::nullopt);
 
 struct TestFeature {
-  std::string wkt;                   // geometry as WKT ("" = none)
-  std::vector<std::string> values;   // one per field; "" = null
+  std::string wkt;                  // geometry as WKT ("" = none)
+  std::vector<std::string> values;  // one per field; "" = null
 };
 
 struct TestField {

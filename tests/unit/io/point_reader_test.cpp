@@ -1,18 +1,18 @@
-#include <cmath>
-#include <fstream>
-#include <iostream>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <ogr_core.h>
 
+#include <cmath>
+#include <fstream>
+#include <iostream>
+
 #include "core/error.hpp"
 #include "core/timer.hpp"
+#include "gdal_fixtures.hpp"
 #include "io/convex_hull.hpp"
 #include "io/crs.hpp"
 #include "io/readers.hpp"
 #include "model/predicates.hpp"
-#include "gdal_fixtures.hpp"
 
 namespace tnm {
 namespace {
@@ -97,11 +97,13 @@ TEST(PointReader, LidarCsvMatchesGeoPackage) {
 }
 
 TEST(PointReader, GroundLayerAndMissingLayer) {
-  const TerrainSamples g = read_terrain(test::terrain(test::shared("cgal_b9_lidar.gpkg"), "ground"), {},
-                                        lidar_crs(), "skip");
+  const TerrainSamples g =
+      read_terrain(test::terrain(test::shared("cgal_b9_lidar.gpkg"), "ground"), {}, lidar_crs(), "skip");
   EXPECT_EQ(g.points.size() + g.duplicates_skipped, 1567u);
   expect_input_error(
-      [&] { read_terrain(test::terrain(test::shared("cgal_b9_lidar.gpkg"), "roofs"), {}, lidar_crs(), "skip"); },
+      [&] {
+        read_terrain(test::terrain(test::shared("cgal_b9_lidar.gpkg"), "roofs"), {}, lidar_crs(), "skip");
+      },
       {"cgal_b9_lidar.gpkg: layer 'roofs' not found (layers: ", "points", "ground"});
 }
 
@@ -133,16 +135,18 @@ TEST(PointReader, PointsWithoutZNeedAZField) {
   test::TempDir dir;
   test::write_layer(dir.file("flat.gpkg"), "pts", test::epsg_wkt(32613), wkbPoint, {},
                     {{"POINT (0 0)", {}}, {"POINT (1 0)", {}}, {"POINT (0 1)", {}}});
-  expect_input_error([&] { read_terrain(test::terrain(dir.file("flat.gpkg")), {}, resolve_crs("EPSG:32613", "c"), "skip"); },
-                     {"flat.gpkg:pts fid 1", "no Z"});
+  expect_input_error(
+      [&] { read_terrain(test::terrain(dir.file("flat.gpkg")), {}, resolve_crs("EPSG:32613", "c"), "skip"); },
+      {"flat.gpkg:pts fid 1", "no Z"});
 }
 
 TEST(PointReader, CollinearPointsSpanNoArea) {
   test::TempDir dir;
   test::write_layer(dir.file("line.gpkg"), "pts", test::epsg_wkt(32613), wkbPoint25D, {},
                     {{"POINT Z (0 0 1)", {}}, {"POINT Z (1 1 1)", {}}, {"POINT Z (2 2 1)", {}}});
-  expect_input_error([&] { read_terrain(test::terrain(dir.file("line.gpkg")), {}, resolve_crs("EPSG:32613", "c"), "skip"); },
-                     {"line.gpkg:pts", "span no area"});
+  expect_input_error(
+      [&] { read_terrain(test::terrain(dir.file("line.gpkg")), {}, resolve_crs("EPSG:32613", "c"), "skip"); },
+      {"line.gpkg:pts", "span no area"});
 }
 
 }  // namespace

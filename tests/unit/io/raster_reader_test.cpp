@@ -1,18 +1,18 @@
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <fstream>
 #include <iostream>
 #include <limits>
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
 #include "core/error.hpp"
 #include "core/timer.hpp"
+#include "gdal_fixtures.hpp"
 #include "io/convex_hull.hpp"
 #include "io/crs.hpp"
 #include "io/domain_clipper.hpp"
 #include "io/readers.hpp"
-#include "gdal_fixtures.hpp"
 
 namespace tnm {
 namespace {
@@ -84,7 +84,8 @@ TEST(RasterReader, RockiesPrismDemToUtm) {
   const io_detail::DomainClipper clip(s.domain);
   for (const Vec3& p : s.points) ASSERT_TRUE(clip.contains(p.xy())) << p.x << " " << p.y;
   // Corner posts are domain vertices, bit for bit.
-  for (const std::size_t k : {std::size_t{0}, std::size_t{288}, std::size_t{289 * 83}, std::size_t{289 * 84 - 1}}) {
+  for (const std::size_t k :
+       {std::size_t{0}, std::size_t{288}, std::size_t{289 * 83}, std::size_t{289 * 84 - 1}}) {
     EXPECT_NE(std::find(s.domain.begin(), s.domain.end(), s.points[k].xy()), s.domain.end());
   }
 }
@@ -150,8 +151,8 @@ TEST(RasterReader, RotatedGeotransformPutsPostsAtCellCentres) {
 TEST(RasterReader, NodataIsSkippedAndCounted) {
   test::TempDir dir;
   const double gt[6] = {0, 1, 0, 3, 0, -1};
-  test::write_geotiff(dir.file("nd.tif"), 3, 3, {1, -9999, 3, 4, 5, -9999, 7, 8, 9}, gt, test::epsg_wkt(32613),
-                      -9999.0);
+  test::write_geotiff(dir.file("nd.tif"), 3, 3, {1, -9999, 3, 4, 5, -9999, 7, 8, 9}, gt,
+                      test::epsg_wkt(32613), -9999.0);
   const TerrainSamples s = read_terrain(test::terrain(dir.file("nd.tif")), {}, utm13(), "fail");
   EXPECT_EQ(s.points.size(), 7u);
   EXPECT_EQ(s.nodata_skipped, 2u);
@@ -159,7 +160,8 @@ TEST(RasterReader, NodataIsSkippedAndCounted) {
   EXPECT_EQ(s.post_index[5], kNone);
   EXPECT_EQ(s.points[s.post_index[8]].z, 9.0);
   // TerrainInput::nodata overrides the band's value.
-  const TerrainSamples o = read_terrain(test::terrain(dir.file("nd.tif"), "", [](TerrainInput& t) { t.nodata = 5.0; }), {}, utm13(), "fail");
+  const TerrainSamples o = read_terrain(
+      test::terrain(dir.file("nd.tif"), "", [](TerrainInput& t) { t.nodata = 5.0; }), {}, utm13(), "fail");
   EXPECT_EQ(o.nodata_skipped, 1u);
   EXPECT_EQ(o.points.size(), 8u);  // -9999 now counts as a height
   EXPECT_EQ(o.points[1].z, -9999.0);
@@ -203,15 +205,25 @@ TEST(RasterReader, NoCrsIsAnErrorUnlessSet) {
 
 TEST(RasterReader, MissingOrUnreadableFile) {
   test::TempDir dir;
-  expect_input_error([&] { inspect_terrain(test::terrain(dir.file("nope.tif")), {}); }, {"nope.tif: file not found"});
+  expect_input_error([&] { inspect_terrain(test::terrain(dir.file("nope.tif")), {}); },
+                     {"nope.tif: file not found"});
   expect_input_error([&] { read_terrain(test::terrain("nope.tif"), dir.path(), utm13(), "skip"); },
                      {dir.file("nope.tif"), "file not found"});
   std::ofstream(dir.file("junk.tif")) << "this is not a raster\n\x01\x02";
-  expect_input_error([&] { inspect_terrain(test::terrain(dir.file("junk.tif")), {}); }, {"junk.tif", "GDAL cannot read"});
-  expect_input_error([&] { inspect_terrain(test::terrain(dir.file("junk.tif"), "", [](TerrainInput& t) { t.kind = "raster"; }), {}); },
-                     {"junk.tif: GDAL cannot read it as a raster"});
-  expect_input_error([&] { read_terrain(test::terrain(test::shared("volcano_dem.tif"), "", [](TerrainInput& t) { t.band = 2; }), {}, utm13(), "skip"); },
-                     {"band 2 not found"});
+  expect_input_error([&] { inspect_terrain(test::terrain(dir.file("junk.tif")), {}); },
+                     {"junk.tif", "GDAL cannot read"});
+  expect_input_error(
+      [&] {
+        inspect_terrain(test::terrain(dir.file("junk.tif"), "", [](TerrainInput& t) { t.kind = "raster"; }),
+                        {});
+      },
+      {"junk.tif: GDAL cannot read it as a raster"});
+  expect_input_error(
+      [&] {
+        read_terrain(test::terrain(test::shared("volcano_dem.tif"), "", [](TerrainInput& t) { t.band = 2; }),
+                     {}, utm13(), "skip");
+      },
+      {"band 2 not found"});
 }
 
 TEST(RasterReader, RelativePathsResolveAgainstBaseDir) {

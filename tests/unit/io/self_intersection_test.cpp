@@ -1,9 +1,9 @@
 #include "io/self_intersection.hpp"
 
+#include <gtest/gtest.h>
+
 #include <chrono>
 #include <iostream>
-
-#include <gtest/gtest.h>
 
 #include "model/predicates.hpp"
 #include "support/synthetic.hpp"
@@ -30,7 +30,15 @@ bool brute_force(const std::vector<Vec3>& p, bool closed) {
         continue;
       }
       Vec2 u, v, w;
-      if (j == i + 1) { u = a(i); v = b(i); w = b(j); } else { u = b(0); v = a(0); w = a(m - 1); }
+      if (j == i + 1) {
+        u = a(i);
+        v = b(i);
+        w = b(j);
+      } else {
+        u = b(0);
+        v = a(0);
+        w = a(m - 1);
+      }
       if (orient2d(u, v, w) == 0 && (v.x - u.x) * (w.x - v.x) + (v.y - u.y) * (w.y - v.y) < 0) return true;
     }
   return false;
@@ -61,12 +69,14 @@ TEST(SelfIntersection, MatchesBruteForceOnRandomWalks) {
     const int n = 3 + static_cast<int>(seed * 7 % 300);
     auto line = test::random_polyline(Box2{0, 0, 1000, 1000}, n, seed);
     // Drop consecutive duplicates as the reader does.
-    line.erase(std::unique(line.begin(), line.end(), [](const Vec3& a, const Vec3& b) { return a.xy() == b.xy(); }),
-               line.end());
+    line.erase(
+        std::unique(line.begin(), line.end(), [](const Vec3& a, const Vec3& b) { return a.xy() == b.xy(); }),
+        line.end());
     if (line.size() < 3) continue;
     for (bool closed : {false, true}) {
       const bool expect = brute_force(line, closed);
-      ASSERT_EQ(find_self_intersection(line, closed).has_value(), expect) << "seed " << seed << " closed " << closed;
+      ASSERT_EQ(find_self_intersection(line, closed).has_value(), expect)
+          << "seed " << seed << " closed " << closed;
       found += expect;
     }
   }

@@ -1,18 +1,18 @@
-#include <cmath>
-#include <iostream>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <ogr_core.h>
 #include <ogr_geometry.h>
 
+#include <cmath>
+#include <iostream>
+
 #include "core/error.hpp"
 #include "core/timer.hpp"
+#include "gdal_fixtures.hpp"
 #include "io/crs.hpp"
 #include "io/domain_clipper.hpp"
 #include "io/readers.hpp"
 #include "io/self_intersection.hpp"
-#include "gdal_fixtures.hpp"
 
 namespace tnm {
 namespace {
@@ -137,10 +137,11 @@ TEST(VectorReader, RockiesBorders) {
 }
 
 TEST(VectorReader, WhereFilterAndLonLatWorkingCrs) {
-  NetworkInput in = test::network("rivers", test::shared("rockies_north_gshhg.gpkg"), "rivers", NetworkClass::river);
+  NetworkInput in =
+      test::network("rivers", test::shared("rockies_north_gshhg.gpkg"), "rivers", NetworkClass::river);
   in.where = "level = 1";
-  const TerrainSamples dem =
-      read_terrain(test::terrain(test::shared("rockies_north_prism_dem.tif")), {}, resolve_crs("EPSG:4326", "c"), "skip");
+  const TerrainSamples dem = read_terrain(test::terrain(test::shared("rockies_north_prism_dem.tif")), {},
+                                          resolve_crs("EPSG:4326", "c"), "skip");
   const VectorLayer v = read_network(in, {}, resolve_crs("EPSG:4326", "c"), dem.domain, "fail", nullptr);
   EXPECT_EQ(v.features.size(), 4u);  // README: 4 permanent major rivers
   for (const Feature& f : v.features) EXPECT_EQ(f.values[0], "1");
@@ -229,7 +230,8 @@ TEST(VectorReader, LakeCutByTheDomainStaysAClosedRing) {
 TEST(VectorReader, ClosedLinesInALakeLayerAreRings) {
   Synthetic s;
   test::write_layer(s.path, "shores", test::epsg_wkt(32613), wkbLineString, {},
-                    {{"LINESTRING (10 10, 20 10, 20 20, 10 10)", {}}, {"LINESTRING (90 50, 110 50, 110 60, 90 60, 90 50)", {}}});
+                    {{"LINESTRING (10 10, 20 10, 20 20, 10 10)", {}},
+                     {"LINESTRING (90 50, 110 50, 110 60, 90 60, 90 50)", {}}});
   const VectorLayer v = s.read("shores", NetworkClass::lake);
   ASSERT_EQ(v.features.size(), 2u);
   EXPECT_TRUE(v.features[0].parts[0].closed);
@@ -288,7 +290,8 @@ TEST(VectorReader, ZeroLengthLink) {
   Synthetic s;
   test::write_layer(s.path, "roads", test::epsg_wkt(32613), wkbLineString, {},
                     {{"LINESTRING (10 10, 20 20)", {}}, {"LINESTRING (30 30, 30 30, 30 30)", {}}});
-  expect_input_error([&] { s.read("roads", NetworkClass::road); }, {"net.gpkg:roads fid 2: zero-length link"});
+  expect_input_error([&] { s.read("roads", NetworkClass::road); },
+                     {"net.gpkg:roads fid 2: zero-length link"});
 }
 
 TEST(VectorReader, SelfIntersectingLink) {
@@ -301,15 +304,17 @@ TEST(VectorReader, SelfIntersectingLink) {
 
 TEST(VectorReader, ZGeometryOn2DData) {
   Synthetic s;
-  test::write_layer(s.path, "roads", test::epsg_wkt(32613), wkbLineString, {}, {{"LINESTRING (10 10, 20 20)", {}}});
+  test::write_layer(s.path, "roads", test::epsg_wkt(32613), wkbLineString, {},
+                    {{"LINESTRING (10 10, 20 20)", {}}});
   expect_input_error([&] { s.read("roads", NetworkClass::road, "skip", ZSource::geometry); },
                      {"roads fid 1: z: geometry but the geometry has no Z"});
 }
 
 TEST(VectorReader, ZAttributeMissingFieldOrNull) {
   Synthetic s;
-  test::write_layer(s.path, "lakes", test::epsg_wkt(32613), wkbPolygon, {{"hoh", TestField::Type::real}},
-                    {{"POLYGON ((10 10, 20 10, 20 20, 10 10))", {"5"}}, {"POLYGON ((30 30, 40 30, 40 40, 30 30))", {""}}});
+  test::write_layer(
+      s.path, "lakes", test::epsg_wkt(32613), wkbPolygon, {{"hoh", TestField::Type::real}},
+      {{"POLYGON ((10 10, 20 10, 20 20, 10 10))", {"5"}}, {"POLYGON ((30 30, 40 30, 40 40, 30 30))", {""}}});
   expect_input_error([&] { s.read("lakes", NetworkClass::lake, "fail", ZSource::attribute, "level"); },
                      {"z_field 'level' not found", "hoh"});
   expect_input_error([&] { s.read("lakes", NetworkClass::lake, "skip", ZSource::attribute, "hoh"); },
@@ -342,7 +347,8 @@ TEST(VectorReader, SkipTurnsBadLinksIntoWarnings) {
 
 TEST(VectorReader, MultiPartsAndFidOrder) {
   Synthetic s;
-  test::write_layer(s.path, "rivers", test::epsg_wkt(32613), wkbMultiLineString, {{"w", TestField::Type::real}},
+  test::write_layer(s.path, "rivers", test::epsg_wkt(32613), wkbMultiLineString,
+                    {{"w", TestField::Type::real}},
                     {{"MULTILINESTRING ((1 1, 2 2, 2 2, 3 1), (5 5, 6 6))", {"0.1"}}, {"", {"2"}}});
   const VectorLayer v = s.read("rivers", NetworkClass::river);
   ASSERT_EQ(v.features.size(), 1u);  // the second has no geometry
