@@ -43,7 +43,7 @@ terrain: [{path: $2}]
 networks:
 $3
 levels: {tolerances: [0.5, 2, 8]}
-rules: {snap: 1, bridges: [[road, river]]}
+rules: {snap: 1${5:-}}
 outputs: [{format: gpkg, level: 0}, {format: ply, level: 3}]
 ${4:-}
 YAML
@@ -51,7 +51,7 @@ YAML
 NETS='  - {name: rivers, path: rivers.geojson, class: river, z: sample}
   - {name: roads, path: roads.geojson, class: road, z: sample}
   - {name: lakes, path: lakes.geojson, class: lake, z: sample}'
-config good grid.tif "$NETS"
+config good grid.tif "$NETS" "" ", bridges: [[road, river]]"
 config nocrs nocrs.tif "$NETS"
 config nodata nodata.tif "$NETS"
 config missing_file missing.tif "$NETS"
@@ -62,7 +62,7 @@ config self_intersecting grid.tif '  - {name: rivers, path: self_intersecting.ge
 config unknown_key grid.tif "$NETS" 'colour: blue'
 # The demo, with its output here instead of the source tree, twice for determinism.
 for n in 1 2; do
-  sed -e "s#output: .*#output: $WORK/demo$n}#" -e "s#\.\./\.\./shared/data#$SHARED#g" \
+  sed -e "s#output: [^,}]*#output: $WORK/demo$n#" -e "s#\.\./\.\./shared/data#$SHARED#g" \
     "$(dirname "$0")/../../configs/demo.yaml" > demo$n.yaml 2>/dev/null || true
 done
 echo "inputs written to $WORK"
