@@ -1,0 +1,149 @@
+// River profiles: uphill steps reported, fixed by isotonic regression with lakes and
+// bridges pinned, flow direction digitized or auto-detected.
+#include "construct/river_profile.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "construct_fixtures.hpp"
+#include "model/point_store.hpp"
+
+namespace tnm {
+namespace {
+
+using test::make_network;
+
+TerrainSamples terrain() { return test::grid_terrain(test::fractal_grid(31, 31, 10.0, 6)); }
+
+// West to east, heights 10, 9, 12, 8, 7: one uphill step (9 -> 12).
+std::vector<Vec3> bumpy_river() {
+  return {{20.5, 150.5, 10}, {80.5, 150.5, 9}, {140.5, 150.5, 12}, {200.5, 150.5, 8}, {260.5, 150.5, 7}};
+}
+
+std::vector<double> heights(const TNModel& m, const std::vector<Vec3>& pts) {
+  std::vector<double> z;
+  for (const auto& p : pts) z.push_back(m.points[test::find_point(m, p.xy())].z);
+  return z;
+}
+
+void expect_links_non_increasing(const TNModel& m, std::size_t network, bool reversed = false) {
+  const LinkChains& lc = m.finest().chains[network];
+  for (LinkId l = 0; l < lc.num_links(); ++l) {
+    const auto c = lc.chain(l);
+    for (std::size_t i = 0; i + 1 < c.size(); ++i) {
+      const double up = m.points[c[reversed ? i + 1 : i]].z, down = m.points[c[reversed ? i : i + 1]].z;
+      EXPECT_LE(down, up) << "link " << l << " at " << i;
+    }
+  }
+}
+
+TEST(RiverProfile, FixMakesTheProfileNonIncreasingWithLeastSquares) {
+  const auto river = bumpy_river();
+  const std::vector<NetworkData> nets = {make_network("rivers", NetworkClass::river, {river})};
+  const TNModel m = build_finest_level(terrain(), nets, test::plain_rules(MonotoneRule::fix), "WKT");
+  ASSERT_EQ(test::model_problems(m), "");
+  EXPECT_EQ(m.report.river_violations, 1u);
+  expect_links_non_increasing(m, 0);
+  // PAV: 10, 9, 12 pool to 31/3; 8 and 7 stay.
+  const auto z = heights(m, river);
+  EXPECT_NEAR(z[0], 31.0 / 3, 1e-12);
+  EXPECT_NEAR(z[1], 31.0 / 3, 1e-12);
+  EXPECT_NEAR(z[2], 31.0 / 3, 1e-12);
+  EXPECT_DOUBLE_EQ(z[3], 8);
+  EXPECT_DOUBLE_EQ(z[4], 7);
+  EXPECT_EQ(m.report.river_fixed, 3u);
+  EXPECT_NEAR(m.report.river_max_change, 12 - 31.0 / 3, 1e-12);
+  ASSERT_EQ(m.report.warnings.size(), 1u);
+  EXPECT_EQ(m.report.warnings[0], "river rivers feature 1: 1 uphill steps, max change 1.667 m");
+}
+
+TEST(RiverProfile, ReportOnlyLeavesHeights) {
+  const auto river = bumpy_river();
+  const std::vector<NetworkData> nets = {make_network("rivers", NetworkClass::river, {river})};
+  const TNModel m = build_finest_level(terrain(), nets, test::plain_rules(MonotoneRule::report), "WKT");
+  EXPECT_EQ(m.report.river_violations, 1u);
+  EXPECT_EQ(m.report.river_fixed, 0u);
+  const auto z = heights(m, river);
+  for (std::size_t i = 0; i < river.size(); ++i) EXPECT_DOUBLE_EQ(z[i], river[i].z);
+  const TNModel off = build_finest_level(terrain(), nets, test::plain_rules(MonotoneRule::off), "WKT");
+  EXPECT_EQ(off.report.river_violations, 0u);
+}
+
+TEST(RiverProfile, AutoDetectFlowsTowardsTheLowerEnd) {
+  auto river = bumpy_river();
+  std::reverse(river.begin(), river.end());  // digitized upstream from the mouth
+  const std::vector<NetworkData> nets = {make_network("rivers", NetworkClass::river, {river})};
+  RulesSection rules = test::plain_rules(MonotoneRule::fix);
+  rules.rivers_flow = FlowDirection::auto_detect;
+  const TNModel m = build_finest_level(terrain(), nets, rules, "WKT");
+  EXPECT_EQ(m.report.river_violations, 1u);
+  expect_links_non_increasing(m, 0, /*reversed=*/true);
+  // Digitized order taken as flow sees 3 uphill steps (7 -> 8 -> 12, 9 -> 10).
+  rules.rivers_flow = FlowDirection::digitized;
+  const TNModel d = build_finest_level(terrain(), nets, rules, "WKT");
+  EXPECT_EQ(d.report.river_violations, 3u);
+  expect_links_non_increasing(d, 0);
+}
+
+// A river that rises into a lake: the lake vertices are pinned, the upstream part is
+// raised to the lake level, the lake stays flat.
+TEST(RiverProfile, LakeVerticesArePinned) {
+  const std::vector<Vec3> ring = {{120.5, 100.5, 15}, {200.5, 100.5, 15}, {200.5, 200.5, 15}, {120.5, 200.5, 15}};
+  const std::vector<Vec3> river = {{20.5, 150.5, 14}, {70.5, 150.5, 12}, {160.5, 150.5, 99}, {260.5, 150.5, 5}};
+  const std::vector<NetworkData> nets = {make_network("lakes", NetworkClass::lake, {ring}, true),
+                                         make_network("rivers", NetworkClass::river, {river})};
+  const TNModel m = build_finest_level(terrain(), nets, test::plain_rules(MonotoneRule::fix), "WKT");
+  ASSERT_EQ(test::model_problems(m), "");
+  EXPECT_GT(m.report.river_violations, 0u);
+  expect_links_non_increasing(m, 1);
+  const auto z = heights(m, river);
+  EXPECT_DOUBLE_EQ(z[0], 15);  // raised to the lake level
+  EXPECT_DOUBLE_EQ(z[1], 15);
+  EXPECT_DOUBLE_EQ(z[2], 15);  // inside the lake
+  EXPECT_DOUBLE_EQ(z[3], 5);
+  for (const auto& q : ring) EXPECT_DOUBLE_EQ(m.points[test::find_point(m, q.xy())].z, 15);
+}
+
+// Two tributaries joining: after the fix every link of the network is non-increasing,
+// including across the junction.
+TEST(RiverProfile, SharedVerticesAreConsistentAcrossLinks) {
+  const std::vector<Vec3> main_river = {{20.5, 150.5, 20}, {100.5, 150.5, 18}, {150.5, 150.5, 30},
+                                        {200.5, 150.5, 10}, {280.5, 150.5, 4}};
+  const std::vector<Vec3> trib = {{150.5, 280.5, 25}, {150.5, 200.5, 3}, {150.5, 150.5, 30}};
+  const std::vector<NetworkData> nets = {make_network("rivers", NetworkClass::river, {main_river, trib})};
+  const TNModel m = build_finest_level(terrain(), nets, test::plain_rules(MonotoneRule::fix), "WKT");
+  ASSERT_EQ(test::model_problems(m), "");
+  EXPECT_EQ(m.networks[0].links.size(), 3u);
+  expect_links_non_increasing(m, 0);
+  EXPECT_GT(m.report.river_fixed, 0u);
+}
+
+TEST(RiverProfile, BridgeVertexIsPinned) {
+  const std::vector<Vec3> river = {{20.5, 150.5, 10}, {150.5, 150.5, 12}, {280.5, 150.5, 2}};
+  const std::vector<Vec3> road = {{100.5, 20.5, 50}, {100.5, 280.5, 50}};  // crosses the river at x = 100.5
+  const std::vector<NetworkData> nets = {make_network("roads", NetworkClass::road, {road}),
+                                         make_network("rivers", NetworkClass::river, {river})};
+  RulesSection rules = test::plain_rules(MonotoneRule::fix);
+  rules.bridges = {{NetworkClass::road, NetworkClass::river}};
+  const TNModel m = build_finest_level(terrain(), nets, rules, "WKT");
+  ASSERT_EQ(test::model_problems(m), "");
+  ASSERT_EQ(m.bridges.size(), 1u);
+  // The crossing's interpolated river z (10 + 80/130 * 2) is pinned; downstream is lowered to it.
+  const double water = 10 + 80.0 / 130 * 2;
+  EXPECT_NEAR(m.points[m.bridges[0].vertex].z, water, 1e-12);
+  EXPECT_DOUBLE_EQ(m.bridges[0].water_z, m.points[m.bridges[0].vertex].z);
+  expect_links_non_increasing(m, 1);
+  // Upstream raised to the pinned crossing, the bump after it lowered to it.
+  const auto z = heights(m, river);
+  EXPECT_NEAR(z[0], water, 1e-12);
+  EXPECT_NEAR(z[1], water, 1e-12);
+  EXPECT_DOUBLE_EQ(z[2], 2);
+  EXPECT_EQ(m.report.river_violations, 2u);
+  const Node& deck = m.networks[0].nodes.at(m.bridges[0].upper_node);
+  EXPECT_TRUE(deck.has_own_z);
+  EXPECT_DOUBLE_EQ(deck.own_z, 50);
+}
+
+}  // namespace
+}  // namespace tnm

@@ -1,0 +1,74 @@
+// Snap: terrain samples closer than `snap` to a network are dropped, farther ones kept,
+// tile corners never dropped.
+#include "construct/snap.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "construct_fixtures.hpp"
+#include "model/point_store.hpp"
+
+namespace tnm {
+namespace {
+
+using test::make_network;
+
+double distance_to(const std::vector<Vec3>& line, Vec2 p) {
+  double d2 = 1e300;
+  for (std::size_t i = 0; i + 1 < line.size(); ++i) d2 = std::min(d2, distance2_point_segment(p, line[i].xy(), line[i + 1].xy()));
+  return std::sqrt(d2);
+}
+
+TEST(Snap, DropsSamplesWithinSnapAndKeepsTheOthers) {
+  const test::Grid g = test::fractal_grid(41, 41, 10.0, 2);
+  const TerrainSamples t = test::grid_terrain(g);
+  const std::vector<Vec3> road = {{12.3, 57.1, 5}, {143.7, 181.9, 5}, {351.2, 96.4, 5}, {388.8, 333.3, 5}};
+  for (const double snap : {0.5, 3.0, 7.5}) {
+    RulesSection rules = test::plain_rules();
+    rules.snap = snap;
+    const TNModel m = build_finest_level(t, {make_network("roads", NetworkClass::road, {road})}, rules, "WKT");
+    ASSERT_EQ(test::model_problems(m), "");
+    std::size_t expected = 0;
+    for (const Vec3& p : t.points) expected += distance_to(road, p.xy()) < snap;
+    EXPECT_EQ(m.report.samples_snapped, expected) << snap;
+    std::size_t kept = 0;
+    for (VertexId v = 0; v < m.points.size(); ++v)
+      if (m.points.flags(v) & kPointTerrain) {
+        EXPECT_GE(distance_to(road, m.points[v].xy()), snap);
+        ++kept;
+      }
+    EXPECT_EQ(kept, t.points.size() - expected) << snap;
+    if (snap > 5) {
+      EXPECT_GT(expected, 20u);
+    }
+  }
+}
+
+TEST(Snap, RasterCornersAreKeptAndFlagged) {
+  const test::Grid g = test::fractal_grid(21, 21, 10.0, 2);
+  const TerrainSamples t = test::grid_terrain(g);
+  // A road through the south-west corner post and close to the north-east one.
+  const std::vector<Vec3> road = {{0, 0, 5}, {100.5, 100.5, 5}, {199, 199.5, 5}};
+  RulesSection rules = test::plain_rules();
+  rules.snap = 5;
+  const TNModel m = build_finest_level(t, {make_network("roads", NetworkClass::road, {road})}, rules, "WKT");
+  ASSERT_EQ(test::model_problems(m), "");
+  int corners = 0;
+  for (VertexId v = 0; v < m.points.size(); ++v)
+    if (m.points.flags(v) & kPointCorner) {
+      ++corners;
+      EXPECT_TRUE(m.points.flags(v) & kPointTerrain);
+    }
+  EXPECT_EQ(corners, 4);
+  // The corner post coincides with the road's first vertex: the network z overrules.
+  const VertexId sw = test::find_point(m, {0, 0});
+  ASSERT_NE(sw, kNone);
+  EXPECT_DOUBLE_EQ(m.points[sw].z, 5);
+  EXPECT_TRUE(m.points.flags(sw) & kPointNetwork);
+  EXPECT_NE(test::find_point(m, {200, 200}), kNone);
+  EXPECT_GT(m.report.samples_snapped, 10u);
+}
+
+}  // namespace
+}  // namespace tnm
