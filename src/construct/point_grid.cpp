@@ -1,6 +1,7 @@
 #include "construct/point_grid.hpp"
 
 #include <cmath>
+#include <limits>
 
 namespace tnm {
 
@@ -28,6 +29,18 @@ PointGrid::PointGrid(std::span<const Vec3> points, double cell) {
   items_.resize(points.size());
   std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
   for (std::size_t i = 0; i < points.size(); ++i) items_[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
+}
+
+Box2 PointGrid::cells_region(int x0, int x1, int y0, int y1) const {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  // Shrunk by a margin far above the rounding of the cell index computation.
+  const double m = 1e-6 * cell_;
+  Box2 r;
+  r.min_x = x0 <= 0 ? -inf : box_.min_x + x0 * cell_ + m;
+  r.max_x = x1 >= nx_ - 1 ? inf : box_.min_x + (x1 + 1) * cell_ - m;
+  r.min_y = y0 <= 0 ? -inf : box_.min_y + y0 * cell_ + m;
+  r.max_y = y1 >= ny_ - 1 ? inf : box_.min_y + (y1 + 1) * cell_ - m;
+  return r;
 }
 
 }  // namespace tnm

@@ -18,6 +18,24 @@ class PointGrid {
 
   const Box2& bounds() const { return box_; }
   double cell() const { return cell_; }
+  int cells_x() const { return nx_; }
+  int cells_y() const { return ny_; }
+  int cell_x(double x) const { return cx(x); }
+  int cell_y(double y) const { return cy(y); }
+
+  // Calls f(index) for every point in cells [x0, x1] x [y0, y1] (clamped to the grid).
+  template <class F>
+  void for_each_in_cells(int x0, int x1, int y0, int y1, F&& f) const {
+    x0 = std::max(x0, 0), y0 = std::max(y0, 0), x1 = std::min(x1, nx_ - 1), y1 = std::min(y1, ny_ - 1);
+    for (int y = y0; y <= y1; ++y) {
+      const std::size_t row = static_cast<std::size_t>(y) * nx_;
+      for (std::uint32_t i = start_[row + x0]; i < start_[row + x1 + 1]; ++i) f(items_[i]);
+    }
+  }
+
+  // The region whose points all lie in cells [x0, x1] x [y0, y1]: their extent, made
+  // unbounded on the sides where the range reaches the edge of the grid.
+  Box2 cells_region(int x0, int x1, int y0, int y1) const;
 
   // Calls f(index) for every point in a cell that overlaps b (a superset of the
   // points inside b).

@@ -1,12 +1,18 @@
 #include "construct/sample_heights.hpp"
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <utility>
 
 #include <CGAL/Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 
+#include "construct/orient.hpp"
+#include "construct/point_grid.hpp"
 #include "core/error.hpp"
 
 namespace tnm {
@@ -17,42 +23,167 @@ using Vb = CGAL::Triangulation_vertex_base_with_info_2<std::uint32_t, K>;
 using Tds = CGAL::Triangulation_data_structure_2<Vb>;
 using Dt = CGAL::Delaunay_triangulation_2<K, Tds>;
 
-}  // namespace
-
-std::vector<double> sample_heights(std::span<const Vec3> samples, std::span<const Vec2> queries) {
-  std::vector<double> out(queries.size());
-  if (queries.empty()) return out;
+Dt triangulate(std::span<const Vec3> samples, const std::vector<std::uint32_t>* subset) {
   std::vector<std::pair<K::Point_2, std::uint32_t>> pts;
-  pts.reserve(samples.size());
-  for (std::uint32_t i = 0; i < samples.size(); ++i) pts.emplace_back(K::Point_2(samples[i].x, samples[i].y), i);
+  if (subset) {
+    pts.reserve(subset->size());
+    for (const std::uint32_t i : *subset) pts.emplace_back(K::Point_2(samples[i].x, samples[i].y), i);
+  } else {
+    pts.reserve(samples.size());
+    for (std::uint32_t i = 0; i < samples.size(); ++i) pts.emplace_back(K::Point_2(samples[i].x, samples[i].y), i);
+  }
   Dt dt;
   dt.insert(pts.begin(), pts.end());  // spatially sorted; exact duplicates keep one sample
-  if (dt.dimension() < 2) throw InputError("terrain: fewer than 3 non-collinear samples, cannot interpolate heights");
+  return dt;
+}
 
-  Dt::Face_handle hint;
-  for (std::size_t q = 0; q < queries.size(); ++q) {
-    const K::Point_2 p(queries[q].x, queries[q].y);
-    Dt::Locate_type lt;
-    int li = 0;
-    const Dt::Face_handle f = dt.locate(p, lt, li, hint);
-    if (lt == Dt::VERTEX) {
-      out[q] = samples[f->vertex(li)->info()].z;
-      hint = f;
-      continue;
-    }
-    if (lt == Dt::OUTSIDE_CONVEX_HULL || lt == Dt::OUTSIDE_AFFINE_HULL || dt.is_infinite(f)) {
-      out[q] = samples[dt.nearest_vertex(p)->info()].z;
-      continue;
-    }
+struct Answer {
+  double z = 0;
+  Box2 disk;  // bounding box of the disk that certifies it (empty box: exact vertex hit)
+};
+
+// Interpolated height at p (in the face found, or the nearest sample outside the hull)
+// and the box of the disk that answer depends on.
+Answer answer(const Dt& dt, std::span<const Vec3> samples, const K::Point_2& p, Dt::Face_handle& hint) {
+  Dt::Locate_type lt;
+  int li = 0;
+  const Dt::Face_handle f = dt.locate(p, lt, li, hint);
+  Answer a;
+  if (lt == Dt::VERTEX) {
     hint = f;
-    const Vec3& a = samples[f->vertex(0)->info()];
-    const Vec3& b = samples[f->vertex(1)->info()];
-    const Vec3& c = samples[f->vertex(2)->info()];
-    const double det = (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
-    const double lb = ((p.x() - a.x) * (c.y - a.y) - (c.x - a.x) * (p.y() - a.y)) / det;
-    const double lc = ((b.x - a.x) * (p.y() - a.y) - (p.x() - a.x) * (b.y - a.y)) / det;
-    out[q] = a.z + lb * (b.z - a.z) + lc * (c.z - a.z);
+    a.z = samples[f->vertex(li)->info()].z;
+    return a;
   }
+  if (lt == Dt::OUTSIDE_CONVEX_HULL || lt == Dt::OUTSIDE_AFFINE_HULL || dt.is_infinite(f)) {
+    const Dt::Vertex_handle v = dt.nearest_vertex(p);
+    a.z = samples[v->info()].z;
+    const double r = std::sqrt(CGAL::squared_distance(p, v->point())) * (1 + 1e-9);
+    a.disk = {p.x() - r, p.y() - r, p.x() + r, p.y() + r};
+    return a;
+  }
+  hint = f;
+  const Vec3& A = samples[f->vertex(0)->info()];
+  const Vec3& B = samples[f->vertex(1)->info()];
+  const Vec3& C = samples[f->vertex(2)->info()];
+  const double det = (B.x - A.x) * (C.y - A.y) - (C.x - A.x) * (B.y - A.y);
+  const double lb = ((p.x() - A.x) * (C.y - A.y) - (C.x - A.x) * (p.y() - A.y)) / det;
+  const double lc = ((B.x - A.x) * (p.y() - A.y) - (p.x() - A.x) * (B.y - A.y)) / det;
+  a.z = A.z + lb * (B.z - A.z) + lc * (C.z - A.z);
+  // Circumscribed disk, with a generous margin against rounding.
+  const K::Point_2 o = CGAL::circumcenter(f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point());
+  const double r = std::sqrt(CGAL::squared_distance(o, f->vertex(0)->point())) * (1 + 1e-6) + 1e-9;
+  a.disk = {o.x() - r, o.y() - r, o.x() + r, o.y() + r};
+  if (!std::isfinite(r)) a.disk = {-1e300, -1e300, 1e300, 1e300};
+  return a;
+}
+
+// Indices of the convex hull vertices of the samples (Andrew's monotone chain over the
+// points not strictly inside the octagon of the 8 extreme points, Akl-Toussaint),
+// exact orientation. O(n) for the filter, so a DEM's interior costs one pass.
+std::vector<std::uint32_t> hull_vertices(std::span<const Vec3> s) {
+  const std::uint32_t n = static_cast<std::uint32_t>(s.size());
+  std::array<std::uint32_t, 8> ext{};
+  auto key = [&](std::uint32_t i, int d) {
+    const Vec3& p = s[i];
+    switch (d) {
+      case 0: return -p.y;
+      case 1: return p.x - p.y;
+      case 2: return p.x;
+      case 3: return p.x + p.y;
+      case 4: return p.y;
+      case 5: return p.y - p.x;
+      case 6: return -p.x;
+      default: return -p.x - p.y;
+    }
+  };
+  for (std::uint32_t i = 1; i < n; ++i)
+    for (int d = 0; d < 8; ++d)
+      if (key(i, d) > key(ext[d], d)) ext[d] = i;
+  std::vector<Vec2> oct;
+  for (int d = 0; d < 8; ++d)
+    if (oct.empty() || !(oct.back() == s[ext[d]].xy())) oct.push_back(s[ext[d]].xy());
+  while (oct.size() > 1 && oct.back() == oct.front()) oct.pop_back();
+  std::vector<std::uint32_t> cand;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    bool inside = oct.size() >= 3;
+    for (std::size_t e = 0; e < oct.size() && inside; ++e)
+      inside = orient2d_filtered(oct[e], oct[(e + 1) % oct.size()], s[i].xy()) > 0;
+    if (!inside) cand.push_back(i);
+  }
+  std::sort(cand.begin(), cand.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return s[a].x != s[b].x ? s[a].x < s[b].x : s[a].y < s[b].y;
+  });
+  std::vector<std::uint32_t> h(2 * cand.size() + 1);
+  std::size_t k = 0;
+  for (std::size_t pass = 0; pass < 2; ++pass) {
+    const std::size_t floor = k;
+    for (std::size_t j = 0; j < cand.size(); ++j) {
+      const std::uint32_t i = pass == 0 ? cand[j] : cand[cand.size() - 1 - j];
+      while (k >= floor + 2 && orient2d_filtered(s[h[k - 2]].xy(), s[h[k - 1]].xy(), s[i].xy()) <= 0) --k;
+      h[k++] = i;
+    }
+    --k;  // the last point starts the other chain
+  }
+  h.resize(k);
+  return h;
+}
+
+bool strictly_inside(const Box2& inner, const Box2& outer) {
+  return outer.min_x < inner.min_x && inner.max_x < outer.max_x && outer.min_y < inner.min_y &&
+         inner.max_y < outer.max_y;
+}
+
+}  // namespace
+
+std::vector<double> sample_heights(std::span<const Vec3> samples, std::span<const Vec2> queries, bool local) {
+  std::vector<double> out(queries.size());
+  if (queries.empty()) return out;
+  std::vector<std::size_t> pending;
+  // The neighbourhood pays off while it stays well below the full sample set.
+  if (local && queries.size() * 64 < samples.size()) {
+    Box2 box;
+    for (const Vec3& s : samples) box.expand(s.x, s.y);
+    const double spacing = std::sqrt(std::max(box.width() * box.height(), 1e-18) / samples.size());
+    const PointGrid grid(samples, 2 * spacing);
+    constexpr int kReach = 2;  // cells gathered on each side of a query's cell
+    std::vector<std::uint8_t> taken(samples.size(), 0);
+    // The hull vertices make the subset's hull the full one: a query outside it is
+    // outside the full hull too.
+    std::vector<std::uint32_t> subset = hull_vertices(samples);
+    for (const std::uint32_t i : subset) taken[i] = 1;
+    for (const Vec2& q : queries) {
+      const int cx = grid.cell_x(q.x), cy = grid.cell_y(q.y);
+      grid.for_each_in_cells(cx - kReach, cx + kReach, cy - kReach, cy + kReach, [&](std::uint32_t i) {
+        if (!taken[i]) {
+          taken[i] = 1;
+          subset.push_back(i);
+        }
+      });
+    }
+    std::vector<std::uint8_t>().swap(taken);
+    const Dt dt = triangulate(samples, &subset);
+    if (dt.dimension() == 2) {
+      Dt::Face_handle hint;
+      for (std::size_t k = 0; k < queries.size(); ++k) {
+        const Vec2 q = queries[k];
+        const Answer a = answer(dt, samples, K::Point_2(q.x, q.y), hint);
+        const int cx = grid.cell_x(q.x), cy = grid.cell_y(q.y);
+        const Box2 region = grid.cells_region(cx - kReach, cx + kReach, cy - kReach, cy + kReach);
+        if (a.disk.empty() || strictly_inside(a.disk, region)) out[k] = a.z;
+        else pending.push_back(k);
+      }
+    } else {
+      for (std::size_t k = 0; k < queries.size(); ++k) pending.push_back(k);
+    }
+    if (pending.empty()) return out;
+  } else {
+    pending.resize(queries.size());
+    for (std::size_t k = 0; k < queries.size(); ++k) pending[k] = k;
+  }
+  const Dt dt = triangulate(samples, nullptr);
+  if (dt.dimension() < 2) throw InputError("terrain: fewer than 3 non-collinear samples, cannot interpolate heights");
+  Dt::Face_handle hint;
+  for (const std::size_t k : pending) out[k] = answer(dt, samples, K::Point_2(queries[k].x, queries[k].y), hint).z;
   return out;
 }
 

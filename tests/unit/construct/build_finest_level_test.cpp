@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <limits>
@@ -154,6 +155,8 @@ TEST(BuildFinestLevel, RockiesDemWithGshhgNetworks) {
   Timer timer;
   const TNModel m = build_finest_level(t, nets, rules, utm);
   print_summary("rockies_north (EPSG:32613)", m, timer.seconds());
+  if (std::getenv("TNM_PRINT_WARNINGS"))
+    for (const auto& w : m.report.warnings) std::cout << "  " << w << "\n";
   EXPECT_EQ(test::model_problems(m, /*crossings=*/true), "");
   EXPECT_GE(m.points.size(), t.points.size());
   EXPECT_EQ(m.networks.size(), 3u);
