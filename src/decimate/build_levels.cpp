@@ -1,0 +1,160 @@
+#include "decimate/build_levels.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "core/error.hpp"
+#include "core/timer.hpp"
+#include "decimate/decimator.hpp"
+
+namespace tnm {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+void validate(const TNModel& model, const LevelsSection& levels) {
+  if (model.levels.size() != 1)
+    throw RuntimeError(fmt::format("decimate: the model must hold exactly one level (the finest), it holds {}",
+                                   model.levels.size()));
+  if (model.finest().chains.size() != model.networks.size())
+    throw RuntimeError(fmt::format("decimate: the finest level has chains for {} networks, the model has {}",
+                                   model.finest().chains.size(), model.networks.size()));
+  if (!levels.tolerances.empty() && !levels.target_percent.empty())
+    throw ConfigError("levels: give either tolerances or target_percent, not both");
+  const auto& t = levels.tolerances;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (!(t[i] >= 0) || !std::isfinite(t[i]))
+      throw ConfigError(fmt::format("levels.tolerances[{}]: {} (expected a finite value >= 0, metres)", i, t[i]));
+    if (i > 0 && t[i] < t[i - 1])
+      throw ConfigError(fmt::format("levels.tolerances[{}]: {} is below the previous {} (expected fine to coarse, "
+                                    "non-decreasing)", i, t[i], t[i - 1]));
+  }
+  const auto& h = levels.horizontal;
+  const std::size_t count = std::max(t.size(), levels.target_percent.size());
+  if (!h.empty() && h.size() != count)
+    throw ConfigError(fmt::format("levels.horizontal: {} values for {} levels (expected one per level, or none)",
+                                  h.size(), count));
+  for (std::size_t i = 0; i < h.size(); ++i) {
+    if (!(h[i] >= 0))
+      throw ConfigError(fmt::format("levels.horizontal[{}]: {} (expected a value >= 0, metres)", i, h[i]));
+    // A coarser chain is a subset of the finer one, so its offset can only grow.
+    if (i > 0 && h[i] < h[i - 1])
+      throw ConfigError(fmt::format("levels.horizontal[{}]: {} is below the previous {} (expected non-decreasing)",
+                                    i, h[i], h[i - 1]));
+  }
+  const auto& p = levels.target_percent;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!(p[i] > 0 && p[i] <= 100))
+      throw ConfigError(fmt::format("levels.target_percent[{}]: {} (expected a share in (0, 100])", i, p[i]));
+    if (i > 0 && p[i] > p[i - 1])
+      throw ConfigError(fmt::format("levels.target_percent[{}]: {} is above the previous {} (expected fine to "
+                                    "coarse, non-increasing)", i, p[i], p[i - 1]));
+  }
+}
+
+}  // namespace
+
+std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels) {
+  validate(model, levels);
+  const std::size_t count = std::max(levels.tolerances.size(), levels.target_percent.size());
+  const bool by_percent = !levels.target_percent.empty();
+  const std::size_t n = model.points.size();
+
+  // Nodes, tile corners, locked border vertices and bridge vertices are never removed.
+  std::vector<std::uint8_t> locked(n, 0);
+  for (std::size_t v = 0; v < n; ++v)
+    if (model.points.flags(static_cast<VertexId>(v)) & (kPointNode | kPointCorner | kPointLocked)) locked[v] = 1;
+  for (const auto& net : model.networks)
+    for (const auto& node : net.nodes)
+      if (node.vertex != kNone && node.vertex < n) locked[node.vertex] = 1;
+  for (const auto& b : model.bridges)
+    if (b.vertex != kNone && b.vertex < n) locked[b.vertex] = 1;
+
+  Decimator dec(model.finest().mesh, model.points.points(), model.finest().chains, std::move(locked));
+  const std::size_t finest_vertices = dec.live_vertices();
+
+  // removed_at[v]: index (fine to coarse) of the first built level without v.
+  std::vector<std::uint32_t> removed_at(n, kNone);
+  std::vector<Level> built;
+  std::vector<LevelStats> stats;
+  double prev_tolerance = 0, prev_horizontal = 0;
+  for (std::size_t k = 0; k < count; ++k) {
+    Timer timer;
+    double eps = kInf, delta = kInf;
+    std::size_t target = 0;
+    if (by_percent) {
+      target = static_cast<std::size_t>(std::llround(levels.target_percent[k] / 100.0 * finest_vertices));
+      target = std::max<std::size_t>(target, 1);
+      if (!levels.horizontal.empty()) delta = levels.horizontal[k];
+    } else {
+      eps = levels.tolerances[k];
+      delta = levels.horizontal.empty() ? 4 * eps : levels.horizontal[k];
+    }
+    const LevelOutcome res = dec.run_level(eps, delta, target);
+    Level level;
+    level.mesh = dec.compact_mesh();
+    level.max_error = res.max_error;
+    if (by_percent) {
+      // The certified tolerances are what was reached (kept non-decreasing).
+      level.tolerance = std::max(prev_tolerance, res.max_error);
+      level.horizontal = std::isfinite(delta) ? delta : std::max(prev_horizontal, res.max_link_offset);
+    } else {
+      level.tolerance = eps;
+      level.horizontal = delta;
+    }
+    prev_tolerance = level.tolerance;
+    prev_horizontal = level.horizontal;
+    level.chains = dec.chains();
+    for (std::size_t v = 0; v < n; ++v)
+      if (removed_at[v] == kNone && !dec.alive(static_cast<VertexId>(v)))
+        removed_at[v] = static_cast<std::uint32_t>(k);
+    LevelStats st;
+    st.tolerance = level.tolerance;
+    st.vertices = dec.live_vertices();
+    st.triangles = level.mesh.num_triangles();
+    st.collapses = res.collapses;
+    st.seconds = timer.seconds();
+    spdlog::debug("decimate: level eps {} -> {} vertices, {} triangles, {} collapses, {} flips, max error {:.4f}, {:.3f} s",
+                level.tolerance, st.vertices, st.triangles, st.collapses, res.flips, res.max_error, st.seconds);
+    built.push_back(std::move(level));
+    stats.push_back(st);
+  }
+
+  // Points never used by the finest mesh are not removed by any level: they stay in
+  // the finest group, so level_sizes().back() == size().
+  Level finest = std::move(model.levels.back());
+  const std::vector<std::uint8_t> in_finest = [&] {
+    std::vector<std::uint8_t> used(n, 0);
+    for (VertexId v : finest.mesh.origins()) used[v] = 1;
+    return used;
+  }();
+  model.levels.clear();
+  for (std::size_t k = count; k-- > 0;) model.levels.push_back(std::move(built[k]));
+  model.levels.push_back(std::move(finest));
+  std::reverse(stats.begin(), stats.end());
+
+  // Progressive order: level 0's vertices first, then those level 1 adds, ... (by old id
+  // within a group). removed_at k (fine to coarse) means present from level count - k.
+  std::vector<std::uint32_t> first(n);
+  std::vector<std::uint32_t> group(count + 2, 0);
+  for (std::size_t v = 0; v < n; ++v) {
+    first[v] = !in_finest[v] ? static_cast<std::uint32_t>(count)
+               : removed_at[v] == kNone ? 0
+                                        : static_cast<std::uint32_t>(count - removed_at[v]);
+    ++group[first[v] + 1];
+  }
+  for (std::size_t g = 1; g < group.size(); ++g) group[g] += group[g - 1];
+  std::vector<std::uint32_t> sizes(group.begin() + 1, group.end());
+  std::vector<VertexId> new_of_old(n);
+  for (std::size_t v = 0; v < n; ++v) new_of_old[v] = group[first[v]]++;
+  model.permute_vertices(new_of_old);
+  model.points.set_level_sizes(std::move(sizes));
+  return stats;
+}
+
+}  // namespace tnm

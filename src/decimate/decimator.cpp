@@ -1,0 +1,713 @@
+// Greedy decimation by half-edge collapse with a certified vertical error bound.
+//
+// The level-building step of the TN-model (DESIGN.md section 4). Vertices are removed
+// by half-edge collapse u -> v (v keeps its position: Hoppe's progressive meshes with
+// subset placement, so every coarser point set is a subset of the finer one) in the
+// order of the L-infinity error they cause, as in Garland & Heckbert, "Fast Polygonal
+// Approximation of Terrains and Height Fields" (CMU-CS-95-181), run as decimation.
+// Every removed vertex becomes a sample held by the triangle that contains it, so the
+// error of a collapse is measured exactly and locally: after every accepted operation
+// every finest vertex lies within eps vertically of the surface (the certificate).
+// Legality keeps the triangulation a valid disk with the same outline (exact
+// orientation, link condition, boundary vertices only along collinear boundary
+// edges) and every link a path of constrained edges within delta of the original.
+// After the collapses, Lawson flips towards Delaunay are applied where they keep the
+// certificate.
+#include "decimate/decimator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "core/error.hpp"
+#include "decimate/fast_predicates.hpp"
+
+#ifndef TNM_DECIMATE_EAGER
+#define TNM_DECIMATE_EAGER 0
+#endif
+
+namespace tnm {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// A collapse may not raise an unlocked vertex's valence above this. Evaluating a vertex
+// costs O(valence^2) and happens whenever a neighbour changes, so unbounded hubs (which
+// zero-error regions would otherwise grow, e.g. a lake surface fanned from one vertex)
+// turn the loop quadratic. Locked vertices are never evaluated and are exempt, so a flat
+// region can still be fanned from its corners.
+constexpr std::uint32_t kMaxValence = 32;
+
+// Whether the keys of u's former neighbours are recomputed right after u collapses
+// (eager: keys stay lower bounds, better order) or left stale until they reach the top.
+constexpr bool kEagerKeys = TNM_DECIMATE_EAGER;
+
+double dist2(const Vec3& a, const Vec3& b) {
+  const double dx = b.x - a.x, dy = b.y - a.y;
+  return dx * dx + dy * dy;
+}
+
+}  // namespace
+
+Decimator::Decimator(const Mesh& finest, std::span<const Vec3> points,
+                     std::span<const LinkChains> chains, std::vector<std::uint8_t> locked)
+    : xyz_(points.begin(), points.end()), locked_(std::move(locked)), links_(chains, points.size()) {
+  const std::size_t n = points.size();
+  if (finest.vertex_bound() > n)
+    throw RuntimeError("decimate: the finest mesh uses vertex " + std::to_string(finest.vertex_bound() - 1) +
+                       " but the point store has " + std::to_string(n) + " points");
+  org_.assign(finest.origins().begin(), finest.origins().end());
+  twn_.assign(finest.twins().begin(), finest.twins().end());
+  flg_.assign(finest.all_flags().begin(), finest.all_flags().end());
+  dead_.assign(finest.num_triangles(), 0);
+  head_.assign(finest.num_triangles(), kNone);
+  snext_.assign(n, kNone);
+  out_ = finest.outgoing_half_edges();
+  out_.resize(n, kNone);
+  alive_.assign(n, 0);
+  locked_.resize(n, 0);
+  for (std::size_t v = 0; v < n; ++v) {
+    if (out_[v] != kNone) {
+      alive_[v] = 1;
+      ++live_;
+    }
+    if (links_.pinned(static_cast<VertexId>(v))) locked_[v] = 1;
+  }
+  exact_.assign(n, 0);
+  target_.assign(n, kNone);
+  mark_.assign(n, 0);
+  queue_.reset(n);
+}
+
+// ---- star of a vertex -------------------------------------------------------------
+
+bool Decimator::gather_ring(VertexId u) {
+  std::uint32_t d = 0;
+  bool boundary = false;
+  const HalfEdgeId start = out_[u];
+  HalfEdgeId h = start;
+  for (;;) {
+    if (d + 2 > ring_.size()) {
+      ring_.resize(2 * ring_.size() + 16);
+      ring_he_.resize(ring_.size());
+    }
+    ring_[d] = org_[next(h)];
+    ring_he_[d++] = h;
+    const HalfEdgeId p = prev(h);
+    const HalfEdgeId t = twn_[p];
+    if (t == kNone) {
+      ring_[d] = org_[p];
+      ring_he_[d++] = kNone;
+      boundary = true;
+      break;
+    }
+    h = t;
+    if (h == start) break;
+  }
+  ring_n_ = d;
+  if (rxyz2_.size() < 2 * d) {
+    rxyz2_.resize(2 * ring_.size());
+    rtri2_.resize(2 * ring_.size());
+    ring_flag_.resize(ring_.size());
+  }
+  for (std::uint32_t i = 0; i < d; ++i) {
+    const HalfEdgeId hi = ring_he_[i];
+    const HalfEdgeId in = i > 0 ? ring_he_[i - 1] : (boundary ? kNone : ring_he_[d - 1]);
+    ring_flag_[i] = static_cast<std::uint8_t>((hi != kNone ? flg_[hi] : 0) | (in != kNone ? flg_[prev(in)] : 0));
+    rxyz2_[i] = rxyz2_[i + d] = xyz_[ring_[i]];
+    rtri2_[i] = rtri2_[i + d] = hi != kNone ? hi / 3 : kNone;
+  }
+  ring_boundary_ = boundary;
+  return boundary;
+}
+
+void Decimator::mark_ring() {
+  if (++stamp_ == 0) {
+    std::fill(mark_.begin(), mark_.end(), 0);
+    stamp_ = 1;
+  }
+  for (std::uint32_t i = 0; i < ring_n_; ++i) mark_[ring_[i]] = stamp_;
+}
+
+// Static rules: which neighbours u may collapse into, whatever the geometry.
+bool Decimator::candidate_targets(VertexId u) {
+  cand_.clear();
+  link_slot_ = kNone;
+  c0_ = c1_ = kNone;
+  if (!alive_[u] || locked_[u]) return false;
+  gather_ring(u);
+  const auto d = ring_n_;
+  std::uint32_t nc = 0;
+  for (std::uint32_t j = 0; j < d; ++j)
+    if (ring_flag_[j] & kEdgeConstrained) {
+      if (nc == 0) c0_ = j;
+      else if (nc == 1) c1_ = j;
+      if (++nc > 2) return false;
+    }
+  link_slot_ = links_.slot(u);
+  if (nc != 0 || link_slot_ != kNone) {
+    // A link vertex goes only into a chain neighbour, and only if its two constrained
+    // edges are exactly the chain's (no other constrained edge touches u).
+    if (nc != 2 || link_slot_ == kNone) return false;
+    const VertexId w0 = links_.prev_vertex(link_slot_), w1 = links_.next_vertex(link_slot_);
+    const VertexId r0 = ring_[c0_], r1 = ring_[c1_];
+    if (!((r0 == w0 && r1 == w1) || (r0 == w1 && r1 == w0))) return false;
+  } else {
+    c0_ = c1_ = kNone;
+  }
+  if (ring_boundary_) {
+    // The outline never changes: a boundary vertex goes only along the boundary, and
+    // only where it is exactly collinear with its two boundary neighbours.
+    if (d < 3 || orient2d_filtered(rxyz2_[d - 1], xyz_[u], rxyz2_[0]) != 0) return false;
+    for (const std::uint32_t j : {0u, d - 1})
+      if (c0_ == kNone || j == c0_ || j == c1_) cand_.push_back(j);
+  } else if (c0_ != kNone) {
+    cand_.push_back(c0_);
+    cand_.push_back(c1_);
+  } else {
+    for (std::uint32_t j = 0; j < d; ++j) cand_.push_back(j);
+  }
+  return !cand_.empty();
+}
+
+// The new fan around v = ring_[j] that replaces u's star (a window into the doubled ring).
+void Decimator::build_fan(std::uint32_t j) {
+  const auto d = ring_n_;
+  fan_off_ = !ring_boundary_ ? j + 1 : (j == 0 ? 1 : 0);
+  fan_n_ = d - 1;
+}
+
+bool Decimator::fan_ccw(const Vec3& v) const {
+  const Vec3* f = rxyz2_.data() + fan_off_;
+  for (std::uint32_t k = 0; k + 1 < fan_n_; ++k)
+    if (orient2d_filtered(v, f[k], f[k + 1]) <= 0) return false;
+  return true;
+}
+
+// p lies in the closed wedge k (each wedge of a valid fan spans less than a half-turn).
+bool Decimator::in_wedge(const Vec3& v, std::uint32_t k, const Vec3& p) const {
+  const Vec3* f = rxyz2_.data() + fan_off_;
+  return orient2d_filtered(v, f[k], p) >= 0 && orient2d_filtered(v, f[k + 1], p) <= 0;
+}
+
+// The wedge holding p, searched outwards from k0; kNone if none does (p outside).
+std::uint32_t Decimator::locate(const Vec3& v, const Vec3& p, std::uint32_t k0) const {
+  if (fan_n_ < 2) return kNone;
+  const std::uint32_t nw = fan_n_ - 1;
+  if (k0 >= nw) k0 = nw - 1;
+  for (std::uint32_t r = 0; r < nw; ++r) {
+    bool any = false;
+    if (k0 + r < nw) {
+      any = true;
+      if (in_wedge(v, k0 + r, p)) return k0 + r;
+    }
+    if (r > 0 && r <= k0) {
+      any = true;
+      if (in_wedge(v, k0 - r, p)) return k0 - r;
+    }
+    if (!any) break;
+  }
+  return kNone;
+}
+
+double Decimator::error_in_wedge(const Vec3& v, std::uint32_t k, const Vec3& p) const {
+  const Vec3* f = rxyz2_.data() + fan_off_;
+  const Vec3& a = f[k];
+  const Vec3& b = f[k + 1];
+  const double d1x = a.x - v.x, d1y = a.y - v.y, d1z = a.z - v.z;
+  const double d2x = b.x - v.x, d2y = b.y - v.y, d2z = b.z - v.z;
+  const double det = d1x * d2y - d2x * d1y;
+  const double ca = (d1z * d2y - d2z * d1y) / det, cb = (d1x * d2z - d2x * d1z) / det;
+  return std::abs(p.z - (v.z + ca * (p.x - v.x) + cb * (p.y - v.y)));
+}
+
+// Wedge to start the search for a sample of star triangle i when collapsing into ring_[j].
+std::uint32_t Decimator::start_wedge(std::uint32_t i, std::uint32_t j) const {
+  const auto d = ring_n_;
+  const std::uint32_t nw = fan_n_ - 1;
+  if (!ring_boundary_) {
+    const std::uint32_t k = i >= j + 1 ? i - j - 1 : i + d - j - 1;
+    if (k == d - 1) return 0;        // triangle (u, v, ring[j+1]): next to wedge 0
+    if (k == d - 2) return nw - 1;   // triangle (u, ring[j-1], v): next to the last wedge
+    return k;
+  }
+  if (j == 0) return i == 0 ? 0 : i - 1;
+  return i >= nw ? nw - 1 : i;
+}
+
+// Error at u alone against the new fan of ring_[j] (ignoring legality); -1 if u is in
+// no wedge (the fan folds over). The ray from v through u crosses the middle of the
+// fan, so the search starts there.
+double Decimator::lower_bound(VertexId u, std::uint32_t j) {
+  build_fan(j);
+  const Vec3& v = xyz_[ring_[j]];
+  const Vec3& p = xyz_[u];
+  const std::uint32_t k = locate(v, p, (fan_n_ - 1) / 2);
+  if (k == kNone) return -1;
+  const double e = error_in_wedge(v, k, p);
+  return e <= eps_ ? e : -1;
+}
+
+// Cheap lower bound of u's best collapse: the error at u alone against each new fan,
+// without the legality checks (a lower bound over a superset of the legal targets).
+bool Decimator::cheap_key(VertexId u, double* err, double* len2) {
+  if (!candidate_targets(u)) return false;
+  const Vec3& p = xyz_[u];
+  bool found = false;
+  double be = kInf, bl = kInf;
+  for (const std::uint32_t j : cand_) {
+    const double e = lower_bound(u, j);
+    if (e < 0) continue;
+    const double l = dist2(p, xyz_[ring_[j]]);
+    if (!found || e < be || (e == be && l < bl)) {
+      found = true;
+      be = e;
+      bl = l;
+    }
+  }
+  *err = be;
+  *len2 = bl;
+  return found;
+}
+
+// Link condition for u -> ring_[j] (needs mark_ring()): u and v share exactly the
+// apexes of the collapsing triangles, v's valence stays bounded, and the new
+// constrained edge of a link does not land on an edge that is already constrained.
+bool Decimator::link_ok(VertexId u, std::uint32_t j) {
+  const auto d = ring_n_;
+  const VertexId v = ring_[j];
+  const std::uint32_t expected = ring_boundary_ ? 1 : 2;
+  std::uint32_t common = 0, valence = 0;
+  const HalfEdgeId start = out_[v];
+  HalfEdgeId h = start;
+  for (;;) {
+    const VertexId w = org_[next(h)];
+    ++valence;
+    if (w != u && mark_[w] == stamp_) ++common;
+    const HalfEdgeId p = prev(h);
+    const HalfEdgeId t = twn_[p];
+    if (t == kNone) {
+      const VertexId x = org_[p];
+      ++valence;
+      if (x != u && mark_[x] == stamp_) ++common;
+      break;
+    }
+    h = t;
+    if (h == start) break;
+  }
+  if (common != expected) return false;
+  // v loses u and keeps the shared apexes: it gains d - 1 - expected neighbours.
+  if (!locked_[v] && valence + d - 2 - expected > kMaxValence) return false;
+  if (c0_ != kNone) {
+    const std::uint32_t other = j == c0_ ? c1_ : c0_;
+    HalfEdgeId outer = kNone;
+    if (!ring_boundary_) {
+      if (other == (j + 1) % d) outer = next(ring_he_[j]);
+      else if (other == (j + d - 1) % d) outer = next(ring_he_[(j + d - 1) % d]);
+    } else if (j == 0 && other == 1) {
+      outer = next(ring_he_[0]);
+    } else if (j == d - 1 && other == d - 2) {
+      outer = next(ring_he_[d - 2]);
+    }
+    if (outer != kNone) {
+      std::uint8_t f = flg_[outer];
+      if (twn_[outer] != kNone) f |= flg_[twn_[outer]];
+      if (f & kEdgeConstrained) return false;
+    }
+  }
+  return true;
+}
+
+// Every candidate target of u with the error at u alone (legality is checked later,
+// only for the targets whose exact cost is needed).
+bool Decimator::full_targets(VertexId u) {
+  targets_.clear();
+  if (!candidate_targets(u)) return false;
+  if (link_slot_ != kNone) {
+    double offset = 0;
+    if (!links_.within(link_slot_, xyz_, eps_, delta_, &offset)) return false;
+  }
+  const Vec3& p = xyz_[u];
+  for (const std::uint32_t j : cand_) {
+    const double e = lower_bound(u, j);
+    if (e >= 0) targets_.push_back({j, e, dist2(p, xyz_[ring_[j]])});
+  }
+  return !targets_.empty();
+}
+
+// Max error over u and every sample of u's star against the new fan around ring_[j];
+// -1 if it exceeds limit. Fills out with the new wedge of each sample.
+double Decimator::exact_cost(VertexId u, std::uint32_t j, double limit, std::vector<Assign>& out) {
+  out.clear();
+  build_fan(j);
+  const std::uint32_t nw = fan_n_ - 1;
+  const Vec3 v = xyz_[ring_[j]];
+  const Vec3* f = rxyz2_.data() + fan_off_;
+  planes_.resize(nw);
+  for (std::uint32_t k = 0; k < nw; ++k) {
+    const Vec3& a = f[k];
+    const Vec3& b = f[k + 1];
+    const double d1x = a.x - v.x, d1y = a.y - v.y, d1z = a.z - v.z;
+    const double d2x = b.x - v.x, d2y = b.y - v.y, d2z = b.z - v.z;
+    const double det = d1x * d2y - d2x * d1y;
+    planes_[k] = {(d1z * d2y - d2z * d1y) / det, (d1x * d2z - d2x * d1z) / det};
+  }
+  auto err_at = [&](std::uint32_t k, const Vec3& p) {
+    return std::abs(p.z - (v.z + planes_[k].a * (p.x - v.x) + planes_[k].b * (p.y - v.y)));
+  };
+  const std::uint32_t ku = locate(v, xyz_[u], (nw - 1) / 2);
+  if (ku == kNone) return -1;
+  double worst = err_at(ku, xyz_[u]);
+  if (!(worst <= limit)) return -1;
+  out.push_back({u, ku});
+  const auto d = ring_n_;
+  const std::uint32_t m = ring_boundary_ ? d - 1 : d;
+  for (std::uint32_t i = 0; i < m; ++i) {
+    const std::uint32_t k0 = start_wedge(i, j);
+    for (VertexId s = head_[rtri2_[i]]; s != kNone; s = snext_[s]) {
+      const Vec3& p = xyz_[s];
+      const std::uint32_t k = in_wedge(v, k0, p) ? k0 : locate(v, p, k0);
+      if (k == kNone) return -1;
+      const double e = err_at(k, p);
+      if (!(e <= limit)) return -1;
+      worst = std::max(worst, e);
+      out.push_back({s, k});
+    }
+  }
+  return worst;
+}
+
+// ---- the greedy loop ------------------------------------------------------------
+
+void Decimator::evaluate(VertexId u) {
+  exact_[u] = 0;
+  double e = 0, l = 0;
+  if (cheap_key(u, &e, &l)) queue_.set(u, e, l);
+  else queue_.remove(u);
+}
+
+// u is at the top of the queue. Either collapses it (true), or re-queues it at its true
+// cost (its key was a lower bound or stale), or drops it when it has no legal collapse.
+bool Decimator::pop_and_collapse(VertexId u) {
+  if (exact_[u]) {
+    // The key is u's exact cost into target_[u] and u's star has not changed since;
+    // only the link condition (which depends on v's ring) needs checking again.
+    exact_[u] = 0;
+    if (candidate_targets(u)) {
+      std::uint32_t j = kNone;
+      for (const std::uint32_t c : cand_)
+        if (ring_[c] == target_[u]) j = c;
+      if (j != kNone) {
+        mark_ring();
+        if (link_ok(u, j) && exact_cost(u, j, kInf, assign_) >= 0) {
+          collapse(u, j, assign_);
+          return true;
+        }
+      }
+    }
+  }
+  if (!full_targets(u)) {
+    queue_.remove(u);
+    return false;
+  }
+  std::sort(targets_.begin(), targets_.end(), [&](const Target& a, const Target& b) {
+    if (a.lb != b.lb) return a.lb < b.lb;
+    if (a.len2 != b.len2) return a.len2 < b.len2;
+    return ring_[a.j] < ring_[b.j];
+  });
+  mark_ring();
+  bool found = false;
+  double be = 0, bl = 0;
+  std::uint32_t bj = 0;
+  for (const Target& t : targets_) {
+    if (found && (t.lb > be || (t.lb == be && t.len2 >= bl))) break;
+    if (!link_ok(u, t.j)) continue;
+    build_fan(t.j);
+    if (!fan_ccw(xyz_[ring_[t.j]])) continue;
+    const double c = exact_cost(u, t.j, found ? be : eps_, assign_);
+    if (c < 0) continue;
+    if (!found || c < be || (c == be && t.len2 < bl)) {
+      found = true;
+      be = c;
+      bl = t.len2;
+      bj = t.j;
+      std::swap(assign_, best_assign_);
+    }
+  }
+  if (!found) {
+    queue_.remove(u);
+    return false;
+  }
+  queue_.set(u, be, bl);
+  if (queue_.top() != u) {
+    exact_[u] = 1;
+    target_[u] = ring_[bj];
+    return false;
+  }
+  build_fan(bj);
+  collapse(u, bj, best_assign_);
+  return true;
+}
+
+void Decimator::fix_out(VertexId x, HalfEdgeId hint) {
+  // Rotate clockwise to the boundary so that a counter-clockwise walk from out_[x]
+  // visits the whole fan.
+  HalfEdgeId h = hint;
+  for (;;) {
+    const HalfEdgeId t = twn_[h];
+    if (t == kNone) break;
+    h = next(t);
+    if (h == hint) break;
+  }
+  out_[x] = h;
+}
+
+// Collapses u into ring_[j]; the fan must be that of j, assign its samples' wedges.
+void Decimator::collapse(VertexId u, std::uint32_t j, const std::vector<Assign>& assign) {
+  const auto d = ring_n_;
+  const std::uint32_t m = ring_boundary_ ? d - 1 : d;
+  const VertexId v = ring_[j];
+  HalfEdgeId h_uv = kNone, h_vu = kNone;
+  std::uint32_t del1 = kNone, del2 = kNone;
+  if (!ring_boundary_) {
+    del1 = j;
+    del2 = (j + d - 1) % d;
+    h_uv = ring_he_[del1];
+    h_vu = prev(ring_he_[del2]);
+  } else if (j == 0) {
+    del1 = 0;
+    h_uv = ring_he_[0];
+  } else {
+    del2 = d - 2;
+    h_vu = prev(ring_he_[del2]);
+  }
+  if (link_slot_ != kNone) {
+    double offset = 0;
+    links_.within(link_slot_, xyz_, kInf, kInf, &offset);
+    max_offset_ = std::max(max_offset_, offset);
+    links_.remove(link_slot_);
+  }
+  for (std::uint32_t i = 0; i < m; ++i) head_[rtri2_[i]] = kNone;
+  for (const Assign& s : assign) {
+    const TriangleId t = rtri2_[fan_off_ + s.k];
+    snext_[s.s] = head_[t];
+    head_[t] = s.s;
+  }
+
+  // The two edges of a removed triangle that do not contain u-v become one edge; it
+  // keeps the flags of both (a link edge u-w that becomes w-v stays constrained).
+  auto join = [&](HalfEdgeId x, HalfEdgeId y, std::uint8_t f) {
+    if (x != kNone) f |= flg_[x];
+    if (y != kNone) f |= flg_[y];
+    if (x != kNone) { twn_[x] = y; flg_[x] = f; }
+    if (y != kNone) { twn_[y] = x; flg_[y] = f; }
+  };
+  VertexId a = kNone, b = kNone;
+  HalfEdgeId hint_a = kNone, hint_b = kNone;
+  if (h_uv != kNone) {
+    const HalfEdgeId n1 = next(h_uv), p1 = prev(h_uv);  // v->a, a->u
+    const HalfEdgeId x = twn_[n1], y = twn_[p1];        // a->v outside, u->a in the star
+    a = org_[p1];
+    join(x, y, flg_[n1] | flg_[p1]);
+    hint_a = x != kNone ? x : next(y);
+    dead_[h_uv / 3] = 1;
+  }
+  if (h_vu != kNone) {
+    const HalfEdgeId n2 = next(h_vu), p2 = prev(h_vu);  // u->b, b->v
+    const HalfEdgeId z = twn_[n2], w = twn_[p2];        // b->u in the star, v->b outside
+    b = org_[p2];
+    join(z, w, flg_[n2] | flg_[p2]);
+    hint_b = z != kNone ? z : next(w);
+    dead_[h_vu / 3] = 1;
+  }
+  HalfEdgeId hint_v = kNone;
+  for (std::uint32_t i = 0; i < m; ++i)
+    if (i != del1 && i != del2) {
+      org_[ring_he_[i]] = v;
+      hint_v = ring_he_[i];
+    }
+  fix_out(v, hint_v);
+  if (a != kNone) fix_out(a, hint_a);
+  if (b != kNone) fix_out(b, hint_b);
+  alive_[u] = 0;
+  out_[u] = kNone;
+  --live_;
+  queue_.remove(u);
+  // The stars of all former neighbours changed. Queued ones keep their (now stale)
+  // keys and are re-derived when they reach the top; the others may have become
+  // collapsible and get a fresh lower bound.
+  ring_copy_.assign(ring_.begin(), ring_.begin() + ring_n_);
+  for (const VertexId w : ring_copy_) {
+    exact_[w] = 0;
+    if (kEagerKeys || !queue_.contains(w)) evaluate(w);
+  }
+}
+
+LevelOutcome Decimator::run_level(double eps, double delta, std::size_t target_vertices) {
+  LevelOutcome out;
+  eps_ = eps;
+  delta_ = delta;
+  max_offset_ = 0;
+  const std::size_t n = xyz_.size();
+  queue_.reset(n);
+  std::fill(exact_.begin(), exact_.end(), 0);
+  for (std::size_t v = 0; v < n; ++v) {
+    double e = 0, l = 0;
+    if (alive_[v] && cheap_key(static_cast<VertexId>(v), &e, &l)) queue_.append(static_cast<VertexId>(v), e, l);
+  }
+  queue_.heapify();
+  // No sweep is needed afterwards: a collapse u -> v changes the link condition only
+  // of collapses out of u's former neighbours (re-evaluated) or into v (which gains
+  // neighbours, so those only get harder).
+  while (!queue_.empty() && !(target_vertices != 0 && live_ <= target_vertices))
+    if (pop_and_collapse(queue_.top())) ++out.collapses;
+  queue_.reset(0);
+  out.flips = restore_delaunay();
+  out.max_error = max_sample_error();
+  out.max_link_offset = max_offset_;
+  return out;
+}
+
+// ---- Delaunay flips -------------------------------------------------------------
+
+std::size_t Decimator::restore_delaunay() {
+  const std::size_t nh = org_.size();
+  flip_queued_.assign(nh, 0);
+  flip_stack_.clear();
+  for (HalfEdgeId h = 0; h < nh; ++h)
+    if (!dead_[h / 3] && twn_[h] != kNone && h < twn_[h] && !(flg_[h] & kEdgeConstrained)) {
+      flip_stack_.push_back(h);
+      flip_queued_[h] = 1;
+    }
+  // Pop from the back of a stack seeded in reverse so edges are tried in id order.
+  std::reverse(flip_stack_.begin(), flip_stack_.end());
+  std::size_t flips = 0;
+  while (!flip_stack_.empty()) {
+    const HalfEdgeId h = flip_stack_.back();
+    flip_stack_.pop_back();
+    flip_queued_[h] = 0;
+    if (try_flip(h)) ++flips;
+  }
+  return flips;
+}
+
+// Flips interior unconstrained edge h (p->q, triangles (p,q,r) and (q,p,s)) into r-s if
+// s is strictly inside the circle through p, q, r and every sample of the two
+// triangles stays within eps. Terminates: each flip is a Lawson (Delaunay) improvement.
+bool Decimator::try_flip(HalfEdgeId h) {
+  if (dead_[h / 3]) return false;
+  const HalfEdgeId g = twn_[h];
+  if (g == kNone || ((flg_[h] | flg_[g]) & kEdgeConstrained)) return false;
+  const HalfEdgeId a1 = next(h), a2 = prev(h), b1 = next(g), b2 = prev(g);
+  const VertexId p = org_[h], q = org_[a1], r = org_[a2], s = org_[b2];
+  const Vec3 &P = xyz_[p], &Q = xyz_[q], &R = xyz_[r], &S = xyz_[s];
+  if (incircle_filtered(P, Q, R, S) <= 0) return false;
+  if (orient2d_filtered(S, Q, R) <= 0 || orient2d_filtered(R, P, S) <= 0) return false;
+  auto plane = [](const Vec3& o, const Vec3& b, const Vec3& c) {
+    const double d1x = b.x - o.x, d1y = b.y - o.y, d1z = b.z - o.z;
+    const double d2x = c.x - o.x, d2y = c.y - o.y, d2z = c.z - o.z;
+    const double det = d1x * d2y - d2x * d1y;
+    return Plane{(d1z * d2y - d2z * d1y) / det, (d1x * d2z - d2x * d1z) / det};
+  };
+  const Plane pa = plane(S, Q, R), pb = plane(R, P, S);
+  const TriangleId ta = h / 3, tb = g / 3;
+  flip_side_.clear();
+  for (const TriangleId t : {ta, tb})
+    for (VertexId x = head_[t]; x != kNone; x = snext_[x]) {
+      const Vec3& X = xyz_[x];
+      // Left of r->s is the new triangle (s, q, r), right of it (r, p, s).
+      const bool left = orient2d_filtered(R, S, X) > 0;
+      const double e = left ? std::abs(X.z - (S.z + pa.a * (X.x - S.x) + pa.b * (X.y - S.y)))
+                            : std::abs(X.z - (R.z + pb.a * (X.x - R.x) + pb.b * (X.y - R.y)));
+      if (!(e <= eps_)) return false;
+      flip_side_.push_back({x, left ? 0 : 1});
+    }
+  const HalfEdgeId ta2 = twn_[a2], tb2 = twn_[b2];
+  const std::uint8_t fa2 = flg_[a2], fb2 = flg_[b2], fh = flg_[h], fg = flg_[g];
+  // Triangle ta becomes (s, q, r) in slots (h, a1, a2); tb becomes (r, p, s) in (g, b1, b2).
+  org_[h] = s;
+  twn_[h] = tb2;
+  flg_[h] = fb2;
+  if (tb2 != kNone) twn_[tb2] = h;
+  twn_[a2] = b2;
+  flg_[a2] = fh;
+  org_[g] = r;
+  twn_[g] = ta2;
+  flg_[g] = fa2;
+  if (ta2 != kNone) twn_[ta2] = g;
+  twn_[b2] = a2;
+  flg_[b2] = fg;
+  if (out_[p] == h) out_[p] = b1;
+  if (out_[q] == g) out_[q] = a1;
+  if (out_[s] == b2) out_[s] = h;
+  if (out_[r] == a2) out_[r] = g;
+  head_[ta] = head_[tb] = kNone;
+  for (const auto& [x, side] : flip_side_) {
+    const TriangleId t = side == 0 ? ta : tb;
+    snext_[x] = head_[t];
+    head_[t] = x;
+  }
+  for (const HalfEdgeId e : {a1, h, b1, g}) {
+    const HalfEdgeId t = twn_[e];
+    if (t == kNone || flip_queued_[e] || flip_queued_[t] || ((flg_[e] | flg_[t]) & kEdgeConstrained)) continue;
+    flip_stack_.push_back(e);
+    flip_queued_[e] = 1;
+  }
+  return true;
+}
+
+double Decimator::max_sample_error() const {
+  double worst = 0;
+  for (TriangleId t = 0; t < dead_.size(); ++t) {
+    if (dead_[t] || head_[t] == kNone) continue;
+    const Vec3 &o = xyz_[org_[3 * t]], &b = xyz_[org_[3 * t + 1]], &c = xyz_[org_[3 * t + 2]];
+    const double d1x = b.x - o.x, d1y = b.y - o.y, d1z = b.z - o.z;
+    const double d2x = c.x - o.x, d2y = c.y - o.y, d2z = c.z - o.z;
+    const double det = d1x * d2y - d2x * d1y;
+    const double ca = (d1z * d2y - d2z * d1y) / det, cb = (d1x * d2z - d2x * d1z) / det;
+    for (VertexId x = head_[t]; x != kNone; x = snext_[x]) {
+      const Vec3& p = xyz_[x];
+      worst = std::max(worst, std::abs(p.z - (o.z + ca * (p.x - o.x) + cb * (p.y - o.y))));
+    }
+  }
+  return worst;
+}
+
+Mesh Decimator::compact_mesh() {
+  const std::size_t nt = dead_.size();
+  std::vector<TriangleId> new_of_old(nt, kNone);
+  TriangleId count = 0;
+  for (std::size_t t = 0; t < nt; ++t)
+    if (!dead_[t]) new_of_old[t] = count++;
+  Mesh mesh;
+  auto& o = mesh.origin_array();
+  auto& tw = mesh.twin_array();
+  auto& f = mesh.flag_array();
+  o.resize(3 * static_cast<std::size_t>(count));
+  tw.resize(o.size());
+  f.resize(o.size());
+  std::vector<VertexId> heads(count, kNone);
+  for (std::size_t t = 0; t < nt; ++t) {
+    if (dead_[t]) continue;
+    const std::size_t nt3 = 3 * static_cast<std::size_t>(new_of_old[t]);
+    heads[new_of_old[t]] = head_[t];
+    for (int i = 0; i < 3; ++i) {
+      const std::size_t h = 3 * t + i;
+      o[nt3 + i] = org_[h];
+      f[nt3 + i] = flg_[h];
+      const HalfEdgeId x = twn_[h];
+      tw[nt3 + i] = x == kNone ? kNone : 3 * new_of_old[x / 3] + x % 3;
+    }
+  }
+  for (std::size_t v = 0; v < out_.size(); ++v)
+    if (out_[v] != kNone) out_[v] = 3 * new_of_old[out_[v] / 3] + out_[v] % 3;
+  org_ = o;
+  twn_ = tw;
+  flg_ = f;
+  dead_.assign(count, 0);
+  head_ = std::move(heads);
+  return mesh;
+}
+
+}  // namespace tnm

@@ -1,0 +1,128 @@
+#pragma once
+// Decimator: the working state from which the level hierarchy is peeled, one level per
+// call of run_level (DESIGN.md section 4). It owns a copy of the surface as flat
+// half-edge arrays (dead triangles marked, compacted after each level), the samples
+// (every vertex of the finest level) as intrusive lists per triangle, the link chains
+// (LinkTracker) and the candidate queue (CollapseQueue). Single-threaded, no
+// allocation per collapse: all per-collapse work runs on reused scratch buffers.
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/geometry.hpp"
+#include "decimate/collapse_queue.hpp"
+#include "decimate/link_tracker.hpp"
+#include "model/level.hpp"
+#include "model/mesh.hpp"
+
+namespace tnm {
+
+struct LevelOutcome {
+  std::size_t collapses = 0;
+  std::size_t flips = 0;
+  double max_error = 0;        // max |z - surface| over every sample at the end (m)
+  double max_link_offset = 0;  // largest 2D offset of an original link vertex, this level (m)
+};
+
+class Decimator {
+ public:
+  // finest: a valid triangulated disk over points; chains: its link chains (one
+  // LinkChains per network); locked[v] != 0 marks vertices that are never removed.
+  Decimator(const Mesh& finest, std::span<const Vec3> points, std::span<const LinkChains> chains,
+            std::vector<std::uint8_t> locked);
+
+  // Half-edge collapses in order of the error they cause until none within eps (vertical)
+  // and delta (horizontal, links) is legal or live_vertices() <= target_vertices
+  // (0 = no target), then Delaunay flips that keep every sample within eps.
+  LevelOutcome run_level(double eps, double delta, std::size_t target_vertices);
+
+  // The current surface as a compact Mesh (also compacts the working arrays).
+  Mesh compact_mesh();
+  std::vector<LinkChains> chains() const { return links_.chains(); }
+  std::size_t live_vertices() const { return live_; }
+  bool alive(VertexId v) const { return alive_[v] != 0; }
+
+ private:
+  struct Target {
+    std::uint32_t j;  // index into ring_
+    double lb;        // error of u alone against the new fan
+    double len2;
+  };
+  struct Assign {
+    VertexId s;       // sample
+    std::uint32_t k;  // wedge of the new fan holding it
+  };
+  struct Plane {
+    double a, b;  // z = z_v + a (x - x_v) + b (y - y_v)
+  };
+
+  static HalfEdgeId next(HalfEdgeId h) { return Mesh::next(h); }
+  static HalfEdgeId prev(HalfEdgeId h) { return Mesh::prev(h); }
+
+  bool gather_ring(VertexId u);
+  bool candidate_targets(VertexId u);
+  bool cheap_key(VertexId u, double* err, double* len2);
+  bool full_targets(VertexId u);
+  bool link_ok(VertexId u, std::uint32_t j);
+  void mark_ring();
+  void build_fan(std::uint32_t j);
+  bool fan_ccw(const Vec3& v) const;
+  std::uint32_t locate(const Vec3& v, const Vec3& p, std::uint32_t k0) const;
+  bool in_wedge(const Vec3& v, std::uint32_t k, const Vec3& p) const;
+  double error_in_wedge(const Vec3& v, std::uint32_t k, const Vec3& p) const;
+  double lower_bound(VertexId u, std::uint32_t j);
+  std::uint32_t start_wedge(std::uint32_t i, std::uint32_t j) const;
+  double exact_cost(VertexId u, std::uint32_t j, double limit, std::vector<Assign>& out);
+  bool pop_and_collapse(VertexId u);
+  void collapse(VertexId u, std::uint32_t j, const std::vector<Assign>& assign);
+  void fix_out(VertexId x, HalfEdgeId hint);
+  void evaluate(VertexId u);
+  std::size_t restore_delaunay();
+  bool try_flip(HalfEdgeId h);
+  double max_sample_error() const;
+
+  // Surface: triangle t = half-edges 3t..3t+2 (CCW), as in Mesh.
+  std::vector<Vec3> xyz_;
+  std::vector<VertexId> org_;
+  std::vector<HalfEdgeId> twn_;
+  std::vector<std::uint8_t> flg_;
+  std::vector<std::uint8_t> dead_;  // per triangle
+  std::vector<HalfEdgeId> out_;     // per vertex: an outgoing half-edge, the boundary one if any
+  std::vector<std::uint8_t> alive_, locked_;
+  std::size_t live_ = 0;
+  // Samples: every finest vertex; removed ones live in the list of the triangle holding them.
+  std::vector<VertexId> head_;   // per triangle
+  std::vector<VertexId> snext_;  // per vertex
+  LinkTracker links_;
+  CollapseQueue queue_;
+  std::vector<std::uint8_t> exact_;   // per vertex: queue key is the exact cost of target_
+  std::vector<VertexId> target_;      // per vertex
+  double eps_ = 0, delta_ = 0, max_offset_ = 0;
+
+  // Scratch of the vertex under evaluation.
+  std::vector<VertexId> ring_;        // neighbours, counter-clockwise
+  std::vector<HalfEdgeId> ring_he_;   // ring_he_[i]: u -> ring_[i] (star triangle i), kNone for a boundary end
+  std::vector<std::uint8_t> ring_flag_;
+  std::uint32_t ring_n_ = 0;          // ring size (the arrays above are capacity)
+  // The ring twice over (positions and star triangles), so a fan is a window into it.
+  std::vector<Vec3> rxyz2_;
+  std::vector<TriangleId> rtri2_;
+  bool ring_boundary_ = false;
+  std::uint32_t link_slot_ = kNone;
+  std::uint32_t c0_ = kNone, c1_ = kNone;  // ring indices of u's constrained edges
+  std::vector<std::uint32_t> cand_;
+  std::vector<Target> targets_;
+  // New fan around the target ring_[j]: wedge k is (v, F[k], F[k+1]) with F the window
+  // rxyz2_[fan_off_ ..], fan_n_ points, and takes the place of star triangle rtri2_[fan_off_ + k].
+  std::uint32_t fan_off_ = 0, fan_n_ = 0;
+  std::vector<Plane> planes_;
+  std::vector<Assign> assign_, best_assign_;
+  std::vector<std::uint32_t> mark_;
+  std::uint32_t stamp_ = 0;
+  std::vector<VertexId> ring_copy_;
+  std::vector<HalfEdgeId> flip_stack_;
+  std::vector<std::uint8_t> flip_queued_;
+  std::vector<std::pair<VertexId, std::uint8_t>> flip_side_;
+};
+
+}  // namespace tnm
