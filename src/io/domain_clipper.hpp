@@ -48,7 +48,8 @@ class DomainClipper {
   int cols_ = 1, rows_ = 1;
   double sx_ = 1, sy_ = 1;
   std::vector<std::uint32_t> cell_start_, cell_items_;  // edges per grid cell (CSR)
-  mutable std::vector<std::uint32_t> seen_;             // per-edge query stamps
+  // Per-edge query stamps: queries mutate them, so one clipper serves one thread.
+  mutable std::vector<std::uint32_t> seen_;
   mutable std::uint32_t stamp_ = 0;
 };
 

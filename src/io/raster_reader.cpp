@@ -1,6 +1,7 @@
 // Raster terrain: every post (cell centre) of a band, reprojected to the working CRS.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -89,6 +90,7 @@ TerrainSamples read_raster_window(GDALDataset& ds, const TerrainInput& in, const
   }
   const std::uint64_t n = static_cast<std::uint64_t>(w.cols) * w.rows;
   if (n >= kNone) throw InputError(fmt::format("{}: window of {} posts is too large", path, n));
+  const Transform tr(crs, working_wkt, path);  // fails early for a local CRS
 
   std::vector<double> z(n);
   {
@@ -111,11 +113,9 @@ TerrainSamples read_raster_window(GDALDataset& ds, const TerrainInput& in, const
   s.grid_cols = w.cols;
   s.grid_rows = w.rows;
   s.post_index.assign(n, kNone);
-  std::vector<double> xs, ys;
-  xs.reserve(n);
-  ys.reserve(n);
-  std::vector<double> zs;
-  zs.reserve(n);
+  s.points.reserve(n - std::count_if(z.begin(), z.end(), [&](double v) {
+                     return has_nodata && (v == nodata || (nodata_nan && std::isnan(v)));
+                   }));
   for (int r = 0; r < w.rows; ++r) {
     for (int c = 0; c < w.cols; ++c) {
       const std::size_t k = static_cast<std::size_t>(r) * w.cols + c;
@@ -133,21 +133,34 @@ TerrainSamples read_raster_window(GDALDataset& ds, const TerrainInput& in, const
         continue;
       }
       const Vec2 p = g.post(w.col0 + c, w.row0 + r);
-      s.post_index[k] = static_cast<std::uint32_t>(xs.size());
-      xs.push_back(p.x);
-      ys.push_back(p.y);
-      zs.push_back(v);
+      s.post_index[k] = static_cast<std::uint32_t>(s.points.size());
+      s.points.push_back({p.x, p.y, v});
     }
   }
-  if (xs.empty()) {
+  if (s.points.empty()) {
     throw InputError(fmt::format("{}: no valid sample (all nodata){}", path,
                                  s.invalid_skipped ? fmt::format(", {} NaN/Inf", s.invalid_skipped) : ""));
   }
   z = {};
-  const Transform tr(crs, working_wkt, path);
-  tr.apply(xs, ys, path);
-  s.points.resize(xs.size());
-  for (std::size_t i = 0; i < xs.size(); ++i) s.points[i] = {xs[i], ys[i], zs[i]};
+  // Reproject in chunks so that the x/y buffers stay small next to the points.
+  if (!tr.identity()) {
+    constexpr std::size_t kChunk = 1 << 16;
+    std::vector<double> xs, ys;
+    for (std::size_t start = 0; start < s.points.size(); start += kChunk) {
+      const std::size_t end = std::min(s.points.size(), start + kChunk);
+      xs.clear();
+      ys.clear();
+      for (std::size_t i = start; i < end; ++i) {
+        xs.push_back(s.points[i].x);
+        ys.push_back(s.points[i].y);
+      }
+      tr.apply(xs, ys, path);
+      for (std::size_t i = start; i < end; ++i) {
+        s.points[i].x = xs[i - start];
+        s.points[i].y = ys[i - start];
+      }
+    }
+  }
 
   // Domain: the rectangle through the outer post centres, one vertex per edge post,
   // so that the reprojected outline follows the posts exactly.
