@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "config/config_to_yaml.hpp"
 #include "construct/build_finest_level.hpp"
 #include "core/checksum.hpp"
 #include "core/error.hpp"
@@ -62,9 +63,11 @@ TerrainSamples read_all_terrain(const JobConfig& cfg, const std::string& wkt) {
   return all;
 }
 
+// The job's configuration fingerprint: a hash of the effective config (defaults filled
+// in), so cosmetic edits of the YAML file do not change it.
 std::string config_hash(const JobConfig& cfg) {
   Hash64 h;
-  h.add(read_file(cfg.file));
+  h.add(config_to_yaml(cfg));
   return h.hex();
 }
 
@@ -182,8 +185,8 @@ RunSummary run_job(const JobConfig& cfg, const RunOptions& opt) {
   write_file_atomic(cfg.job.output / tile_rel, bytes);
   man.tiles.push_back({key.col, key.row, tile_rel.string(), crc32(bytes.data(), bytes.size()),
                        bytes.size(), man.config_hash});
-  // The effective configuration, beside the output.
-  write_file_atomic(cfg.job.output / "config.yaml", read_file(cfg.file));
+  // The effective configuration (every default filled in), beside the output.
+  write_file_atomic(cfg.job.output / "config.yaml", config_to_yaml(cfg));
   write_manifest(cfg.job.output, man);
   stage("write", t);
 
