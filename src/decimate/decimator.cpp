@@ -39,6 +39,21 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // region can still be fanned from its corners.
 constexpr std::uint32_t kMaxValence = 32;
 
+// Every triangle a collapse or flip creates must have 2 * area >= kMinShape * (longest
+// edge)^2 (about a 0.06 degree smallest angle). Exact orientation alone admits
+// triangles that are CCW by a rounding hair (grid posts at inexact spacings are "almost
+// collinear"): a vertex then sits 1e-15 m from the opposite edge, the surface has a
+// near-vertical wall there and no tolerance-based point location can measure it.
+constexpr double kMinShape = 1e-3;
+
+bool well_shaped(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const double abx = b.x - a.x, aby = b.y - a.y, acx = c.x - a.x, acy = c.y - a.y;
+  const double bcx = c.x - b.x, bcy = c.y - b.y;
+  const double twice_area = abx * acy - acx * aby;
+  const double l2 = std::max({abx * abx + aby * aby, acx * acx + acy * acy, bcx * bcx + bcy * bcy});
+  return twice_area >= kMinShape * l2;
+}
+
 // Whether the keys of u's former neighbours are recomputed right after u collapses
 // (eager: keys stay lower bounds, better order) or left stale until they reach the top.
 constexpr bool kEagerKeys = TNM_DECIMATE_EAGER;
@@ -181,7 +196,7 @@ void Decimator::build_fan(std::uint32_t j) {
 bool Decimator::fan_ccw(const Vec3& v) const {
   const Vec3* f = rxyz2_.data() + fan_off_;
   for (std::uint32_t k = 0; k + 1 < fan_n_; ++k)
-    if (orient2d_filtered(v, f[k], f[k + 1]) <= 0) return false;
+    if (orient2d_filtered(v, f[k], f[k + 1]) <= 0 || !well_shaped(v, f[k], f[k + 1])) return false;
   return true;
 }
 
@@ -604,6 +619,7 @@ bool Decimator::try_flip(HalfEdgeId h) {
   const Vec3 &P = xyz_[p], &Q = xyz_[q], &R = xyz_[r], &S = xyz_[s];
   if (incircle_filtered(P, Q, R, S) <= 0) return false;
   if (orient2d_filtered(S, Q, R) <= 0 || orient2d_filtered(R, P, S) <= 0) return false;
+  if (!well_shaped(S, Q, R) || !well_shaped(R, P, S)) return false;
   auto plane = [](const Vec3& o, const Vec3& b, const Vec3& c) {
     const double d1x = b.x - o.x, d1y = b.y - o.y, d1z = b.z - o.z;
     const double d2x = c.x - o.x, d2y = c.y - o.y, d2z = c.z - o.z;

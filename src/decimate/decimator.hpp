@@ -80,6 +80,7 @@ class Decimator {
   std::size_t restore_delaunay();
   bool try_flip(HalfEdgeId h);
   double max_sample_error() const;
+  void debug_check(const char* where);
 
   // Surface: triangle t = half-edges 3t..3t+2 (CCW), as in Mesh.
   std::vector<Vec3> xyz_;

@@ -75,7 +75,11 @@ void check_hierarchy(const Built& b, bool crossings) {
   ASSERT_EQ(sizes.size(), N + 1);
   EXPECT_EQ(sizes.back(), m.points.size());
   const Level& finest = m.levels.back();
-  const Box2 box{0, 0, (b.gm.spec.cols - 1) * b.gm.spec.spacing, (b.gm.spec.rows - 1) * b.gm.spec.spacing};
+  const Box2 box = [&] {
+    Box2 bb;
+    for (const Vec3& p : b.samples) bb.expand(p.x, p.y);
+    return bb;
+  }();
   const double full_area = box.width() * box.height();
   std::vector<Vec3> lake_samples;
   for (VertexId v : b.gm.lake_vertices) lake_samples.push_back(b.samples[v]);
@@ -162,6 +166,7 @@ void check_hierarchy(const Built& b, bool crossings) {
 struct Case {
   int cols, rows;
   std::uint32_t seed;
+  double spacing = 10, stretch_y = 1;
 };
 
 class HierarchyProperties : public ::testing::TestWithParam<Case> {};
@@ -172,6 +177,8 @@ TEST_P(HierarchyProperties, CertificateMeshLinksNestingOutline) {
   spec.cols = c.cols;
   spec.rows = c.rows;
   spec.seed = c.seed;
+  spec.spacing = c.spacing;
+  spec.stretch_y = c.stretch_y;
   spec.alternate_diagonals = c.seed % 2 == 1;
   const Built b = build(spec, tolerances({0.5, 2, 8}));
   check_hierarchy(b, true);
@@ -184,7 +191,11 @@ TEST_P(HierarchyProperties, CertificateMeshLinksNestingOutline) {
 
 INSTANTIATE_TEST_SUITE_P(Grids, HierarchyProperties,
                          ::testing::Values(Case{40, 30, 1}, Case{40, 30, 2}, Case{80, 60, 3}, Case{80, 60, 4},
-                                           Case{120, 100, 5}, Case{120, 100, 6}),
+                                           Case{120, 100, 5}, Case{120, 100, 6},
+                                           // Inexact, anisotropic spacings (like a geographic DEM put
+                                           // on metres): grid-collinear posts are only nearly collinear.
+                                           Case{60, 50, 7, 7.47, 1.2410}, Case{100, 90, 8, 7.47, 1.2410},
+                                           Case{120, 100, 9, 0.3, 3.1}),
                          [](const auto& info) {
                            return std::to_string(info.param.cols) + "x" + std::to_string(info.param.rows) + "_seed" +
                                   std::to_string(info.param.seed);

@@ -92,7 +92,9 @@ GridModel make_grid_model(const GridModelSpec& spec) {
       const bool bx = c == 0 || c == spec.cols - 1, by = r == 0 || r == spec.rows - 1;
       if (bx || by) f |= kPointBorder;
       if (bx && by) f |= kPointCorner;
-      m.points.add(g.post(c, r), f);
+      Vec3 q = g.post(c, r);
+      q.y = r * (spec.spacing * spec.stretch_y);
+      m.points.add(q, f);
     }
   m.levels.emplace_back();
   Mesh& mesh = m.levels[0].mesh;

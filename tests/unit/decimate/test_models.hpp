@@ -13,7 +13,8 @@ namespace tnm::test {
 
 struct GridModelSpec {
   int cols = 60, rows = 50;
-  double spacing = 10;             // metres between posts
+  double spacing = 10;             // metres between posts (x)
+  double stretch_y = 1;            // y spacing = spacing * stretch_y (inexact values: near-collinear posts)
   std::uint32_t seed = 1;
   double relief = 100;             // metres
   bool alternate_diagonals = true; // else every cell is split south-west to north-east

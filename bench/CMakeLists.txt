@@ -1,0 +1,6 @@
+# Benchmarks (not timed tests); run them by hand, e.g. build/bench/decimate_bench dem.
+# decimate_bench: level building on a synthetic fractal DEM and on real DEMs (GDAL).
+add_executable(decimate_bench decimate_bench.cpp ${PROJECT_SOURCE_DIR}/tests/support/synthetic.cpp)
+target_include_directories(decimate_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(decimate_bench PRIVATE tnm_decimate GDAL::GDAL tnm_compile_options)
+target_compile_definitions(decimate_bench PRIVATE TNM_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")

@@ -1,0 +1,127 @@
+// decimate_bench: level building (build_levels) on regular grids, with the certified
+// error re-measured by brute force (measure_vertical_error).
+//
+//   decimate_bench fractal [N=2048] [spacing=10] [relief=300]   levels 1, 5, 20 m
+//   decimate_bench dem [PATH=../shared/data/jacksboro_dem.tif]   1, 5, 20 m, alone and chained
+//
+// A geographic DEM is put on a local metric grid of its posts (equirectangular metres
+// at the centre latitude), two triangles per cell.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include <gdal_priv.h>
+
+#include "core/timer.hpp"
+#include "decimate/build_levels.hpp"
+#include "model/checks.hpp"
+#include "support/synthetic.hpp"
+
+namespace {
+
+using namespace tnm;
+
+TNModel grid_model(int cols, int rows, double dx, double dy, const std::vector<double>& z) {
+  TNModel m;
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      std::uint8_t f = kPointTerrain;
+      const bool bx = c == 0 || c == cols - 1, by = r == 0 || r == rows - 1;
+      if (bx || by) f |= kPointBorder;
+      if (bx && by) f |= kPointCorner;
+      m.points.add({c * dx, r * dy, z[static_cast<std::size_t>(r) * cols + c]}, f);
+    }
+  m.levels.emplace_back();
+  Mesh& mesh = m.levels[0].mesh;
+  mesh.reserve_triangles(2 * static_cast<std::size_t>(cols - 1) * (rows - 1));
+  auto id = [&](int c, int r) { return static_cast<VertexId>(r * cols + c); };
+  for (int r = 0; r + 1 < rows; ++r)
+    for (int c = 0; c + 1 < cols; ++c) {
+      const VertexId a = id(c, r), b = id(c + 1, r), d = id(c, r + 1), e = id(c + 1, r + 1);
+      if ((c + r) % 2 == 0) {
+        mesh.add_triangle(a, b, e);
+        mesh.add_triangle(a, e, d);
+      } else {
+        mesh.add_triangle(a, b, d);
+        mesh.add_triangle(b, e, d);
+      }
+    }
+  mesh.build_twins();
+  return m;
+}
+
+void run(const TNModel& base, const std::vector<double>& tolerances, bool verify) {
+  TNModel m = base;
+  const auto pts = m.points.points();
+  const std::vector<Vec3> samples(pts.begin(), pts.end());
+  LevelsSection levels;
+  levels.tolerances = tolerances;
+  Timer t;
+  const auto stats = build_levels(m, levels);
+  const double total = t.seconds();
+  std::printf("  levels");
+  for (double e : tolerances) std::printf(" %g", e);
+  std::printf(" m: %.2f s total, peak RSS %.0f MB\n", total, peak_rss_bytes() / 1e6);
+  for (std::size_t k = stats.size(); k-- > 0;) {
+    const Level& lv = m.levels[k];
+    std::printf("    eps %6g: %9zu vertices %9zu triangles %9zu collapses %7.2f s  bookkept max %.4f",
+                stats[k].tolerance, stats[k].vertices, stats[k].triangles, stats[k].collapses, stats[k].seconds,
+                lv.max_error);
+    if (verify) {
+      const VerticalError err = measure_vertical_error(lv.mesh, m.points, samples);
+      std::printf("  measured max %.4f rmse %.4f outside %zu", err.max, err.rmse, err.outside);
+    }
+    std::printf("\n");
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string mode = argc > 1 ? argv[1] : "fractal";
+  if (mode == "fractal") {
+    const int n = argc > 2 ? std::atoi(argv[2]) : 2048;
+    const double spacing = argc > 3 ? std::atof(argv[3]) : 10;
+    const double relief = argc > 4 ? std::atof(argv[4]) : 300;
+    const test::Grid g = test::fractal_grid(n, n, spacing, 1, relief);
+    const TNModel m = grid_model(n, n, spacing, spacing, g.z);
+    std::printf("fractal %dx%d, %.0f m spacing, relief %.0f m: %zu vertices, %zu triangles\n", n, n, spacing, relief,
+                m.points.size(), m.levels[0].mesh.num_triangles());
+    run(m, {1, 5, 20}, n <= 1024);
+    return 0;
+  }
+  const std::string path = argc > 2 ? argv[2] : std::string(TNM_SHARED_DATA) + "/jacksboro_dem.tif";
+  GDALAllRegister();
+  GDALDataset* ds = static_cast<GDALDataset*>(GDALOpen(path.c_str(), GA_ReadOnly));
+  if (!ds) {
+    std::fprintf(stderr, "cannot open %s\n", path.c_str());
+    return 3;
+  }
+  const int cols = ds->GetRasterXSize(), rows = ds->GetRasterYSize();
+  double gt[6];
+  ds->GetGeoTransform(gt);
+  std::vector<double> raster(static_cast<std::size_t>(cols) * rows);
+  if (ds->GetRasterBand(1)->RasterIO(GF_Read, 0, 0, cols, rows, raster.data(), cols, rows, GDT_Float64, 0, 0) != CE_None)
+    return 3;
+  const bool geographic = ds->GetSpatialRef() && ds->GetSpatialRef()->IsGeographic();
+  GDALClose(ds);
+  double dx = std::abs(gt[1]), dy = std::abs(gt[5]);
+  if (geographic) {
+    const double lat0 = (gt[3] + gt[5] * rows / 2) * M_PI / 180, r = 6371008.8;
+    dx = r * std::cos(lat0) * dx * M_PI / 180;
+    dy = r * dy * M_PI / 180;
+  }
+  // Row 0 of the raster is north; grid row 0 is south.
+  std::vector<double> z(raster.size());
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c)
+      z[static_cast<std::size_t>(r) * cols + c] = raster[static_cast<std::size_t>(rows - 1 - r) * cols + c];
+  const TNModel m = grid_model(cols, rows, dx, dy, z);
+  std::printf("%s: %dx%d posts, %.1f m x %.1f m, %zu triangles\n", path.c_str(), cols, rows, dx, dy,
+              m.levels[0].mesh.num_triangles());
+  for (double e : {1.0, 5.0, 20.0}) run(m, {e}, true);
+  run(m, {1, 5, 20}, true);
+  return 0;
+}
