@@ -1,5 +1,5 @@
 # The store: tile files (format in README.md), manifest.json, atomic writes.
 # Plain POSIX I/O; nlohmann-json only for the manifest.
 tnm_module(store
-  SOURCES byte_codec.cpp tile_file.cpp atomic_file.cpp manifest.cpp
+  SOURCES byte_codec.cpp framed_file.cpp tile_file.cpp border_file.cpp atomic_file.cpp manifest.cpp
   PUBLIC_DEPS tnm_model nlohmann_json::nlohmann_json)

@@ -1,7 +1,9 @@
 #include "store/manifest.hpp"
 
+#include <cmath>
 #include <filesystem>
 #include <limits>
+#include <set>
 
 #include "core/error.hpp"
 #include "store/tile_file.hpp"
@@ -84,6 +86,41 @@ void require_integer(const json& obj, const char* key, const std::string& name, 
                        std::to_string(std::numeric_limits<T>::max()) + "] (found " + v.dump() + ")");
 }
 
+// What a reader of a tiled store relies on: the grid lines increase strictly, every
+// tile is inside the grid, and nothing is listed twice.
+void check_consistency(const Manifest& m, const std::string& what) {
+  if (m.tiling) {
+    const ManifestTiling& t = *m.tiling;
+    const auto bad = [&](const std::string& why) {
+      throw RuntimeError(what + ": key tiling is not a valid grid (" + why + ")");
+    };
+    if (t.cols < 1 || t.rows < 1)
+      bad("cols and rows must be >= 1, found " + std::to_string(t.cols) + " x " + std::to_string(t.rows));
+    for (double v : {t.x0, t.y0, t.size_x, t.size_y, t.x_end, t.y_end})
+      if (!std::isfinite(v)) bad("a coordinate or size is not finite");
+    if (!(t.size_x > 0) || !(t.size_y > 0)) bad("size_x and size_y must be > 0");
+    // The last line before the domain edge must lie strictly inside it (TilingScheme::line_x).
+    if (!(t.x0 + (t.cols - 1) * t.size_x < t.x_end) || !(t.y0 + (t.rows - 1) * t.size_y < t.y_end))
+      bad("x_end / y_end must lie beyond the last interior grid line");
+    for (std::size_t i = 0; i < m.tiles.size(); ++i) {
+      const ManifestTile& tile = m.tiles[i];
+      if (tile.col < 0 || tile.col >= t.cols || tile.row < 0 || tile.row >= t.rows)
+        throw RuntimeError(what + ": tiles[" + std::to_string(i) + "] (" + std::to_string(tile.col) + ", " +
+                           std::to_string(tile.row) + ") lies outside the " + std::to_string(t.cols) + " x " +
+                           std::to_string(t.rows) + " tiling");
+    }
+  }
+  std::set<std::pair<int, int>> tiles;
+  for (std::size_t i = 0; i < m.tiles.size(); ++i)
+    if (!tiles.insert({m.tiles[i].col, m.tiles[i].row}).second)
+      throw RuntimeError(what + ": tiles[" + std::to_string(i) + "] (" + std::to_string(m.tiles[i].col) + ", " +
+                         std::to_string(m.tiles[i].row) + ") is listed twice");
+  std::set<std::string> borders;
+  for (std::size_t i = 0; i < m.borders.size(); ++i)
+    if (!borders.insert(m.borders[i].name).second)
+      throw RuntimeError(what + ": borders[" + std::to_string(i) + "] " + m.borders[i].name + " is listed twice");
+}
+
 }  // namespace
 
 json to_json(const Manifest& m) {
@@ -114,6 +151,17 @@ json to_json(const Manifest& m) {
                           {"input_hash", t.input_hash}});
   j["networks"] = m.networks;
   j["summary"] = m.summary;
+  if (m.tiling) {
+    const ManifestTiling& t = *m.tiling;
+    j["tiling"] = {{"x0", t.x0},         {"y0", t.y0},         {"size_x", t.size_x}, {"size_y", t.size_y},
+                   {"x_end", t.x_end},   {"y_end", t.y_end},   {"cols", t.cols},     {"rows", t.rows}};
+  }
+  if (!m.borders.empty()) {
+    j["borders"] = json::array();
+    for (const ManifestBorder& b : m.borders)
+      j["borders"].push_back(
+          {{"name", b.name}, {"file", b.file}, {"crc32", b.crc32}, {"input_hash", b.input_hash}});
+  }
   return j;
 }
 
@@ -175,16 +223,54 @@ Manifest manifest_from_json(const json& j, const std::string& what) {
     missing.push_back("summary");
   else
     m.summary = j.at("summary");
+  // Optional keys: absent means a store written before tiling (one tile, no borders).
+  if (j.contains("tiling")) {
+    const json& e = j.at("tiling");
+    if (!e.is_object())
+      throw RuntimeError(what + ": key tiling has the wrong type (object expected, found " + e.type_name() + ")");
+    ManifestTiling t;
+    require_integer<int>(e, "cols", "tiling.cols", what);
+    require_integer<int>(e, "rows", "tiling.rows", what);
+    r.get(e, "tiling.", "x0", t.x0);
+    r.get(e, "tiling.", "y0", t.y0);
+    r.get(e, "tiling.", "size_x", t.size_x);
+    r.get(e, "tiling.", "size_y", t.size_y);
+    r.get(e, "tiling.", "x_end", t.x_end);
+    r.get(e, "tiling.", "y_end", t.y_end);
+    r.get(e, "tiling.", "cols", t.cols);
+    r.get(e, "tiling.", "rows", t.rows);
+    m.tiling = t;
+  }
+  if (j.contains("borders")) {
+    if (const json* borders = r.array(j, "", "borders")) {
+      for (std::size_t i = 0; i < borders->size(); ++i) {
+        const json& e = (*borders)[i];
+        const std::string p = "borders[" + std::to_string(i) + "].";
+        ManifestBorder b;
+        require_integer<std::uint32_t>(e, "crc32", p + "crc32", what);
+        r.get(e, p, "name", b.name);
+        r.get(e, p, "file", b.file);
+        r.get(e, p, "crc32", b.crc32);
+        r.get(e, p, "input_hash", b.input_hash);
+        m.borders.push_back(b);
+      }
+    }
+  }
   if (!missing.empty()) {
     std::string list;
     for (const auto& k : missing) list += (list.empty() ? "" : ", ") + k;
     throw RuntimeError(what + ": manifest is missing key" + (missing.size() > 1 ? "s " : " ") + list);
   }
+  check_consistency(m, what);
   return m;
 }
 
+void write_manifest_file(const std::filesystem::path& file, const Manifest& m) {
+  write_file_atomic(file, to_json(m).dump(2) + "\n");
+}
+
 void write_manifest(const std::filesystem::path& store, const Manifest& m) {
-  write_file_atomic(store / "manifest.json", to_json(m).dump(2) + "\n");
+  write_manifest_file(store / "manifest.json", m);
 }
 
 Manifest read_manifest(const std::filesystem::path& store) {
@@ -192,6 +278,10 @@ Manifest read_manifest(const std::filesystem::path& store) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec))
     throw RuntimeError(store.string() + ": not a tnm store (no manifest.json)");
+  return read_manifest_file(file);
+}
+
+Manifest read_manifest_file(const std::filesystem::path& file) {
   const std::string text = read_file(file);
   json j;
   try {

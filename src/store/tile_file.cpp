@@ -1,13 +1,11 @@
 #include "store/tile_file.hpp"
 
 #include <array>
-#include <cstdio>
-#include <cstring>
 #include <optional>
 
-#include "core/checksum.hpp"
 #include "core/error.hpp"
 #include "store/byte_codec.hpp"
+#include "store/framed_file.hpp"
 
 // Tile file encoding and decoding. The byte layout, the rules for versions and what a
 // reader refuses are in store/README.md; keep the two in step.
@@ -17,13 +15,12 @@ namespace {
 
 using store_detail::ByteReader;
 using store_detail::ByteWriter;
-
-constexpr char kMagic[8] = {'T', 'N', 'M', 'T', 'I', 'L', 'E', '\0'};
-constexpr char kTrailer[8] = {'T', 'N', 'M', 'E', 'N', 'D', '\0', '\0'};
-constexpr std::size_t kSectionOverhead = 4 + 8 + 4;  // tag, payload length, crc32
+using store_detail::read_enum;
 
 // Section tags in the order they are written.
 constexpr std::array<const char*, 6> kTags = {"HEAD", "PNTS", "NETW", "LEVL", "BRDG", "REPT"};
+constexpr store_detail::FileKind kTileKind{
+    "tile", {'T', 'N', 'M', 'T', 'I', 'L', 'E', '\0'}, kTileFormatVersion, kTags};
 
 // Minimum encoded sizes of variable records, used to bound counts before allocating.
 constexpr std::size_t kMinField = 8 + 1;
@@ -33,20 +30,6 @@ constexpr std::size_t kMinNetwork = 8 + 1 + 8 + 8 + 8;
 constexpr std::size_t kMinChains = 8 + 8;
 constexpr std::size_t kMinLevel = 3 * 8 + 4 * 8;
 constexpr std::size_t kBridgeBytes = 5 * 4 + 2 * 8;
-
-std::string printable_tag(std::string_view tag) {
-  std::string s;
-  for (unsigned char c : tag) {
-    if (c >= 0x20 && c < 0x7F) {
-      s += static_cast<char>(c);
-    } else {
-      char b[5];
-      std::snprintf(b, sizeof b, "\\x%02X", c);
-      s += b;
-    }
-  }
-  return s;
-}
 
 // Everything a reader relies on to index safely: array lengths agree and every stored
 // index is in range (or kNone where "none" is allowed). Returns the first problem.
@@ -116,18 +99,6 @@ std::optional<std::string> structural_problem(const TNModel& m) {
 }
 
 // ---- encoding ---------------------------------------------------------------------
-
-template <class Fn>
-void write_section(ByteWriter& w, const char* tag, Fn&& payload) {
-  w.bytes(tag, 4);
-  const std::size_t len_at = w.size();
-  w.u64(0);
-  const std::size_t start = w.size();
-  payload(w);
-  const std::size_t len = w.size() - start;
-  w.patch_u64(len_at, len);
-  w.u32(crc32(w.data() + start, len));
-}
 
 void encode_head(ByteWriter& w, const TNModel& m) {
   w.str(m.crs_wkt);
@@ -222,15 +193,6 @@ void encode_report(ByteWriter& w, const ConstructionReport& r) {
 struct Head {
   std::uint64_t points = 0, networks = 0, levels = 0, bridges = 0;
 };
-
-template <class E>
-E read_enum(ByteReader& r, std::uint8_t max, const char* what) {
-  const std::size_t at = r.offset();
-  const std::uint8_t v = r.u8();
-  if (v > max)
-    r.fail("unknown " + std::string(what) + " " + std::to_string(v) + " at byte " + std::to_string(at));
-  return static_cast<E>(v);
-}
 
 Head decode_head(ByteReader& r, TNModel& m) {
   m.crs_wkt = r.str();
@@ -331,108 +293,30 @@ void decode_report(ByteReader& r, ConstructionReport& rep) {
   for (std::string& s : rep.warnings) s = r.str();
 }
 
-struct SectionView {
-  std::string_view payload;
-  std::size_t offset = 0;  // absolute offset of the payload
-  bool present = false;
-};
-
 }  // namespace
 
 std::string encode_tile(const TNModel& m) {
   if (auto problem = structural_problem(m)) throw RuntimeError("encode_tile: invalid model: " + *problem);
-  ByteWriter w;
   std::size_t estimate = 4096 + m.points.size() * 25;
   for (const Level& lv : m.levels) estimate += lv.mesh.num_half_edges() * 9;
-  w.reserve(estimate);
-  w.bytes(kMagic, sizeof kMagic);
-  w.u32(kTileFormatVersion);
-  w.u32(static_cast<std::uint32_t>(kTags.size()));
-  write_section(w, "HEAD", [&](ByteWriter& s) { encode_head(s, m); });
-  write_section(w, "PNTS", [&](ByteWriter& s) { encode_points(s, m.points); });
-  write_section(w, "NETW", [&](ByteWriter& s) { encode_networks(s, m.networks); });
-  write_section(w, "LEVL", [&](ByteWriter& s) { encode_levels(s, m.levels); });
-  write_section(w, "BRDG", [&](ByteWriter& s) { encode_bridges(s, m.bridges); });
-  write_section(w, "REPT", [&](ByteWriter& s) { encode_report(s, m.report); });
-  const std::uint32_t file_crc = crc32(w.data(), w.size());
-  w.bytes(kTrailer, sizeof kTrailer);
-  w.u32(file_crc);
-  return w.take();
+  store_detail::FramedWriter w(kTileKind, estimate);
+  w.section("HEAD", [&](ByteWriter& s) { encode_head(s, m); });
+  w.section("PNTS", [&](ByteWriter& s) { encode_points(s, m.points); });
+  w.section("NETW", [&](ByteWriter& s) { encode_networks(s, m.networks); });
+  w.section("LEVL", [&](ByteWriter& s) { encode_levels(s, m.levels); });
+  w.section("BRDG", [&](ByteWriter& s) { encode_bridges(s, m.bridges); });
+  w.section("REPT", [&](ByteWriter& s) { encode_report(s, m.report); });
+  return w.finish();
 }
 
 TNModel decode_tile(const std::string& bytes, const std::string& what) {
-  const std::string_view all(bytes);
-  // Every proper prefix of a tile file (an empty file included) reports "truncated".
-  if (all.size() < sizeof kMagic) {
-    if (std::memcmp(all.data(), kMagic, all.size()) != 0)
-      throw RuntimeError(what + ": not a tnm tile file (bad magic)");
-    throw RuntimeError(what + ": truncated at byte " + std::to_string(all.size()));
-  }
-  if (std::memcmp(all.data(), kMagic, sizeof kMagic) != 0)
-    throw RuntimeError(what + ": not a tnm tile file (bad magic)");
-
-  ByteReader top(all, 0, what);
-  top.bytes(sizeof kMagic);
-  const std::uint32_t version = top.u32();
-  if (version != kTileFormatVersion)
-    throw RuntimeError(what + ": format version " + std::to_string(version) + ", this tnm reads " +
-                       std::to_string(kTileFormatVersion));
-  const std::size_t count_at = top.offset();
-  const std::uint32_t num_sections = top.u32();
-  // A truncated file and a corrupt count look alike here; either way nothing is read.
-  if (num_sections > top.remaining() / kSectionOverhead)
-    top.fail("truncated at byte " + std::to_string(all.size()) + " (the header at byte " +
-             std::to_string(count_at) + " declares " + std::to_string(num_sections) + " sections, " +
-             std::to_string(top.remaining()) + " bytes remain)");
-
-  // Pass 1: frame every section and check its checksum before decoding anything.
-  std::array<SectionView, kTags.size()> sections{};
-  for (std::uint32_t i = 0; i < num_sections; ++i) {
-    const std::size_t at = top.offset();
-    const std::string_view tag = top.bytes(4);
-    const std::uint64_t len = top.u64();
-    if (len > top.remaining() || top.remaining() - len < 4)
-      throw RuntimeError(what + ": truncated at byte " + std::to_string(all.size()) + " (section " +
-                         printable_tag(tag) + " at byte " + std::to_string(at) + " declares " +
-                         std::to_string(len) + " payload bytes, " + std::to_string(top.remaining()) +
-                         " remain)");
-    const std::size_t payload_at = top.offset();
-    const std::string_view payload = top.bytes(len);
-    const std::uint32_t stored = top.u32();
-    if (crc32(payload.data(), payload.size()) != stored)
-      throw RuntimeError(what + ": section " + printable_tag(tag) + " checksum mismatch (at byte " +
-                         std::to_string(at) + ")");
-    std::size_t t = 0;
-    while (t < kTags.size() && tag != kTags[t]) ++t;
-    if (t == kTags.size()) continue;  // an optional section this version does not know: skipped
-    if (sections[t].present)
-      throw RuntimeError(what + ": section " + std::string(tag) + " appears twice (again at byte " +
-                         std::to_string(at) + ")");
-    sections[t] = {payload, payload_at, true};
-  }
-  const std::size_t trailer_at = top.offset();
-  if (top.bytes(sizeof kTrailer) != std::string_view(kTrailer, sizeof kTrailer))
-    throw RuntimeError(what + ": expected the trailer at byte " + std::to_string(trailer_at) +
-                       " (section count or a section length is corrupt)");
-  if (top.u32() != crc32(all.data(), trailer_at))
-    throw RuntimeError(what + ": file checksum mismatch (trailer)");
-  if (top.remaining())
-    throw RuntimeError(what + ": " + std::to_string(top.remaining()) +
-                       " bytes of trailing garbage after the trailer at byte " +
-                       std::to_string(top.offset()));
-  for (std::size_t t = 0; t < kTags.size(); ++t)
-    if (!sections[t].present) throw RuntimeError(what + ": missing section " + kTags[t]);
+  // Pass 1 (read_sections): frame every section and check its checksum.
+  const std::vector<store_detail::SectionView> sections = store_detail::read_sections(bytes, what, kTileKind);
 
   // Pass 2: decode each section; each must be consumed exactly.
   TNModel m;
   Head head;
-  const auto decode = [&](std::size_t t, auto&& fn) {
-    ByteReader r(sections[t].payload, sections[t].offset, what + ": section " + kTags[t]);
-    fn(r);
-    if (r.remaining())
-      r.fail(std::to_string(r.remaining()) + " unexpected bytes at the end of the payload (byte " +
-             std::to_string(r.offset()) + ")");
-  };
+  const auto decode = [&](std::size_t t, auto&& fn) { store_detail::decode_section(sections[t], what, kTags[t], fn); };
   decode(0, [&](ByteReader& r) { head = decode_head(r, m); });
   decode(1, [&](ByteReader& r) { decode_points(r, m.points); });
   decode(2, [&](ByteReader& r) { decode_networks(r, m.networks); });

@@ -60,6 +60,33 @@ void expect_same(const Manifest& a, const Manifest& b) {
   }
   EXPECT_EQ(a.networks, b.networks);
   EXPECT_EQ(a.summary, b.summary);
+  EXPECT_EQ(a.tiling, b.tiling);
+  EXPECT_EQ(a.borders, b.borders);
+}
+
+// A 3 x 2 tiling of 5000 m tiles whose east and north edges are short (the domain is
+// 14 000 x 7 500 m), with all its borders: vertical V_c_r for c = 0..3, r = 0..1 and
+// horizontal H_c_r for c = 0..2, r = 0..2.
+Manifest tiled_manifest() {
+  Manifest m = sample_manifest();
+  m.tiling = ManifestTiling{600000.5, 5100000.25, 5000, 5000, 614000.5, 5107500.25, 3, 2};
+  m.tiles.clear();
+  for (int r = 0; r < 2; ++r)
+    for (int c = 0; c < 3; ++c) {
+      const std::string name = std::to_string(c) + "_" + std::to_string(r);
+      m.tiles.push_back({c, r, "tiles/" + name + ".tnt", 1000u + c + 10 * r, 4096u, "t" + name});
+    }
+  for (int r = 0; r < 2; ++r)
+    for (int c = 0; c <= 3; ++c) {
+      const std::string name = "V_" + std::to_string(c) + "_" + std::to_string(r);
+      m.borders.push_back({name, "borders/" + name + ".tnb", 0xFFFF0000u + c + 10 * r, "b" + name});
+    }
+  for (int r = 0; r <= 2; ++r)
+    for (int c = 0; c < 3; ++c) {
+      const std::string name = "H_" + std::to_string(c) + "_" + std::to_string(r);
+      m.borders.push_back({name, "borders/" + name + ".tnb", 7u + c + 10 * r, "b" + name});
+    }
+  return m;
 }
 
 std::string error_of(const auto& fn) {
@@ -144,6 +171,98 @@ TEST_F(ManifestFiles, WriteReadRoundTripPrettySortedStable) {
   for (std::size_t i = 0; i < at.size(); ++i) ASSERT_NE(at[i], std::string::npos) << i;
   EXPECT_TRUE(std::is_sorted(at.begin(), at.end()));
   for (const auto& e : fs::directory_iterator(dir_)) EXPECT_EQ(e.path().filename(), "manifest.json");
+}
+
+TEST(Manifest, TiledRoundTripIsExact) {
+  const Manifest m = tiled_manifest();
+  ASSERT_EQ(m.borders.size(), 17u);
+  expect_same(manifest_from_json(to_json(m), "m"), m);
+  expect_same(manifest_from_json(nlohmann::json::parse(to_json(m).dump(2)), "m"), m);
+  const nlohmann::json j = to_json(m);
+  EXPECT_EQ(j.at("tiling").at("cols"), 3);
+  EXPECT_EQ(j.at("tiling").at("x_end"), 614000.5);
+  EXPECT_EQ(j.at("borders").at(4).at("name"), "V_0_1");
+  EXPECT_EQ(j.at("borders").at(4).at("file"), "borders/V_0_1.tnb");
+  EXPECT_EQ(j.at("borders").at(4).at("crc32"), 0xFFFF000Au);
+}
+
+TEST(Manifest, SingleTileManifestsAreUnchangedAndOldOnesRead) {
+  // Without a tiling and borders the JSON has exactly the keys it had before tiling.
+  const nlohmann::json j = to_json(sample_manifest());
+  EXPECT_FALSE(j.contains("tiling"));
+  EXPECT_FALSE(j.contains("borders"));
+  std::vector<std::string> keys;
+  for (const auto& [k, v] : j.items()) keys.push_back(k);
+  EXPECT_THAT(keys, ::testing::ElementsAre("config_hash", "crs_name", "crs_wkt", "format_version", "job_name",
+                                           "levels", "networks", "summary", "tiles", "tnm_version"));
+  // An old manifest reads with the defaults: no tiling, no borders.
+  const Manifest back = manifest_from_json(j, "old/manifest.json");
+  EXPECT_FALSE(back.tiling.has_value());
+  EXPECT_TRUE(back.borders.empty());
+  expect_same(back, sample_manifest());
+}
+
+TEST(Manifest, TilingAndBorderKeysAreCheckedByName) {
+  nlohmann::json j = to_json(tiled_manifest());
+  j["tiling"].erase("size_y");
+  j["tiling"].erase("rows");
+  j["borders"][2].erase("crc32");
+  j.erase("job_name");
+  const std::string msg = error_of([&] { manifest_from_json(j, "m.json"); });
+  EXPECT_THAT(msg, HasSubstr("m.json: manifest is missing keys job_name, tiling.size_y, tiling.rows, "
+                             "borders[2].crc32"));
+  j = to_json(tiled_manifest());
+  j["tiling"]["cols"] = 2.5;
+  EXPECT_THAT(error_of([&] { manifest_from_json(j, "m.json"); }),
+              HasSubstr("m.json: key tiling.cols must be an integer"));
+  j = to_json(tiled_manifest());
+  j["tiling"] = "3x2";
+  EXPECT_THAT(error_of([&] { manifest_from_json(j, "m.json"); }),
+              HasSubstr("m.json: key tiling has the wrong type (object expected, found string)"));
+  j = to_json(tiled_manifest());
+  j["borders"] = {{"V_0_0"}};
+  EXPECT_THAT(error_of([&] { manifest_from_json(j, "m.json"); }), HasSubstr("m.json: manifest is missing keys"));
+  j = to_json(tiled_manifest());
+  j["borders"][0]["file"] = 12;
+  EXPECT_THAT(error_of([&] { manifest_from_json(j, "m.json"); }),
+              HasSubstr("key borders[0].file has the wrong type"));
+}
+
+TEST(Manifest, InconsistentTilingIsRefused) {
+  const auto refused = [](auto&& edit) {
+    Manifest m = tiled_manifest();
+    edit(m);
+    return error_of([&] { manifest_from_json(to_json(m), "m.json"); });
+  };
+  EXPECT_THAT(refused([](Manifest& m) { m.tiling->rows = 0; }),
+              HasSubstr("m.json: key tiling is not a valid grid (cols and rows must be >= 1, found 3 x 0)"));
+  EXPECT_THAT(refused([](Manifest& m) { m.tiling->size_x = -5000; }),
+              HasSubstr("tiling is not a valid grid (size_x and size_y must be > 0)"));
+  // The domain edge on or before the last interior line (x0 + 2 * 5000).
+  EXPECT_THAT(refused([](Manifest& m) { m.tiling->x_end = m.tiling->x0 + 10000; }),
+              HasSubstr("x_end / y_end must lie beyond the last interior grid line"));
+  EXPECT_THAT(refused([](Manifest& m) { m.tiles[5].col = 3; }),
+              HasSubstr("m.json: tiles[5] (3, 1) lies outside the 3 x 2 tiling"));
+  EXPECT_THAT(refused([](Manifest& m) { m.tiles[5] = m.tiles[0]; }),
+              HasSubstr("m.json: tiles[5] (0, 0) is listed twice"));
+  EXPECT_THAT(refused([](Manifest& m) { m.borders[16].name = "V_0_0"; }),
+              HasSubstr("m.json: borders[16] V_0_0 is listed twice"));
+  // A shard manifest lists a share of the tiles: fine.
+  Manifest shard = tiled_manifest();
+  shard.tiles.erase(shard.tiles.begin(), shard.tiles.begin() + 3);
+  expect_same(manifest_from_json(to_json(shard), "shard"), shard);
+}
+
+TEST_F(ManifestFiles, TiledStoreAndShardFiles) {
+  const Manifest m = tiled_manifest();
+  write_manifest(dir_, m);
+  expect_same(read_manifest(dir_), m);
+  const fs::path shard = dir_ / "manifest.shard-2-of-4.json";
+  write_manifest_file(shard, m);
+  expect_same(read_manifest_file(shard), m);
+  EXPECT_EQ(read_file(shard), read_file(dir_ / "manifest.json"));
+  EXPECT_THAT(error_of([&] { read_manifest_file(dir_ / "manifest.shard-9-of-4.json"); }),
+              HasSubstr("manifest.shard-9-of-4.json: cannot read"));
 }
 
 TEST_F(ManifestFiles, NotAStore) {

@@ -10,6 +10,7 @@
 #include "core/checksum.hpp"
 #include "core/error.hpp"
 #include "support/synthetic.hpp"
+#include "unit/store/framing_util.hpp"
 #include "unit/store/tiny_model.hpp"
 
 namespace tnm {
@@ -34,45 +35,12 @@ void expect_same_model(const TNModel& a, const TNModel& b) {
   EXPECT_EQ(a.report, b.report);
 }
 
-// The framing of an encoded tile, parsed independently of the decoder (README.md).
-struct SectionPos {
-  std::string tag;
-  std::size_t header = 0, payload = 0, length = 0;  // byte offsets / payload length
-};
-std::uint32_t get_u32(const std::string& b, std::size_t at) {
-  std::uint32_t v = 0;
-  for (int i = 0; i < 4; ++i) v |= std::uint32_t(static_cast<unsigned char>(b[at + i])) << (8 * i);
-  return v;
-}
-std::uint64_t get_u64(const std::string& b, std::size_t at) {
-  std::uint64_t v = 0;
-  for (int i = 0; i < 8; ++i) v |= std::uint64_t(static_cast<unsigned char>(b[at + i])) << (8 * i);
-  return v;
-}
-void put_u32(std::string& b, std::size_t at, std::uint32_t v) {
-  for (int i = 0; i < 4; ++i) b[at + i] = static_cast<char>(v >> (8 * i));
-}
-void put_u64(std::string& b, std::size_t at, std::uint64_t v) {
-  for (int i = 0; i < 8; ++i) b[at + i] = static_cast<char>(v >> (8 * i));
-}
-std::vector<SectionPos> sections_of(const std::string& b) {
-  std::vector<SectionPos> out;
-  std::size_t at = 16;
-  for (std::uint32_t i = 0, n = get_u32(b, 12); i < n; ++i) {
-    SectionPos s{b.substr(at, 4), at, at + 12, get_u64(b, at + 4)};
-    out.push_back(s);
-    at = s.payload + s.length + 4;
-  }
-  return out;
-}
-// Recomputes the checksums of a section and of the trailer after a deliberate edit, so
-// the decoder sees a well-framed file with bad content.
-void reseal(std::string& b) {
-  for (const auto& s : sections_of(b))
-    put_u32(b, s.payload + s.length, crc32(b.data() + s.payload, s.length));
-  const std::size_t trailer = b.size() - 12;
-  put_u32(b, trailer + 8, crc32(b.data(), trailer));
-}
+using test::get_u32;
+using test::get_u64;
+using test::put_u32;
+using test::put_u64;
+using test::reseal;
+using test::sections_of;
 
 std::string decode_error(const std::string& bytes) {
   try {

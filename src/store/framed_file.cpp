@@ -1,0 +1,109 @@
+#include "store/framed_file.hpp"
+
+#include <cstdio>
+#include <cstring>
+
+#include "core/error.hpp"
+
+// Reading is two passes over the bytes: this file frames every section and verifies
+// every checksum before any payload is decoded (the caller's pass), so a decoder never
+// sees bytes that are not what the writer wrote, and no count read from a corrupt
+// file sizes an allocation.
+
+namespace tnm::store_detail {
+namespace {
+
+constexpr char kTrailer[8] = {'T', 'N', 'M', 'E', 'N', 'D', '\0', '\0'};
+constexpr std::size_t kSectionOverhead = 4 + 8 + 4;  // tag, payload length, crc32
+
+std::string printable_tag(std::string_view tag) {
+  std::string s;
+  for (unsigned char c : tag) {
+    if (c >= 0x20 && c < 0x7F) {
+      s += static_cast<char>(c);
+    } else {
+      char b[5];
+      std::snprintf(b, sizeof b, "\\x%02X", c);
+      s += b;
+    }
+  }
+  return s;
+}
+
+}  // namespace
+
+FramedWriter::FramedWriter(const FileKind& kind, std::size_t reserve) {
+  w_.reserve(reserve);
+  w_.bytes(kind.magic.data(), kind.magic.size());
+  w_.u32(kind.version);
+  w_.u32(static_cast<std::uint32_t>(kind.tags.size()));
+}
+
+std::string FramedWriter::finish() {
+  const std::uint32_t file_crc = crc32(w_.data(), w_.size());
+  w_.bytes(kTrailer, sizeof kTrailer);
+  w_.u32(file_crc);
+  return w_.take();
+}
+
+std::vector<SectionView> read_sections(std::string_view all, const std::string& what, const FileKind& kind) {
+  const std::string bad_magic = what + ": not a tnm " + kind.noun + " file (bad magic)";
+  // Every proper prefix of a file (an empty file included) reports "truncated".
+  if (all.size() < kind.magic.size()) {
+    if (std::memcmp(all.data(), kind.magic.data(), all.size()) != 0) throw RuntimeError(bad_magic);
+    throw RuntimeError(what + ": truncated at byte " + std::to_string(all.size()));
+  }
+  if (std::memcmp(all.data(), kind.magic.data(), kind.magic.size()) != 0) throw RuntimeError(bad_magic);
+
+  ByteReader top(all, 0, what);
+  top.bytes(kind.magic.size());
+  const std::uint32_t version = top.u32();
+  if (version != kind.version)
+    throw RuntimeError(what + ": format version " + std::to_string(version) + ", this tnm reads " +
+                       std::to_string(kind.version));
+  const std::size_t count_at = top.offset();
+  const std::uint32_t num_sections = top.u32();
+  // A truncated file and a corrupt count look alike here; either way nothing is read.
+  if (num_sections > top.remaining() / kSectionOverhead)
+    top.fail("truncated at byte " + std::to_string(all.size()) + " (the header at byte " +
+             std::to_string(count_at) + " declares " + std::to_string(num_sections) + " sections, " +
+             std::to_string(top.remaining()) + " bytes remain)");
+
+  std::vector<SectionView> sections(kind.tags.size());
+  for (std::uint32_t i = 0; i < num_sections; ++i) {
+    const std::size_t at = top.offset();
+    const std::string_view tag = top.bytes(4);
+    const std::uint64_t len = top.u64();
+    if (len > top.remaining() || top.remaining() - len < 4)
+      throw RuntimeError(what + ": truncated at byte " + std::to_string(all.size()) + " (section " +
+                         printable_tag(tag) + " at byte " + std::to_string(at) + " declares " +
+                         std::to_string(len) + " payload bytes, " + std::to_string(top.remaining()) +
+                         " remain)");
+    const std::size_t payload_at = top.offset();
+    const std::string_view payload = top.bytes(len);
+    const std::uint32_t stored = top.u32();
+    if (crc32(payload.data(), payload.size()) != stored)
+      throw RuntimeError(what + ": section " + printable_tag(tag) + " checksum mismatch (at byte " +
+                         std::to_string(at) + ")");
+    std::size_t t = 0;
+    while (t < kind.tags.size() && tag != kind.tags[t]) ++t;
+    if (t == kind.tags.size()) continue;  // an optional section this version does not know: skipped
+    if (sections[t].present)
+      throw RuntimeError(what + ": section " + std::string(tag) + " appears twice (again at byte " +
+                         std::to_string(at) + ")");
+    sections[t] = {payload, payload_at, true};
+  }
+  const std::size_t trailer_at = top.offset();
+  if (top.bytes(sizeof kTrailer) != std::string_view(kTrailer, sizeof kTrailer))
+    throw RuntimeError(what + ": expected the trailer at byte " + std::to_string(trailer_at) +
+                       " (section count or a section length is corrupt)");
+  if (top.u32() != crc32(all.data(), trailer_at)) throw RuntimeError(what + ": file checksum mismatch (trailer)");
+  if (top.remaining())
+    throw RuntimeError(what + ": " + std::to_string(top.remaining()) +
+                       " bytes of trailing garbage after the trailer at byte " + std::to_string(top.offset()));
+  for (std::size_t t = 0; t < kind.tags.size(); ++t)
+    if (!sections[t].present) throw RuntimeError(what + ": missing section " + kind.tags[t]);
+  return sections;
+}
+
+}  // namespace tnm::store_detail

@@ -1,0 +1,84 @@
+#pragma once
+// The framing shared by the store's binary files (tile .tnt, border .tnb): magic,
+// u32 version, u32 section count, sections (tag, u64 length, payload, u32 CRC-32) and
+// the trailer ("TNMEND\0\0" + CRC-32 of everything before it). Layout and the messages
+// a reader gives: store/README.md. Internal to the store module.
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/checksum.hpp"
+#include "store/byte_codec.hpp"
+
+namespace tnm::store_detail {
+
+// What distinguishes one file kind from another.
+struct FileKind {
+  const char* noun;                    // "tile": "not a tnm tile file (bad magic)"
+  std::array<char, 8> magic;           // first 8 bytes
+  std::uint32_t version;               // the one version this tnm reads
+  std::span<const char* const> tags;   // required sections, in the order they are written
+};
+
+class FramedWriter {
+ public:
+  // Writes the magic, the version and the section count (kind.tags.size()).
+  FramedWriter(const FileKind& kind, std::size_t reserve);
+
+  // Appends one section: fn(ByteWriter&) writes its payload.
+  template <class Fn>
+  void section(const char* tag, Fn&& fn) {
+    w_.bytes(tag, 4);
+    const std::size_t len_at = w_.size();
+    w_.u64(0);
+    const std::size_t start = w_.size();
+    fn(w_);
+    const std::size_t len = w_.size() - start;
+    w_.patch_u64(len_at, len);
+    w_.u32(crc32(w_.data() + start, len));
+  }
+
+  // Appends the trailer and returns the file's bytes.
+  std::string finish();
+
+ private:
+  ByteWriter w_;
+};
+
+struct SectionView {
+  std::string_view payload;
+  std::size_t offset = 0;  // absolute offset of the payload in the file
+  bool present = false;
+};
+
+// Checks the magic, version, every section's framing and CRC, the trailer and the file
+// CRC, and that every section of kind.tags is present exactly once (sections with
+// unknown tags are skipped after their CRC is checked). Returns one view per tag of
+// kind.tags, in that order. Throws RuntimeError prefixed with `what`.
+std::vector<SectionView> read_sections(std::string_view bytes, const std::string& what, const FileKind& kind);
+
+// Decodes one section with fn(ByteReader&) and refuses bytes fn left unread. Errors
+// are prefixed "<what>: section <tag>".
+template <class Fn>
+void decode_section(const SectionView& s, const std::string& what, const char* tag, Fn&& fn) {
+  ByteReader r(s.payload, s.offset, what + ": section " + tag);
+  fn(r);
+  if (r.remaining())
+    r.fail(std::to_string(r.remaining()) + " unexpected bytes at the end of the payload (byte " +
+           std::to_string(r.offset()) + ")");
+}
+
+// An enum stored as a u8 with the largest valid value `max`.
+template <class E>
+E read_enum(ByteReader& r, std::uint8_t max, const char* what) {
+  const std::size_t at = r.offset();
+  const std::uint8_t v = r.u8();
+  if (v > max)
+    r.fail("unknown " + std::string(what) + " " + std::to_string(v) + " at byte " + std::to_string(at));
+  return static_cast<E>(v);
+}
+
+}  // namespace tnm::store_detail
