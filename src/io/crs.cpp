@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -125,6 +126,31 @@ void Transform::apply(std::span<double> x, std::span<double> y, const std::strin
       }
     }
   }
+}
+
+std::size_t Transform::try_apply(std::span<double> x, std::span<double> y, std::span<char> ok) const {
+  if (x.size() != y.size() || x.size() != ok.size())
+    throw RuntimeError("transform of arrays of different sizes");
+  std::fill(ok.begin(), ok.end(), char{1});
+  if (!impl_) return 0;
+  GdalErrorCapture errors;
+  constexpr std::size_t kChunk = 1 << 16;
+  std::vector<int> good;
+  std::size_t failed = 0;
+  for (std::size_t start = 0; start < x.size(); start += kChunk) {
+    const std::size_t n = std::min(kChunk, x.size() - start);
+    good.assign(n, 0);
+    impl_->ct->Transform(static_cast<int>(n), x.data() + start, y.data() + start, nullptr, nullptr,
+                         good.data());
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!good[i] || !std::isfinite(x[start + i]) || !std::isfinite(y[start + i])) {
+        ok[start + i] = 0;
+        x[start + i] = y[start + i] = std::numeric_limits<double>::quiet_NaN();
+        ++failed;
+      }
+    }
+  }
+  return failed;
 }
 
 Vec2 Transform::apply(Vec2 p, const std::string& what) const {

@@ -35,6 +35,10 @@ class Transform {
   // In place; throws InputError naming `what` if any point fails to transform.
   void apply(std::span<double> x, std::span<double> y, const std::string& what) const;
   Vec2 apply(Vec2 p, const std::string& what) const;
+  // In place, never throws for a point: ok[i] = 0 where point i fails (its x, y are
+  // then NaN). Same OGR call as apply(), so the points that succeed are bit-identical
+  // to apply()'s. Returns the number of failures.
+  std::size_t try_apply(std::span<double> x, std::span<double> y, std::span<char> ok) const;
   // Bounding box of the transformed box, its edges densified (GDAL TransformBounds,
   // 21 points per edge). Throws InputError naming `what` on failure.
   Box2 apply_bounds(const Box2& box, const std::string& what) const;

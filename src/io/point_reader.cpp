@@ -1,10 +1,14 @@
 // Scattered terrain points from any OGR source (CSV, GeoPackage PointZ, ...), in
-// file order, reprojected to the working CRS.
+// file order, reprojected to the working CRS; or those of a working-CRS window
+// (OGR spatial filter, then the exact filter), or one streaming pass for the outline.
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <optional>
+#include <span>
+#include <utility>
 
 #include "core/error.hpp"
 #include "io/convex_hull.hpp"
@@ -32,6 +36,84 @@ int z_field_index(OGRLayer& layer, const TerrainInput& in, const std::string& wh
         fmt::format("{}: z_field '{}' not found (fields: {})", where, in.z_field, field_list(defn)));
   }
   return i;
+}
+
+// Visits the points of the layer's current reading (filters applied), in reading
+// order: feature(fid) once per feature, then valid(x, y, z, fid) for each point with
+// a finite x, y and height, or bad(fid, what, located, x, y) for one without (located:
+// its x, y are finite, so it has a position). Throws InputError for a point without Z
+// when no z_field is set, a geometry that is not a point, or a read error.
+template <class Feature, class Valid, class Bad>
+void walk_points(OGRLayer& layer, const TerrainInput& in, int zf, const std::string& where, Feature&& feature,
+                 Valid&& valid, Bad&& bad) {
+  const auto add = [&](const OGRPoint& p, OGRFeature& f) {
+    const double x = p.getX(), y = p.getY();
+    const bool located = std::isfinite(x) && std::isfinite(y);
+    double z;
+    if (zf >= 0) {
+      if (!f.IsFieldSetAndNotNull(zf))
+        return bad(f.GetFID(), fmt::format("z_field '{}' is null", in.z_field), located, x, y);
+      z = f.GetFieldAsDouble(zf);
+    } else {
+      if (!p.Is3D()) {
+        throw InputError(fmt::format(
+            "{} fid {}: the point has no Z (set terrain[i].z_field to read heights from an attribute)", where,
+            f.GetFID()));
+      }
+      z = p.getZ();
+    }
+    if (!located) return bad(f.GetFID(), std::string("invalid x,y"), false, x, y);
+    if (!std::isfinite(z)) return bad(f.GetFID(), fmt::format("invalid height {}", z), true, x, y);
+    valid(x, y, z, f.GetFID());
+  };
+  GdalErrorCapture errors;
+  layer.ResetReading();
+  for (const auto& f : layer) {
+    feature(f->GetFID());
+    const OGRGeometry* g = f->GetGeometryRef();
+    if (g == nullptr || g->IsEmpty()) {
+      bad(f->GetFID(), std::string("no geometry"), false, 0.0, 0.0);
+      continue;
+    }
+    switch (wkbFlatten(g->getGeometryType())) {
+      case wkbPoint:
+        add(*g->toPoint(), *f);
+        break;
+      case wkbMultiPoint:
+        for (const OGRPoint* p : *g->toMultiPoint()) add(*p, *f);
+        break;
+      default:
+        throw InputError(fmt::format("{} fid {}: geometry type {} is not a point", where, f->GetFID(),
+                                     geometry_type_name(g->getGeometryType())));
+    }
+  }
+  if (CPLGetLastErrorType() == CE_Failure) {
+    throw InputError(fmt::format("{}: read error{}", where, errors.suffix()));
+  }
+}
+
+// Marks (in drop) every point whose x, y equals an earlier one's in the given order,
+// keeping the first; returns how many. Sorting indices keeps this O(n log n) and exact.
+std::uint64_t mark_duplicates(std::span<const double> xs, std::span<const double> ys,
+                              std::span<const std::uint32_t> order_in, std::vector<char>& drop) {
+  std::vector<std::uint32_t> rank(order_in.size());
+  std::iota(rank.begin(), rank.end(), 0u);
+  std::sort(rank.begin(), rank.end(), [&](std::uint32_t a, std::uint32_t b) {
+    const std::uint32_t i = order_in[a], j = order_in[b];
+    if (xs[i] != xs[j]) return xs[i] < xs[j];
+    if (ys[i] != ys[j]) return ys[i] < ys[j];
+    return a < b;
+  });
+  drop.assign(order_in.size(), 0);
+  std::uint64_t n = 0;
+  for (std::size_t k = 1; k < rank.size(); ++k) {
+    const std::uint32_t a = order_in[rank[k - 1]], b = order_in[rank[k]];
+    if (xs[a] == xs[b] && ys[a] == ys[b]) {
+      drop[rank[k]] = 1;  // rank[k-1] precedes it in the order (ties sorted by rank)
+      ++n;
+    }
+  }
+  return n;
 }
 
 }  // namespace
@@ -70,76 +152,27 @@ TerrainSamples read_points(GDALDataset& ds, const TerrainInput& in, const std::s
     ys.reserve(n);
     zs.reserve(n);
   }
-  const auto bad = [&](GIntBig fid, const std::string& what) {
-    if (fail) throw InputError(fmt::format("{} fid {}: {} (on_bad_sample: fail)", where, fid, what));
-    ++s.invalid_skipped;
-  };
-  const auto add = [&](const OGRPoint& p, OGRFeature& f) {
-    double z;
-    if (zf >= 0) {
-      if (!f.IsFieldSetAndNotNull(zf))
-        return bad(f.GetFID(), fmt::format("z_field '{}' is null", in.z_field));
-      z = f.GetFieldAsDouble(zf);
-    } else {
-      if (!p.Is3D()) {
-        throw InputError(fmt::format(
-            "{} fid {}: the point has no Z (set terrain[i].z_field to read heights from an attribute)", where,
-            f.GetFID()));
-      }
-      z = p.getZ();
-    }
-    if (!std::isfinite(p.getX()) || !std::isfinite(p.getY())) return bad(f.GetFID(), "invalid x,y");
-    if (!std::isfinite(z)) return bad(f.GetFID(), fmt::format("invalid height {}", z));
-    xs.push_back(p.getX());
-    ys.push_back(p.getY());
-    zs.push_back(z);
-  };
-
-  {
-    GdalErrorCapture errors;
-    layer->ResetReading();
-    for (const auto& f : *layer) {
-      const OGRGeometry* g = f->GetGeometryRef();
-      if (g == nullptr || g->IsEmpty()) {
-        bad(f->GetFID(), "no geometry");
-        continue;
-      }
-      switch (wkbFlatten(g->getGeometryType())) {
-        case wkbPoint:
-          add(*g->toPoint(), *f);
-          break;
-        case wkbMultiPoint:
-          for (const OGRPoint* p : *g->toMultiPoint()) add(*p, *f);
-          break;
-        default:
-          throw InputError(fmt::format("{} fid {}: geometry type {} is not a point", where, f->GetFID(),
-                                       geometry_type_name(g->getGeometryType())));
-      }
-    }
-    if (CPLGetLastErrorType() == CE_Failure) {
-      throw InputError(fmt::format("{}: read error{}", where, errors.suffix()));
-    }
-  }
+  walk_points(
+      *layer, in, zf, where, [](GIntBig) {},
+      [&](double x, double y, double z, GIntBig) {
+        xs.push_back(x);
+        ys.push_back(y);
+        zs.push_back(z);
+      },
+      [&](GIntBig fid, const std::string& what, bool, double, double) {
+        if (fail) throw InputError(fmt::format("{} fid {}: {} (on_bad_sample: fail)", where, fid, what));
+        ++s.invalid_skipped;
+      });
   if (xs.empty()) throw InputError(fmt::format("{}: no valid sample (no point with a valid height)", where));
+  if (xs.size() >= kNone) throw InputError(fmt::format("{}: {} points are too many", where, xs.size()));
   tr.apply(xs, ys, where);
 
   // Duplicate x,y (in the working CRS, where the triangulation needs them distinct):
-  // keep the first in file order. Sorting indices keeps this O(n log n) and exact.
+  // keep the first in file order.
   std::vector<std::uint32_t> order(xs.size());
   std::iota(order.begin(), order.end(), 0u);
-  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-    if (xs[a] != xs[b]) return xs[a] < xs[b];
-    if (ys[a] != ys[b]) return ys[a] < ys[b];
-    return a < b;
-  });
-  std::vector<char> drop(xs.size(), 0);
-  for (std::size_t k = 1; k < order.size(); ++k) {
-    const std::uint32_t a = order[k - 1], b = order[k];
-    if (xs[a] == xs[b] && ys[a] == ys[b]) {
-      drop[b] = 1;  // a precedes b in the file (ties sorted by index)
-      ++s.duplicates_skipped;
-    }
-  }
+  std::vector<char> drop;
+  s.duplicates_skipped = mark_duplicates(xs, ys, order, drop);
   s.points.reserve(xs.size() - s.duplicates_skipped);
   for (std::size_t i = 0; i < xs.size(); ++i)
     if (!drop[i]) s.points.push_back({xs[i], ys[i], zs[i]});
@@ -148,6 +181,163 @@ TerrainSamples read_points(GDALDataset& ds, const TerrainInput& in, const std::s
   if (s.domain.size() < 3) {
     throw InputError(fmt::format("{}: the points span no area (fewer than 3 points not on one line)", where));
   }
+  return s;
+}
+
+PointsSummary scan_points(GDALDataset& ds, const TerrainInput& in, const std::string& path,
+                          const std::string& working_wkt) {
+  OGRLayer* layer = find_layer(ds, path, in.layer);
+  const std::string where = fmt::format("{}:{}", path, layer->GetName());
+  const std::string crs = terrain_crs(layer->GetSpatialRef(), in, where, "layer");
+  const int zf = z_field_index(*layer, in, where);
+  const Transform tr(crs, working_wkt, where);
+
+  // The hull of a union is the hull of the union of the parts' hulls, and
+  // convex_hull's output (strict vertices, counterclockwise from the lowest x, y) is
+  // unique, so a running hull over chunks equals read_points' hull of everything.
+  constexpr std::size_t kChunk = 1 << 16;
+  PointsSummary sum;
+  std::vector<double> xs, ys;
+  std::vector<Vec3> buf;
+  std::uint64_t valid = 0;
+  const auto flush = [&] {
+    if (xs.empty()) return;
+    tr.apply(xs, ys, where);
+    buf.clear();
+    for (const Vec2& h : sum.hull) buf.push_back({h.x, h.y, 0});
+    for (std::size_t i = 0; i < xs.size(); ++i) buf.push_back({xs[i], ys[i], 0});
+    sum.hull = convex_hull(buf);
+    xs.clear();
+    ys.clear();
+  };
+  GIntBig last_fid = 0;
+  bool first = true;
+  walk_points(
+      *layer, in, zf, where,
+      [&](GIntBig fid) {
+        if (fid == OGRNullFID || (!first && fid <= last_fid)) sum.fid_order = false;
+        last_fid = fid;
+        first = false;
+      },
+      [&](double x, double y, double, GIntBig) {
+        ++valid;
+        xs.push_back(x);
+        ys.push_back(y);
+        if (xs.size() == kChunk) flush();
+      },
+      [&](GIntBig fid, const std::string& what, bool located, double, double) {
+        if (located) return;
+        if (sum.unlocated_bad++ == 0)
+          sum.first_unlocated_bad = fmt::format("{} fid {}: {}", where, fid, what);
+      });
+  flush();
+  if (valid == 0) throw InputError(fmt::format("{}: no valid sample (no point with a valid height)", where));
+  if (sum.hull.size() < 3) {
+    throw InputError(fmt::format("{}: the points span no area (fewer than 3 points not on one line)", where));
+  }
+  return sum;
+}
+
+TerrainSamples read_points_box(GDALDataset& ds, const TerrainInput& in, const std::string& path,
+                               const std::string& working_wkt, const std::string& on_bad_sample,
+                               const Box2& box, const PointsSummary& summary) {
+  OGRLayer* layer = find_layer(ds, path, in.layer);
+  const std::string where = fmt::format("{}:{}", path, layer->GetName());
+  const std::string crs = terrain_crs(layer->GetSpatialRef(), in, where, "layer");
+  const int zf = z_field_index(*layer, in, where);
+  const bool fail = on_bad_sample == "fail";
+  const Transform tr(crs, working_wkt, where);
+  if (fail && summary.unlocated_bad > 0) {
+    // Such a feature belongs to no window; read_terrain would fail on it.
+    throw InputError(fmt::format("{} (on_bad_sample: fail)", summary.first_unlocated_bad));
+  }
+  TerrainSamples s;
+  if (box.empty()) return s;
+
+  // The spatial filter may return features in another order (an R-tree join): when
+  // the file order is by fid, sorting on fid restores it; otherwise read everything.
+  std::optional<Box2> filter;
+  if (summary.fid_order) filter = map_window(box, working_wkt, crs, where);
+  struct FilterReset {
+    OGRLayer* layer;
+    ~FilterReset() { layer->SetSpatialFilter(nullptr); }
+  } reset{layer};
+  if (filter) layer->SetSpatialFilterRect(filter->min_x, filter->min_y, filter->max_x, filter->max_y);
+
+  // Streamed in chunks, keeping only what lies in the box, so that memory follows the
+  // window even when the whole layer has to be read.
+  constexpr std::size_t kChunk = 1 << 16;
+  std::vector<double> xs, ys, zs;  // kept: in the box, working CRS
+  std::vector<GIntBig> fids;
+  std::vector<double> cx, cy, cz;  // the chunk being read
+  std::vector<GIntBig> cf;
+  const auto flush = [&] {
+    tr.apply(cx, cy, where);
+    for (std::size_t i = 0; i < cx.size(); ++i) {
+      if (!box.contains(cx[i], cy[i])) continue;
+      xs.push_back(cx[i]);
+      ys.push_back(cy[i]);
+      zs.push_back(cz[i]);
+      fids.push_back(cf[i]);
+    }
+    cx.clear();
+    cy.clear();
+    cz.clear();
+    cf.clear();
+  };
+  // Bad heights positioned in the box: counted, or the first in file order fails.
+  std::vector<double> bx, by;
+  std::vector<GIntBig> bf;
+  std::vector<std::string> bw;
+  std::vector<char> bok;
+  std::optional<std::pair<GIntBig, std::string>> first_bad;
+  const auto flush_bad = [&] {
+    bok.resize(bx.size());
+    tr.try_apply(bx, by, bok);
+    for (std::size_t i = 0; i < bx.size(); ++i) {
+      if (!bok[i] || !box.contains(bx[i], by[i])) continue;
+      ++s.invalid_skipped;
+      if (!first_bad || (filter && bf[i] < first_bad->first)) first_bad.emplace(bf[i], bw[i]);
+    }
+    bx.clear();
+    by.clear();
+    bf.clear();
+    bw.clear();
+  };
+  walk_points(
+      *layer, in, zf, where, [](GIntBig) {},
+      [&](double x, double y, double z, GIntBig fid) {
+        cx.push_back(x);
+        cy.push_back(y);
+        cz.push_back(z);
+        cf.push_back(fid);
+        if (cx.size() == kChunk) flush();
+      },
+      [&](GIntBig fid, const std::string& what, bool located, double x, double y) {
+        if (!located) return;  // no position: in no window (see summary.unlocated_bad)
+        bx.push_back(x);
+        by.push_back(y);
+        bf.push_back(fid);
+        bw.push_back(what);
+        if (bx.size() == kChunk) flush_bad();
+      });
+  flush();
+  flush_bad();
+  if (fail && first_bad) {
+    throw InputError(
+        fmt::format("{} fid {}: {} (on_bad_sample: fail)", where, first_bad->first, first_bad->second));
+  }
+  if (xs.size() >= kNone) throw InputError(fmt::format("{}: {} points are too many", where, xs.size()));
+
+  std::vector<std::uint32_t> order(xs.size());
+  std::iota(order.begin(), order.end(), 0u);
+  // Stable: the points of one multipoint feature keep their order.
+  if (filter) std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return fids[a] < fids[b]; });
+  std::vector<char> drop;
+  s.duplicates_skipped = mark_duplicates(xs, ys, order, drop);
+  s.points.reserve(order.size() - s.duplicates_skipped);
+  for (std::size_t k = 0; k < order.size(); ++k)
+    if (!drop[k]) s.points.push_back({xs[order[k]], ys[order[k]], zs[order[k]]});
   return s;
 }
 

@@ -1,11 +1,14 @@
-// Raster terrain: every post (cell centre) of a band, reprojected to the working CRS.
+// Raster terrain: every post (cell centre) of a band, reprojected to the working CRS,
+// or the posts of a working-CRS window (one RasterIO of the sub-grid around it).
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "core/error.hpp"
+#include "core/log.hpp"
 #include "io/convex_hull.hpp"
 #include "io/crs.hpp"
 #include "io/terrain_readers.hpp"
@@ -40,6 +43,81 @@ GDALRasterBand& band_of(GDALDataset& ds, const TerrainInput& in, const std::stri
   return *ds.GetRasterBand(in.band);
 }
 
+// Which heights are nodata: the band's value, or TerrainInput::nodata instead.
+struct NodataRule {
+  bool has = false;
+  double value = 0;
+  bool is(double v) const { return has && (v == value || (std::isnan(value) && std::isnan(v))); }
+};
+
+NodataRule nodata_rule(GDALRasterBand& band, const TerrainInput& in) {
+  NodataRule n;
+  int has = 0;
+  n.value = band.GetNoDataValue(&has);
+  n.has = has != 0;
+  if (in.nodata) {
+    n.has = true;
+    n.value = *in.nodata;
+  }
+  return n;
+}
+
+void require_posts(const std::string& path, int cols, int rows) {
+  if (cols < 2 || rows < 2) {
+    throw InputError(
+        fmt::format("{}: a raster needs at least 2 x 2 posts (window is {} x {})", path, cols, rows));
+  }
+}
+
+// The rectangle through the outer post centres of w, one vertex per edge post (so
+// that the reprojected outline follows the posts exactly), counterclockwise.
+std::vector<Vec2> outline_of(const Georef& g, const RasterWindow& w, const Transform& tr,
+                             const std::string& path) {
+  std::vector<double> dx, dy;
+  dx.reserve(2 * (std::size_t(w.cols) + w.rows));
+  dy.reserve(dx.capacity());
+  const auto add = [&](int c, int r) {
+    const Vec2 p = g.post(w.col0 + c, w.row0 + r);
+    dx.push_back(p.x);
+    dy.push_back(p.y);
+  };
+  for (int c = 0; c < w.cols - 1; ++c) add(c, 0);
+  for (int r = 0; r < w.rows - 1; ++r) add(w.cols - 1, r);
+  for (int c = w.cols - 1; c > 0; --c) add(c, w.rows - 1);
+  for (int r = w.rows - 1; r > 0; --r) add(0, r);
+  tr.apply(dx, dy, path + ": domain outline");
+  std::vector<Vec2> out(dx.size());
+  for (std::size_t i = 0; i < dx.size(); ++i) out[i] = {dx[i], dy[i]};
+  if (signed_area2(out) < 0) std::reverse(out.begin(), out.end());
+  return out;
+}
+
+// The posts whose centres lie in box (raster CRS; nullopt = everything), plus one
+// post on every side, clamped to the raster. cols == 0 when none can be.
+RasterWindow posts_around(const Georef& g, const std::optional<Box2>& box, int cols, int rows) {
+  if (!box) return RasterWindow{0, 0, cols, rows};
+  double inv[6];
+  if (!GDALInvGeoTransform(const_cast<double*>(g.gt), inv)) return RasterWindow{0, 0, cols, rows};
+  double c_lo = std::numeric_limits<double>::infinity(), c_hi = -c_lo, r_lo = c_lo, r_hi = -c_lo;
+  for (const double x : {box->min_x, box->max_x})
+    for (const double y : {box->min_y, box->max_y}) {
+      // Pixel coordinates; post (c, r) is at pixel (c + .5, r + .5).
+      const double c = inv[0] + x * inv[1] + y * inv[2] - 0.5;
+      const double r = inv[3] + x * inv[4] + y * inv[5] - 0.5;
+      c_lo = std::min(c_lo, c);
+      c_hi = std::max(c_hi, c);
+      r_lo = std::min(r_lo, r);
+      r_hi = std::max(r_hi, r);
+    }
+  const auto clamp_to = [](double v, int n) { return std::clamp(v, -2.0, double(n) + 1); };
+  const int c0 = std::max(0, static_cast<int>(std::floor(clamp_to(c_lo, cols))) - 1);
+  const int c1 = std::min(cols - 1, static_cast<int>(std::ceil(clamp_to(c_hi, cols))) + 1);
+  const int r0 = std::max(0, static_cast<int>(std::floor(clamp_to(r_lo, rows))) - 1);
+  const int r1 = std::min(rows - 1, static_cast<int>(std::ceil(clamp_to(r_hi, rows))) + 1);
+  if (c0 > c1 || r0 > r1) return RasterWindow{};
+  return RasterWindow{c0, r0, c1 - c0 + 1, r1 - r0 + 1};
+}
+
 Box2 corner_box(const Georef& g, const RasterWindow& w) {
   Box2 b;
   for (double c : {0.0, double(w.cols - 1)})
@@ -63,6 +141,7 @@ TerrainInfo inspect_raster(GDALDataset& ds, const TerrainInput& in, const std::s
   info.rows = ds.GetRasterYSize();
   info.count = static_cast<std::uint64_t>(info.cols) * info.rows;
   info.extent = corner_box(g, RasterWindow{0, 0, info.cols, info.rows});
+  std::copy(g.gt, g.gt + 6, info.geotransform.begin());
   info.lonlat = lonlat_box(info.extent, info.crs_wkt, path);
   return info;
 }
@@ -84,10 +163,7 @@ TerrainSamples read_raster_window(GDALDataset& ds, const TerrainInput& in, const
     throw RuntimeError(fmt::format("{}: window {}+{} x {}+{} outside the {} x {} raster", path, w.col0,
                                    w.cols, w.row0, w.rows, ds.GetRasterXSize(), ds.GetRasterYSize()));
   }
-  if (w.cols < 2 || w.rows < 2) {
-    throw InputError(
-        fmt::format("{}: a raster needs at least 2 x 2 posts (window is {} x {})", path, w.cols, w.rows));
-  }
+  require_posts(path, w.cols, w.rows);
   const std::uint64_t n = static_cast<std::uint64_t>(w.cols) * w.rows;
   if (n >= kNone) throw InputError(fmt::format("{}: window of {} posts is too large", path, n));
   const Transform tr(crs, working_wkt, path);  // fails early for a local CRS
@@ -100,27 +176,19 @@ TerrainSamples read_raster_window(GDALDataset& ds, const TerrainInput& in, const
       throw InputError(fmt::format("{}: cannot read band {}{}", path, in.band, errors.suffix()));
     }
   }
-  int has_nodata = 0;
-  double nodata = band.GetNoDataValue(&has_nodata);
-  if (in.nodata) {
-    has_nodata = 1;
-    nodata = *in.nodata;
-  }
-  const bool nodata_nan = has_nodata && std::isnan(nodata);
+  const NodataRule nodata = nodata_rule(band, in);
   const bool fail = on_bad_sample == "fail";
 
   TerrainSamples s;
   s.grid_cols = w.cols;
   s.grid_rows = w.rows;
   s.post_index.assign(n, kNone);
-  s.points.reserve(n - std::count_if(z.begin(), z.end(), [&](double v) {
-                     return has_nodata && (v == nodata || (nodata_nan && std::isnan(v)));
-                   }));
+  s.points.reserve(n - std::count_if(z.begin(), z.end(), [&](double v) { return nodata.is(v); }));
   for (int r = 0; r < w.rows; ++r) {
     for (int c = 0; c < w.cols; ++c) {
       const std::size_t k = static_cast<std::size_t>(r) * w.cols + c;
       const double v = z[k];
-      if (has_nodata && (v == nodata || (nodata_nan && std::isnan(v)))) {
+      if (nodata.is(v)) {
         ++s.nodata_skipped;
         continue;
       }
@@ -162,22 +230,123 @@ TerrainSamples read_raster_window(GDALDataset& ds, const TerrainInput& in, const
     }
   }
 
-  // Domain: the rectangle through the outer post centres, one vertex per edge post,
-  // so that the reprojected outline follows the posts exactly.
-  std::vector<double> dx, dy;
-  const auto add = [&](int c, int r) {
-    const Vec2 p = g.post(w.col0 + c, w.row0 + r);
-    dx.push_back(p.x);
-    dy.push_back(p.y);
-  };
-  for (int c = 0; c < w.cols - 1; ++c) add(c, 0);
-  for (int r = 0; r < w.rows - 1; ++r) add(w.cols - 1, r);
-  for (int c = w.cols - 1; c > 0; --c) add(c, w.rows - 1);
-  for (int r = w.rows - 1; r > 0; --r) add(0, r);
-  tr.apply(dx, dy, path + ": domain outline");
-  s.domain.resize(dx.size());
-  for (std::size_t i = 0; i < dx.size(); ++i) s.domain[i] = {dx[i], dy[i]};
-  if (signed_area2(s.domain) < 0) std::reverse(s.domain.begin(), s.domain.end());
+  s.domain = outline_of(g, w, tr, path);
+  return s;
+}
+
+std::vector<Vec2> raster_outline(GDALDataset& ds, const TerrainInput& in, const std::string& path,
+                                 const std::string& working_wkt) {
+  const std::string crs = terrain_crs(ds.GetSpatialRef(), in, path, "raster");
+  band_of(ds, in, path);
+  const Georef g = georef(ds, path);
+  const RasterWindow all{0, 0, ds.GetRasterXSize(), ds.GetRasterYSize()};
+  require_posts(path, all.cols, all.rows);
+  const Transform tr(crs, working_wkt, path);
+  return outline_of(g, all, tr, path);
+}
+
+TerrainSamples read_raster_box(GDALDataset& ds, const TerrainInput& in, const std::string& path,
+                               const std::string& working_wkt, const std::string& on_bad_sample,
+                               const Box2& box) {
+  const std::string crs = terrain_crs(ds.GetSpatialRef(), in, path, "raster");
+  GDALRasterBand& band = band_of(ds, in, path);
+  const Georef g = georef(ds, path);
+  const int cols = ds.GetRasterXSize(), rows = ds.GetRasterYSize();
+  require_posts(path, cols, rows);
+  const Transform tr(crs, working_wkt, path);
+  const NodataRule nodata = nodata_rule(band, in);
+  TerrainSamples s;
+  if (box.empty()) return s;
+
+  RasterWindow w = posts_around(g, map_window(box, working_wkt, crs, path), cols, rows);
+  if (w.cols == 0) return s;
+  std::vector<double> z, xs, ys;
+  std::vector<char> ok;
+  for (;;) {
+    const std::size_t n = static_cast<std::size_t>(w.cols) * w.rows;
+    if (n >= kNone) throw InputError(fmt::format("{}: window of {} posts is too large", path, n));
+    z.resize(n);
+    {
+      GdalErrorCapture errors;
+      if (band.RasterIO(GF_Read, w.col0, w.row0, w.cols, w.rows, z.data(), w.cols, w.rows, GDT_Float64, 0, 0,
+                        nullptr) != CE_None) {
+        throw InputError(fmt::format("{}: cannot read band {}{}", path, in.band, errors.suffix()));
+      }
+    }
+    // Every post is positioned, nodata ones too (the counts refer to the window), with
+    // read_raster_window's formula and transform call, so coordinates agree bit for bit.
+    xs.resize(n);
+    ys.resize(n);
+    ok.resize(n);
+    for (int r = 0; r < w.rows; ++r)
+      for (int c = 0; c < w.cols; ++c) {
+        const Vec2 p = g.post(w.col0 + c, w.row0 + r);
+        xs[std::size_t(r) * w.cols + c] = p.x;
+        ys[std::size_t(r) * w.cols + c] = p.y;
+      }
+    tr.try_apply(xs, ys, ok);
+    const auto in_box = [&](int c, int r) {
+      const std::size_t k = std::size_t(r) * w.cols + c;
+      return ok[k] && box.contains(xs[k], ys[k]);
+    };
+    // The window was mapped approximately: if a post on an inner side of the sub-grid
+    // is in the box, more may lie beyond it; widen that side and read again.
+    bool west = false, east = false, north = false, south = false;
+    for (int r = 0; r < w.rows; ++r) {
+      west = west || (w.col0 > 0 && in_box(0, r));
+      east = east || (w.col0 + w.cols < cols && in_box(w.cols - 1, r));
+    }
+    for (int c = 0; c < w.cols; ++c) {
+      north = north || (w.row0 > 0 && in_box(c, 0));
+      south = south || (w.row0 + w.rows < rows && in_box(c, w.rows - 1));
+    }
+    if (!(west || east || north || south)) break;
+    const int gc = std::max(2, w.cols / 4), gr = std::max(2, w.rows / 4);
+    const int c0 = west ? std::max(0, w.col0 - gc) : w.col0;
+    const int c1 = east ? std::min(cols, w.col0 + w.cols + gc) : w.col0 + w.cols;
+    const int r0 = north ? std::max(0, w.row0 - gr) : w.row0;
+    const int r1 = south ? std::min(rows, w.row0 + w.rows + gr) : w.row0 + w.rows;
+    spdlog::debug("{}: window grown to columns {}..{}, rows {}..{}", path, c0, c1 - 1, r0, r1 - 1);
+    w = RasterWindow{c0, r0, c1 - c0, r1 - r0};
+  }
+
+  const bool fail = on_bad_sample == "fail";
+  s.grid_col0 = w.col0;
+  s.grid_row0 = w.row0;
+  s.grid_cols = w.cols;
+  s.grid_rows = w.rows;
+  s.post_index.assign(z.size(), kNone);
+  for (int r = 0; r < w.rows; ++r) {
+    for (int c = 0; c < w.cols; ++c) {
+      const std::size_t k = static_cast<std::size_t>(r) * w.cols + c;
+      const double v = z[k];
+      const bool valid = !nodata.is(v) && std::isfinite(v);
+      if (!ok[k]) {
+        // read_terrain transforms every valid post and fails on any it cannot.
+        if (!valid) continue;
+        const Vec2 p = g.post(w.col0 + c, w.row0 + r);
+        throw InputError(
+            fmt::format("{}: cannot transform the post at column {}, row {} ({}, {}) to the "
+                        "working CRS",
+                        path, w.col0 + c, w.row0 + r, p.x, p.y));
+      }
+      if (!box.contains(xs[k], ys[k])) continue;
+      if (nodata.is(v)) {
+        ++s.nodata_skipped;
+        continue;
+      }
+      if (!valid) {
+        if (fail) {
+          throw InputError(fmt::format("{}: invalid height {} at column {}, row {} (on_bad_sample: fail)",
+                                       path, v, w.col0 + c, w.row0 + r));
+        }
+        ++s.invalid_skipped;
+        continue;
+      }
+      s.post_index[k] = static_cast<std::uint32_t>(s.points.size());
+      s.points.push_back({xs[k], ys[k], v});
+    }
+  }
   return s;
 }
 

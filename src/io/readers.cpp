@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 
 #include "core/error.hpp"
+#include "core/log.hpp"
 #include "io/crs.hpp"
 #include "io/terrain_readers.hpp"
 
@@ -28,14 +30,7 @@ Box2 lonlat_box(const Box2& extent, const std::string& crs_wkt, const std::strin
   return Transform(crs_wkt, wgs84, path).apply_bounds(extent, path + ": extent to lon/lat");
 }
 
-}  // namespace io_detail
-
 namespace {
-
-struct Opened {
-  GDALDatasetUniquePtr ds;
-  bool raster = false;
-};
 
 bool looks_like_csv(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
@@ -43,14 +38,16 @@ bool looks_like_csv(const std::string& path) {
   return ext == ".csv" || ext == ".txt" || ext == ".tsv" || path.rfind("CSV:", 0) == 0;
 }
 
-Opened open_terrain(const TerrainInput& in, const std::string& path) {
-  io_detail::ensure_gdal();
-  io_detail::require_exists(path);
+}  // namespace
+
+OpenedTerrain open_terrain(const TerrainInput& in, const std::string& path) {
+  ensure_gdal();
+  require_exists(path);
   if (in.kind != "auto" && in.kind != "raster" && in.kind != "points") {
     throw ConfigError(fmt::format("{}: kind: '{}' is not one of auto, raster, points", path, in.kind));
   }
-  io_detail::GdalErrorCapture errors;
-  Opened o;
+  GdalErrorCapture errors;
+  OpenedTerrain o;
   if (in.kind != "points") {
     o.ds.reset(GDALDataset::FromHandle(
         GDALOpenEx(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY, nullptr, nullptr, nullptr)));
@@ -79,11 +76,31 @@ Opened open_terrain(const TerrainInput& in, const std::string& path) {
   return o;
 }
 
-}  // namespace
+std::optional<Box2> map_window(const Box2& window, const std::string& working_wkt,
+                               const std::string& input_wkt, const std::string& what) {
+  if (!(std::isfinite(window.min_x) && std::isfinite(window.min_y) && std::isfinite(window.max_x) &&
+        std::isfinite(window.max_y))) {
+    return std::nullopt;
+  }
+  Box2 b = window;
+  const Transform inverse(working_wkt, input_wkt, what);
+  if (!inverse.identity()) {
+    try {
+      b = inverse.apply_bounds(window, what + ": window");
+    } catch (const InputError& e) {
+      spdlog::debug("{} (reading the whole input for this window)", e.what());
+      return std::nullopt;
+    }
+  }
+  const double scale = std::max({std::abs(b.min_x), std::abs(b.max_x), std::abs(b.min_y), std::abs(b.max_y)});
+  return b.inflated(0.01 * std::max(b.width(), b.height()) + 1e-9 * scale);
+}
+
+}  // namespace io_detail
 
 TerrainInfo inspect_terrain(const TerrainInput& in, const std::filesystem::path& base_dir) {
   const std::string path = io_detail::resolve_path(in.path, base_dir);
-  Opened o = open_terrain(in, path);
+  io_detail::OpenedTerrain o = io_detail::open_terrain(in, path);
   return o.raster ? io_detail::inspect_raster(*o.ds, in, path) : io_detail::inspect_points(*o.ds, in, path);
 }
 
@@ -93,7 +110,7 @@ TerrainSamples read_terrain(const TerrainInput& in, const std::filesystem::path&
     throw ConfigError(fmt::format("rules.on_bad_sample: '{}' is not one of fail, skip", on_bad_sample));
   }
   const std::string path = io_detail::resolve_path(in.path, base_dir);
-  Opened o = open_terrain(in, path);
+  io_detail::OpenedTerrain o = io_detail::open_terrain(in, path);
   return o.raster ? io_detail::read_raster(*o.ds, in, path, working_wkt, on_bad_sample)
                   : io_detail::read_points(*o.ds, in, path, working_wkt, on_bad_sample);
 }

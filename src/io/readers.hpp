@@ -1,6 +1,9 @@
 #pragma once
 // Input readers over GDAL/OGR. Every error names the file (and layer, feature id,
 // key) and what was expected; data problems throw InputError (exit 3).
+#include <array>
+#include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,6 +23,19 @@ struct TerrainInfo {
   Box2 lonlat;              // extent in WGS 84 lon/lat (empty if the CRS is local)
   int cols = 0, rows = 0;   // raster size
   std::uint64_t count = 0;  // raster: cols*rows; points: feature count
+  // Raster: GDAL geotransform; the centre of post (c, r) is (gt0 + (c+.5) gt1 + (r+.5) gt2,
+  // gt3 + (c+.5) gt4 + (r+.5) gt5) in crs_wkt. All zero for points.
+  std::array<double, 6> geotransform{};
+};
+
+// Raster posts as an axis-aligned lattice in the working CRS (tile lines snap to it):
+// post (i, j) counted from the south-west is at (x_first + i*dx, y_first + j*dy), up
+// to the rounding of GDAL's geotransform arithmetic (exact when the geotransform
+// terms and their multiples are exact doubles).
+struct RasterLattice {
+  double x_first = 0, y_first = 0;  // centre of the south-west post (working CRS)
+  double dx = 0, dy = 0;            // post spacing along x and y (> 0)
+  int cols = 0, rows = 0;           // posts along x and y
 };
 
 // Opens a terrain input and describes it. Throws InputError for a missing file, a
@@ -33,6 +49,40 @@ TerrainInfo inspect_terrain(const TerrainInput& in, const std::filesystem::path&
 // sample is left ("all nodata").
 TerrainSamples read_terrain(const TerrainInput& in, const std::filesystem::path& base_dir,
                             const std::string& working_wkt, const std::string& on_bad_sample);
+
+// The lattice of a raster whose CRS is the working CRS (same_crs) and whose
+// geotransform has no rotation; nullopt for points, other CRSs or rotated grids.
+// x_first, y_first are computed with read_terrain's post formula, bit for bit.
+std::optional<RasterLattice> raster_lattice(const TerrainInfo& info, const std::string& working_wkt);
+
+// The extent of the samples in the working CRS, without reading raster pixels: a
+// raster's outer post centres through Transform::apply_bounds, widened to contain
+// every transformed edge post (exact bbox of the posts when the CRS is the working
+// CRS); for points the exact bbox of the transformed points (one streaming pass).
+// Throws as read_terrain does for unreadable inputs.
+Box2 terrain_extent(const TerrainInput& in, const std::filesystem::path& base_dir,
+                    const std::string& working_wkt);
+
+// The outline read_terrain puts in TerrainSamples::domain, bit for bit, without
+// keeping the samples (rasters: no pixel is read; points: one streaming pass that
+// keeps only the running hull). Cached per input and working CRS for the process.
+std::vector<Vec2> terrain_outline(const TerrainInput& in, const std::filesystem::path& base_dir,
+                                  const std::string& working_wkt);
+
+// The samples read_terrain would return whose working-CRS position lies in the closed
+// box `window`, in read_terrain's relative order, coordinates and heights bit for bit.
+// Reads only what the window needs (raster: one RasterIO of the posts around the
+// window; points: an OGR spatial filter), so memory follows the window, not the input.
+// Raster: grid_col0/grid_row0/grid_cols/grid_rows/post_index describe the sub-grid
+// read (post_index kNone for posts outside the window or nodata; grid 0 x 0 when the
+// window misses the raster). domain = the whole input's outline (terrain_outline), so
+// networks clip identically in every tile. nodata_skipped / invalid_skipped /
+// duplicates_skipped count only samples positioned in the window. An empty result is
+// not an error. on_bad_sample "fail" throws for a bad sample in the window, and (points)
+// for any feature without a usable position (it belongs to no window).
+TerrainSamples read_terrain_window(const TerrainInput& in, const std::filesystem::path& base_dir,
+                                   const std::string& working_wkt, const Box2& window,
+                                   const std::string& on_bad_sample);
 
 // Reads a network layer, transformed to working_wkt and clipped to the domain
 // outline (working CRS). Lines become open parts, polygons one closed part per ring.

@@ -1,6 +1,10 @@
 #pragma once
-// Internal: the raster and point halves of inspect_terrain / read_terrain.
+// Internal: the raster and point halves of inspect_terrain / read_terrain and of the
+// tiled-job entry points (terrain_extent, terrain_outline, read_terrain_window).
+#include <cstdint>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "config/job_config.hpp"
 #include "io/gdal_support.hpp"
@@ -13,6 +17,14 @@ struct RasterWindow {
   int col0 = 0, row0 = 0, cols = 0, rows = 0;
 };
 
+// An opened terrain input (GDALOpenEx as raster, else as a point vector).
+struct OpenedTerrain {
+  GDALDatasetUniquePtr ds;
+  bool raster = false;
+};
+// Throws ConfigError for a bad kind, InputError for a missing or unreadable file.
+OpenedTerrain open_terrain(const TerrainInput& in, const std::string& path);
+
 // The CRS of a terrain input as WKT2: TerrainInput::crs if set, else the file's
 // (srs may be null); throws InputError "<path>: <kind> has no CRS ..." if neither.
 std::string terrain_crs(const OGRSpatialReference* srs, const TerrainInput& in, const std::string& path,
@@ -21,16 +33,50 @@ std::string terrain_crs(const OGRSpatialReference* srs, const TerrainInput& in, 
 // WGS 84 lon/lat box of an extent in crs_wkt (empty when the CRS is local).
 Box2 lonlat_box(const Box2& extent, const std::string& crs_wkt, const std::string& path);
 
+// A window of the working CRS mapped into an input's CRS (inverse transform, edges
+// densified) and widened by 1% of its size plus 1e-9 of its coordinates, enough for
+// the densification error; nullopt when it cannot be mapped (infinite, or outside
+// the transform's domain): the caller then reads everything and filters.
+std::optional<Box2> map_window(const Box2& window, const std::string& working_wkt,
+                               const std::string& input_wkt, const std::string& what);
+
 TerrainInfo inspect_raster(GDALDataset& ds, const TerrainInput& in, const std::string& path);
 TerrainSamples read_raster(GDALDataset& ds, const TerrainInput& in, const std::string& path,
                            const std::string& working_wkt, const std::string& on_bad_sample);
-// The posts of one window (tiles read windows; read_raster reads the whole raster).
+// Every post of one pixel window (read_raster reads the whole raster with it). At least
+// 2 x 2 posts; throws "no valid sample" when all are nodata.
 TerrainSamples read_raster_window(GDALDataset& ds, const TerrainInput& in, const std::string& path,
                                   const std::string& working_wkt, const std::string& on_bad_sample,
                                   const RasterWindow& window);
+// read_raster's domain (the outer post centres, one vertex per edge post, transformed,
+// counterclockwise) without reading pixels.
+std::vector<Vec2> raster_outline(GDALDataset& ds, const TerrainInput& in, const std::string& path,
+                                 const std::string& working_wkt);
+// read_raster's samples inside the closed box (working CRS); domain left empty.
+TerrainSamples read_raster_box(GDALDataset& ds, const TerrainInput& in, const std::string& path,
+                               const std::string& working_wkt, const std::string& on_bad_sample,
+                               const Box2& box);
+
+// What one streaming pass over a point layer learns (skip mode): the outline
+// read_points would return, whether the unfiltered reading order is by increasing
+// fid (then a spatially filtered read can be put back in file order by sorting on
+// fid), and the first feature without a usable position.
+struct PointsSummary {
+  std::vector<Vec2> hull;
+  bool fid_order = true;
+  std::uint64_t unlocated_bad = 0;  // features without geometry or with a non-finite x, y
+  std::string first_unlocated_bad;  // "<where> fid N: <what>"
+};
 
 TerrainInfo inspect_points(GDALDataset& ds, const TerrainInput& in, const std::string& path);
 TerrainSamples read_points(GDALDataset& ds, const TerrainInput& in, const std::string& path,
                            const std::string& working_wkt, const std::string& on_bad_sample);
+// Throws read_points' errors for a layer with no valid sample or spanning no area.
+PointsSummary scan_points(GDALDataset& ds, const TerrainInput& in, const std::string& path,
+                          const std::string& working_wkt);
+// read_points' samples inside the closed box (working CRS); domain left empty.
+TerrainSamples read_points_box(GDALDataset& ds, const TerrainInput& in, const std::string& path,
+                               const std::string& working_wkt, const std::string& on_bad_sample,
+                               const Box2& box, const PointsSummary& summary);
 
 }  // namespace tnm::io_detail

@@ -14,6 +14,10 @@ struct TerrainSamples {
 
   // Raster input only (grid_cols > 0): the post grid in raster order (row 0 = first
   // raster row), post_index[r * grid_cols + c] = index into points or kNone (nodata).
+  // A window read (read_terrain_window) describes the sub-grid it read: its post
+  // (c, r) is raster post (grid_col0 + c, grid_row0 + r).
+  int grid_col0 = 0;
+  int grid_row0 = 0;
   int grid_cols = 0;
   int grid_rows = 0;
   std::vector<std::uint32_t> post_index;

@@ -1,0 +1,64 @@
+// The tiled-job side of the terrain readers (TILING.md): the raster lattice tile lines
+// snap to, the extent and outline of an input without reading its samples, and the
+// samples of one working-CRS window, identical to read_terrain's there.
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+#include "io/crs.hpp"
+#include "io/input_shape.hpp"
+#include "io/readers.hpp"
+#include "io/terrain_readers.hpp"
+
+namespace tnm {
+
+std::optional<RasterLattice> raster_lattice(const TerrainInfo& info, const std::string& working_wkt) {
+  const auto& gt = info.geotransform;
+  if (!info.is_raster || info.cols < 1 || info.rows < 1) return std::nullopt;
+  if (gt[2] != 0 || gt[4] != 0 || gt[1] == 0 || gt[5] == 0) return std::nullopt;
+  if (!same_crs(info.crs_wkt, working_wkt)) return std::nullopt;
+  // The south-west post, through the same expression as the readers' post (c, r):
+  // gt0 + (c + .5) gt1 + (r + .5) gt2 with gt2 == 0 adds an exact zero.
+  const double c = gt[1] > 0 ? 0.0 : info.cols - 1.0;
+  const double r = gt[5] < 0 ? info.rows - 1.0 : 0.0;
+  RasterLattice l;
+  l.x_first = gt[0] + (c + 0.5) * gt[1] + (r + 0.5) * gt[2];
+  l.y_first = gt[3] + (c + 0.5) * gt[4] + (r + 0.5) * gt[5];
+  l.dx = std::abs(gt[1]);
+  l.dy = std::abs(gt[5]);
+  l.cols = info.cols;
+  l.rows = info.rows;
+  return l;
+}
+
+Box2 terrain_extent(const TerrainInput& in, const std::filesystem::path& base_dir,
+                    const std::string& working_wkt) {
+  const std::string path = io_detail::resolve_path(in.path, base_dir);
+  io_detail::OpenedTerrain o = io_detail::open_terrain(in, path);
+  return io_detail::input_shape(in, path, working_wkt, o)->extent;
+}
+
+std::vector<Vec2> terrain_outline(const TerrainInput& in, const std::filesystem::path& base_dir,
+                                  const std::string& working_wkt) {
+  const std::string path = io_detail::resolve_path(in.path, base_dir);
+  io_detail::OpenedTerrain o = io_detail::open_terrain(in, path);
+  return io_detail::input_shape(in, path, working_wkt, o)->outline;
+}
+
+TerrainSamples read_terrain_window(const TerrainInput& in, const std::filesystem::path& base_dir,
+                                   const std::string& working_wkt, const Box2& window,
+                                   const std::string& on_bad_sample) {
+  if (on_bad_sample != "fail" && on_bad_sample != "skip") {
+    throw ConfigError(fmt::format("rules.on_bad_sample: '{}' is not one of fail, skip", on_bad_sample));
+  }
+  const std::string path = io_detail::resolve_path(in.path, base_dir);
+  io_detail::OpenedTerrain o = io_detail::open_terrain(in, path);
+  const auto shape = io_detail::input_shape(in, path, working_wkt, o);
+  TerrainSamples s =
+      o.raster
+          ? io_detail::read_raster_box(*o.ds, in, path, working_wkt, on_bad_sample, window)
+          : io_detail::read_points_box(*o.ds, in, path, working_wkt, on_bad_sample, window, shape->points);
+  s.domain = shape->outline;
+  return s;
+}
+
+}  // namespace tnm
