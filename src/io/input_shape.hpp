@@ -19,7 +19,7 @@ struct InputShape {
   PointsSummary points;       // points only (its hull is moved into outline)
 };
 
-// Cached by (path, size and modification time of the file, the TerrainInput fields
+// Cached by (path, size and modification time (seconds) of the file, the TerrainInput fields
 // that matter, working CRS); thread-safe. `opened` is used on a miss. Errors are not
 // cached: a failing input fails again on the next call.
 std::shared_ptr<const InputShape> input_shape(const TerrainInput& in, const std::string& path,
