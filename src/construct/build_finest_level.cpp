@@ -4,6 +4,7 @@
 #include "construct/build_finest_level.hpp"
 
 #include <cmath>
+#include <ctime>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -70,9 +71,13 @@ WorkPoints initial_points(const TerrainSamples& terrain, const NetworkParts& net
 TNModel build_finest_level(const TerrainSamples& terrain, const std::vector<NetworkData>& networks,
                            const RulesSection& rules, const std::string& crs_wkt) {
   Timer total, step;
+  std::clock_t cpu = std::clock();
   auto lap = [&](const char* what) {
-    spdlog::debug("construct: {} {:.3f} s", what, step.seconds());
+    const std::clock_t now = std::clock();
+    spdlog::debug("construct: {} {:.3f} s ({:.3f} s cpu)", what, step.seconds(),
+                  static_cast<double>(now - cpu) / CLOCKS_PER_SEC);
     step.reset();
+    cpu = now;
   };
   ConstructionReport report;
   report.samples_read = terrain.points.size();
@@ -94,7 +99,7 @@ TNModel build_finest_level(const TerrainSamples& terrain, const std::vector<Netw
   lap("snap and lakes");
 
   // 4. The constrained Delaunay triangulation.
-  const CdtResult cdt = build_cdt(points, net);
+  const CdtResult cdt = build_cdt(points, net, terrain.grid_cols > 0 ? &terrain : nullptr);
   report.samples_duplicate += cdt.duplicates;
   lap("cdt");
 

@@ -8,6 +8,7 @@
 
 #include "construct/network_parts.hpp"
 #include "construct/work_points.hpp"
+#include "io/terrain_samples.hpp"
 
 namespace tnm {
 
@@ -27,6 +28,7 @@ struct CdtResult {
   std::uint64_t duplicates = 0;               // kept terrain samples that were exact duplicates
   std::uint64_t intersections = 0;            // constraint intersections computed
   std::uint64_t intersections_snapped = 0;    // of those, moved onto an existing vertex
+  bool raster_route = false;                  // made by the raster route (plain grid cells direct)
 };
 
 // Triangulates terrain samples with flags != 0 (inserted in spatial order, exact
@@ -37,7 +39,12 @@ struct CdtResult {
 // at the crossed edge (near-collinear overlaps), the exact intersection of the two
 // sub-edges is used, and failing that the nearer end of the crossed edge.
 // points.xyz/flags grow by the Steiner vertices (flags set to kPointNetwork).
+//
+// With a raster (grid_cols > 0) the plain grid cells, away from every network and
+// with all four posts kept, are split along their Delaunay diagonal directly and only
+// the rest goes through CGAL, with the plain cells' borders as constraints; the result
+// is checked and the full route runs if the check fails (see cdt_build.cpp).
 // Throws InputError when the points do not span a triangle.
-CdtResult build_cdt(WorkPoints& points, const NetworkParts& net);
+CdtResult build_cdt(WorkPoints& points, const NetworkParts& net, const TerrainSamples* raster = nullptr);
 
 }  // namespace tnm

@@ -8,6 +8,55 @@
 #include "core/error.hpp"
 
 namespace tnm {
+namespace {
+
+// Half-edges grouped by origin vertex (compressed rows), built in linear time.
+struct HalfEdgesByOrigin {
+  std::vector<std::uint32_t> start;  // vertex v's half-edges: order[start[v], start[v+1])
+  std::vector<HalfEdgeId> order;
+
+  explicit HalfEdgesByOrigin(const Mesh& mesh, std::size_t vertices) : start(vertices + 1, 0) {
+    const std::size_t nh = mesh.num_half_edges();
+    for (HalfEdgeId h = 0; h < nh; ++h) ++start[mesh.origin(h) + 1];
+    for (std::size_t v = 1; v <= vertices; ++v) start[v] += start[v - 1];
+    order.resize(nh);
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    for (HalfEdgeId h = 0; h < nh; ++h) order[fill[mesh.origin(h)]++] = h;
+  }
+  // The half-edge a->b, or kNone.
+  HalfEdgeId find(const Mesh& mesh, VertexId a, VertexId b) const {
+    for (std::uint32_t k = start[a]; k < start[a + 1]; ++k)
+      if (mesh.dest(order[k]) == b) return order[k];
+    return kNone;
+  }
+};
+
+// The same twins as Mesh::build_twins (an edge's two half-edges, opposite ways), in
+// O(n) from the per-vertex fans instead of an O(n log n) sort over all half-edges:
+// on a million-post tile the sort cost as much as the whole raster triangulation.
+// Throws RuntimeError for an edge used twice in one direction (a non-manifold mesh).
+void assign_twins(Mesh& mesh, const HalfEdgesByOrigin& by_origin) {
+  auto& twin = mesh.twin_array();
+  std::fill(twin.begin(), twin.end(), kNone);
+  const std::size_t vertices = by_origin.start.size() - 1;
+  for (VertexId a = 0; a < vertices; ++a)
+    for (std::uint32_t k = by_origin.start[a]; k < by_origin.start[a + 1]; ++k) {
+      const HalfEdgeId h = by_origin.order[k];
+      const VertexId b = mesh.dest(h);
+      for (std::uint32_t j = k + 1; j < by_origin.start[a + 1]; ++j)
+        if (mesh.dest(by_origin.order[j]) == b)
+          throw RuntimeError(fmt::format("mesh: edge {}-{} is non-manifold (used twice in one direction)",
+                                         std::min(a, b), std::max(a, b)));
+      if (twin[h] != kNone) continue;
+      const HalfEdgeId t = by_origin.find(mesh, b, a);
+      if (t != kNone) {
+        twin[h] = t;
+        twin[t] = h;
+      }
+    }
+}
+
+}  // namespace
 
 TNModel to_model(const WorkPoints& points, const CdtResult& cdt, Topology&& topo, const std::string& crs_wkt,
                  ConstructionReport&& report) {
@@ -21,10 +70,10 @@ TNModel to_model(const WorkPoints& points, const CdtResult& cdt, Topology&& topo
     if (points.flags[i] != 0) final_of[i] = model.points.add(points.xyz[i], points.flags[i]);
 
   // Canonical triangles: rotated to their smallest id, then ordered by (a, b, c) with a
-  // counting sort on a (linear) and a short sort within each bucket.
+  // counting sort on a (linear) and a short sort within each bucket, written straight
+  // into the mesh arrays.
   const std::size_t nt = cdt.triangles.size();
-  std::vector<std::array<VertexId, 3>> tris(nt);
-  for (std::size_t t = 0; t < nt; ++t) {
+  auto canonical = [&](std::size_t t) {
     std::array<VertexId, 3> v{};
     for (int k = 0; k < 3; ++k) {
       v[k] = final_of[cdt.triangles[t][k]];
@@ -32,38 +81,39 @@ TNModel to_model(const WorkPoints& points, const CdtResult& cdt, Topology&& topo
         throw RuntimeError(fmt::format("construct: triangle {} uses a vertex that is not output", t));
     }
     const int m = v[0] < v[1] ? (v[0] < v[2] ? 0 : 2) : (v[1] < v[2] ? 1 : 2);
-    tris[t] = {v[m], v[(m + 1) % 3], v[(m + 2) % 3]};
-  }
+    return std::array<VertexId, 3>{v[m], v[(m + 1) % 3], v[(m + 2) % 3]};
+  };
   std::vector<std::uint32_t> start(count + 1, 0);
-  for (const auto& t : tris) ++start[t[0] + 1];
+  for (std::size_t t = 0; t < nt; ++t) ++start[canonical(t)[0] + 1];
   for (std::size_t i = 1; i <= count; ++i) start[i] += start[i - 1];
-  std::vector<std::array<VertexId, 3>> sorted(nt);
-  {
-    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-    for (const auto& t : tris) sorted[fill[t[0]]++] = t;
-  }
-  std::vector<std::array<VertexId, 3>>().swap(tris);
-  for (std::size_t v = 0; v < count; ++v)
-    std::sort(sorted.begin() + start[v], sorted.begin() + start[v + 1]);
-
   Level level;
   Mesh& mesh = level.mesh;
-  mesh.reserve_triangles(nt);
-  for (const auto& t : sorted) mesh.add_triangle(t[0], t[1], t[2]);
-  std::vector<std::array<VertexId, 3>>().swap(sorted);
-  mesh.build_twins();
+  auto& origin = mesh.origin_array();
+  origin.resize(3 * nt);
+  {
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t t = 0; t < nt; ++t) {
+      const auto v = canonical(t);
+      std::copy(v.begin(), v.end(), origin.begin() + 3 * fill[v[0]]++);
+    }
+  }
+  // Within a bucket (a vertex's few triangles) an insertion sort on (b, c).
+  for (std::size_t v = 0; v < count; ++v)
+    for (std::uint32_t i = start[v] + 1; i < start[v + 1]; ++i)
+      for (std::uint32_t j = i; j > start[v]; --j) {
+        VertexId* p = origin.data() + 3 * (j - 1);
+        VertexId* q = p + 3;
+        if (std::pair{p[1], p[2]} <= std::pair{q[1], q[2]}) break;
+        std::swap(p[1], q[1]);
+        std::swap(p[2], q[2]);
+      }
+  std::vector<std::uint32_t>().swap(start);
+  mesh.twin_array().assign(3 * nt, kNone);
+  mesh.flag_array().assign(3 * nt, 0);
+  const HalfEdgesByOrigin by_origin(mesh, count);
+  assign_twins(mesh, by_origin);
 
   // Networks: chains, nodes and bridges in final ids; link edges flagged.
-  const std::vector<HalfEdgeId> out = mesh.outgoing_half_edges();
-  auto find_from = [&](VertexId a, VertexId b) -> HalfEdgeId {
-    const HalfEdgeId h0 = out[a];
-    HalfEdgeId h = h0;
-    do {
-      if (mesh.dest(h) == b) return h;
-      h = mesh.next_around(h);
-    } while (h != kNone && h != h0);
-    return kNone;
-  };
   level.chains.resize(topo.networks.size());
   for (std::size_t n = 0; n < topo.networks.size(); ++n) {
     CurveNetwork& cn = topo.networks[n];
@@ -74,8 +124,8 @@ TNModel to_model(const WorkPoints& points, const CdtResult& cdt, Topology&& topo
     for (LinkId l = 0; l < lc.num_links(); ++l) {
       const auto c = lc.chain(l);
       for (std::size_t i = 0; i + 1 < c.size(); ++i) {
-        HalfEdgeId h = find_from(c[i], c[i + 1]);
-        if (h == kNone) h = find_from(c[i + 1], c[i]);
+        HalfEdgeId h = by_origin.find(mesh, c[i], c[i + 1]);
+        if (h == kNone) h = by_origin.find(mesh, c[i + 1], c[i]);
         if (h == kNone)
           throw RuntimeError(fmt::format("construct: network {} link {}: edge {}-{} is not in the mesh", cn.name, l,
                                          c[i], c[i + 1]));

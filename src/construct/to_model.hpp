@@ -13,7 +13,8 @@ namespace tnm {
 // Points are the pre ids with flags != 0, in pre-id order (kept terrain samples in
 // input order, then network vertices, then intersections in constraint order). The
 // mesh holds the triangles counter-clockwise, each rotated to start at its smallest
-// vertex id, sorted; twins from Mesh::build_twins; every link edge flagged
+// vertex id, sorted; twins as Mesh::build_twins sets them (computed in linear time
+// here, see to_model.cpp); every link edge flagged
 // kEdgeConstrained | edge_flag(class) on both half-edges. One level, tolerance 0.
 // Throws RuntimeError if a link edge is missing from the mesh (an internal error).
 TNModel to_model(const WorkPoints& points, const CdtResult& cdt, Topology&& topo, const std::string& crs_wkt,

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <iostream>
 #include <limits>
@@ -51,14 +52,16 @@ RulesSection busy_rules() {
   return r;
 }
 
-void print_summary(const char* what, const TNModel& m, double seconds) {
+double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
+
+void print_summary(const char* what, const TNModel& m, double seconds, double cpu) {
   const auto& r = m.report;
   std::size_t nodes = 0, links = 0;
   for (const auto& n : m.networks) {
     nodes += n.nodes.size();
     links += n.links.size();
   }
-  std::cout << "[ time ] " << what << ": " << seconds << " s; " << m.points.size() << " points, "
+  std::cout << "[ time ] " << what << ": " << seconds << " s wall, " << cpu << " s cpu; " << m.points.size() << " points, "
             << m.finest().mesh.num_triangles() << " triangles, " << nodes << " nodes, " << links << " links, "
             << m.bridges.size() << " bridges; read " << r.samples_read << ", snapped " << r.samples_snapped
             << ", lake set " << r.samples_lake_set << ", crossings " << r.crossings << ", junctions "
@@ -122,9 +125,10 @@ TEST(BuildFinestLevel, SyntheticMillionPostGrid) {
   const auto nets = busy_scene({5, 5, 4990, 4990}, 5);
   spdlog::set_level(spdlog::level::debug);  // per-stage timings
   Timer timer;
+  const double cpu0 = cpu_seconds();
   const TNModel m = build_finest_level(t, nets, busy_rules(), "WKT");
   spdlog::set_level(spdlog::level::info);
-  print_summary("synthetic 1000 x 1000 grid", m, timer.seconds());
+  print_summary("synthetic 1000 x 1000 grid", m, timer.seconds(), cpu_seconds() - cpu0);
   EXPECT_EQ(test::model_problems(m, /*crossings=*/false), "");
   EXPECT_GT(m.points.size(), 950000u);
 }
@@ -153,8 +157,9 @@ TEST(BuildFinestLevel, RockiesDemWithGshhgNetworks) {
   RulesSection rules;  // defaults: snap 0.5, monotone fix, auto flow
   rules.bridges = {{NetworkClass::road, NetworkClass::river}};
   Timer timer;
+  const double cpu0 = cpu_seconds();
   const TNModel m = build_finest_level(t, nets, rules, utm);
-  print_summary("rockies_north (EPSG:32613)", m, timer.seconds());
+  print_summary("rockies_north (EPSG:32613)", m, timer.seconds(), cpu_seconds() - cpu0);
   if (std::getenv("TNM_PRINT_WARNINGS"))
     for (const auto& w : m.report.warnings) std::cout << "  " << w << "\n";
   EXPECT_EQ(test::model_problems(m, /*crossings=*/true), "");
@@ -185,6 +190,25 @@ TEST(BuildFinestLevel, RockiesDemWithGshhgNetworks) {
     uphill += up && down;  // a monotone link is fine in either digitized direction
   }
   EXPECT_LE(uphill, pinned_spans);
+}
+
+}  // namespace
+}  // namespace tnm
+
+namespace tnm {
+namespace {
+
+// to_model sets the twins itself in linear time: they must be exactly build_twins'.
+TEST(BuildFinestLevel, TwinsAreThoseOfBuildTwins) {
+  const TerrainSamples t = test::scattered_terrain({0, 0, 500, 500}, 3000, 4);
+  const auto nets = busy_scene({5, 5, 495, 495}, 3);
+  const TNModel m = build_finest_level(t, nets, busy_rules(), "WKT");
+  Mesh copy = m.finest().mesh;
+  copy.build_twins();
+  EXPECT_TRUE(std::equal(copy.twins().begin(), copy.twins().end(), m.finest().mesh.twins().begin()));
+  std::size_t boundary = 0;
+  for (const HalfEdgeId h : m.finest().mesh.twins()) boundary += h == kNone;
+  EXPECT_GT(boundary, 3u);
 }
 
 }  // namespace

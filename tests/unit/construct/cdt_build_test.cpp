@@ -2,13 +2,18 @@
 // paths, crossings at the exact intersection rounded once, robustness on near-collinear
 // overlapping lines.
 #include "construct/cdt_build.hpp"
+#include "construct/network_parts.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <ctime>
+#include <iostream>
+#include <limits>
 
 #include "construct_fixtures.hpp"
 #include "core/error.hpp"
+#include "core/timer.hpp"
 #include "model/point_store.hpp"
 
 namespace tnm {
@@ -181,6 +186,144 @@ TEST(CdtBuild, TooFewOrCollinearSamplesAreInputErrors) {
   EXPECT_THROW(build_finest_level(t, {}, test::plain_rules(), ""), InputError);
   t.points.push_back({3, 0, 1});
   EXPECT_NO_THROW(build_finest_level(t, {}, test::plain_rules(), ""));
+}
+
+}  // namespace
+}  // namespace tnm
+
+namespace tnm {
+namespace {
+
+// A warped grid (rotated and bent, as a reprojected DEM is) with nodata holes, and
+// the same samples without the grid: the raster route must give the same vertices,
+// networks, chains and counts as the full CDT, and a valid mesh.
+struct WarpedScene {
+  TerrainSamples raster, scattered;
+  std::vector<NetworkData> nets;
+};
+
+// Rotated and bent by a few percent of the extent L (no folds).
+Vec2 warp(double x, double y, double L) {
+  const double a = 0.12;
+  return {x * std::cos(a) - y * std::sin(a) + 0.05 * y * y / L, x * std::sin(a) + y * std::cos(a) + 0.03 * x * x / L};
+}
+
+WarpedScene warped_scene(int cols, int rows, std::uint32_t seed, bool holes) {
+  WarpedScene s;
+  const test::Grid g = test::fractal_grid(cols, rows, 10.0, seed);
+  test::Rng rng(seed);
+  TerrainSamples& t = s.raster;
+  t.grid_cols = cols;
+  t.grid_rows = rows;
+  t.post_index.assign(static_cast<std::size_t>(cols) * rows, kNone);
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      const bool inner = c > 2 && r > 2 && c < cols - 3 && r < rows - 3;
+      if (holes && inner && (c / 7 + r / 5) % 11 == 3 && rng.uniform() < 0.8) continue;  // nodata
+      const Vec2 p = warp(c * 10.0, r * 10.0, 10.0 * std::max(cols, rows));
+      t.post_index[static_cast<std::size_t>(r) * cols + c] = static_cast<std::uint32_t>(t.points.size());
+      t.points.push_back({p.x, p.y, g.at(c, r)});
+    }
+  s.scattered.points = t.points;
+  const Box2 box{20, 20, (cols - 3) * 10.0, (rows - 3) * 10.0};
+  auto warped = [&](std::vector<Vec3> line) {
+    for (auto& q : line) {
+      const Vec2 w = warp(q.x, q.y, 10.0 * std::max(cols, rows));
+      q.x = w.x;
+      q.y = w.y;
+    }
+    return line;
+  };
+  std::vector<std::vector<Vec3>> rivers, roads, lakes;
+  for (int i = 0; i < 3; ++i) rivers.push_back(warped(test::random_polyline(box, 40, seed * 7 + i)));
+  for (int i = 0; i < 3; ++i) roads.push_back(warped(test::random_polyline(box, 30, seed * 11 + i)));
+  std::vector<Vec3> ring;
+  for (int k = 0; k < 16; ++k)
+    ring.push_back({cols * 5.0 + 80 * std::cos(k * M_PI / 8), rows * 5.0 + 60 * std::sin(k * M_PI / 8),
+                    std::numeric_limits<double>::quiet_NaN()});
+  lakes.push_back(warped(ring));
+  s.nets = {make_network("rivers", NetworkClass::river, rivers, false, ZSource::sample),
+            make_network("roads", NetworkClass::road, roads, false, ZSource::sample),
+            make_network("lakes", NetworkClass::lake, lakes, true, ZSource::sample)};
+  return s;
+}
+
+RulesSection scene_rules(bool drop) {
+  RulesSection r;
+  r.snap = 3;
+  r.lakes_drop_interior = drop;
+  r.bridges = {{NetworkClass::road, NetworkClass::river}};
+  return r;
+}
+
+TEST(CdtBuild, RasterRouteMatchesTheFullRoute) {
+  for (std::uint32_t seed = 1; seed <= 4; ++seed) {
+    const WarpedScene s = warped_scene(90, 70, seed, seed % 2 == 0);
+    const RulesSection rules = scene_rules(seed == 3);
+    const TNModel a = build_finest_level(s.raster, s.nets, rules, "WKT");
+    const TNModel b = build_finest_level(s.scattered, s.nets, rules, "WKT");
+    ASSERT_EQ(test::model_problems(a), "") << "seed " << seed;
+    ASSERT_EQ(test::model_problems(b), "") << "seed " << seed;
+    ASSERT_EQ(a.points.size(), b.points.size()) << "seed " << seed;
+    for (VertexId v = 0; v < a.points.size(); ++v) {
+      ASSERT_EQ(a.points[v], b.points[v]) << "seed " << seed << " vertex " << v;
+      ASSERT_EQ(a.points.flags(v) & ~kPointCorner, b.points.flags(v)) << "seed " << seed << " vertex " << v;
+    }
+    EXPECT_EQ(a.finest().mesh.num_triangles(), b.finest().mesh.num_triangles());
+    EXPECT_TRUE(a.networks == b.networks) << "seed " << seed;
+    EXPECT_TRUE(a.finest().chains == b.finest().chains) << "seed " << seed;
+    EXPECT_TRUE(a.bridges == b.bridges) << "seed " << seed;
+    EXPECT_TRUE(a.report == b.report) << "seed " << seed;
+    EXPECT_GT(a.report.crossings, 0u);
+  }
+}
+
+// The raster route is taken (not the fallback) and keeps every sample and network
+// vertex of the full route.
+TEST(CdtBuild, RasterRouteIsTakenOnAWarpedGrid) {
+  const WarpedScene s = warped_scene(60, 50, 9, true);
+  std::vector<std::string> warnings;
+  const NetworkParts net = gather_network_parts(s.nets, &warnings);
+  auto points = [&] {
+    WorkPoints w;
+    w.first_network = static_cast<std::uint32_t>(s.raster.points.size());
+    w.xyz = s.raster.points;
+    w.xyz.insert(w.xyz.end(), net.xyz.begin(), net.xyz.end());
+    w.flags.assign(w.first_network, kPointTerrain);
+    w.flags.resize(w.xyz.size(), 0);
+    return w;
+  };
+  WorkPoints pa = points(), pb = points();
+  const CdtResult a = build_cdt(pa, net, &s.raster);
+  const CdtResult b = build_cdt(pb, net, nullptr);
+  EXPECT_TRUE(a.raster_route);
+  EXPECT_FALSE(b.raster_route);
+  EXPECT_EQ(a.triangles.size(), b.triangles.size());
+  EXPECT_EQ(pa.flags, pb.flags);
+  EXPECT_EQ(pa.xyz.size(), pb.xyz.size());
+  ASSERT_EQ(a.chains.size(), b.chains.size());
+  for (std::size_t c = 0; c < a.chains.size(); ++c) {
+    ASSERT_EQ(a.chains[c].size(), b.chains[c].size()) << "part " << c;
+    for (std::size_t k = 0; k < a.chains[c].size(); ++k) {
+      EXPECT_EQ(a.chains[c][k].vertex, b.chains[c][k].vertex);
+      EXPECT_EQ(a.chains[c][k].input, b.chains[c][k].input);
+    }
+  }
+}
+
+// Manual timing of the two routes on a million posts:
+//   tnm_construct_tests --gtest_also_run_disabled_tests --gtest_filter=*RouteTiming*
+TEST(CdtBuild, DISABLED_RouteTiming) {
+  const WarpedScene s = warped_scene(1000, 1000, 5, false);
+  const RulesSection rules = scene_rules(false);
+  for (const TerrainSamples* t : {&s.raster, &s.scattered}) {
+    Timer timer;
+    const std::clock_t cpu = std::clock();
+    const TNModel m = build_finest_level(*t, s.nets, rules, "WKT");
+    std::cout << "[ time ] " << (t == &s.raster ? "raster route" : "full CDT") << ": " << timer.seconds() << " s wall, "
+              << static_cast<double>(std::clock() - cpu) / CLOCKS_PER_SEC << " s cpu, " << m.points.size()
+              << " points\n";
+  }
 }
 
 }  // namespace

@@ -1,12 +1,14 @@
 #include "construct_fixtures.hpp"
 
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 
 #include <fmt/format.h>
 #include <gmp.h>
 #include <mpfr.h>
 
+#include "core/log.hpp"
 #include "model/checks.hpp"
 
 namespace tnm::test {
@@ -113,3 +115,11 @@ Vec2 exact_intersection_rounded(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
 }
 
 }  // namespace tnm::test
+
+namespace {
+// TNM_DEBUG=1 turns on the construct stage logs in any test.
+const bool debug_logs = [] {
+  if (std::getenv("TNM_DEBUG")) spdlog::set_level(spdlog::level::debug);
+  return true;
+}();
+}  // namespace
