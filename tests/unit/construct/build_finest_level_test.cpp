@@ -123,11 +123,12 @@ TEST(BuildFinestLevel, SyntheticMillionPostGrid) {
   const test::Grid g = test::fractal_grid(1000, 1000, 5.0, 3, 300.0);
   const TerrainSamples t = test::grid_terrain(g);
   const auto nets = busy_scene({5, 5, 4990, 4990}, 5);
+  const auto level = spdlog::get_level();
   spdlog::set_level(spdlog::level::debug);  // per-stage timings
   Timer timer;
   const double cpu0 = cpu_seconds();
   const TNModel m = build_finest_level(t, nets, busy_rules(), "WKT");
-  spdlog::set_level(spdlog::level::info);
+  spdlog::set_level(level);
   print_summary("synthetic 1000 x 1000 grid", m, timer.seconds(), cpu_seconds() - cpu0);
   EXPECT_EQ(test::model_problems(m, /*crossings=*/false), "");
   EXPECT_GT(m.points.size(), 950000u);
@@ -190,6 +191,21 @@ TEST(BuildFinestLevel, RockiesDemWithGshhgNetworks) {
     uphill += up && down;  // a monotone link is fine in either digitized direction
   }
   EXPECT_LE(uphill, pinned_spans);
+
+  // The raster route (taken here: plain cells away from the networks) and the full CDT
+  // of the same samples agree on every vertex, node, link and count.
+  TerrainSamples scattered;
+  scattered.points = t.points;
+  const TNModel full = build_finest_level(scattered, nets, rules, utm);
+  ASSERT_EQ(full.points.size(), m.points.size());
+  for (VertexId v = 0; v < m.points.size(); ++v) {
+    ASSERT_EQ(full.points[v], m.points[v]) << v;
+    ASSERT_EQ(full.points.flags(v), m.points.flags(v) & ~kPointCorner) << v;
+  }
+  EXPECT_TRUE(full.networks == m.networks);
+  EXPECT_TRUE(full.finest().chains == m.finest().chains);
+  EXPECT_TRUE(full.report == m.report);
+  EXPECT_EQ(full.finest().mesh.num_triangles(), m.finest().mesh.num_triangles());
 }
 
 }  // namespace

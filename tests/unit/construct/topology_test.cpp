@@ -6,6 +6,8 @@
 
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "construct_fixtures.hpp"
 #include "model/point_store.hpp"
 
@@ -86,7 +88,7 @@ TEST(Topology, JunctionsSplitLinksWithinANetwork) {
   // Links keep feature ids, part index and attribute values.
   for (const Link& l : n.links) {
     EXPECT_EQ(l.values.size(), 1u);
-    EXPECT_EQ(l.values[0], "f" + std::to_string(l.feature));
+    EXPECT_EQ(l.values[0], fmt::format("f{}", l.feature));
     EXPECT_EQ(l.part, 0u);
   }
   EXPECT_EQ(n.links[0].feature, 1);
