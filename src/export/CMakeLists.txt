@@ -1,5 +1,7 @@
-# Exports of one level to files users open: PLY, OBJ, GeoPackage. GDAL only here (PRIVATE).
+# Exports of one level to files users open: PLY, OBJ, GeoPackage, from one model or
+# several tiles merged (tile files read through the store). GDAL only here (PRIVATE).
 tnm_module(export
-  SOURCES level_surface.cpp output_file.cpp network_selection.cpp export_ply.cpp export_obj.cpp export_gpkg.cpp
+  SOURCES level_surface.cpp output_file.cpp network_selection.cpp export_tiles.cpp merge_level.cpp
+          check_watertight.cpp export_ply.cpp export_obj.cpp export_gpkg.cpp
   PUBLIC_DEPS tnm_model
-  PRIVATE_DEPS GDAL::GDAL)
+  PRIVATE_DEPS tnm_store GDAL::GDAL)

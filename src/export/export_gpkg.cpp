@@ -15,12 +15,14 @@
 #include <climits>
 #include <cstdlib>
 #include <mutex>
+#include <optional>
 #include <set>
 
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "export/exporters.hpp"
 #include "export/level_surface.hpp"
+#include "export/merge_level.hpp"
 #include "export/network_selection.hpp"
 
 namespace tnm {
@@ -140,9 +142,11 @@ class GpkgWriter {
   bool committed_ = false;
 };
 
-void write_terrain(GpkgWriter& w, const LevelSurface& s) {
-  OGRLayer* layer =
-      w.create_layer("terrain", wkbPolygon25D, {{"level", OFTInteger}, {"triangle", OFTInteger}});
+OGRLayer* create_terrain_layer(GpkgWriter& w) {
+  return w.create_layer("terrain", wkbPolygon25D, {{"level", OFTInteger}, {"triangle", OFTInteger}});
+}
+
+void write_terrain(GpkgWriter& w, OGRLayer* layer, const LevelSurface& s) {
   w.begin("terrain");
   OGRFeature f(layer->GetLayerDefn());
   f.SetField(0, s.level);
@@ -156,6 +160,9 @@ void write_terrain(GpkgWriter& w, const LevelSurface& s) {
     auto poly = std::make_unique<OGRPolygon>();
     poly->addRingDirectly(ring.release());
     f.SetGeometryDirectly(poly.release());
+    if (t > static_cast<std::size_t>(INT_MAX))
+      throw RuntimeError("export gpkg: triangle " + std::to_string(t) +
+                         " does not fit a 32-bit integer field");
     f.SetField(1, static_cast<int>(t));
     w.insert(layer, f);
   }
@@ -165,8 +172,9 @@ void write_terrain(GpkgWriter& w, const LevelSurface& s) {
 // Column names of a network layer: the fixed ones, then the input fields, renamed with
 // a suffix where they would clash (SQLite compares column names case-insensitively,
 // and "fid"/"geom" are the GeoPackage's own columns).
-std::vector<std::string> network_column_names(const CurveNetwork& net) {
+std::vector<std::string> network_column_names(const CurveNetwork& net, bool tiled) {
   std::set<std::string> used = {"fid", "geom", "link_id", "from_node", "to_node", "feature", "part"};
+  if (tiled) used.insert("tile");
   std::vector<std::string> out;
   for (std::size_t i = 0; i < net.fields.size(); ++i) {
     const std::string base = net.fields[i].name.empty() ? "field_" + std::to_string(i) : net.fields[i].name;
@@ -215,34 +223,49 @@ bool set_attribute(OGRFeature& f, int field, Field::Type type, const std::string
 
 double node_z(const TNModel& m, const Node& n) { return n.has_own_z ? n.own_z : m.points[n.vertex].z; }
 
-void write_network(GpkgWriter& w, const TNModel& m, std::size_t level, std::size_t n) {
-  const CurveNetwork& net = m.networks[n];
-  const LinkChains& chains = m.levels[level].chains[n];
-  std::vector<std::pair<std::string, OGRFieldType>> fields = {{"link_id", OFTInteger},
-                                                              {"from_node", OFTInteger},
-                                                              {"to_node", OFTInteger},
-                                                              {"feature", OFTInteger64},
-                                                              {"part", OFTInteger}};
-  const auto names = network_column_names(net);
+// A tiled export puts a "tile" column (the tile's name) before the fixed ones; `tile`
+// is null for a single-model export. Columns of the other fields shift by one.
+using Columns = std::vector<std::pair<std::string, OGRFieldType>>;
+Columns with_tile_column(bool tiled, Columns c) {
+  if (tiled) c.insert(c.begin(), {"tile", OFTString});
+  return c;
+}
+
+OGRLayer* create_network_layer(GpkgWriter& w, const CurveNetwork& net, bool tiled) {
+  Columns fields = with_tile_column(tiled, {{"link_id", OFTInteger},
+                                            {"from_node", OFTInteger},
+                                            {"to_node", OFTInteger},
+                                            {"feature", OFTInteger64},
+                                            {"part", OFTInteger}});
+  const auto names = network_column_names(net, tiled);
   for (std::size_t i = 0; i < net.fields.size(); ++i) {
     const Field::Type t = net.fields[i].type;
     fields.push_back({names[i], t == Field::Type::integer ? OFTInteger64
                                 : t == Field::Type::real  ? OFTReal
                                                           : OFTString});
   }
-  OGRLayer* layer = w.create_layer(net.name, wkbLineString25D, fields);
-  w.begin(net.name);
+  return w.create_layer(net.name, wkbLineString25D, fields);
+}
+
+// Writes network n's links at `level`; counts per field the values that are not
+// numbers of the field's type into `bad` (warned about once, by warn_bad).
+void write_links(GpkgWriter& w, OGRLayer* layer, const TNModel& m, std::size_t level, std::size_t n,
+                 const std::string* tile, std::vector<std::size_t>& bad) {
+  const CurveNetwork& net = m.networks[n];
+  const LinkChains& chains = m.levels[level].chains[n];
+  const int base = tile ? 1 : 0;
   OGRFeature f(layer->GetLayerDefn());
-  std::vector<std::size_t> bad(net.fields.size(), 0);
+  if (tile) f.SetField(0, tile->c_str());
+  bad.resize(net.fields.size(), 0);
   for (std::size_t l = 0; l < net.links.size(); ++l) {
     const Link& link = net.links[l];
-    set_id(f, 0, link.id);
-    set_id(f, 1, link.from);
-    set_id(f, 2, link.to);
-    f.SetField(3, static_cast<GIntBig>(link.feature));
-    set_id(f, 4, link.part);
+    set_id(f, base + 0, link.id);
+    set_id(f, base + 1, link.from);
+    set_id(f, base + 2, link.to);
+    f.SetField(base + 3, static_cast<GIntBig>(link.feature));
+    set_id(f, base + 4, link.part);
     for (std::size_t i = 0; i < net.fields.size(); ++i) {
-      const int field = static_cast<int>(5 + i);
+      const int field = static_cast<int>(base + 5 + i);
       if (i >= link.values.size())
         f.SetFieldNull(field);
       else if (!set_attribute(f, field, net.fields[i].type, link.values[i]))
@@ -269,30 +292,38 @@ void write_network(GpkgWriter& w, const TNModel& m, std::size_t level, std::size
     }
     w.insert(layer, f);
   }
-  w.end(net.name);
-  for (std::size_t i = 0; i < bad.size(); ++i)
+}
+
+void warn_bad(const CurveNetwork& net, const std::vector<std::size_t>& bad) {
+  for (std::size_t i = 0; i < bad.size() && i < net.fields.size(); ++i)
     if (bad[i])
       spdlog::warn("export gpkg: network {} field {}: {} values are not {} numbers, written as NULL",
                    net.name, net.fields[i].name, bad[i],
                    net.fields[i].type == Field::Type::integer ? "integer" : "real");
 }
 
-void write_nodes(GpkgWriter& w, const TNModel& m, const std::vector<std::size_t>& nets) {
-  OGRLayer* layer = w.create_layer(
+OGRLayer* create_nodes_layer(GpkgWriter& w, bool tiled) {
+  return w.create_layer(
       "nodes", wkbPoint25D,
-      {{"network", OFTString}, {"node_id", OFTInteger}, {"kind", OFTString}, {"own_z", OFTReal}});
-  w.begin("nodes");
+      with_tile_column(
+          tiled, {{"network", OFTString}, {"node_id", OFTInteger}, {"kind", OFTString}, {"own_z", OFTReal}}));
+}
+
+void write_nodes(GpkgWriter& w, OGRLayer* layer, const TNModel& m, const std::vector<std::size_t>& nets,
+                 const std::string* tile) {
+  const int base = tile ? 1 : 0;
   OGRFeature f(layer->GetLayerDefn());
+  if (tile) f.SetField(0, tile->c_str());
   for (std::size_t n : nets) {
     const CurveNetwork& net = m.networks[n];
-    f.SetField(0, net.name.c_str());
+    f.SetField(base + 0, net.name.c_str());
     for (const Node& node : net.nodes) {
-      set_id(f, 1, node.id);
-      f.SetField(2, to_string(node.kind));
+      set_id(f, base + 1, node.id);
+      f.SetField(base + 2, to_string(node.kind));
       if (node.has_own_z)
-        f.SetField(3, node.own_z);
+        f.SetField(base + 3, node.own_z);
       else
-        f.SetFieldNull(3);
+        f.SetFieldNull(base + 3);
       if (node.vertex != kNone) {
         const Vec3& p = m.points[node.vertex];
         f.SetGeometryDirectly(new OGRPoint(p.x, p.y, node_z(m, node)));
@@ -302,17 +333,21 @@ void write_nodes(GpkgWriter& w, const TNModel& m, const std::vector<std::size_t>
       w.insert(layer, f);
     }
   }
-  w.end("nodes");
 }
 
-void write_bridges(GpkgWriter& w, const TNModel& m, const std::vector<std::size_t>& nets) {
-  OGRLayer* layer = w.create_layer("bridges", wkbPoint25D,
-                                   {{"upper_network", OFTString},
-                                    {"upper_node", OFTInteger},
-                                    {"lower_network", OFTString},
-                                    {"lower_node", OFTInteger},
-                                    {"deck_z", OFTReal},
-                                    {"water_z", OFTReal}});
+OGRLayer* create_bridges_layer(GpkgWriter& w, bool tiled) {
+  return w.create_layer("bridges", wkbPoint25D,
+                        with_tile_column(tiled, {{"upper_network", OFTString},
+                                                 {"upper_node", OFTInteger},
+                                                 {"lower_network", OFTString},
+                                                 {"lower_node", OFTInteger},
+                                                 {"deck_z", OFTReal},
+                                                 {"water_z", OFTReal}}));
+}
+
+void write_bridges(GpkgWriter& w, OGRLayer* layer, const TNModel& m, const std::vector<std::size_t>& nets,
+                   const std::string* tile) {
+  const int base = tile ? 1 : 0;
   const auto selected = [&](std::uint32_t n) { return std::find(nets.begin(), nets.end(), n) != nets.end(); };
   const auto set_network = [&](OGRFeature& f, int field, std::uint32_t n) {
     if (n < m.networks.size())
@@ -320,16 +355,16 @@ void write_bridges(GpkgWriter& w, const TNModel& m, const std::vector<std::size_
     else
       f.SetFieldNull(field);
   };
-  w.begin("bridges");
   OGRFeature f(layer->GetLayerDefn());
+  if (tile) f.SetField(0, tile->c_str());
   for (const Bridge& b : m.bridges) {
     if (!selected(b.upper_network) && !selected(b.lower_network)) continue;
-    set_network(f, 0, b.upper_network);
-    set_id(f, 1, b.upper_node);
-    set_network(f, 2, b.lower_network);
-    set_id(f, 3, b.lower_node);
-    f.SetField(4, b.deck_z);
-    f.SetField(5, b.water_z);
+    set_network(f, base + 0, b.upper_network);
+    set_id(f, base + 1, b.upper_node);
+    set_network(f, base + 2, b.lower_network);
+    set_id(f, base + 3, b.lower_node);
+    f.SetField(base + 4, b.deck_z);
+    f.SetField(base + 5, b.water_z);
     // The point is the deck: the bridge vertex's position at the upper network's z.
     if (b.vertex != kNone) {
       const Vec3& p = m.points[b.vertex];
@@ -339,7 +374,29 @@ void write_bridges(GpkgWriter& w, const TNModel& m, const std::vector<std::size_
     }
     w.insert(layer, f);
   }
-  w.end("bridges");
+}
+
+void check_chain_sets(const TNModel& model, std::size_t level, const std::string& where) {
+  if (model.levels[level].chains.size() != model.networks.size())
+    throw RuntimeError("export: " + where + "level " + std::to_string(level) + " has " +
+                       std::to_string(model.levels[level].chains.size()) + " chain sets for " +
+                       std::to_string(model.networks.size()) + " networks");
+}
+
+// "" if the two tiles have the same networks (names, classes, fields, in order), else
+// what differs.
+std::string network_schema_difference(const TNModel& a, const TNModel& b) {
+  if (a.networks.size() != b.networks.size())
+    return std::to_string(b.networks.size()) + " networks instead of " + std::to_string(a.networks.size());
+  for (std::size_t n = 0; n < a.networks.size(); ++n) {
+    const CurveNetwork &x = a.networks[n], &y = b.networks[n];
+    if (x.name != y.name)
+      return "network " + std::to_string(n) + " is '" + y.name + "' instead of '" + x.name + "'";
+    if (x.cls != y.cls)
+      return "network " + x.name + " has class " + to_string(y.cls) + " instead of " + to_string(x.cls);
+    if (x.fields != y.fields) return "network " + x.name + " has other attribute fields";
+  }
+  return {};
 }
 
 // Layer names are SQLite table names: unique case-insensitively, and not the fixed
@@ -364,19 +421,88 @@ void export_gpkg(const TNModel& model, const ExportOptions& opt, const std::file
   check_export_level(model, opt.level);
   const std::vector<std::size_t> nets = select_networks(model, opt.networks);
   check_layer_names(model, nets);
-  if (model.levels[opt.level].chains.size() != model.networks.size())
-    throw RuntimeError("export: level " + std::to_string(opt.level) + " has " +
-                       std::to_string(model.levels[opt.level].chains.size()) + " chain sets for " +
-                       std::to_string(model.networks.size()) + " networks");
+  check_chain_sets(model, opt.level, "");
   const LevelSurface surface = level_surface(model, opt.level);
 
   GdalHandlerScope handler;
   GpkgWriter w(out, model.crs_wkt);
-  write_terrain(w, surface);
-  for (std::size_t n : nets) write_network(w, model, opt.level, n);
-  write_nodes(w, model, nets);
-  write_bridges(w, model, nets);
+  write_terrain(w, create_terrain_layer(w), surface);
+  for (std::size_t n : nets) {
+    OGRLayer* layer = create_network_layer(w, model.networks[n], false);
+    std::vector<std::size_t> bad;
+    w.begin(model.networks[n].name);
+    write_links(w, layer, model, opt.level, n, nullptr, bad);
+    w.end(model.networks[n].name);
+    warn_bad(model.networks[n], bad);
+  }
+  OGRLayer* nodes = create_nodes_layer(w, false);
+  w.begin("nodes");
+  write_nodes(w, nodes, model, nets, nullptr);
+  w.end("nodes");
+  OGRLayer* bridges = create_bridges_layer(w, false);
+  w.begin("bridges");
+  write_bridges(w, bridges, model, nets, nullptr);
+  w.end("bridges");
   w.commit();
+}
+
+// One pass over the tiles, so each tile is read once: its links, nodes and bridges are
+// written in one transaction while its surface is welded into the merged level, whose
+// triangles are written last (the layers themselves are all created from the first
+// tile's schema).
+void export_gpkg(const ExportTiles& tiles, const ExportOptions& opt, const std::filesystem::path& out) {
+  if (tiles.size() == 0) throw ConfigError("export: no tiles to export");
+  GdalHandlerScope handler;
+  std::optional<GpkgWriter> w;
+  OGRLayer* terrain = nullptr;
+  OGRLayer* nodes = nullptr;
+  OGRLayer* bridges = nullptr;
+  std::vector<OGRLayer*> network_layers;
+  std::vector<std::vector<std::size_t>> bad;
+  std::vector<std::size_t> nets;
+  TNModel schema;  // the first tile's networks without nodes and links, for the checks
+  SurfaceWelder welder(opt.level);
+  for (std::size_t i = 0; i < tiles.size(); ++i) {
+    const std::string& name = tiles.names[i];
+    tiles.visit(i, [&](const TNModel& m) {
+      welder.add(m, name);  // checks the level and the CRS
+      check_chain_sets(m, opt.level, "tile " + name + ": ");
+      if (i == 0) {
+        nets = select_networks(m, opt.networks);
+        check_layer_names(m, nets);
+        for (const CurveNetwork& net : m.networks)
+          schema.networks.push_back({net.name, net.cls, net.fields, {}, {}});
+        w.emplace(out, m.crs_wkt);
+        terrain = create_terrain_layer(*w);
+        for (std::size_t n : nets) network_layers.push_back(create_network_layer(*w, m.networks[n], true));
+        bad.resize(nets.size());
+        nodes = create_nodes_layer(*w, true);
+        bridges = create_bridges_layer(*w, true);
+      } else if (const std::string diff = network_schema_difference(schema, m); !diff.empty()) {
+        throw RuntimeError("export: tile " + name + ": its networks differ from tile " + tiles.names[0] +
+                           "'s (" + diff + ")");
+      }
+      w->begin("tile " + name);
+      for (std::size_t k = 0; k < nets.size(); ++k)
+        write_links(*w, network_layers[k], m, opt.level, nets[k], &name, bad[k]);
+      write_nodes(*w, nodes, m, nets, &name);
+      write_bridges(*w, bridges, m, nets, &name);
+      w->end("tile " + name);
+    });
+  }
+  write_terrain(*w, terrain, welder.surface());
+  for (std::size_t k = 0; k < nets.size(); ++k) warn_bad(schema.networks[nets[k]], bad[k]);
+  w->commit();
+}
+
+void export_gpkg(const std::vector<std::filesystem::path>& tile_files, const ExportOptions& opt,
+                 const std::filesystem::path& out) {
+  export_gpkg(tiles_from_files(tile_files), opt, out);
+}
+
+void export_gpkg(const std::vector<const TNModel*>& tiles, const ExportOptions& opt,
+                 const std::filesystem::path& out) {
+  export_gpkg(tiles_from_models(tiles), opt, out);
 }
 
 }  // namespace tnm

@@ -3,6 +3,7 @@
 
 #include "export/exporters.hpp"
 #include "export/level_surface.hpp"
+#include "export/merge_level.hpp"
 #include "export/network_selection.hpp"
 #include "export/output_file.hpp"
 
@@ -28,6 +29,20 @@ void write_obj(const LevelSurface& s, const std::filesystem::path& out) {
 void export_obj(const TNModel& model, const ExportOptions& opt, const std::filesystem::path& out) {
   select_networks(model, opt.networks);  // validates the names; OBJ holds the terrain only
   write_obj(level_surface(model, opt.level), out);
+}
+
+void export_obj(const ExportTiles& tiles, const ExportOptions& opt, const std::filesystem::path& out) {
+  write_obj(merge_level(tiles, opt), out);
+}
+
+void export_obj(const std::vector<std::filesystem::path>& tile_files, const ExportOptions& opt,
+                const std::filesystem::path& out) {
+  export_obj(tiles_from_files(tile_files), opt, out);
+}
+
+void export_obj(const std::vector<const TNModel*>& tiles, const ExportOptions& opt,
+                const std::filesystem::path& out) {
+  export_obj(tiles_from_models(tiles), opt, out);
 }
 
 }  // namespace tnm

@@ -4,6 +4,7 @@
 
 #include "export/exporters.hpp"
 #include "export/level_surface.hpp"
+#include "export/merge_level.hpp"
 #include "export/network_selection.hpp"
 #include "export/output_file.hpp"
 
@@ -45,6 +46,20 @@ void write_ply(const LevelSurface& s, const std::filesystem::path& out) {
 void export_ply(const TNModel& model, const ExportOptions& opt, const std::filesystem::path& out) {
   select_networks(model, opt.networks);  // validates the names; PLY holds the terrain only
   write_ply(level_surface(model, opt.level), out);
+}
+
+void export_ply(const ExportTiles& tiles, const ExportOptions& opt, const std::filesystem::path& out) {
+  write_ply(merge_level(tiles, opt), out);
+}
+
+void export_ply(const std::vector<std::filesystem::path>& tile_files, const ExportOptions& opt,
+                const std::filesystem::path& out) {
+  export_ply(tiles_from_files(tile_files), opt, out);
+}
+
+void export_ply(const std::vector<const TNModel*>& tiles, const ExportOptions& opt,
+                const std::filesystem::path& out) {
+  export_ply(tiles_from_models(tiles), opt, out);
 }
 
 }  // namespace tnm

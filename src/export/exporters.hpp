@@ -1,16 +1,18 @@
 #pragma once
-// Exports of one level of a store's tiles to files users open.
+// Exports of one level of a store's tiles (one model, or several tiles merged) to files
+// users open.
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include "export/export_tiles.hpp"
 #include "model/tn_model.hpp"
 
 namespace tnm {
 
 struct ExportOptions {
-  std::size_t level = 0;                 // index into TNModel::levels (0 = coarsest)
-  std::vector<std::string> networks;     // empty = all
+  std::size_t level = 0;              // index into TNModel::levels (0 = coarsest)
+  std::vector<std::string> networks;  // empty = all
 };
 
 // All three throw ConfigError for a level the model lacks or a network name it does not
@@ -38,5 +40,42 @@ void export_obj(const TNModel& model, const ExportOptions& opt, const std::files
 //   lower_network, lower_node, deck_z, water_z (bridges touching a selected network).
 // A network name that clashes with these layers (ignoring case) is a ConfigError.
 void export_gpkg(const TNModel& model, const ExportOptions& opt, const std::filesystem::path& out);
+
+// Several tiles of one store (a level of a tiled job), visited one at a time so only
+// one tile plus the merged output is in memory (tile files are read as visited):
+// - PLY / OBJ: the level's surfaces merged into one mesh, vertices with bit-identical
+//   x, y, z welded (export/merge_level.hpp); vertex and triangle order tile by tile.
+// - GeoPackage: "terrain" from the merged surface (triangle = merged triangle index);
+//   the network layers hold the links of every tile with a first column "tile"
+//   (text, the tile's name "C_R") before link_id, from_node, to_node, feature, part and
+//   the attributes; link and node ids are the tile's own (a (tile, link_id) pair is
+//   unique). A link cut at a border is one feature per tile. "nodes" and "bridges"
+//   get the same "tile" column; a node where a link crosses a border (kind "border")
+//   appears once per tile, at identical coordinates, so joining the two pieces of a
+//   cut link is a match on the node's position. Every tile must have the level, the
+//   same CRS and the same networks (names, classes, fields) as the first one, else
+//   ConfigError / RuntimeError naming the tile. An input field named "tile" is renamed.
+// An empty tile list is a ConfigError. With one tile the PLY/OBJ output equals the
+// single-model export's.
+void export_ply(const ExportTiles& tiles, const ExportOptions& opt, const std::filesystem::path& out);
+void export_obj(const ExportTiles& tiles, const ExportOptions& opt, const std::filesystem::path& out);
+void export_gpkg(const ExportTiles& tiles, const ExportOptions& opt, const std::filesystem::path& out);
+
+// Tile files (tiles/C_R.tnt; the tile's name is the file's stem), read one at a time.
+void export_ply(const std::vector<std::filesystem::path>& tile_files, const ExportOptions& opt,
+                const std::filesystem::path& out);
+void export_obj(const std::vector<std::filesystem::path>& tile_files, const ExportOptions& opt,
+                const std::filesystem::path& out);
+void export_gpkg(const std::vector<std::filesystem::path>& tile_files, const ExportOptions& opt,
+                 const std::filesystem::path& out);
+
+// Tiles in memory, named by position ("0", "1", ...; use tiles_from_models with names
+// for "C_R" tile columns in a GeoPackage).
+void export_ply(const std::vector<const TNModel*>& tiles, const ExportOptions& opt,
+                const std::filesystem::path& out);
+void export_obj(const std::vector<const TNModel*>& tiles, const ExportOptions& opt,
+                const std::filesystem::path& out);
+void export_gpkg(const std::vector<const TNModel*>& tiles, const ExportOptions& opt,
+                 const std::filesystem::path& out);
 
 }  // namespace tnm

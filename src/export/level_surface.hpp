@@ -1,8 +1,8 @@
 #pragma once
 // LevelSurface: one level's triangles as a compact indexed mesh, the form every mesh
-// export (PLY, OBJ, the GeoPackage terrain layer) writes. It is built from one TNModel
-// today; merging a store's tiles (welding their identical border vertices) will build
-// the same struct, so the writers need no change for multi-tile exports.
+// export (PLY, OBJ, the GeoPackage terrain layer) writes. level_surface builds it from
+// one TNModel; merge_level (export/merge_level.hpp) builds it from several tiles,
+// welding their identical border vertices, so the writers serve both.
 #include <array>
 #include <cstdint>
 #include <filesystem>

@@ -22,16 +22,18 @@ constexpr store_detail::FileKind kBorderKind{
 // One flag and one min_level per point: the only structure a reader relies on.
 void check_lengths(std::size_t points, std::size_t flags, std::size_t min_level, const std::string& prefix) {
   if (flags != points)
-    throw RuntimeError(prefix + std::to_string(flags) + " point flags for " + std::to_string(points) + " points");
-  if (min_level != points)
-    throw RuntimeError(prefix + std::to_string(min_level) + " min_level values for " + std::to_string(points) +
+    throw RuntimeError(prefix + std::to_string(flags) + " point flags for " + std::to_string(points) +
                        " points");
+  if (min_level != points)
+    throw RuntimeError(prefix + std::to_string(min_level) + " min_level values for " +
+                       std::to_string(points) + " points");
 }
 
 }  // namespace
 
 std::string encode_border(const BorderData& b) {
-  check_lengths(b.points.size(), b.flags.size(), b.min_level.size(), "encode_border: border " + b.name + ": ");
+  check_lengths(b.points.size(), b.flags.size(), b.min_level.size(),
+                "encode_border: border " + b.name + ": ");
   store_detail::FramedWriter w(kBorderKind, 256 + b.name.size() + b.input_hash.size() + 26 * b.points.size());
   w.section("HEAD", [&](ByteWriter& s) {
     s.str(b.name);
@@ -63,11 +65,12 @@ BorderData decode_border(const std::string& bytes, const std::string& what) {
     r.array(b.flags);
     r.array(b.min_level);
     b.points.resize(xyz.size() / 3);
-    for (std::size_t i = 0; i < b.points.size(); ++i) b.points[i] = {xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]};
+    for (std::size_t i = 0; i < b.points.size(); ++i)
+      b.points[i] = {xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]};
   });
   if (declared != b.points.size())
-    throw RuntimeError(what + ": section HEAD declares " + std::to_string(declared) + " points, section PNTS holds " +
-                       std::to_string(b.points.size()));
+    throw RuntimeError(what + ": section HEAD declares " + std::to_string(declared) +
+                       " points, section PNTS holds " + std::to_string(b.points.size()));
   check_lengths(b.points.size(), b.flags.size(), b.min_level.size(), what + ": section PNTS: ");
   return b;
 }
@@ -76,6 +79,8 @@ void write_border(const std::filesystem::path& path, const BorderData& border) {
   write_file_atomic(path, encode_border(border));
 }
 
-BorderData read_border(const std::filesystem::path& path) { return decode_border(read_file(path), path.string()); }
+BorderData read_border(const std::filesystem::path& path) {
+  return decode_border(read_file(path), path.string());
+}
 
 }  // namespace tnm

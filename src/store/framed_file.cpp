@@ -97,10 +97,12 @@ std::vector<SectionView> read_sections(std::string_view all, const std::string& 
   if (top.bytes(sizeof kTrailer) != std::string_view(kTrailer, sizeof kTrailer))
     throw RuntimeError(what + ": expected the trailer at byte " + std::to_string(trailer_at) +
                        " (section count or a section length is corrupt)");
-  if (top.u32() != crc32(all.data(), trailer_at)) throw RuntimeError(what + ": file checksum mismatch (trailer)");
+  if (top.u32() != crc32(all.data(), trailer_at))
+    throw RuntimeError(what + ": file checksum mismatch (trailer)");
   if (top.remaining())
     throw RuntimeError(what + ": " + std::to_string(top.remaining()) +
-                       " bytes of trailing garbage after the trailer at byte " + std::to_string(top.offset()));
+                       " bytes of trailing garbage after the trailer at byte " +
+                       std::to_string(top.offset()));
   for (std::size_t t = 0; t < kind.tags.size(); ++t)
     if (!sections[t].present) throw RuntimeError(what + ": missing section " + kind.tags[t]);
   return sections;

@@ -17,10 +17,10 @@ namespace tnm::store_detail {
 
 // What distinguishes one file kind from another.
 struct FileKind {
-  const char* noun;                    // "tile": "not a tnm tile file (bad magic)"
-  std::array<char, 8> magic;           // first 8 bytes
-  std::uint32_t version;               // the one version this tnm reads
-  std::span<const char* const> tags;   // required sections, in the order they are written
+  const char* noun;                   // "tile": "not a tnm tile file (bad magic)"
+  std::array<char, 8> magic;          // first 8 bytes
+  std::uint32_t version;              // the one version this tnm reads
+  std::span<const char* const> tags;  // required sections, in the order they are written
 };
 
 class FramedWriter {

@@ -113,12 +113,13 @@ void check_consistency(const Manifest& m, const std::string& what) {
   std::set<std::pair<int, int>> tiles;
   for (std::size_t i = 0; i < m.tiles.size(); ++i)
     if (!tiles.insert({m.tiles[i].col, m.tiles[i].row}).second)
-      throw RuntimeError(what + ": tiles[" + std::to_string(i) + "] (" + std::to_string(m.tiles[i].col) + ", " +
-                         std::to_string(m.tiles[i].row) + ") is listed twice");
+      throw RuntimeError(what + ": tiles[" + std::to_string(i) + "] (" + std::to_string(m.tiles[i].col) +
+                         ", " + std::to_string(m.tiles[i].row) + ") is listed twice");
   std::set<std::string> borders;
   for (std::size_t i = 0; i < m.borders.size(); ++i)
     if (!borders.insert(m.borders[i].name).second)
-      throw RuntimeError(what + ": borders[" + std::to_string(i) + "] " + m.borders[i].name + " is listed twice");
+      throw RuntimeError(what + ": borders[" + std::to_string(i) + "] " + m.borders[i].name +
+                         " is listed twice");
 }
 
 }  // namespace
@@ -153,8 +154,8 @@ json to_json(const Manifest& m) {
   j["summary"] = m.summary;
   if (m.tiling) {
     const ManifestTiling& t = *m.tiling;
-    j["tiling"] = {{"x0", t.x0},         {"y0", t.y0},         {"size_x", t.size_x}, {"size_y", t.size_y},
-                   {"x_end", t.x_end},   {"y_end", t.y_end},   {"cols", t.cols},     {"rows", t.rows}};
+    j["tiling"] = {{"x0", t.x0},       {"y0", t.y0},       {"size_x", t.size_x}, {"size_y", t.size_y},
+                   {"x_end", t.x_end}, {"y_end", t.y_end}, {"cols", t.cols},     {"rows", t.rows}};
   }
   if (!m.borders.empty()) {
     j["borders"] = json::array();
@@ -227,7 +228,8 @@ Manifest manifest_from_json(const json& j, const std::string& what) {
   if (j.contains("tiling")) {
     const json& e = j.at("tiling");
     if (!e.is_object())
-      throw RuntimeError(what + ": key tiling has the wrong type (object expected, found " + e.type_name() + ")");
+      throw RuntimeError(what + ": key tiling has the wrong type (object expected, found " + e.type_name() +
+                         ")");
     ManifestTiling t;
     require_integer<int>(e, "cols", "tiling.cols", what);
     require_integer<int>(e, "rows", "tiling.rows", what);

@@ -2,11 +2,10 @@
 // manifest.json of a store: what the job was, its levels and tiles, checksums and
 // per-level statistics. Replaced atomically.
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace tnm {
 
@@ -17,20 +16,20 @@ inline constexpr int kManifestFormatVersion = 1;
 // vertices, triangles and link_vertices are sums (a vertex on a border between two
 // tiles is counted once in each tile), max_error is the maximum over the tiles.
 struct ManifestLevel {
-  int level = 0;              // 0 = coarsest
-  double tolerance = 0;       // certified ε_k (m)
-  double horizontal = 0;      // δ_k (m)
+  int level = 0;          // 0 = coarsest
+  double tolerance = 0;   // certified ε_k (m)
+  double horizontal = 0;  // δ_k (m)
   std::uint64_t vertices = 0, triangles = 0, link_vertices = 0;
-  double max_error = 0;       // measured max vertical error (m)
+  double max_error = 0;  // measured max vertical error (m)
   double rmse = 0;
 };
 
 struct ManifestTile {
   int col = 0, row = 0;
-  std::string file;           // relative to the store ("tiles/0_0.tnt")
-  std::uint32_t crc32 = 0;    // of the whole file
+  std::string file;         // relative to the store ("tiles/0_0.tnt")
+  std::uint32_t crc32 = 0;  // of the whole file
   std::uint64_t bytes = 0;
-  std::string input_hash;     // hash of the inputs and config the tile was built from
+  std::string input_hash;  // hash of the inputs and config the tile was built from
 };
 
 // The tiling scheme of a tiled store (partition/tiling_scheme.hpp TilingScheme, as
@@ -46,10 +45,10 @@ struct ManifestTiling {
 
 // One border file of a tiled store.
 struct ManifestBorder {
-  std::string name;           // BorderKey::name(): "V_1_0"
-  std::string file;           // relative to the store ("borders/V_1_0.tnb")
-  std::uint32_t crc32 = 0;    // of the whole file
-  std::string input_hash;     // BorderData::input_hash
+  std::string name;         // BorderKey::name(): "V_1_0"
+  std::string file;         // relative to the store ("borders/V_1_0.tnb")
+  std::uint32_t crc32 = 0;  // of the whole file
+  std::string input_hash;   // BorderData::input_hash
   friend bool operator==(const ManifestBorder&, const ManifestBorder&) = default;
 };
 
@@ -62,11 +61,11 @@ struct Manifest {
   std::string config_hash;
   std::vector<ManifestLevel> levels;
   std::vector<ManifestTile> tiles;
-  std::vector<std::string> networks;      // network names in store order
-  nlohmann::json summary;                 // counts: samples, nodes, links, bridges, ...
+  std::vector<std::string> networks;  // network names in store order
+  nlohmann::json summary;             // counts: samples, nodes, links, bridges, ...
   // Optional (absent in single-tile stores written before tiling; read as defaults):
-  std::optional<ManifestTiling> tiling;   // the scheme of a tiled store
-  std::vector<ManifestBorder> borders;    // border files, in all_borders() order
+  std::optional<ManifestTiling> tiling;  // the scheme of a tiled store
+  std::vector<ManifestBorder> borders;   // border files, in all_borders() order
 };
 
 // Keys are written sorted (nlohmann::json objects are ordered maps), so the same

@@ -316,7 +316,9 @@ TNModel decode_tile(const std::string& bytes, const std::string& what) {
   // Pass 2: decode each section; each must be consumed exactly.
   TNModel m;
   Head head;
-  const auto decode = [&](std::size_t t, auto&& fn) { store_detail::decode_section(sections[t], what, kTags[t], fn); };
+  const auto decode = [&](std::size_t t, auto&& fn) {
+    store_detail::decode_section(sections[t], what, kTags[t], fn);
+  };
   decode(0, [&](ByteReader& r) { head = decode_head(r, m); });
   decode(1, [&](ByteReader& r) { decode_points(r, m.points); });
   decode(2, [&](ByteReader& r) { decode_networks(r, m.networks); });

@@ -9,13 +9,18 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <set>
 
 #include "core/error.hpp"
 #include "core/timer.hpp"
+#include "export/check_watertight.hpp"
 #include "export/exporters.hpp"
 #include "export/level_surface.hpp"
+#include "export/merge_level.hpp"
 #include "export_test_util.hpp"
+#include "store/tile_file.hpp"
 #include "support/synthetic.hpp"
+#include "two_tiles.hpp"
 #include "unit/store/tiny_model.hpp"
 
 namespace tnm {
@@ -373,6 +378,155 @@ TEST_F(ExportGpkg, VolcanoDemRealData) {
   EXPECT_EQ(zmax, 195);
   export_ply(m, {}, dir_ / "volcano.ply");
   EXPECT_GT(std::filesystem::file_size(dir_ / "volcano.ply"), 24u * cols * rows);
+}
+
+// The two tiles of two_tiles.hpp with their river (cut at the border V_1_0) and the
+// east tile's road over the river.
+TEST_F(ExportGpkg, TwoTilesMergeTerrainAndTagNetworksWithTheirTile) {
+  const auto tiles = test::network_tiles();
+  for (const TNModel& m : tiles) ASSERT_THAT(check_links(m, 0), ::testing::IsEmpty());
+  write_tile(dir_ / "0_0.tnt", tiles[0]);
+  write_tile(dir_ / "1_0.tnt", tiles[1]);
+  const auto out = dir_ / "merged.gpkg";
+  export_gpkg(std::vector<std::filesystem::path>{dir_ / "0_0.tnt", dir_ / "1_0.tnt"}, {}, out);
+  EXPECT_THAT(files(), ::testing::ElementsAre("0_0.tnt", "1_0.tnt", "merged.gpkg"));
+  expect_ogrinfo_accepts(out);
+  Dataset ds = open_vector(out);
+  ASSERT_TRUE(ds);
+  EXPECT_THAT(layer_names(*ds),
+              ::testing::UnorderedElementsAre("terrain", "rivers", "roads", "nodes", "bridges"));
+
+  // terrain: the merged surface, 16 triangles over 15 welded posts.
+  OGRLayer* terrain = ds->GetLayerByName("terrain");
+  EXPECT_EQ(terrain->GetFeatureCount(), 16);
+  const LevelSurface s = merge_level({&tiles[0], &tiles[1]}, 0);
+  std::set<std::array<double, 3>> corners;
+  for (const auto& f : features(*terrain)) {
+    const int t = f->GetFieldAsInteger("triangle");
+    ASSERT_TRUE(t >= 0 && t < 16);
+    const auto* ring = f->GetGeometryRef()->toPolygon()->getExteriorRing();
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_EQ(Vec3(ring->getX(i), ring->getY(i), ring->getZ(i)), s.vertices[s.triangles[t][i]]);
+      corners.insert({ring->getX(i), ring->getY(i), ring->getZ(i)});
+    }
+  }
+  EXPECT_EQ(corners.size(), 15u);
+
+  // rivers: one feature per tile piece, tagged with the tile, ids per tile.
+  OGRLayer* rivers = ds->GetLayerByName("rivers");
+  EXPECT_EQ(field_types(*rivers), (std::map<std::string, OGRFieldType>{{"tile", OFTString},
+                                                                       {"link_id", OFTInteger},
+                                                                       {"from_node", OFTInteger},
+                                                                       {"to_node", OFTInteger},
+                                                                       {"feature", OFTInteger64},
+                                                                       {"part", OFTInteger},
+                                                                       {"name", OFTString},
+                                                                       {"width", OFTReal}}));
+  EXPECT_EQ(rivers->GetLayerDefn()->GetFieldDefn(0)->GetNameRef(), std::string("tile"));
+  const auto rf = features(*rivers);
+  ASSERT_EQ(rf.size(), 3u);
+  EXPECT_STREQ(rf[0]->GetFieldAsString("tile"), "0_0");
+  EXPECT_STREQ(rf[1]->GetFieldAsString("tile"), "1_0");
+  EXPECT_STREQ(rf[2]->GetFieldAsString("tile"), "1_0");
+  EXPECT_EQ(rf[0]->GetFieldAsInteger("link_id"), 0);
+  EXPECT_EQ(rf[1]->GetFieldAsInteger("link_id"), 0);
+  EXPECT_EQ(rf[2]->GetFieldAsInteger("link_id"), 1);
+  EXPECT_EQ(rf[2]->GetFieldAsInteger("part"), 2);
+  EXPECT_EQ(rf[0]->GetFieldAsInteger64("feature"), 7);
+  EXPECT_TRUE(rf[2]->IsFieldNull(rf[2]->GetFieldIndex("width")));  // "x" is not a real number
+  // The pieces meet at the border post, bit for bit.
+  const auto* west = rf[0]->GetGeometryRef()->toLineString();
+  const auto* east = rf[1]->GetGeometryRef()->toLineString();
+  ASSERT_EQ(west->getNumPoints(), 3);
+  const Vec3 border = test::two_post(2, 1);
+  EXPECT_EQ(Vec3(west->getX(2), west->getY(2), west->getZ(2)), border);
+  EXPECT_EQ(Vec3(east->getX(0), east->getY(0), east->getZ(0)), border);
+
+  // roads: only the east tile has links; its bridge end takes the deck z.
+  const auto rd = features(*ds->GetLayerByName("roads"));
+  ASSERT_EQ(rd.size(), 2u);
+  for (const auto& f : rd) EXPECT_STREQ(f->GetFieldAsString("tile"), "1_0");
+  EXPECT_EQ(rd[0]->GetGeometryRef()->toLineString()->getZ(1), 112.5);
+
+  // nodes: 2 + 3 river nodes and 3 road nodes; the border node once per tile.
+  OGRLayer* nodes = ds->GetLayerByName("nodes");
+  EXPECT_EQ(field_types(*nodes), (std::map<std::string, OGRFieldType>{{"tile", OFTString},
+                                                                      {"network", OFTString},
+                                                                      {"node_id", OFTInteger},
+                                                                      {"kind", OFTString},
+                                                                      {"own_z", OFTReal}}));
+  EXPECT_EQ(nodes->GetFeatureCount(), 8);
+  std::vector<std::string> border_tiles;
+  for (const auto& f : features(*nodes)) {
+    if (std::string(f->GetFieldAsString("kind")) != "border") continue;
+    border_tiles.push_back(f->GetFieldAsString("tile"));
+    const auto* p = f->GetGeometryRef()->toPoint();
+    EXPECT_EQ(Vec3(p->getX(), p->getY(), p->getZ()), border);
+  }
+  EXPECT_THAT(border_tiles, ::testing::ElementsAre("0_0", "1_0"));
+
+  const auto br = features(*ds->GetLayerByName("bridges"));
+  ASSERT_EQ(br.size(), 1u);
+  EXPECT_STREQ(br[0]->GetFieldAsString("tile"), "1_0");
+  EXPECT_STREQ(br[0]->GetFieldAsString("upper_network"), "roads");
+  EXPECT_EQ(br[0]->GetFieldAsDouble("deck_z"), 112.5);
+}
+
+TEST_F(ExportGpkg, TilesNamedInMemoryAndSchemaChecks) {
+  auto tiles = test::network_tiles();
+  const auto out = dir_ / "m.gpkg";
+  export_gpkg(tiles_from_models({&tiles[0], &tiles[1]}, {"4_2", "5_2"}), {0, {"rivers"}}, out);
+  {
+    Dataset ds = open_vector(out);
+    ASSERT_TRUE(ds);
+    EXPECT_THAT(layer_names(*ds), ::testing::UnorderedElementsAre("terrain", "rivers", "nodes", "bridges"));
+    const auto rf = features(*ds->GetLayerByName("rivers"));
+    ASSERT_EQ(rf.size(), 3u);
+    EXPECT_STREQ(rf[2]->GetFieldAsString("tile"), "5_2");
+    EXPECT_EQ(ds->GetLayerByName("nodes")->GetFeatureCount(), 5);
+    EXPECT_EQ(ds->GetLayerByName("bridges")->GetFeatureCount(), 1);  // lower network selected
+  }
+  // A field named "tile" is renamed in a tiled export.
+  auto renamed = tiles;
+  for (TNModel& m : renamed) m.networks[0].fields[0].name = "Tile";
+  export_gpkg(tiles_from_models({&renamed[0], &renamed[1]}, {"0_0", "1_0"}), {}, out);
+  {
+    Dataset ds = open_vector(out);
+    EXPECT_EQ(field_types(*ds->GetLayerByName("rivers")).count("Tile_2"), 1u);
+  }
+  // Tiles that disagree on the networks, the CRS or the level are refused, naming the
+  // tile; the previous file stays.
+  auto other = tiles;
+  other[1].networks[1].name = "rail";
+  EXPECT_THAT(
+      test::error_of<RuntimeError>([&] {
+        export_gpkg(tiles_from_models({&other[0], &other[1]}, {"0_0", "1_0"}), {}, out);
+      }),
+      HasSubstr("export: tile 1_0: its networks differ from tile 0_0's (network 1 is 'rail' instead of "
+                "'roads')"));
+  other = tiles;
+  other[1].networks[0].fields.pop_back();
+  for (Link& l : other[1].networks[0].links) l.values.pop_back();
+  EXPECT_THAT(test::error_of<RuntimeError>([&] {
+                export_gpkg(tiles_from_models({&other[0], &other[1]}, {"0_0", "1_0"}), {}, out);
+              }),
+              HasSubstr("network rivers has other attribute fields"));
+  other = tiles;
+  other[1].crs_wkt = "LOCAL_CS[\"elsewhere\"]";
+  EXPECT_THAT(test::error_of<RuntimeError>([&] {
+                export_gpkg(tiles_from_models({&other[0], &other[1]}, {"0_0", "1_0"}), {}, out);
+              }),
+              HasSubstr("tile 1_0 has a different CRS than tile 0_0"));
+  EXPECT_THAT(test::error_of<ConfigError>([&] {
+                export_gpkg(tiles_from_models({&tiles[0], &tiles[1]}, {"0_0", "1_0"}), {1, {}}, out);
+              }),
+              HasSubstr("export: tile 0_0: level 1 does not exist"));
+  EXPECT_THAT(test::error_of<ConfigError>([&] { export_gpkg(std::vector<const TNModel*>{}, {}, out); }),
+              HasSubstr("export: no tiles to export"));
+  EXPECT_THAT(files(), ::testing::ElementsAre("m.gpkg"));
+  Dataset ds = open_vector(out);
+  ASSERT_TRUE(ds);
+  EXPECT_EQ(ds->GetLayerByName("terrain")->GetFeatureCount(), 16);
 }
 
 }  // namespace

@@ -7,7 +7,9 @@
 #include "core/error.hpp"
 #include "export/exporters.hpp"
 #include "export/level_surface.hpp"
+#include "export/merge_level.hpp"
 #include "export_test_util.hpp"
+#include "two_tiles.hpp"
 #include "unit/store/tiny_model.hpp"
 
 namespace tnm {
@@ -55,6 +57,32 @@ TEST_F(ExportObj, LineCountsAndValuesRoundTrip) {
     EXPECT_EQ(f, s.triangles);
   }
   EXPECT_THAT(files(), ::testing::ElementsAre("t.obj"));
+}
+
+TEST_F(ExportObj, MergedTilesHaveTheWeldedVerticesExactly) {
+  const TNModel a = test::two_tile(0), b = test::two_tile(1);
+  const auto out = dir_ / "merged.obj";
+  export_obj(std::vector<const TNModel*>{&a, &b}, {1, {}}, out);
+  const LevelSurface s = merge_level({&a, &b}, 1);
+  std::ifstream in(out);
+  std::string line;
+  std::vector<Vec3> v;
+  std::size_t faces = 0;
+  while (std::getline(in, line)) {
+    if (line.rfind("v ", 0) == 0) {
+      char* p = line.data() + 2;
+      Vec3 q;
+      q.x = std::strtod(p, &p);
+      q.y = std::strtod(p, &p);
+      q.z = std::strtod(p, &p);
+      v.push_back(q);
+    } else if (line.rfind("f ", 0) == 0) {
+      ++faces;
+    }
+  }
+  EXPECT_EQ(v.size(), 15u);
+  EXPECT_EQ(v, s.vertices);
+  EXPECT_EQ(faces, 16u);
 }
 
 }  // namespace

@@ -6,71 +6,22 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "export/check_watertight.hpp"
 #include "export/exporters.hpp"
 #include "export/level_surface.hpp"
+#include "export/merge_level.hpp"
 #include "export_test_util.hpp"
+#include "ply_reader.hpp"
+#include "store/tile_file.hpp"
+#include "two_tiles.hpp"
 #include "unit/store/tiny_model.hpp"
 
 namespace tnm {
 namespace {
 
+using test::Ply;
+using test::read_ply;
 using ::testing::HasSubstr;
-
-// A small PLY reader for exactly what write_ply promises; fails the test on anything else.
-struct Ply {
-  std::vector<std::string> header;
-  std::vector<Vec3> vertices;
-  std::vector<std::array<std::uint32_t, 3>> faces;
-};
-
-template <class U>
-U get_le(const std::string& b, std::size_t& at) {
-  U v = 0;
-  for (std::size_t i = 0; i < sizeof(U); ++i)
-    v |= static_cast<U>(static_cast<unsigned char>(b[at + i])) << (8 * i);
-  at += sizeof(U);
-  return v;
-}
-
-Ply read_ply(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string b = ss.str();
-  Ply ply;
-  std::size_t at = 0;
-  std::size_t nv = 0, nf = 0;
-  for (;;) {
-    const std::size_t eol = b.find('\n', at);
-    if (eol == std::string::npos) {
-      ADD_FAILURE() << "no end_header";
-      return ply;
-    }
-    const std::string line = b.substr(at, eol - at);
-    at = eol + 1;
-    ply.header.push_back(line);
-    if (line.rfind("element vertex ", 0) == 0) nv = std::stoul(line.substr(15));
-    if (line.rfind("element face ", 0) == 0) nf = std::stoul(line.substr(13));
-    if (line == "end_header") break;
-  }
-  EXPECT_EQ(b.size(), at + 24 * nv + 13 * nf) << "body size";
-  if (b.size() != at + 24 * nv + 13 * nf) return ply;
-  for (std::size_t i = 0; i < nv; ++i) {
-    Vec3 v;
-    v.x = std::bit_cast<double>(get_le<std::uint64_t>(b, at));
-    v.y = std::bit_cast<double>(get_le<std::uint64_t>(b, at));
-    v.z = std::bit_cast<double>(get_le<std::uint64_t>(b, at));
-    ply.vertices.push_back(v);
-  }
-  for (std::size_t i = 0; i < nf; ++i) {
-    EXPECT_EQ(static_cast<unsigned char>(b[at]), 3u) << "face " << i;
-    ++at;
-    std::array<std::uint32_t, 3> f;
-    for (auto& x : f) x = get_le<std::uint32_t>(b, at);
-    ply.faces.push_back(f);
-  }
-  return ply;
-}
 
 class ExportPly : public test::ExportDir {};
 
@@ -117,6 +68,67 @@ TEST_F(ExportPly, OverwritesAndFailsCleanly) {
               }),
               HasSubstr("level 5 does not exist"));
   EXPECT_THAT(files(), ::testing::ElementsAre("t.ply"));
+}
+
+TEST_F(ExportPly, MergedTilesReReadWithTheWeldedVertexCount) {
+  const TNModel a = test::two_tile(0), b = test::two_tile(1);
+  const auto out = dir_ / "merged.ply";
+  export_ply(std::vector<const TNModel*>{&a, &b}, {1, {}}, out);
+  const Ply ply = read_ply(out);
+  EXPECT_THAT(ply.header, ::testing::Contains("element vertex 15"));
+  EXPECT_THAT(ply.header, ::testing::Contains("element face 16"));
+  ASSERT_EQ(ply.vertices.size(), 15u);  // 9 + 9 - 3 welded border posts
+  ASSERT_EQ(ply.faces.size(), 16u);
+  const LevelSurface merged = merge_level({&a, &b}, 1);
+  EXPECT_EQ(ply.vertices, merged.vertices);
+  EXPECT_EQ(ply.faces, merged.triangles);
+  // Every border post once, bit for bit.
+  for (int r = 0; r < 3; ++r)
+    EXPECT_EQ(std::count(ply.vertices.begin(), ply.vertices.end(), test::two_post(2, r)), 1) << r;
+  // The re-read mesh is watertight with its boundary on the outline only.
+  LevelSurface back;
+  back.vertices = ply.vertices;
+  back.triangles = ply.faces;
+  const WatertightReport rep = check_watertight(back);
+  EXPECT_EQ(rep.boundary_edges, 12u);
+  EXPECT_EQ(rep.non_manifold_edges, 0u);
+  // Coarse level: 6 vertices.
+  export_ply(std::vector<const TNModel*>{&a, &b}, {0, {}}, out);
+  EXPECT_EQ(read_ply(out).vertices.size(), 6u);
+}
+
+TEST_F(ExportPly, TileFilesAndModelsGiveTheSameBytesAndOneTileIsTheSingleExport) {
+  const TNModel a = test::two_tile(0), b = test::two_tile(1);
+  write_tile(dir_ / "0_0.tnt", a);
+  write_tile(dir_ / "1_0.tnt", b);
+  export_ply(std::vector<std::filesystem::path>{dir_ / "0_0.tnt", dir_ / "1_0.tnt"}, {1, {}},
+             dir_ / "files.ply");
+  export_ply(std::vector<const TNModel*>{&a, &b}, {1, {}}, dir_ / "models.ply");
+  EXPECT_EQ(read_file(dir_ / "files.ply"), read_file(dir_ / "models.ply"));
+  const TNModel m = test::tiny_model();
+  export_ply(m, {1, {}}, dir_ / "single.ply");
+  export_ply(std::vector<const TNModel*>{&m}, {1, {}}, dir_ / "list.ply");
+  EXPECT_EQ(read_file(dir_ / "single.ply"), read_file(dir_ / "list.ply"));
+  // Errors name the tile; nothing is left behind.
+  EXPECT_THAT(test::error_of<ConfigError>([&] {
+                export_ply(std::vector<std::filesystem::path>{dir_ / "0_0.tnt", dir_ / "1_0.tnt"}, {3, {}},
+                           dir_ / "bad.ply");
+              }),
+              HasSubstr("export: tile 0_0: level 3 does not exist"));
+  EXPECT_THAT(test::error_of<ConfigError>([&] {
+                export_ply(std::vector<const TNModel*>{&a}, {0, {"rivers"}}, dir_ / "bad.ply");
+              }),
+              HasSubstr("unknown network 'rivers' (available: none)"));
+  EXPECT_THAT(test::error_of<RuntimeError>([&] {
+                export_ply(std::vector<std::filesystem::path>{dir_ / "0_0.tnt", dir_ / "9_9.tnt"}, {1, {}},
+                           dir_ / "bad.ply");
+              }),
+              HasSubstr("9_9.tnt: cannot read"));
+  EXPECT_THAT(
+      test::error_of<ConfigError>([&] { export_ply(std::vector<const TNModel*>{}, {}, dir_ / "bad.ply"); }),
+      HasSubstr("no tiles"));
+  EXPECT_THAT(files(), ::testing::ElementsAre("0_0.tnt", "1_0.tnt", "files.ply", "list.ply", "models.ply",
+                                              "single.ply"));
 }
 
 }  // namespace

@@ -19,12 +19,12 @@ namespace tnm {
 namespace {
 
 namespace fs = std::filesystem;
-using ::testing::HasSubstr;
 using test::get_u32;
 using test::get_u64;
 using test::put_u64;
 using test::reseal;
 using test::sections_of;
+using ::testing::HasSubstr;
 
 // Border V_1_0 of a 10 m tiling: x = x0 + 10 exactly, y from y0 to y0 + 10, seven
 // vertices sorted along y. The two end corners are locked (min_level 0), a link
@@ -89,8 +89,11 @@ std::string decode_error(const std::string& bytes) {
 BorderData random_border(std::uint64_t seed) {
   test::Rng rng(seed);
   const auto pick = [&](std::size_t n) { return static_cast<std::size_t>(rng.next() % n); };
-  const double specials[] = {-0.0, std::numeric_limits<double>::denorm_min(), 1e308,
-                             -std::numeric_limits<double>::infinity(), std::nextafter(1.0, 0.0),
+  const double specials[] = {-0.0,
+                             std::numeric_limits<double>::denorm_min(),
+                             1e308,
+                             -std::numeric_limits<double>::infinity(),
+                             std::nextafter(1.0, 0.0),
                              std::numeric_limits<double>::quiet_NaN()};
   const auto value = [&] { return pick(5) == 0 ? specials[pick(6)] : rng.uniform(-1e7, 1e7); };
   BorderData b;
@@ -174,7 +177,8 @@ TEST(BorderFile, WrongMagicAndVersionAreRefused) {
   b[3] = 'X';
   EXPECT_EQ(decode_error(b), "borders/V_1_0.tnb: not a tnm border file (bad magic)");
   // A tile file is not a border file.
-  EXPECT_EQ(decode_error(encode_tile(test::tiny_model())), "borders/V_1_0.tnb: not a tnm border file (bad magic)");
+  EXPECT_EQ(decode_error(encode_tile(test::tiny_model())),
+            "borders/V_1_0.tnb: not a tnm border file (bad magic)");
   b = encode_border(sample_border());
   test::put_u32(b, 8, 7);
   reseal(b);
@@ -187,7 +191,8 @@ TEST(BorderFile, EverySingleByteFlipIsRefused) {
     for (unsigned char mask : {0x01, 0x80}) {
       std::string b = good;
       b[at] = static_cast<char>(b[at] ^ mask);
-      ASSERT_THAT(decode_error(b), HasSubstr("borders/V_1_0.tnb: ")) << "byte " << at << " mask " << int(mask);
+      ASSERT_THAT(decode_error(b), HasSubstr("borders/V_1_0.tnb: "))
+          << "byte " << at << " mask " << int(mask);
     }
   // Inside a payload the message names the section.
   for (const auto& s : sections_of(good)) {
@@ -279,7 +284,8 @@ TEST_F(BorderFiles, WriteReadAtomically) {
   write_border(p, b2);  // replaces
   EXPECT_EQ(read_border(p), b2);
   std::vector<std::string> names;
-  for (const auto& e : fs::directory_iterator(dir_ / "borders")) names.push_back(e.path().filename().string());
+  for (const auto& e : fs::directory_iterator(dir_ / "borders"))
+    names.push_back(e.path().filename().string());
   EXPECT_THAT(names, ::testing::ElementsAre("V_1_0.tnb"));  // no temp file left
   EXPECT_THAT(error_of_runtime([&] { read_border(dir_ / "borders" / "H_0_0.tnb"); }),
               HasSubstr("H_0_0.tnb: cannot read (No such file or directory)"));

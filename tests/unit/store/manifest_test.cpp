@@ -221,7 +221,8 @@ TEST(Manifest, TilingAndBorderKeysAreCheckedByName) {
               HasSubstr("m.json: key tiling has the wrong type (object expected, found string)"));
   j = to_json(tiled_manifest());
   j["borders"] = {{"V_0_0"}};
-  EXPECT_THAT(error_of([&] { manifest_from_json(j, "m.json"); }), HasSubstr("m.json: manifest is missing keys"));
+  EXPECT_THAT(error_of([&] { manifest_from_json(j, "m.json"); }),
+              HasSubstr("m.json: manifest is missing keys"));
   j = to_json(tiled_manifest());
   j["borders"][0]["file"] = 12;
   EXPECT_THAT(error_of([&] { manifest_from_json(j, "m.json"); }),
