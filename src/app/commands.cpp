@@ -134,19 +134,17 @@ int cmd_export() {
   } else {
     throw ConfigError("export: --level K or --tolerance E is required");
   }
-  if (m.tiles.size() != 1)
-    throw RuntimeError(fmt::format("{}: {} tiles; merging tiles on export is not implemented yet", args.store,
-                                   m.tiles.size()));
-  const fs::path tile_path = fs::path(args.store) / m.tiles[0].file;
-  const TNModel model = read_tile(tile_path);
+  // Every tile of the store, streamed one at a time and welded on exact coordinates.
+  std::vector<fs::path> tiles;
+  for (const auto& t : m.tiles) tiles.push_back(fs::path(args.store) / t.file);
   ExportOptions eo;
   eo.level = static_cast<std::size_t>(level);
   eo.networks = split_list(args.networks);
   const fs::path out = args.output;
   if (out.has_parent_path()) fs::create_directories(out.parent_path());
-  if (args.format == "ply") export_ply(model, eo, out);
-  else if (args.format == "obj") export_obj(model, eo, out);
-  else if (args.format == "gpkg") export_gpkg(model, eo, out);
+  if (args.format == "ply") export_ply(tiles, eo, out);
+  else if (args.format == "obj") export_obj(tiles, eo, out);
+  else if (args.format == "gpkg") export_gpkg(tiles, eo, out);
   else
     throw ConfigError(fmt::format("--format: '{}' is not supported (expected ply, obj or gpkg)", args.format));
   std::cout << fmt::format("exported level {} (ε = {} m) to {}\n", level, m.levels[level].tolerance, out.string());
