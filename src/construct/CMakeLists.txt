@@ -15,5 +15,7 @@ tnm_module(construct
     topology.cpp
     river_profile.cpp
     to_model.cpp
+    tile_support.cpp
+    line_vertices.cpp
   PUBLIC_DEPS tnm_model
   PRIVATE_DEPS CGAL::CGAL)

@@ -42,10 +42,13 @@ void validate_terrain(const TerrainSamples& terrain) {
       terrain.post_index.size() != static_cast<std::size_t>(terrain.grid_cols) * terrain.grid_rows)
     throw InputError(fmt::format("terrain: raster grid {} x {} but {} post indices", terrain.grid_cols,
                                  terrain.grid_rows, terrain.post_index.size()));
+  if (!terrain.point_flags.empty() && terrain.point_flags.size() != p.size())
+    throw InputError(fmt::format("terrain: {} samples but {} point flags", p.size(), terrain.point_flags.size()));
 }
 
-// Terrain samples first (flagged, raster grid corners kPointCorner), then the network
-// vertices (flags set when the triangulation gives them a vertex of their own).
+// Terrain samples first (flagged: point_flags, 0 read as kPointTerrain; without
+// point_flags kPointTerrain and the raster grid's corners kPointCorner), then the
+// network vertices (flags set when the triangulation gives them a vertex of their own).
 WorkPoints initial_points(const TerrainSamples& terrain, const NetworkParts& net) {
   WorkPoints w;
   const std::size_t T = terrain.points.size();
@@ -55,8 +58,11 @@ WorkPoints initial_points(const TerrainSamples& terrain, const NetworkParts& net
   w.xyz.insert(w.xyz.end(), terrain.points.begin(), terrain.points.end());
   w.xyz.insert(w.xyz.end(), net.xyz.begin(), net.xyz.end());
   w.flags.assign(T, kPointTerrain);
+  if (!terrain.point_flags.empty())
+    for (std::size_t i = 0; i < T; ++i)
+      if (terrain.point_flags[i] != 0) w.flags[i] = terrain.point_flags[i];
   w.flags.resize(T + net.size(), 0);
-  if (terrain.grid_cols > 0 && terrain.grid_rows > 0) {
+  if (terrain.grid_cols > 0 && terrain.grid_rows > 0 && terrain.point_flags.empty()) {
     const std::size_t cols = terrain.grid_cols, rows = terrain.grid_rows;
     for (const std::size_t post : {std::size_t{0}, cols - 1, (rows - 1) * cols, rows * cols - 1}) {
       const std::uint32_t i = terrain.post_index[post];

@@ -143,9 +143,14 @@ void insert_samples(CdtPlus& cdt, WorkPoints& points, const std::vector<std::uin
     std::uint32_t& id = v->info().id;
     if (id == kNone) {
       id = i;
-    } else {  // exact duplicate: the first in input order stays
-      points.flags[std::max(id, i)] = 0;
-      id = std::min(id, i);
+    } else {  // exact duplicate: a fixed point stays, else the first in input order
+      const bool fixed_id = (points.flags[id] & kFixedPointFlags) != 0;
+      const bool fixed_i = (points.flags[i] & kFixedPointFlags) != 0;
+      const std::uint32_t keep = fixed_id != fixed_i ? (fixed_id ? id : i) : std::min(id, i);
+      const std::uint32_t drop = keep == id ? i : id;
+      points.flags[keep] |= points.flags[drop] & kFixedPointFlags;
+      points.flags[drop] = 0;
+      id = keep;
       ++out.duplicates;
     }
   }
@@ -302,6 +307,7 @@ std::optional<CdtResult> build_cdt_raster(WorkPoints& points, const NetworkParts
   mark(0);
   // Cells a network segment may touch: every cell whose box meets a piece of the
   // segment has all its corners within the piece's box grown by the largest cell side.
+  std::vector<std::uint32_t> extra;
   {
     std::vector<std::uint32_t> grid_pos(T, kNone);  // sample -> r * cols + c
     for (int r = 0; r < rows; ++r)
@@ -331,13 +337,21 @@ std::optional<CdtResult> build_cdt_raster(WorkPoints& points, const NetworkParts
     for (const NetworkPart& part : net.parts) {
       for (std::uint32_t v = part.begin; v + 1 < part.end; ++v) segment(net.xyz[v].xy(), net.xyz[v + 1].xy());
       if (part.closed) segment(net.xyz[part.end - 1].xy(), net.xyz[part.begin].xy());
-      if (part.end - part.begin == 1) segment(net.xyz[part.begin].xy(), net.xyz[part.begin].xy());
+    }
+    // Samples that are no post (a tile's border points, appended after its posts) go
+    // to CGAL, and every cell that contains or touches one is complex.
+    for (std::uint32_t i = 0; i < T; ++i) {
+      if (grid_pos[i] != kNone || points.flags[i] == 0) continue;
+      extra.push_back(i);
+      const Vec2 p = points.xyz[i].xy();
+      segment(p, p);
     }
   }
 
   mark(1);
-  // CGAL: the kept corners of complex cells, the network, the complex/plain edges.
-  std::vector<std::uint32_t> corners;
+  // CGAL: the kept corners of complex cells, the extra samples, the network, the
+  // complex/plain edges.
+  std::vector<std::uint32_t> corners = std::move(extra);
   {
     std::vector<std::uint8_t> taken(T, 0);
     for (int r = 0; r < crows; ++r)
@@ -375,11 +389,13 @@ std::optional<CdtResult> build_cdt_raster(WorkPoints& points, const NetworkParts
       // Edge (c,r)-(c+1,r) borders row r-1, and so on round the cell.
       const std::array<std::pair<int, int>, 4> nb{std::pair{c, r - 1}, {c + 1, r}, {c, r + 1}, {c - 1, r}};
       const std::array<std::pair<std::uint32_t, std::uint32_t>, 4> edges{
-          std::pair{post(c, r), post(c + 1, r)}, {post(c + 1, r), post(c + 1, r + 1)},
-          {post(c + 1, r + 1), post(c, r + 1)}, {post(c, r + 1), post(c, r)}};
+          std::pair{any_post(c, r), any_post(c + 1, r)}, {any_post(c + 1, r), any_post(c + 1, r + 1)},
+          {any_post(c + 1, r + 1), any_post(c, r + 1)}, {any_post(c, r + 1), any_post(c, r)}};
       for (int e = 0; e < 4; ++e) {
         if (!complex[static_cast<std::size_t>(nb[e].second) * ccols + nb[e].first]) continue;
+        // Both ends are corners of the complex neighbour, so they are in the CDT.
         const Vertex_handle a = handle_of_sample[edges[e].first], b = handle_of_sample[edges[e].second];
+        if (a == Vertex_handle() || b == Vertex_handle()) return std::nullopt;
         walls.push_back({a, b, centre});
         const std::uint32_t ia = a->info().id, ib = b->info().id;
         wall_keys.push_back((static_cast<std::uint64_t>(std::min(ia, ib)) << 32) | std::max(ia, ib));
@@ -445,6 +461,7 @@ std::optional<CdtResult> build_cdt_raster(WorkPoints& points, const NetworkParts
       if (complex[cell]) continue;
       const auto& q = quad[cell];
       for (const std::uint32_t i : q) {
+        if (points.flags[i] == 0) return std::nullopt;  // dropped as a duplicate meanwhile
         if (!used[i] && !seen[i]) ++plain_vertices;
         seen[i] = 1;
       }

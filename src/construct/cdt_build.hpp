@@ -31,8 +31,9 @@ struct CdtResult {
   bool raster_route = false;                  // made by the raster route (plain grid cells direct)
 };
 
-// Triangulates terrain samples with flags != 0 (inserted in spatial order, exact
-// duplicates keep the lowest index, the others get flags = 0) and the network parts
+// Triangulates terrain samples with flags != 0 (inserted in spatial order; of exact
+// duplicates a fixed point (kFixedPointFlags) stays, else the lowest index, and the
+// others get flags = 0, their fixed bits OR'ed into the kept one) and the network parts
 // as polyline constraints (CGAL Constrained_triangulation_plus_2, exact predicates).
 // A constraint intersection is the exact intersection of the two input segments,
 // rounded once to the nearest double; when that point does not fit the two triangles

@@ -28,7 +28,7 @@ void apply_lakes_to_samples(WorkPoints& points, const LakeIndex& index, const st
     if (!box.contains(p.x, p.y)) continue;
     const std::uint32_t lake = index.lake_at(p.xy());
     if (lake == kNone) continue;
-    if (drop_interior && !(points.flags[i] & kPointCorner)) {
+    if (drop_interior && !(points.flags[i] & kFixedPointFlags)) {
       points.flags[i] = 0;
       ++report->samples_lake_dropped;
     } else {

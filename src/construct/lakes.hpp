@@ -22,8 +22,8 @@ struct Lake {
 std::vector<LakeRing> lake_rings(const NetworkParts& net, const std::vector<Lake>& lakes);
 
 // Terrain samples (pre ids [0, first_network) with flags != 0) strictly inside a lake
-// get its level and kPointLake, or are dropped (flags = 0) when drop_interior; tile
-// corners are never dropped. Counts into report.samples_lake_set / _dropped.
+// get its level and kPointLake, or are dropped (flags = 0) when drop_interior; fixed
+// points (kFixedPointFlags) are never dropped, they take the level. Counts into report.samples_lake_set / _dropped.
 void apply_lakes_to_samples(WorkPoints& points, const LakeIndex& index, const std::vector<Lake>& lakes,
                             bool drop_interior, ConstructionReport* report);
 

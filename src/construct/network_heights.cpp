@@ -7,11 +7,18 @@
 #include <fmt/format.h>
 
 #include "construct/sample_heights.hpp"
+#include "core/error.hpp"
 
 namespace tnm {
 
 std::vector<Lake> resolve_network_heights(NetworkParts& net, const std::vector<NetworkData>& networks,
                                           std::span<const Vec3> terrain, std::vector<std::string>* warnings) {
+  return resolve_network_heights(
+      net, networks, [&](std::span<const Vec2> q) { return sample_heights(terrain, q); }, warnings);
+}
+
+std::vector<Lake> resolve_network_heights(NetworkParts& net, const std::vector<NetworkData>& networks,
+                                          const NetworkHeightSampler& sampler, std::vector<std::string>* warnings) {
   // Lakes: consecutive parts of one lake feature.
   std::vector<Lake> lakes;
   for (std::uint32_t p = 0; p < net.parts.size(); ++p) {
@@ -50,7 +57,9 @@ std::vector<Lake> resolve_network_heights(NetworkParts& net, const std::vector<N
     }
   }
   if (!queries.empty()) {
-    const std::vector<double> z = sample_heights(terrain, queries);
+    const std::vector<double> z = sampler(queries);
+    if (z.size() != queries.size())
+      throw RuntimeError(fmt::format("network heights: {} heights for {} queries", z.size(), queries.size()));
     for (std::size_t q = 0; q < z.size(); ++q) {
       net.xyz[query_vertex[q]].z = z[q];
       net.sampled[query_vertex[q]] = 1;

@@ -1,6 +1,7 @@
 #pragma once
 // z resolution for the networks (DESIGN.md section 3, step 1): sampled z from the
 // terrain, one level per lake, network vertices inside lakes at the lake level.
+#include <functional>
 #include <span>
 #include <string>
 #include <vector>
@@ -17,6 +18,12 @@ namespace tnm {
 // terrain height sampled at its shore vertices. Returns the lakes in part order.
 std::vector<Lake> resolve_network_heights(NetworkParts& net, const std::vector<NetworkData>& networks,
                                           std::span<const Vec3> terrain, std::vector<std::string>* warnings);
+
+// The same with the terrain heights from `sampler` (called once, with every query in
+// part order; not called when there is nothing to sample).
+using NetworkHeightSampler = std::function<std::vector<double>(std::span<const Vec2>)>;
+std::vector<Lake> resolve_network_heights(NetworkParts& net, const std::vector<NetworkData>& networks,
+                                          const NetworkHeightSampler& sampler, std::vector<std::string>* warnings);
 
 // Non-lake vertices strictly inside a lake take its level: river vertices always (the
 // water runs through the lake flat), others only where their z was sampled (a road or

@@ -45,19 +45,14 @@ void fix_river_profiles(const Topology& topo, const NetworkParts& net, const Cdt
   std::vector<VertexId> bridge_vertices;
   for (const Bridge& b : topo.bridges) bridge_vertices.push_back(b.vertex);
   std::sort(bridge_vertices.begin(), bridge_vertices.end());
-  auto pinned = [&](VertexId v) {
-    return (points.flags[v] & kPointLake) != 0 || std::binary_search(bridge_vertices.begin(), bridge_vertices.end(), v);
+  constexpr std::uint8_t kPinned = kPointLake | kPointBorder | kPointCorner | kPointLocked;
+  auto pinned = [&](std::uint32_t v) {
+    return (points.flags[v] & kPinned) != 0 || std::binary_search(bridge_vertices.begin(), bridge_vertices.end(), v);
   };
-  auto& z = points.xyz;
+  const auto& z = points.xyz;
 
   // Each river link in flow order.
-  struct RiverLink {
-    std::uint32_t network;
-    LinkId link;
-    std::vector<VertexId> seq;
-    std::uint64_t uphill = 0;
-  };
-  std::vector<RiverLink> links;
+  std::vector<RiverSequence> links;
   for (std::uint32_t n = 0; n < topo.networks.size(); ++n) {
     if (topo.networks[n].cls != NetworkClass::river) continue;
     for (LinkId l = 0; l < topo.networks[n].links.size(); ++l) {
@@ -66,19 +61,35 @@ void fix_river_profiles(const Topology& topo, const NetworkParts& net, const Cdt
       const bool reverse = rules.rivers_flow == FlowDirection::auto_detect && !net.parts[c].closed &&
                            z[ch.front().vertex].z < z[ch.back().vertex].z;
       const auto chain = topo.chains[n].chain(l);
-      RiverLink rl{n, l, {chain.begin(), chain.end()}, 0};
-      if (reverse) std::reverse(rl.seq.begin(), rl.seq.end());
-      for (std::size_t i = 0; i + 1 < rl.seq.size(); ++i)
-        if (z[rl.seq[i + 1]].z > z[rl.seq[i]].z) ++rl.uphill;
-      report->river_violations += rl.uphill;
-      links.push_back(std::move(rl));
+      RiverSequence rs{{chain.begin(), chain.end()},
+                       fmt::format("river {} feature {}", topo.networks[n].name, topo.networks[n].links[l].feature)};
+      if (reverse) std::reverse(rs.seq.begin(), rs.seq.end());
+      links.push_back(std::move(rs));
     }
   }
-  auto label = [&](const RiverLink& rl) {
-    return fmt::format("river {} feature {}", topo.networks[rl.network].name,
-                       topo.networks[rl.network].links[rl.link].feature);
+  fix_river_sequences(links, points.xyz, pinned, rules.rivers_monotone, report);
+}
+
+void fix_river_sequences(const std::vector<RiverSequence>& input, std::vector<Vec3>& z,
+                         const std::function<bool(std::uint32_t)>& pinned, MonotoneRule rule,
+                         ConstructionReport* report) {
+  if (rule == MonotoneRule::off) return;
+  struct RiverLink {
+    const std::vector<std::uint32_t>& seq;
+    const std::string& label;
+    std::uint64_t uphill = 0;
   };
-  if (rules.rivers_monotone == MonotoneRule::report) {
+  std::vector<RiverLink> links;
+  links.reserve(input.size());
+  for (const RiverSequence& rs : input) {
+    RiverLink rl{rs.seq, rs.label, 0};
+    for (std::size_t i = 0; i + 1 < rl.seq.size(); ++i)
+      if (z[rl.seq[i + 1]].z > z[rl.seq[i]].z) ++rl.uphill;
+    report->river_violations += rl.uphill;
+    links.push_back(rl);
+  }
+  auto label = [&](const RiverLink& rl) -> const std::string& { return rl.label; };
+  if (rule == MonotoneRule::report) {
     for (const RiverLink& rl : links)
       if (rl.uphill) report->warnings.push_back(fmt::format("{}: {} uphill steps (not fixed)", label(rl), rl.uphill));
     return;

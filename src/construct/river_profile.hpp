@@ -10,6 +10,11 @@
 // running minima are applied downstream until every link is non-increasing (values
 // only go down, so this terminates). Guarantee: with monotone: fix every river link is
 // non-increasing downstream except across reported pinned spans.
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
 #include "config/job_config.hpp"
 #include "construct/cdt_build.hpp"
 #include "construct/network_parts.hpp"
@@ -23,7 +28,21 @@ namespace tnm {
 // towards its lower end. Counts uphill steps into report->river_violations (unless
 // monotone is off); with fix changes points z and fills river_fixed, river_max_change
 // and one warning per link fixed.
+// Pinned: lake vertices, bridge vertices and fixed points (kPointBorder, kPointCorner,
+// kPointLocked: a tile's border heights are shared with its neighbour and never change).
 void fix_river_profiles(const Topology& topo, const NetworkParts& net, const CdtResult& cdt,
                         const RulesSection& rules, WorkPoints& points, ConstructionReport* report);
+
+// The algorithm itself, on river links given as vertex sequences in flow order over
+// xyz (a vertex shared by several links is one index): counts, fixes per `rule` as
+// above and reports under each link's label. Used by fix_river_profiles and by
+// prepare_network_heights (tile_support.hpp) on whole features.
+struct RiverSequence {
+  std::vector<std::uint32_t> seq;
+  std::string label;  // "river <network> feature <fid>"
+};
+void fix_river_sequences(const std::vector<RiverSequence>& links, std::vector<Vec3>& xyz,
+                         const std::function<bool(std::uint32_t)>& pinned, MonotoneRule rule,
+                         ConstructionReport* report);
 
 }  // namespace tnm

@@ -28,7 +28,7 @@ std::uint64_t snap_samples(WorkPoints& points, const NetworkParts& net, double s
       piece.expand(a.x + t0 * (b.x - a.x), a.y + t0 * (b.y - a.y));
       piece.expand(a.x + t1 * (b.x - a.x), a.y + t1 * (b.y - a.y));
       grid.for_each_in_box(piece.inflated(snap), [&](std::uint32_t i) {
-        if (points.flags[i] == 0 || (points.flags[i] & kPointCorner)) return;
+        if (points.flags[i] == 0 || (points.flags[i] & kFixedPointFlags)) return;
         if (distance2_point_segment(samples[i].xy(), a, b) < snap2) {
           points.flags[i] = 0;
           ++dropped;

@@ -147,7 +147,9 @@ Topology build_topology(const NetworkParts& net, const CdtResult& cdt, const std
       ++nv.count;
       if (!part.closed && (app[k].pos == 0 || app[k].pos + 1 == m)) {
         nv.open_end = true;
-        nv.clipped |= (app[k].pos == 0 && part.clipped_start) || (app[k].pos + 1 == m && part.clipped_end);
+        // A piece end on a tile's fixed border point is a border node too.
+        nv.clipped |= (app[k].pos == 0 && part.clipped_start) || (app[k].pos + 1 == m && part.clipped_end) ||
+                      (points.flags[app[k].vertex] & (kPointBorder | kPointCorner)) != 0;
       }
     }
     g.count = static_cast<std::uint32_t>(nets.size()) - g.first;

@@ -31,7 +31,7 @@ struct Topology {
 // the lower network's z is the vertex z and the upper network's node keeps its own z.
 // A vertex is a node if it ends an open part or appears twice or more on the parts
 // (of any network). Node kind per network: part end not shared -> end (border where
-// clipped); shared only within the network -> junction; shared with another network
+// clipped, or on a fixed border/corner point); shared only within the network -> junction; shared with another network
 // -> crossing, or bridge when (this class, other class) or the reverse is in
 // rules.bridges (same class both ways: the earlier network is the upper one). Chains
 // are split at nodes into links; a ring without a node is one closed link with an end

@@ -8,8 +8,13 @@
 #include <vector>
 
 #include "core/geometry.hpp"
+#include "model/point_store.hpp"
 
 namespace tnm {
+
+// Fixed points (TerrainSamples::point_flags): a tile's border and corner points and
+// locked points are never dropped by snap, lakes or duplicates.
+constexpr std::uint8_t kFixedPointFlags = kPointBorder | kPointCorner | kPointLocked;
 
 struct WorkPoints {
   std::vector<Vec3> xyz;

@@ -22,6 +22,12 @@ struct TerrainSamples {
   int grid_rows = 0;
   std::vector<std::uint32_t> post_index;
 
+  // Per point PointFlag bits; empty = all kPointTerrain. kPointBorder / kPointCorner /
+  // kPointLocked points are fixed: never dropped by snap, lakes (drop_interior) or
+  // duplicates, flags kept in the output. (Tiled jobs append a tile's border points
+  // after its own samples; they are in no post_index.)
+  std::vector<std::uint8_t> point_flags;
+
   // Counterclockwise outline of the area the samples cover, in the working CRS (for a
   // raster: the rectangle through the outer post centres, densified and reprojected;
   // for points: their convex hull). Networks are clipped to it.

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <ctime>
 #include <iostream>
 #include <limits>
@@ -313,8 +314,10 @@ TEST(CdtBuild, RasterRouteIsTakenOnAWarpedGrid) {
 
 // Manual timing of the two routes on a million posts:
 //   tnm_construct_tests --gtest_also_run_disabled_tests --gtest_filter=*RouteTiming*
+//   TNM_TIMING_SIZE=2000 for a 2000 x 2000 grid.
 TEST(CdtBuild, DISABLED_RouteTiming) {
-  const WarpedScene s = warped_scene(1000, 1000, 5, false);
+  const int n = std::getenv("TNM_TIMING_SIZE") ? std::atoi(std::getenv("TNM_TIMING_SIZE")) : 1000;
+  const WarpedScene s = warped_scene(n, n, 5, false);
   const RulesSection rules = scene_rules(false);
   for (const TerrainSamples* t : {&s.raster, &s.scattered}) {
     Timer timer;

@@ -1,0 +1,270 @@
+// Tile support: network heights on whole features, lake levels, border line vertices
+// against a brute-force Delaunay triangulation.
+#include "construct/tile_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "construct_fixtures.hpp"
+
+namespace tnm {
+namespace {
+
+using test::make_network;
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+double plane(Vec2 p) { return 2.0 * p.x + 3.0 * p.y + 5.0; }
+
+HeightSampler plane_sampler(int* calls = nullptr, std::vector<Vec2>* seen = nullptr) {
+  return [=](std::span<const Vec2> q) {
+    if (calls) ++*calls;
+    if (seen) seen->assign(q.begin(), q.end());
+    std::vector<double> z;
+    for (const Vec2& p : q) z.push_back(plane(p));
+    return z;
+  };
+}
+
+RulesSection fix_rules(FlowDirection flow = FlowDirection::digitized) {
+  RulesSection r = test::plain_rules(MonotoneRule::fix);
+  r.rivers_flow = flow;
+  return r;
+}
+
+std::vector<Vec3> square_ring(double x0, double y0, double x1, double y1, double z = kNaN) {
+  return {{x0, y0, z}, {x1, y0, z}, {x1, y1, z}, {x0, y1, z}};
+}
+
+TEST(PrepareNetworkHeights, SamplesNaNHeightsInOneCallInPartOrder) {
+  std::vector<NetworkData> nets{
+      make_network("roads", NetworkClass::road, {{{0, 0, kNaN}, {10, 0, 7.0}, {20, 5, kNaN}}, {{1, 1, kNaN}, {2, 9, kNaN}}}),
+      make_network("rails", NetworkClass::rail, {{{5, 5, kNaN}, {6, 6, kNaN}}})};
+  int calls = 0;
+  std::vector<Vec2> seen;
+  ConstructionReport report;
+  prepare_network_heights(nets, plane_sampler(&calls, &seen), test::plain_rules(), &report);
+  EXPECT_EQ(calls, 1);
+  const std::vector<Vec2> expected{{0, 0}, {20, 5}, {1, 1}, {2, 9}, {5, 5}, {6, 6}};
+  EXPECT_EQ(seen, expected);
+  for (const auto& nd : nets)
+    for (const auto& f : nd.layer.features)
+      for (const auto& p : f.parts)
+        for (const Vec3& q : p.points) {
+          ASSERT_FALSE(std::isnan(q.z));
+          if (q.xy() == Vec2{10, 0}) EXPECT_EQ(q.z, 7.0);  // given z kept
+          else EXPECT_EQ(q.z, plane(q.xy()));
+        }
+}
+
+TEST(PrepareNetworkHeights, LakeLevelIsLowestShoreAndInteriorVerticesTakeIt) {
+  std::vector<NetworkData> nets{
+      make_network("lakes", NetworkClass::lake, {square_ring(10, 10, 30, 20)}, true, ZSource::sample),
+      make_network("rivers", NetworkClass::river, {{{0, 15, kNaN}, {20, 15, kNaN}, {40, 15, kNaN}}}),
+      make_network("roads", NetworkClass::road, {{{15, 12, 99.0}, {25, 12, kNaN}}})};
+  ConstructionReport report;
+  prepare_network_heights(nets, plane_sampler(), test::plain_rules(), &report);
+  const double level = plane({10, 10});  // the lowest shore height of the plane
+  for (const Vec3& q : nets[0].layer.features[0].parts[0].points) EXPECT_EQ(q.z, level);
+  const auto& river = nets[1].layer.features[0].parts[0].points;
+  EXPECT_EQ(river[0].z, plane({0, 15}));
+  EXPECT_EQ(river[1].z, level);  // inside the lake
+  EXPECT_EQ(river[2].z, plane({40, 15}));
+  const auto& road = nets[2].layer.features[0].parts[0].points;
+  EXPECT_EQ(road[0].z, 99.0);   // own z over the lake: a causeway, kept
+  EXPECT_EQ(road[1].z, level);  // sampled inside the lake: the level
+
+  const LakeLevels lakes(nets);
+  EXPECT_EQ(lakes.level_at({20, 15}), level);
+  EXPECT_EQ(lakes.level_at({29.9, 19.9}), level);
+  EXPECT_FALSE(lakes.level_at({5, 15}));
+  EXPECT_FALSE(lakes.level_at({10, 15}));  // on the shore: not strictly inside
+  EXPECT_FALSE(lakes.level_at({30, 20}));
+}
+
+TEST(PrepareNetworkHeights, LakeWithOwnHeightsUsesTheirMinimum) {
+  auto ring = square_ring(0, 0, 10, 10, 50.0);
+  ring[2].z = 48.0;
+  std::vector<NetworkData> nets{make_network("lakes", NetworkClass::lake, {ring}, true)};
+  int calls = 0;
+  ConstructionReport report;
+  prepare_network_heights(nets, plane_sampler(&calls), test::plain_rules(), &report);
+  EXPECT_EQ(calls, 0);
+  for (const Vec3& q : nets[0].layer.features[0].parts[0].points) EXPECT_EQ(q.z, 48.0);
+  EXPECT_EQ(report.warnings.size(), 1u);
+  const LakeLevels lakes(nets);
+  EXPECT_EQ(lakes.level_at({5, 5}), 48.0);
+}
+
+bool non_increasing(const std::vector<Vec3>& p) {
+  for (std::size_t i = 0; i + 1 < p.size(); ++i)
+    if (p[i + 1].z > p[i].z) return false;
+  return true;
+}
+
+TEST(PrepareNetworkHeights, RiverUphillStepIsFixed) {
+  std::vector<NetworkData> nets{
+      make_network("rivers", NetworkClass::river, {{{0, 0, 10}, {1, 0, 9}, {2, 0, 12}, {3, 0, 8}, {4, 0, 7}}})};
+  ConstructionReport report;
+  prepare_network_heights(nets, plane_sampler(), fix_rules(), &report);
+  const auto& p = nets[0].layer.features[0].parts[0].points;
+  EXPECT_TRUE(non_increasing(p));
+  EXPECT_EQ(report.river_violations, 1u);
+  EXPECT_GE(report.river_fixed, 2u);
+  // PAVA: 9 and 12 pool to 10.5, then 10 and 10.5 pool to 31/3.
+  EXPECT_NEAR(p[0].z, 31.0 / 3, 1e-12);
+  EXPECT_NEAR(p[2].z, 31.0 / 3, 1e-12);
+  EXPECT_EQ(p[3].z, 8.0);
+  EXPECT_NEAR(report.river_max_change, 12 - 31.0 / 3, 1e-12);
+  EXPECT_FALSE(report.warnings.empty());
+
+  // report only: counted, not changed.
+  std::vector<NetworkData> again{
+      make_network("rivers", NetworkClass::river, {{{0, 0, 10}, {1, 0, 9}, {2, 0, 12}, {3, 0, 8}}})};
+  ConstructionReport r2;
+  RulesSection rules = fix_rules();
+  rules.rivers_monotone = MonotoneRule::report;
+  prepare_network_heights(again, plane_sampler(), rules, &r2);
+  EXPECT_EQ(r2.river_violations, 1u);
+  EXPECT_EQ(again[0].layer.features[0].parts[0].points[2].z, 12.0);
+}
+
+TEST(PrepareNetworkHeights, JunctionOfTwoRiverFeaturesIsConsistent) {
+  // A main river and a tributary that joins it at (10, 0), digitized upstream (auto
+  // flow finds the direction); the tributary's last vertex is higher than the main
+  // river there, and its sampled heights come from the plane.
+  std::vector<NetworkData> nets{make_network(
+      "rivers", NetworkClass::river,
+      {{{0, 0, 20}, {10, 0, 15}, {20, 0, 18}, {30, 0, 5}},   // main, one uphill step
+       {{10, 0, 17}, {10, 10, kNaN}, {10, 20, kNaN}}})};     // tributary up the plane
+  ConstructionReport report;
+  prepare_network_heights(nets, plane_sampler(), fix_rules(FlowDirection::auto_detect), &report);
+  const auto& main = nets[0].layer.features[0].parts[0].points;
+  const auto& trib = nets[0].layer.features[1].parts[0].points;
+  EXPECT_EQ(main[1].z, trib[0].z);  // one height at the junction
+  EXPECT_TRUE(non_increasing(main));
+  EXPECT_TRUE(trib[2].z >= trib[1].z && trib[1].z >= trib[0].z);  // downstream = towards the junction
+  EXPECT_GT(report.river_violations, 0u);
+  for (const auto& f : nets[0].layer.features)
+    for (const Vec3& q : f.parts[0].points) EXPECT_FALSE(std::isnan(q.z));
+}
+
+TEST(PrepareNetworkHeights, RiverThroughLakeIsPinnedAtTheLevel) {
+  std::vector<NetworkData> nets{
+      make_network("lakes", NetworkClass::lake, {square_ring(10, -5, 20, 5, 3.0)}, true),
+      make_network("rivers", NetworkClass::river, {{{0, 0, 10}, {15, 0, 9}, {30, 0, 1}}})};
+  ConstructionReport report;
+  prepare_network_heights(nets, plane_sampler(), fix_rules(), &report);
+  const auto& river = nets[1].layer.features[0].parts[0].points;
+  EXPECT_EQ(river[1].z, 3.0);
+  EXPECT_TRUE(non_increasing(river));
+}
+
+// ---- line_vertices against a brute-force Delaunay triangulation ------------------------
+
+struct Edge {
+  int a, b;
+  friend bool operator<(const Edge& x, const Edge& y) { return std::pair{x.a, x.b} < std::pair{y.a, y.b}; }
+  friend bool operator==(const Edge&, const Edge&) = default;
+};
+
+// All Delaunay edges by the empty circle test (random points: no four cocircular).
+std::vector<Edge> brute_force_delaunay_edges(const std::vector<Vec3>& p) {
+  const int n = static_cast<int>(p.size());
+  std::vector<Edge> edges;
+  auto orient = [&](int a, int b, int c) {
+    return (p[b].x - p[a].x) * (p[c].y - p[a].y) - (p[b].y - p[a].y) * (p[c].x - p[a].x);
+  };
+  auto incircle = [&](int a, int b, int c, int d) {  // > 0: d inside circle abc (abc ccw)
+    const double adx = p[a].x - p[d].x, ady = p[a].y - p[d].y, bdx = p[b].x - p[d].x, bdy = p[b].y - p[d].y;
+    const double cdx = p[c].x - p[d].x, cdy = p[c].y - p[d].y;
+    return (adx * adx + ady * ady) * (bdx * cdy - cdx * bdy) - (bdx * bdx + bdy * bdy) * (adx * cdy - cdx * ady) +
+           (cdx * cdx + cdy * cdy) * (adx * bdy - bdx * ady);
+  };
+  for (int a = 0; a < n; ++a)
+    for (int b = a + 1; b < n; ++b)
+      for (int c = b + 1; c < n; ++c) {
+        double o = orient(a, b, c);
+        if (o == 0) continue;
+        int x = a, y = b, z = c;
+        if (o < 0) std::swap(y, z);
+        bool empty = true;
+        for (int d = 0; d < n && empty; ++d)
+          if (d != a && d != b && d != c && incircle(x, y, z, d) > 0) empty = false;
+        if (!empty) continue;
+        edges.push_back({a, b});
+        edges.push_back({a, c});
+        edges.push_back({b, c});
+      }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  return edges;
+}
+
+TEST(LineVertices, MatchBruteForceOnRandomPoints) {
+  test::Rng rng(4242);
+  std::vector<Vec3> s;
+  for (int i = 0; i < 70; ++i) {
+    const double x = rng.uniform(0, 100), y = rng.uniform(0, 100);
+    s.push_back({x, y, plane({x, y}) + rng.uniform(-1, 1)});
+  }
+  s.push_back({40, 37.5, 1.0});  // exactly on the vertical line x = 40
+  s.push_back({62.25, 70, 2.0});  // exactly on the horizontal line y = 70
+  const std::vector<Edge> edges = brute_force_delaunay_edges(s);
+  const double eps = 1e-9;
+  struct Line {
+    Vec2 a, b;
+  };
+  for (const Line& line : {Line{{40, 10}, {40, 90}}, Line{{40, 90}, {40, 10}}, Line{{55.5, 0}, {55.5, 100}},
+                           Line{{0, 70}, {100, 70}}, Line{{80, 33.3}, {20, 33.3}}}) {
+    const bool vertical = line.a.x == line.b.x;
+    auto u = [&](const Vec3& p) { return vertical ? p.x : p.y; };
+    auto w = [&](const Vec3& p) { return vertical ? p.y : p.x; };
+    const double u0 = vertical ? line.a.x : line.a.y;
+    const double wa = vertical ? line.a.y : line.a.x, wb = vertical ? line.b.y : line.b.x;
+    const double lo = std::min(wa, wb), hi = std::max(wa, wb);
+    std::vector<std::pair<double, double>> expect;  // (w, z)
+    for (const Vec3& p : s)
+      if (std::abs(u(p) - u0) <= eps && w(p) >= lo && w(p) <= hi) expect.push_back({w(p), p.z});
+    for (const Edge& e : edges) {
+      const Vec3 &p = s[e.a], &q = s[e.b];
+      if (!((u(p) < u0 - eps && u(q) > u0 + eps) || (u(q) < u0 - eps && u(p) > u0 + eps))) continue;
+      const double t = (u0 - u(p)) / (u(q) - u(p));
+      const double ww = w(p) + t * (w(q) - w(p));
+      if (ww >= lo && ww <= hi) expect.push_back({ww, p.z + t * (q.z - p.z)});
+    }
+    std::sort(expect.begin(), expect.end());
+    if (wb < wa) std::reverse(expect.begin(), expect.end());
+    const std::vector<Vec3> got = line_vertices(s, line.a, line.b, eps);
+    ASSERT_EQ(got.size(), expect.size()) << "line " << line.a.x << "," << line.a.y;
+    ASSERT_GT(got.size(), 3u);
+    for (std::size_t k = 0; k < got.size(); ++k) {
+      EXPECT_EQ(vertical ? got[k].x : got[k].y, u0);  // exactly on the line
+      EXPECT_NEAR(w(got[k]), expect[k].first, 1e-9);
+      EXPECT_NEAR(got[k].z, expect[k].second, 1e-9);
+      if (k > 0) EXPECT_TRUE(wb > wa ? w(got[k]) > w(got[k - 1]) : w(got[k]) < w(got[k - 1]));
+    }
+    // Deterministic: the same answer from the samples in another order.
+    std::vector<Vec3> rev(s.rbegin(), s.rend());
+    EXPECT_EQ(line_vertices(rev, line.a, line.b, eps), got);
+  }
+}
+
+TEST(LineVertices, SnapsNearbySamplesAndNeedsATriangle) {
+  std::vector<Vec3> s{{0, 0, 1}, {10, 0, 2}, {0, 10, 3}, {10, 10, 4}, {5 + 1e-12, 5, 9}};
+  const auto v = line_vertices(s, {5, 0}, {5, 10}, 1e-9);
+  ASSERT_FALSE(v.empty());
+  bool snapped = false;
+  for (const Vec3& p : v) {
+    EXPECT_EQ(p.x, 5.0);
+    snapped |= p.y == 5 && p.z == 9;
+  }
+  EXPECT_TRUE(snapped);
+  EXPECT_TRUE(line_vertices(std::vector<Vec3>{{0, 0, 0}, {1, 1, 0}, {2, 2, 0}}, {1, 0}, {1, 5}, 1e-9).empty());
+  EXPECT_TRUE(line_vertices(std::vector<Vec3>{{0, 0, 0}, {1, 1, 0}}, {1, 0}, {1, 5}, 1e-9).empty());
+}
+
+}  // namespace
+}  // namespace tnm
