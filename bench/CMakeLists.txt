@@ -4,3 +4,10 @@ add_executable(decimate_bench decimate_bench.cpp ${PROJECT_SOURCE_DIR}/tests/sup
 target_include_directories(decimate_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(decimate_bench PRIVATE tnm_decimate GDAL::GDAL tnm_compile_options)
 target_compile_definitions(decimate_bench PRIVATE TNM_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+# tnm_bench: the whole single-tile pipeline stage by stage with a CGAL-only baseline
+# (issue 8); run through bench/run.sh. CGAL is linked here only for the baseline.
+add_executable(tnm_bench tnm_bench.cpp ${PROJECT_SOURCE_DIR}/tests/support/synthetic.cpp)
+target_include_directories(tnm_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(tnm_bench PRIVATE tnm_pipeline CGAL::CGAL GDAL::GDAL tnm_compile_options)
+target_compile_definitions(tnm_bench PRIVATE TNM_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+                                             TNM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,647 @@
+// tnm_bench: the whole single-tile pipeline stage by stage (issue 8), with a CGAL-only
+// baseline on the same inputs in the same process. Prints one Markdown table and a
+// one-line summary. Driven by bench/run.sh.
+//
+//   tnm_bench [--quick] [--sizes 1,4,16] [--cgal-max-cells N] [--work DIR] [--tiled TEXT]
+//   tnm_bench --gen-tiled DIR CELLS      writes a synthetic DEM + networks + tiled config
+//
+// Synthetic inputs are a pure function of the seed: a fractal DEM (tests/support) at 10 m
+// in EPSG:32633, written as GeoTIFF and read back through io/, rivers that follow the
+// terrain downhill (steepest descent on the posts), one lake, roads crossing both.
+// Peak RSS per stage: VmHWM after resetting it ("5" > /proc/self/clear_refs).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CGAL/Constrained_Delaunay_triangulation_2.h>
+#include <CGAL/Constrained_triangulation_plus_2.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/Constrained_placement.h>
+#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/Count_stop_predicate.h>
+#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/LindstromTurk_cost.h>
+#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/LindstromTurk_placement.h>
+#include <CGAL/Surface_mesh_simplification/edge_collapse.h>
+#include <gdal_priv.h>
+#include <spdlog/spdlog.h>
+#include <spdlog/sinks/base_sink.h>
+#include <spdlog/sinks/stdout_sinks.h>
+
+#include "config/job_config.hpp"
+#include "config/load_config.hpp"
+#include "construct/build_finest_level.hpp"
+#include "core/error.hpp"
+#include "core/timer.hpp"
+#include "decimate/build_levels.hpp"
+#include "export/exporters.hpp"
+#include "io/crs.hpp"
+#include "io/readers.hpp"
+#include "model/checks.hpp"
+#include "pipeline/run_job.hpp"
+#include "store/tile_file.hpp"
+#include "support/synthetic.hpp"
+
+namespace fs = std::filesystem;
+using namespace tnm;
+
+namespace {
+
+// ---------------------------------------------------------------- memory
+void reset_peak() {
+  std::ofstream f("/proc/self/clear_refs");
+  f << "5";
+}
+double vmhwm_mb() {
+  std::ifstream f("/proc/self/status");
+  std::string line;
+  while (std::getline(f, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::atof(line.c_str() + 6) / 1024.0;
+  return 0;
+}
+
+// ---------------------------------------------------------------- construct sub-laps
+// build_finest_level logs "construct: <what> <s> s (<cpu> s cpu)" at debug level; a sink
+// collects them so hydro rules can be reported apart without touching construct/.
+class LapSink : public spdlog::sinks::base_sink<std::mutex> {
+ public:
+  std::vector<std::pair<std::string, double>> laps;
+
+ protected:
+  void sink_it_(const spdlog::details::log_msg& m) override {
+    const std::string s(m.payload.data(), m.payload.size());
+    if (m.level >= spdlog::level::warn) std::fprintf(stderr, "[%s] %s\n", m.level == spdlog::level::warn ? "warn" : "error", s.c_str());
+    if (s.rfind("construct: ", 0) != 0) return;
+    const auto p = s.find(" s (");
+    if (p == std::string::npos) return;
+    const auto q = s.rfind(' ', p - 1);
+    if (q == std::string::npos || q < 11) return;
+    laps.emplace_back(s.substr(11, q - 11), std::atof(s.c_str() + q + 1));
+  }
+  void flush_() override {}
+};
+std::shared_ptr<LapSink> g_laps;
+
+// ---------------------------------------------------------------- synthetic inputs
+struct Synthetic {
+  test::Grid grid;
+  std::vector<std::vector<Vec2>> rivers, roads;
+  std::vector<std::vector<Vec2>> lakes;  // open rings (GeoJSON closes them)
+};
+
+Synthetic make_synthetic(int side, std::uint32_t seed, bool flat_lake_only) {
+  Synthetic s;
+  const double sp = 10;
+  s.grid = test::fractal_grid(side, side, sp, seed, 300.0);
+  s.grid.x0 = 500000;
+  s.grid.y0 = 5000000;
+  const test::Grid& g = s.grid;
+  const double L = (side - 1) * sp;
+  auto P = [&](double fx, double fy) { return Vec2{g.x0 + fx * L, g.y0 + fy * L}; };
+  test::Rng rng(seed * 7919ull + 1);
+  auto ring = [&](Vec2 c, double r, int n) {
+    std::vector<Vec2> pts;
+    for (int i = 0; i < n; ++i) {
+      const double a = 2 * M_PI * i / n, rr = r * (1 + 0.08 * std::sin(5 * a + 1.3));
+      pts.push_back({c.x + rr * std::cos(a), c.y + rr * std::sin(a)});
+    }
+    return pts;
+  };
+  if (flat_lake_only) {  // one lake over ~half the domain: a flat 1M-cell case
+    s.lakes.push_back(ring(P(0.5, 0.5), 0.4 * L, 256));
+    return s;
+  }
+  // Roads: 3 west-east and 2 south-north wiggly lines, a vertex every 50 m.
+  auto road = [&](bool we, double f) {
+    std::vector<Vec2> pts;
+    const int n = std::max(8, static_cast<int>(L / 50));
+    for (int i = 0; i <= n; ++i) {
+      const double t = 0.001 + 0.998 * i / n, w = f + 0.02 * std::sin(t * 9 + f * 17);
+      pts.push_back(we ? P(t, w) : P(w, t));
+    }
+    return pts;
+  };
+  for (double f : {0.2, 0.45, 0.85}) s.roads.push_back(road(true, f));
+  for (double f : {0.3, 0.7}) s.roads.push_back(road(false, f));
+  // Lake between the roads (centre (0.5, 0.65), clear of every road's wiggle).
+  s.lakes.push_back(ring(P(0.5, 0.65), 0.07 * L, 64));
+  // Rivers: steepest descent over the posts from high starting posts; a river ends at
+  // a pit, at the border, or on a post of an earlier river (a junction).
+  std::vector<int> owner(static_cast<std::size_t>(side) * side, -1);
+  const int nrivers = std::max(4, side / 40);
+  for (int k = 0; k < nrivers; ++k) {
+    int bc = 0, br = 0;
+    double bz = -1e300;
+    for (int t = 0; t < 16; ++t) {
+      const int c = 2 + static_cast<int>(rng.uniform() * (side - 4)), r = 2 + static_cast<int>(rng.uniform() * (side - 4));
+      if (g.at(c, r) > bz && owner[static_cast<std::size_t>(r) * side + c] < 0) bz = g.at(c, r), bc = c, br = r;
+    }
+    std::vector<std::pair<int, int>> path{{bc, br}};
+    int c = bc, r = br;
+    bool joined = false;
+    while (true) {
+      int nc = c, nr = r;
+      double nz = g.at(c, r);
+      for (int dr = -1; dr <= 1; ++dr)
+        for (int dc = -1; dc <= 1; ++dc) {
+          const int cc = c + dc, rr = r + dr;
+          if ((dc || dr) && cc >= 0 && rr >= 0 && cc < side && rr < side && g.at(cc, rr) < nz) nz = g.at(cc, rr), nc = cc, nr = rr;
+        }
+      if (nc == c && nr == r) break;
+      // Diagonal steps must not cross an earlier river's diagonal through the same square.
+      if (nc != c && nr != r) {
+        const int o1 = owner[static_cast<std::size_t>(r) * side + nc], o2 = owner[static_cast<std::size_t>(nr) * side + c];
+        if (o1 >= 0 && o1 == o2) break;
+      }
+      c = nc, r = nr;
+      path.push_back({c, r});
+      if (owner[static_cast<std::size_t>(r) * side + c] >= 0) { joined = true; break; }
+      if (c == 0 || r == 0 || c == side - 1 || r == side - 1) break;
+    }
+    if (path.size() < 12) continue;
+    for (std::size_t i = 0; i + (joined ? 1 : 0) < path.size(); ++i)
+      owner[static_cast<std::size_t>(path[i].second) * side + path[i].first] = k;
+    std::vector<Vec2> line;
+    for (auto [pc, pr] : path) line.push_back({g.x0 + pc * sp, g.y0 + pr * sp});
+    s.rivers.push_back(std::move(line));
+  }
+  return s;
+}
+
+void write_geotiff(const test::Grid& g, const std::string& wkt, const fs::path& path) {
+  GDALAllRegister();
+  GDALDriver* drv = GetGDALDriverManager()->GetDriverByName("GTiff");
+  char** opts = nullptr;
+  opts = CSLSetNameValue(opts, "TILED", "YES");
+  GDALDataset* ds = drv->Create(path.c_str(), g.cols, g.rows, 1, GDT_Float32, opts);
+  CSLDestroy(opts);
+  if (!ds) throw RuntimeError("cannot create " + path.string());
+  double gt[6] = {g.x0 - g.spacing / 2, g.spacing, 0, g.y0 + (g.rows - 1) * g.spacing + g.spacing / 2, 0, -g.spacing};
+  ds->SetGeoTransform(gt);
+  ds->SetProjection(wkt.c_str());
+  std::vector<float> row(g.cols);
+  for (int r = 0; r < g.rows; ++r) {  // raster row 0 = north = grid row rows-1
+    for (int c = 0; c < g.cols; ++c) row[c] = static_cast<float>(g.at(c, g.rows - 1 - r));
+    if (ds->GetRasterBand(1)->RasterIO(GF_Write, 0, r, g.cols, 1, row.data(), g.cols, 1, GDT_Float32, 0, 0) != CE_None)
+      throw RuntimeError("cannot write " + path.string());
+  }
+  GDALClose(ds);
+}
+
+void write_geojson(const std::vector<std::vector<Vec2>>& lines, bool polygons, const fs::path& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  std::fprintf(f, "{\"type\":\"FeatureCollection\",\"crs\":{\"type\":\"name\",\"properties\":{\"name\":\"urn:ogc:def:crs:EPSG::32633\"}},\"features\":[\n");
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    std::fprintf(f, "%s{\"type\":\"Feature\",\"id\":%zu,\"properties\":{\"name\":\"f%zu\"},\"geometry\":{\"type\":\"%s\",\"coordinates\":%s",
+                 i ? ",\n" : "", i + 1, i + 1, polygons ? "Polygon" : "LineString", polygons ? "[[" : "[");
+    std::vector<Vec2> pts = lines[i];
+    if (polygons) pts.push_back(pts.front());
+    for (std::size_t j = 0; j < pts.size(); ++j) std::fprintf(f, "%s[%.3f,%.3f]", j ? "," : "", pts[j].x, pts[j].y);
+    std::fprintf(f, "%s}}", polygons ? "]]" : "]");
+  }
+  std::fprintf(f, "\n]}\n");
+  std::fclose(f);
+}
+
+// Writes the synthetic case's files and returns a config for it (levels 1, 5, 20 m).
+JobConfig write_synthetic(const Synthetic& s, const fs::path& dir, const std::string& name) {
+  fs::create_directories(dir);
+  const std::string wkt = resolve_crs("EPSG:32633", "crs");
+  write_geotiff(s.grid, wkt, dir / "dem.tif");
+  JobConfig cfg;
+  cfg.file = dir / "job.yaml";
+  cfg.job.name = name;
+  cfg.job.output = dir / "out";
+  cfg.crs = "EPSG:32633";
+  TerrainInput t;
+  t.path = dir / "dem.tif";
+  cfg.terrain.push_back(t);
+  auto net = [&](const std::string& n, NetworkClass cls, const std::vector<std::vector<Vec2>>& lines, bool poly) {
+    if (lines.empty()) return;
+    write_geojson(lines, poly, dir / (n + ".geojson"));
+    NetworkInput in;
+    in.name = n;
+    in.path = dir / (n + ".geojson");
+    in.cls = cls;
+    in.z = ZSource::sample;
+    cfg.networks.push_back(in);
+  };
+  net("rivers", NetworkClass::river, s.rivers, false);
+  net("lakes", NetworkClass::lake, s.lakes, true);
+  net("roads", NetworkClass::road, s.roads, false);
+  if (!s.rivers.empty() && !s.roads.empty()) cfg.rules.bridges.push_back({NetworkClass::road, NetworkClass::river});
+  cfg.levels.tolerances = {1, 5, 20};
+  return cfg;
+}
+
+// ---------------------------------------------------------------- CGAL baseline
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Vb = CGAL::Triangulation_vertex_base_2<K>;
+using Fb = CGAL::Constrained_triangulation_face_base_2<K>;
+using Tds = CGAL::Triangulation_data_structure_2<Vb, Fb>;
+using CDT = CGAL::Constrained_Delaunay_triangulation_2<K, Tds, CGAL::Exact_predicates_tag>;
+using CDTP = CGAL::Constrained_triangulation_plus_2<CDT>;
+using SM = CGAL::Surface_mesh<K::Point_3>;
+namespace SMS = CGAL::Surface_mesh_simplification;
+
+double cgal_construct(const std::vector<Vec3>& pts, const std::vector<NetworkData>& nets, std::size_t* faces) {
+  std::vector<K::Point_2> p2;
+  p2.reserve(pts.size());
+  for (const Vec3& p : pts) p2.emplace_back(p.x, p.y);
+  Timer t;
+  CDTP cdt;
+  cdt.insert(p2.begin(), p2.end());
+  for (const NetworkData& n : nets)
+    for (const Feature& f : n.layer.features)
+      for (const FeaturePart& part : f.parts) {
+        std::vector<K::Point_2> c;
+        for (const Vec3& q : part.points) c.emplace_back(q.x, q.y);
+        if (c.size() >= 2) cdt.insert_constraint(c.begin(), c.end(), part.closed);
+      }
+  const double s = t.seconds();
+  *faces = cdt.number_of_faces();
+  return s;
+}
+
+struct CgalLevel {
+  double seconds = 0;
+  std::size_t vertices = 0, triangles = 0;
+  VerticalError err;
+};
+
+std::size_t edge_count(const Mesh& m) {
+  std::size_t interior = 0, boundary = 0;
+  for (HalfEdgeId h = 0; h < m.num_half_edges(); ++h) (m.is_boundary(h) ? boundary : interior)++;
+  return boundary + interior / 2;
+}
+
+// Surface_mesh of the finest level; network edges (and the domain boundary, so the
+// surface keeps covering the samples) constrained; Lindstrom-Turk cost and placement,
+// constrained placement; collapsed step by step to each tnm level's edge count.
+std::vector<CgalLevel> cgal_simplify(const TNModel& model, const std::vector<Vec3>& samples) {
+  const Mesh& fine = model.finest().mesh;
+  SM sm;
+  const std::size_t nv = fine.vertex_bound();
+  std::vector<SM::Vertex_index> vi(nv);
+  for (std::size_t v = 0; v < nv; ++v) {
+    const Vec3& p = model.points[static_cast<VertexId>(v)];
+    vi[v] = sm.add_vertex(K::Point_3(p.x, p.y, p.z));
+  }
+  for (TriangleId t = 0; t < fine.num_triangles(); ++t)
+    sm.add_face(vi[fine.vertex(t, 0)], vi[fine.vertex(t, 1)], vi[fine.vertex(t, 2)]);
+  auto ecm = sm.add_property_map<SM::Edge_index, bool>("e:constrained", false).first;
+  for (HalfEdgeId h = 0; h < fine.num_half_edges(); ++h)
+    if (fine.is_constrained(h) || fine.is_boundary(h)) {
+      const auto he = sm.halfedge(vi[fine.origin(h)], vi[fine.dest(h)]);
+      if (he != SM::null_halfedge()) ecm[sm.edge(he)] = true;
+    }
+  std::vector<CgalLevel> out(model.levels.size() - 1);
+  for (std::size_t k = model.levels.size() - 1; k-- > 0;) {
+    const std::size_t target = edge_count(model.levels[k].mesh);
+    SMS::Count_stop_predicate<SM> stop(target);
+    SMS::Constrained_placement<SMS::LindstromTurk_placement<SM>, decltype(ecm)> placement(ecm);
+    Timer t;
+    SMS::edge_collapse(sm, stop, CGAL::parameters::edge_is_constrained_map(ecm).get_cost(SMS::LindstromTurk_cost<SM>()).get_placement(placement));
+    out[k].seconds = t.seconds();
+    // To a tnm Mesh for the same error measurement as tnm's levels.
+    PointStore ps;
+    std::vector<VertexId> id(sm.number_of_vertices() + sm.number_of_removed_vertices(), kNone);
+    for (auto v : sm.vertices()) {
+      const auto& p = sm.point(v);
+      id[v.idx()] = ps.add({p.x(), p.y(), p.z()}, kPointTerrain);
+    }
+    Mesh m;
+    for (auto f : sm.faces()) {
+      VertexId tri[3];
+      int i = 0;
+      for (auto v : CGAL::vertices_around_face(sm.halfedge(f), sm)) tri[i++] = id[v.idx()];
+      m.add_triangle(tri[0], tri[1], tri[2]);
+    }
+    out[k].vertices = sm.number_of_vertices();
+    out[k].triangles = sm.number_of_faces();
+    out[k].err = measure_vertical_error(m, ps, samples);
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------- one case
+struct Row {
+  std::string cs, stage;
+  double s = NAN, cells_s = NAN;
+  std::string vertices, triangles, err, rss, ratio_t, ratio_e, note;
+};
+std::vector<Row> g_rows;
+std::vector<std::string> g_summary;
+
+std::string fmtd(const char* f, double v) {
+  if (std::isnan(v)) return "";
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+struct CaseResult {
+  double cells = 0, total_s = 0, peak_mb = 0;
+  std::vector<std::size_t> triangles;  // coarse .. fine
+};
+
+CaseResult run_case(const std::string& name, const JobConfig& cfg, std::size_t cgal_max_cells, const fs::path& work,
+                    const std::vector<std::size_t>& reference_triangles = {}) {
+  CaseResult res;
+  auto add = [&](Row r) {
+    r.cs = name;
+    g_rows.push_back(std::move(r));
+  };
+  const std::string wkt = working_crs(cfg, nullptr);
+  const fs::path base = cfg.file.parent_path();
+  double total = 0, peak = 0;
+  auto stage_end = [&](const std::string& st, Timer& t, Row r = {}) {
+    r.stage = st;
+    r.s = t.seconds();
+    const double mb = vmhwm_mb();
+    r.rss = fmtd("%.0f", mb);
+    peak = std::max(peak, mb);
+    total += r.s;
+    add(r);
+    reset_peak();
+    t.reset();
+  };
+  fprintf(stderr, "== %s\n", name.c_str());
+  reset_peak();
+  Timer t;
+  TerrainSamples terrain = read_terrain(cfg.terrain[0], base, wkt, cfg.rules.on_bad_sample);
+  std::vector<NetworkData> nets;
+  for (const auto& n : cfg.networks)
+    nets.push_back({n, read_network(n, base, wkt, terrain.domain, cfg.rules.on_bad_feature, nullptr)});
+  const double cells = terrain.grid_cols > 0 ? double(terrain.grid_cols) * terrain.grid_rows : double(terrain.points.size());
+  res.cells = cells;
+  std::size_t net_vertices = 0;
+  for (const auto& n : nets)
+    for (const auto& f : n.layer.features)
+      for (const auto& p : f.parts) net_vertices += p.points.size();
+  stage_end("read", t, {.note = fmtd("%.0f samples", double(terrain.points.size())) + ", " + std::to_string(net_vertices) + " network vertices"});
+
+  g_laps->laps.clear();
+  spdlog::set_level(spdlog::level::debug);
+  TNModel model = build_finest_level(terrain, nets, cfg.rules, wkt);
+  spdlog::set_level(spdlog::level::warn);
+  terrain.points.clear();
+  terrain.points.shrink_to_fit();
+  terrain.post_index.clear();
+  terrain.post_index.shrink_to_fit();
+  const double construct_s = t.seconds();
+  double hydro = 0, cdt_s = 0;
+  for (auto& [what, s] : g_laps->laps) {
+    if (what == "cdt") cdt_s += s;
+    else if (what != "model") hydro += s;
+  }
+  const Mesh& fm = model.finest().mesh;
+  stage_end("construct", t,
+            {.vertices = std::to_string(fm.vertex_bound()), .triangles = std::to_string(fm.num_triangles()),
+             .note = fmtd("cdt %.2f s", cdt_s) + ", " + std::to_string(model.report.crossings) + " crossings, " +
+                     std::to_string(model.bridges.size()) + " bridges"});
+  total -= hydro;  // counted in the hydro row below instead
+  Row hr;
+  hr.cs = name;
+  hr.stage = "hydro rules";
+  hr.s = hydro;
+  hr.note = "part of construct: network heights, snap+lakes, topology+river profiles";
+  g_rows.back().s = construct_s - hydro;
+  g_rows.back().note += " (excl. hydro rules)";
+  g_rows.push_back(hr);
+  total += hydro;
+
+  const auto stats = build_levels(model, cfg.levels);
+  const double decimate_s = t.seconds();
+  const double decimate_mb = vmhwm_mb();
+  reset_peak();
+  t.reset();
+  peak = std::max(peak, decimate_mb);
+  total += decimate_s;
+  const std::vector<Vec3> samples(model.points.points().begin(), model.points.points().end());
+
+  // CGAL baseline: construction from the same samples and network polylines; edge
+  // collapse from the same finest mesh to each level's edge count.
+  const bool with_cgal = cells <= double(cgal_max_cells);
+  std::vector<CgalLevel> cg;
+  double cgal_construct_s = NAN;
+  std::size_t cgal_faces = 0;
+  // The finest level is gone after build_levels (levels are nested prefixes, but the
+  // finest mesh is levels.back()): still there.
+  if (with_cgal) {
+    fprintf(stderr, "   cgal simplify\n");
+    cg = cgal_simplify(model, samples);
+    TerrainSamples again = read_terrain(cfg.terrain[0], base, wkt, cfg.rules.on_bad_sample);
+    cgal_construct_s = cgal_construct(again.points, nets, &cgal_faces);
+  }
+  reset_peak();
+  // construct ratio on the construct row (tnm construct incl. hydro vs CGAL CDT only)
+  for (auto& r : g_rows)
+    if (r.cs == name && r.stage == "construct" && with_cgal)
+      r.ratio_t = fmtd("%.2f", construct_s / cgal_construct_s) + " (incl. hydro; CGAL CDT_plus " + fmtd("%.2f s", cgal_construct_s) + ", " + std::to_string(cgal_faces) + " tri)";
+
+  double tnm_dec_sum = 0, cgal_dec_sum = 0;
+  for (std::size_t k = model.levels.size() - 1; k-- > 0;) {
+    const Level& lv = model.levels[k];
+    const VerticalError e = measure_vertical_error(lv.mesh, model.points, samples);
+    Row r;
+    r.stage = "level eps " + fmtd("%g", lv.tolerance) + " m";
+    r.s = stats[k].seconds;
+    r.vertices = std::to_string(stats[k].vertices);
+    r.triangles = std::to_string(stats[k].triangles);
+    r.err = fmtd("%.3f", e.max) + (e.outside ? " (" + std::to_string(e.outside) + " outside)" : "");
+    res.triangles.insert(res.triangles.begin(), stats[k].triangles);
+    tnm_dec_sum += stats[k].seconds;
+    if (with_cgal) {
+      cgal_dec_sum += cg[k].seconds;
+      r.ratio_t = fmtd("%.3f", stats[k].seconds / cg[k].seconds);
+      r.ratio_e = fmtd("%.3f", cg[k].err.max > 0 ? e.max / cg[k].err.max : NAN) + " (CGAL " + std::to_string(cg[k].vertices) +
+                  " v, " + std::to_string(cg[k].triangles) + " t, max " + fmtd("%.3f", cg[k].err.max) + " m" +
+                  (cg[k].err.outside ? ", " + std::to_string(cg[k].err.outside) + " outside" : "") + ")";
+    }
+    if (!reference_triangles.empty()) {
+      const double ratio = double(stats[k].triangles) / double(reference_triangles[k]);
+      r.note = "vs greedy insertion " + std::to_string(reference_triangles[k]) + ": " + fmtd("%.3f", ratio) + (ratio <= 1.0 ? " (ok)" : " (MISSED <= 1.00)");
+    }
+    add(r);
+  }
+  {
+    Row r;
+    r.cs = name;
+    r.stage = "decimate (all levels)";
+    r.s = decimate_s;
+    r.rss = fmtd("%.0f", decimate_mb);
+    if (with_cgal) r.ratio_t = fmtd("%.3f", tnm_dec_sum / cgal_dec_sum) + " (CGAL " + fmtd("%.2f s", cgal_dec_sum) + ")";
+    g_rows.push_back(r);
+  }
+  if (!with_cgal) g_rows.back().note = "CGAL baseline skipped above " + std::to_string(cgal_max_cells) + " cells (time budget)";
+
+  t.reset();
+  const fs::path out = work / name;
+  fs::create_directories(out);
+  write_tile(out / "0_0.tnt", model);
+  stage_end("write tile", t, {.note = fmtd("%.1f MB", fs::file_size(out / "0_0.tnt") / 1e6)});
+  ExportOptions eo;
+  eo.level = 0;
+  export_ply(model, eo, out / "level0.ply");
+  stage_end("export ply L0", t);
+  export_gpkg(model, eo, out / "level0.gpkg");
+  stage_end("export gpkg L0", t);
+
+  Row tr;
+  tr.cs = name;
+  tr.stage = "**total**";
+  tr.s = total;
+  tr.cells_s = cells / total;
+  tr.rss = fmtd("%.0f", peak);
+  tr.note = fmtd("%.0f cells, ", cells) + fmtd("%.0f B/cell peak", peak * 1048576.0 / cells);
+  g_rows.push_back(tr);
+  for (auto& r : g_rows)
+    if (r.cs == name && std::isnan(r.cells_s) && r.s > 0 && r.stage.rfind("level", 0) != 0) r.cells_s = cells / r.s;
+  res.total_s = total;
+  res.peak_mb = peak;
+  fs::remove_all(out);
+  return res;
+}
+
+void print_table() {
+  std::printf("| case | stage | s | Mcells/s/core | vertices | triangles | max err (m) | peak RSS (MB) | tnm÷CGAL time | tnm÷CGAL max err | note |\n");
+  std::printf("|---|---|---:|---:|---:|---:|---:|---:|---|---|---|\n");
+  for (const Row& r : g_rows)
+    std::printf("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", r.cs.c_str(), r.stage.c_str(), fmtd("%.3f", r.s).c_str(),
+                fmtd("%.3f", r.cells_s / 1e6).c_str(), r.vertices.c_str(), r.triangles.c_str(), r.err.c_str(), r.rss.c_str(),
+                r.ratio_t.c_str(), r.ratio_e.c_str(), r.note.c_str());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  bool quick = false;
+  std::vector<int> sizes;  // millions of cells (0 = 0.25M)
+  std::size_t cgal_max = 4200000;
+  fs::path work = fs::temp_directory_path() / "tnm_bench";
+  std::string tiled = "n/a (tiled pipeline not run)";
+  std::optional<std::pair<fs::path, double>> gen_tiled;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--quick") quick = true;
+    else if (a == "--sizes" && i + 1 < argc) {
+      std::stringstream ss(argv[++i]);
+      std::string x;
+      while (std::getline(ss, x, ',')) sizes.push_back(std::atoi(x.c_str()));
+    } else if (a == "--cgal-max-cells" && i + 1 < argc) cgal_max = std::strtoull(argv[++i], nullptr, 10);
+    else if (a == "--work" && i + 1 < argc) work = argv[++i];
+    else if (a == "--tiled" && i + 1 < argc) tiled = argv[++i];
+    else if (a == "--gen-tiled" && i + 2 < argc) {
+      gen_tiled = {{argv[i + 1], std::atof(argv[i + 2])}};
+      i += 2;
+    } else {
+      std::fprintf(stderr, "usage: tnm_bench [--quick] [--sizes 1,4,16] [--cgal-max-cells N] [--work DIR] [--tiled TEXT] | --gen-tiled DIR CELLS\n");
+      return 2;
+    }
+  }
+  g_laps = std::make_shared<LapSink>();
+  spdlog::set_default_logger(std::make_shared<spdlog::logger>("tnm", g_laps));
+  spdlog::set_level(spdlog::level::warn);
+  GDALAllRegister();
+  try {
+    if (gen_tiled) {  // files + a YAML config with tiles for `tnm run` (run.sh times it)
+      const int side = static_cast<int>(std::lround(std::sqrt(gen_tiled->second)));
+      const fs::path dir = fs::absolute(gen_tiled->first);
+      JobConfig cfg = write_synthetic(make_synthetic(side, 4242, false), dir, "tiled");
+      std::ofstream y(dir / "job.yaml");
+      const double tile = (side - 1) * 10.0 / 3.0 + 1;  // 3 x 3 = 9 tiles
+      y << "job: {name: tiled, output: out, threads: 0}\ncrs: EPSG:32633\nterrain:\n  - path: dem.tif\nnetworks:\n";
+      for (const auto& n : cfg.networks)
+        y << "  - {name: " << n.name << ", path: " << n.path.filename().string() << ", class: "
+          << (n.cls == NetworkClass::river ? "river" : n.cls == NetworkClass::lake ? "lake" : "road") << ", z: sample}\n";
+      y << "tiling: {tile_size: " << tile << ", halo: 100}\nlevels:\n  tolerances: [1, 5, 20]\n";
+      if (!cfg.rules.bridges.empty()) y << "rules:\n  bridges: [[road, river]]\n";
+      y << "outputs:\n  - {format: ply, level: 0}\n";
+      std::printf("%s\n", (dir / "job.yaml").c_str());
+      return 0;
+    }
+    if (sizes.empty()) sizes = quick ? std::vector<int>{0} : std::vector<int>{1, 4, 16};
+    fs::create_directories(work);
+    std::map<std::string, CaseResult> R;
+    for (int m : sizes) {
+      const int side = m == 0 ? 500 : static_cast<int>(std::lround(std::sqrt(m * 1e6)));
+      const std::string name = m == 0 ? "fractal 0.25M" : "fractal " + std::to_string(m) + "M";
+      JobConfig cfg = write_synthetic(make_synthetic(side, 1000 + m, false), work / ("in" + std::to_string(m)), name);
+      R[name] = run_case(name, cfg, cgal_max, work);
+    }
+    {
+      const int m = quick ? 0 : 1;
+      const int side = m == 0 ? 500 : 1000;
+      const std::string name = m == 0 ? "flat lake 0.25M" : "flat lake 1M";
+      JobConfig cfg = write_synthetic(make_synthetic(side, 1000 + m, true), work / "lake", name);
+      R[name] = run_case(name, cfg, cgal_max, work);
+      const std::string ref = m == 0 ? "fractal 0.25M" : "fractal 1M";
+      if (R.count(ref)) {
+        const double speed = (R[name].cells / R[name].total_s) / (R[ref].cells / R[ref].total_s);
+        g_summary.push_back("flat lake speed " + fmtd("%.2f", speed) + "x of fractal (" + (speed >= 0.5 ? "met" : "MISSED") + " >= 0.5)");
+      }
+    }
+    const fs::path data = TNM_SHARED_DATA;
+    const fs::path src = TNM_SOURCE_DIR;
+    {  // jacksboro: no networks, certified 1, 5, 20 m
+      JobConfig cfg = load_config(src / "configs/ci-smoke.yaml");
+      cfg.tiling.tile_size = 0;
+      cfg.networks.clear();
+      cfg.levels.tolerances = {1, 5, 20};
+      const CaseResult r = run_case("jacksboro", cfg, cgal_max, work, {23845, 112427, 227342});
+      bool ok = r.triangles.size() == 3;
+      const std::size_t ref[3] = {23845, 112427, 227342};
+      double worst = 0;
+      for (std::size_t k = 0; ok && k < 3; ++k) worst = std::max(worst, double(r.triangles[k]) / ref[k]);
+      g_summary.push_back("jacksboro triangles / greedy worst " + fmtd("%.3f", worst) + (worst <= 1.0 ? " (met)" : " (MISSED <= 1.00)"));
+    }
+    {
+      JobConfig cfg = load_config(src / "configs/demo.yaml");
+      cfg.tiling.tile_size = 0;
+      run_case("rockies_north", cfg, cgal_max, work);
+    }
+    // Scaling: seconds per cell relative to the smallest synthetic size vs log n.
+    std::vector<std::pair<double, double>> sc;
+    for (auto& [n, r] : R)
+      if (n.rfind("fractal", 0) == 0) sc.push_back({r.cells, r.total_s / r.cells});
+    std::sort(sc.begin(), sc.end());
+    if (sc.size() >= 2) {
+      const double growth = sc.back().second / sc.front().second, logr = std::log(sc.back().first) / std::log(sc.front().first);
+      g_summary.push_back("time/cell growth " + fmtd("%.0f", sc.front().first) + ".." + fmtd("%.0f", sc.back().first) + " cells " +
+                          fmtd("%.2f", growth) + "x vs log n " + fmtd("%.2f", logr) + "x (" + (growth <= logr ? "met" : "MISSED") + ")");
+    }
+    double worst_bpc = 0;
+    for (auto& [n, r] : R) worst_bpc = std::max(worst_bpc, r.peak_mb * 1048576.0 / r.cells);
+    g_summary.push_back("peak " + fmtd("%.0f", worst_bpc) + " B/cell synthetic (" + (worst_bpc <= 150 ? "met" : "MISSED") + " <= 150)");
+    if (R.count("fractal 4M")) {
+      const auto& r = R["fractal 4M"];
+      const double t42 = r.total_s / r.cells * 4.2e6;
+      g_summary.push_back("4.2M-cell job est. " + fmtd("%.1f", t42) + " s 1 thread (" + (t42 <= 9 ? "met" : "MISSED") + " <= 9 s), " +
+                          fmtd("%.2f", r.cells / r.total_s / 1e6) + " M cells/s/core");
+    }
+    Row tr;
+    tr.cs = "tiled tnm run";
+    tr.stage = "threads 1 vs 2";
+    tr.note = tiled;
+    g_rows.push_back(tr);
+    g_summary.push_back("tiled: " + tiled);
+    print_table();
+    std::printf("\n**summary:** ");
+    for (std::size_t i = 0; i < g_summary.size(); ++i) std::printf("%s%s", i ? "; " : "", g_summary[i].c_str());
+    std::printf("\n");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "tnm_bench: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
