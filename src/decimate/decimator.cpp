@@ -23,10 +23,6 @@
 #include "core/error.hpp"
 #include "decimate/fast_predicates.hpp"
 
-#ifndef TNM_DECIMATE_EAGER
-#define TNM_DECIMATE_EAGER 0
-#endif
-
 namespace tnm {
 namespace {
 
@@ -38,6 +34,11 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // turn the loop quadratic. Locked vertices are never evaluated and are exempt, so a flat
 // region can still be fanned from its corners.
 constexpr std::uint32_t kMaxValence = 32;
+
+// Keys are error bands of eps / kBands, ties broken by vertex id: the greedy order is
+// kept to within eps / kBands (the triangle counts of the benchmark DEMs change by under
+// 0.5% between 8 bands and exact keys) and the queue sweeps in id order within a band.
+constexpr std::uint32_t kBands = 8;
 
 // Every triangle a collapse or flip creates must have 2 * area >= kMinShape * (longest
 // edge)^2 (about a 0.06 degree smallest angle). Exact orientation alone admits
@@ -53,10 +54,6 @@ bool well_shaped(const Vec3& a, const Vec3& b, const Vec3& c) {
   const double l2 = std::max({abx * abx + aby * aby, acx * acx + acy * acy, bcx * bcx + bcy * bcy});
   return twice_area >= kMinShape * l2;
 }
-
-// Whether the keys of u's former neighbours are recomputed right after u collapses
-// (eager: keys stay lower bounds, better order) or left stale until they reach the top.
-constexpr bool kEagerKeys = TNM_DECIMATE_EAGER;
 
 double dist2(const Vec3& a, const Vec3& b) {
   const double dx = b.x - a.x, dy = b.y - a.y;
@@ -92,7 +89,7 @@ Decimator::Decimator(const Mesh& finest, std::span<const Vec3> points,
   exact_.assign(n, 0);
   target_.assign(n, kNone);
   mark_.assign(n, 0);
-  queue_.reset(n);
+  heap_.reset(n);
 }
 
 // ---- star of a vertex -------------------------------------------------------------
@@ -206,24 +203,65 @@ bool Decimator::in_wedge(const Vec3& v, std::uint32_t k, const Vec3& p) const {
   return orient2d_filtered(v, f[k], p) >= 0 && orient2d_filtered(v, f[k + 1], p) <= 0;
 }
 
-// The wedge holding p, searched outwards from k0; kNone if none does (p outside).
+// The wedge holding p, searched outwards from k0; kNone if none does (p outside). Wedge
+// k holds p iff p is left of (or on) ray k and right of (or on) ray k+1; each ray's
+// side is computed once.
 std::uint32_t Decimator::locate(const Vec3& v, const Vec3& p, std::uint32_t k0) const {
   if (fan_n_ < 2) return kNone;
   const std::uint32_t nw = fan_n_ - 1;
   if (k0 >= nw) k0 = nw - 1;
+  const Vec3* f = rxyz2_.data() + fan_off_;
+  constexpr std::uint32_t kCache = 64;
+  if (fan_n_ > kCache) {
+    for (std::uint32_t k = 0; k < nw; ++k)
+      if (in_wedge(v, k, p)) return k;
+    return kNone;
+  }
+  std::int8_t side[kCache];
+  constexpr std::int8_t kUnknown = 2;
+  std::fill(side, side + fan_n_, kUnknown);
+  auto ray = [&](std::uint32_t k) {
+    if (side[k] == kUnknown) side[k] = static_cast<std::int8_t>(orient2d_filtered(v, f[k], p));
+    return side[k];
+  };
   for (std::uint32_t r = 0; r < nw; ++r) {
     bool any = false;
     if (k0 + r < nw) {
       any = true;
-      if (in_wedge(v, k0 + r, p)) return k0 + r;
+      if (ray(k0 + r) >= 0 && ray(k0 + r + 1) <= 0) return k0 + r;
     }
     if (r > 0 && r <= k0) {
       any = true;
-      if (in_wedge(v, k0 - r, p)) return k0 - r;
+      if (ray(k0 - r + 1) <= 0 && ray(k0 - r) >= 0) return k0 - r;
     }
     if (!any) break;
   }
   return kNone;
+}
+
+// The wedge holding p, scanning from wedge `from` towards wedge `to` (inclusive), one
+// ray orientation per step. A sample of star triangle (u, r_i, r_i+1) lies, seen from v,
+// between ray r_i (or r_i+1) and the direction of u, so the scan from the wedge that
+// replaces its triangle towards u's wedge finds it; the full search is only a fallback.
+std::uint32_t Decimator::locate_toward(const Vec3& v, const Vec3& p, std::uint32_t from, std::uint32_t to) const {
+  const Vec3* f = rxyz2_.data() + fan_off_;
+  if (from <= to) {
+    int lo = orient2d_filtered(v, f[from], p);
+    for (std::uint32_t k = from; k <= to; ++k) {
+      const int hi = orient2d_filtered(v, f[k + 1], p);
+      if (lo >= 0 && hi <= 0) return k;
+      lo = hi;
+    }
+  } else {
+    int hi = orient2d_filtered(v, f[from + 1], p);
+    for (std::uint32_t k = from;; --k) {
+      const int lo = orient2d_filtered(v, f[k], p);
+      if (lo >= 0 && hi <= 0) return k;
+      hi = lo;
+      if (k == to) break;
+    }
+  }
+  return locate(v, p, from);
 }
 
 double Decimator::error_in_wedge(const Vec3& v, std::uint32_t k, const Vec3& p) const {
@@ -375,31 +413,40 @@ double Decimator::exact_cost(VertexId u, std::uint32_t j, double limit, std::vec
   if (ku == kNone) return -1;
   double worst = err_at(ku, xyz_[u]);
   if (!(worst <= limit)) return -1;
-  out.push_back({u, ku});
-  const auto d = ring_n_;
+  out.push_back({u, ku, worst});
+  const std::uint32_t d = ring_n_;
   const std::uint32_t m = ring_boundary_ ? d - 1 : d;
-  for (std::uint32_t i = 0; i < m; ++i) {
-    const std::uint32_t k0 = start_wedge(i, j);
-    for (VertexId s = head_[rtri2_[i]]; s != kNone; s = snext_[s]) {
-      const Vec3& p = xyz_[s];
-      const std::uint32_t k = in_wedge(v, k0, p) ? k0 : locate(v, p, k0);
-      if (k == kNone) return -1;
-      const double e = err_at(k, p);
-      if (!(e <= limit)) return -1;
-      worst = std::max(worst, e);
-      out.push_back({s, k});
+  // Each list starts with its triangle's worst sample: try those first, so that a
+  // collapse that fails usually fails after a handful of samples.
+  for (int pass = 0; pass < 2; ++pass)
+    for (std::uint32_t i = 0; i < m; ++i) {
+      const VertexId h = head_[rtri2_[i]];
+      if (h == kNone) continue;
+      const std::uint32_t k0 = start_wedge(i, j);
+      for (VertexId s = pass == 0 ? h : snext_[h]; s != kNone; s = pass == 0 ? kNone : snext_[s]) {
+        const Vec3& p = xyz_[s];
+        const std::uint32_t k = locate_toward(v, p, k0, ku);
+        if (k == kNone) return -1;
+        const double e = err_at(k, p);
+        if (!(e <= limit)) return -1;
+        worst = std::max(worst, e);
+        out.push_back({s, k, e});
+      }
     }
-  }
   return worst;
 }
 
 // ---- the greedy loop ------------------------------------------------------------
 
+std::uint32_t Decimator::band(double err) const {
+  return std::min(kBands, static_cast<std::uint32_t>(err * band_scale_));
+}
+
 void Decimator::evaluate(VertexId u) {
   exact_[u] = 0;
   double e = 0, l = 0;
-  if (cheap_key(u, &e, &l)) queue_.set(u, e, l);
-  else queue_.remove(u);
+  if (cheap_key(u, &e, &l)) queue_set(u, e, l);
+  else queue_remove(u);
 }
 
 // u is at the top of the queue. Either collapses it (true), or re-queues it at its true
@@ -423,7 +470,7 @@ bool Decimator::pop_and_collapse(VertexId u) {
     }
   }
   if (!full_targets(u)) {
-    queue_.remove(u);
+    queue_remove(u);
     return false;
   }
   std::sort(targets_.begin(), targets_.end(), [&](const Target& a, const Target& b) {
@@ -436,11 +483,16 @@ bool Decimator::pop_and_collapse(VertexId u) {
   double be = 0, bl = 0;
   std::uint32_t bj = 0;
   for (const Target& t : targets_) {
-    if (found && (t.lb > be || (t.lb == be && t.len2 >= bl))) break;
+    // The queue orders by band, so a target can only win if it could land in a lower band.
+    if (found && (banded_ ? band(t.lb) >= band(be) : (t.lb > be || (t.lb == be && t.len2 >= bl)))) break;
     if (!link_ok(u, t.j)) continue;
     build_fan(t.j);
     if (!fan_ccw(xyz_[ring_[t.j]])) continue;
-    const double c = exact_cost(u, t.j, found ? be : eps_, assign_);
+    // Once a target is found, another one only matters if it reaches a lower band: its
+    // check stops at the first sample that rules that out (lists start with the worst).
+    double limit = eps_;
+    if (found) limit = banded_ ? std::nextafter(band(be) / band_scale_, 0.0) : be;
+    const double c = exact_cost(u, t.j, limit, assign_);
     if (c < 0) continue;
     if (!found || c < be || (c == be && t.len2 < bl)) {
       found = true;
@@ -451,11 +503,11 @@ bool Decimator::pop_and_collapse(VertexId u) {
     }
   }
   if (!found) {
-    queue_.remove(u);
+    queue_remove(u);
     return false;
   }
-  queue_.set(u, be, bl);
-  if (queue_.top() != u) {
+  queue_set(u, be, bl);
+  if (queue_top() != u) {
     exact_[u] = 1;
     target_[u] = ring_[bj];
     return false;
@@ -504,11 +556,24 @@ void Decimator::collapse(VertexId u, std::uint32_t j, const std::vector<Assign>&
     links_.remove(link_slot_);
   }
   for (std::uint32_t i = 0; i < m; ++i) head_[rtri2_[i]] = kNone;
-  for (const Assign& s : assign) {
-    const TriangleId t = rtri2_[fan_off_ + s.k];
-    snext_[s.s] = head_[t];
-    head_[t] = s.s;
+  // Rebuild the lists of the new fan, each with its worst sample pushed last (at the head).
+  worst_.assign(fan_n_ - 1, kNone);
+  for (std::uint32_t i = 0; i < assign.size(); ++i) {
+    std::uint32_t& w = worst_[assign[i].k];
+    if (w == kNone || assign[i].e > assign[w].e) w = i;
   }
+  for (std::uint32_t i = 0; i < assign.size(); ++i) {
+    if (worst_[assign[i].k] == i) continue;
+    const TriangleId t = rtri2_[fan_off_ + assign[i].k];
+    snext_[assign[i].s] = head_[t];
+    head_[t] = assign[i].s;
+  }
+  for (std::uint32_t k = 0; k + 1 < fan_n_; ++k)
+    if (worst_[k] != kNone) {
+      const TriangleId t = rtri2_[fan_off_ + k];
+      snext_[assign[worst_[k]].s] = head_[t];
+      head_[t] = assign[worst_[k]].s;
+    }
 
   // The two edges of a removed triangle that do not contain u-v become one edge; it
   // keeps the flags of both (a link edge u-w that becomes w-v stays constrained).
@@ -548,14 +613,14 @@ void Decimator::collapse(VertexId u, std::uint32_t j, const std::vector<Assign>&
   alive_[u] = 0;
   out_[u] = kNone;
   --live_;
-  queue_.remove(u);
+  queue_remove(u);
   // The stars of all former neighbours changed. Queued ones keep their (now stale)
   // keys and are re-derived when they reach the top; the others may have become
   // collapsible and get a fresh lower bound.
   ring_copy_.assign(ring_.begin(), ring_.begin() + ring_n_);
   for (const VertexId w : ring_copy_) {
     exact_[w] = 0;
-    if (kEagerKeys || !queue_.contains(w)) evaluate(w);
+    if (!queue_contains(w)) evaluate(w);
   }
 }
 
@@ -564,20 +629,26 @@ LevelOutcome Decimator::run_level(double eps, double delta, std::size_t target_v
   eps_ = eps;
   delta_ = delta;
   max_offset_ = 0;
+  banded_ = std::isfinite(eps);
+  band_scale_ = eps > 0 && banded_ ? kBands / eps : 0;
   const std::size_t n = xyz_.size();
-  queue_.reset(n);
+  if (banded_) buckets_.reset(n, kBands + 1);
+  else heap_.reset(n);
   std::fill(exact_.begin(), exact_.end(), 0);
   for (std::size_t v = 0; v < n; ++v) {
     double e = 0, l = 0;
-    if (alive_[v] && cheap_key(static_cast<VertexId>(v), &e, &l)) queue_.append(static_cast<VertexId>(v), e, l);
+    if (!alive_[v] || !cheap_key(static_cast<VertexId>(v), &e, &l)) continue;
+    if (banded_) buckets_.set(static_cast<VertexId>(v), band(e));
+    else heap_.append(static_cast<VertexId>(v), e, l);
   }
-  queue_.heapify();
+  if (!banded_) heap_.heapify();
   // No sweep is needed afterwards: a collapse u -> v changes the link condition only
   // of collapses out of u's former neighbours (re-evaluated) or into v (which gains
   // neighbours, so those only get harder).
-  while (!queue_.empty() && !(target_vertices != 0 && live_ <= target_vertices))
-    if (pop_and_collapse(queue_.top())) ++out.collapses;
-  queue_.reset(0);
+  while (!queue_empty() && !(target_vertices != 0 && live_ <= target_vertices))
+    if (pop_and_collapse(queue_top())) ++out.collapses;
+  buckets_.reset(0, 1);
+  heap_.reset(0);
   out.flips = restore_delaunay();
   out.max_error = max_sample_error();
   out.max_link_offset = max_offset_;
@@ -637,7 +708,7 @@ bool Decimator::try_flip(HalfEdgeId h) {
       const double e = left ? std::abs(X.z - (S.z + pa.a * (X.x - S.x) + pa.b * (X.y - S.y)))
                             : std::abs(X.z - (R.z + pb.a * (X.x - R.x) + pb.b * (X.y - R.y)));
       if (!(e <= eps_)) return false;
-      flip_side_.push_back({x, left ? 0 : 1});
+      flip_side_.push_back({x, left ? 0u : 1u, e});
     }
   const HalfEdgeId ta2 = twn_[a2], tb2 = twn_[b2];
   const std::uint8_t fa2 = flg_[a2], fb2 = flg_[b2], fh = flg_[h], fg = flg_[g];
@@ -659,11 +730,20 @@ bool Decimator::try_flip(HalfEdgeId h) {
   if (out_[s] == b2) out_[s] = h;
   if (out_[r] == a2) out_[r] = g;
   head_[ta] = head_[tb] = kNone;
-  for (const auto& [x, side] : flip_side_) {
-    const TriangleId t = side == 0 ? ta : tb;
-    snext_[x] = head_[t];
-    head_[t] = x;
+  std::uint32_t worst[2] = {kNone, kNone};
+  for (std::uint32_t i = 0; i < flip_side_.size(); ++i) {
+    std::uint32_t& w = worst[flip_side_[i].k];
+    if (w == kNone || flip_side_[i].e > flip_side_[w].e) w = i;
   }
+  auto push = [&](const Assign& x) {
+    const TriangleId t = x.k == 0 ? ta : tb;
+    snext_[x.s] = head_[t];
+    head_[t] = x.s;
+  };
+  for (std::uint32_t i = 0; i < flip_side_.size(); ++i)
+    if (worst[flip_side_[i].k] != i) push(flip_side_[i]);
+  for (const std::uint32_t w : worst)  // the worst sample of each side goes to the head
+    if (w != kNone) push(flip_side_[w]);
   for (const HalfEdgeId e : {a1, h, b1, g}) {
     const HalfEdgeId t = twn_[e];
     if (t == kNone || flip_queued_[e] || flip_queued_[t] || ((flg_[e] | flg_[t]) & kEdgeConstrained)) continue;

@@ -5,11 +5,13 @@
 // (every vertex of the finest level) as intrusive lists per triangle, the link chains
 // (LinkTracker) and the candidate queue (CollapseQueue). Single-threaded, no
 // allocation per collapse: all per-collapse work runs on reused scratch buffers.
+#include <cmath>
 #include <cstdint>
 #include <span>
 #include <vector>
 
 #include "core/geometry.hpp"
+#include "decimate/bucket_queue.hpp"
 #include "decimate/collapse_queue.hpp"
 #include "decimate/link_tracker.hpp"
 #include "model/level.hpp"
@@ -51,6 +53,7 @@ class Decimator {
   struct Assign {
     VertexId s;       // sample
     std::uint32_t k;  // wedge of the new fan holding it
+    double e;         // its error there
   };
   struct Plane {
     double a, b;  // z = z_v + a (x - x_v) + b (y - y_v)
@@ -69,6 +72,7 @@ class Decimator {
   bool fan_ccw(const Vec3& v) const;
   std::uint32_t locate(const Vec3& v, const Vec3& p, std::uint32_t k0) const;
   bool in_wedge(const Vec3& v, std::uint32_t k, const Vec3& p) const;
+  std::uint32_t locate_toward(const Vec3& v, const Vec3& p, std::uint32_t from, std::uint32_t to) const;
   double error_in_wedge(const Vec3& v, std::uint32_t k, const Vec3& p) const;
   double lower_bound(VertexId u, std::uint32_t j);
   std::uint32_t start_wedge(std::uint32_t i, std::uint32_t j) const;
@@ -95,10 +99,24 @@ class Decimator {
   std::vector<VertexId> head_;   // per triangle
   std::vector<VertexId> snext_;  // per vertex
   LinkTracker links_;
-  CollapseQueue queue_;
+  // The candidate queue: error bands of eps / kBands in a BucketQueue when eps is
+  // finite, exact keys in a binary heap otherwise (target_percent levels).
+  bool banded_ = false;
+  BucketQueue buckets_;
+  CollapseQueue heap_;
+  void queue_set(VertexId v, double err, double len2) {
+    if (banded_) buckets_.set(v, band(err));
+    else heap_.set(v, err, len2);
+  }
+  void queue_remove(VertexId v) { banded_ ? buckets_.remove(v) : heap_.remove(v); }
+  bool queue_contains(VertexId v) const { return banded_ ? buckets_.contains(v) : heap_.contains(v); }
+  bool queue_empty() const { return banded_ ? buckets_.empty() : heap_.empty(); }
+  VertexId queue_top() { return banded_ ? buckets_.top() : heap_.top(); }
   std::vector<std::uint8_t> exact_;   // per vertex: queue key is the exact cost of target_
   std::vector<VertexId> target_;      // per vertex
   double eps_ = 0, delta_ = 0, max_offset_ = 0;
+  double band_scale_ = 0;  // band of an error: floor(err * band_scale_)
+  std::uint32_t band(double err) const;
 
   // Scratch of the vertex under evaluation.
   std::vector<VertexId> ring_;        // neighbours, counter-clockwise
@@ -123,7 +141,8 @@ class Decimator {
   std::vector<VertexId> ring_copy_;
   std::vector<HalfEdgeId> flip_stack_;
   std::vector<std::uint8_t> flip_queued_;
-  std::vector<std::pair<VertexId, std::uint8_t>> flip_side_;
+  std::vector<Assign> flip_side_;
+  std::vector<std::uint32_t> worst_;  // per wedge: index into an assignment of its worst sample
 };
 
 }  // namespace tnm
