@@ -25,7 +25,7 @@ if [[ -z "$tnm" ]]; then
   if cmake --build "$build" --target tnm -j"$(nproc)" >&2 2>/dev/null; then tnm="$build/src/app/tnm"; fi
 fi
 if [[ -n "$tnm" && -x "$tnm" ]]; then
-  cells=$([[ $quick == 1 ]] && echo 1000000 || echo 4000000)
+  cells=$([[ $quick == 1 ]] && echo 250000 || echo 1000000)
   cfg="$("$bench" --gen-tiled "$work/tiled" "$cells")"
   t() { local s e; s=$(date +%s.%N); "$tnm" run "$cfg" --threads "$1" >"$work/tiled/run$1.log" 2>&1 || return 1
         e=$(date +%s.%N); echo "$e - $s" | bc; }

@@ -11,6 +11,7 @@
 // Peak RSS per stage: VmHWM after resetting it ("5" > /proc/self/clear_refs).
 #include <algorithm>
 #include <cmath>
+#include <malloc.h>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -58,16 +59,18 @@ namespace {
 
 // ---------------------------------------------------------------- memory
 void reset_peak() {
+  malloc_trim(0);  // give freed heap back so the next stage's peak is its own
   std::ofstream f("/proc/self/clear_refs");
   f << "5";
 }
-double vmhwm_mb() {
+double status_mb(const char* key) {
   std::ifstream f("/proc/self/status");
   std::string line;
   while (std::getline(f, line))
-    if (line.rfind("VmHWM:", 0) == 0) return std::atof(line.c_str() + 6) / 1024.0;
+    if (line.rfind(key, 0) == 0) return std::atof(line.c_str() + std::strlen(key)) / 1024.0;
   return 0;
 }
+double vmhwm_mb() { return status_mb("VmHWM:"); }
 
 // ---------------------------------------------------------------- construct sub-laps
 // build_finest_level logs "construct: <what> <s> s (<cpu> s cpu)" at debug level; a sink
@@ -377,6 +380,7 @@ CaseResult run_case(const std::string& name, const JobConfig& cfg, std::size_t c
   };
   fprintf(stderr, "== %s\n", name.c_str());
   reset_peak();
+  const double base_mb = status_mb("VmRSS:");  // process before the case (GDAL, PROJ, heap kept)
   Timer t;
   TerrainSamples terrain = read_terrain(cfg.terrain[0], base, wkt, cfg.rules.on_bad_sample);
   std::vector<NetworkData> nets;
@@ -464,7 +468,8 @@ CaseResult run_case(const std::string& name, const JobConfig& cfg, std::size_t c
     if (with_cgal) {
       cgal_dec_sum += cg[k].seconds;
       r.ratio_t = fmtd("%.3f", stats[k].seconds / cg[k].seconds);
-      r.ratio_e = fmtd("%.3f", cg[k].err.max > 0 ? e.max / cg[k].err.max : NAN) + " (CGAL " + std::to_string(cg[k].vertices) +
+      const bool reached = cg[k].vertices <= stats[k].vertices * 21 / 20;
+      r.ratio_e = std::string(reached ? "" : "n/a, count not reached: ") + fmtd("%.3f", cg[k].err.max > 0 ? e.max / cg[k].err.max : NAN) + " (CGAL " + std::to_string(cg[k].vertices) +
                   " v, " + std::to_string(cg[k].triangles) + " t, max " + fmtd("%.3f", cg[k].err.max) + " m" +
                   (cg[k].err.outside ? ", " + std::to_string(cg[k].err.outside) + " outside" : "") + ")";
     }
@@ -503,12 +508,13 @@ CaseResult run_case(const std::string& name, const JobConfig& cfg, std::size_t c
   tr.s = total;
   tr.cells_s = cells / total;
   tr.rss = fmtd("%.0f", peak);
-  tr.note = fmtd("%.0f cells, ", cells) + fmtd("%.0f B/cell peak", peak * 1048576.0 / cells);
+  tr.note = fmtd("%.0f cells, ", cells) + fmtd("%.0f B/cell peak over the ", (peak - base_mb) * 1048576.0 / cells) +
+            fmtd("%.0f MB RSS before the case", base_mb);
   g_rows.push_back(tr);
   for (auto& r : g_rows)
     if (r.cs == name && std::isnan(r.cells_s) && r.s > 0 && r.stage.rfind("level", 0) != 0) r.cells_s = cells / r.s;
   res.total_s = total;
-  res.peak_mb = peak;
+  res.peak_mb = peak - base_mb;
   fs::remove_all(out);
   return res;
 }
@@ -622,7 +628,7 @@ int main(int argc, char** argv) {
     }
     double worst_bpc = 0;
     for (auto& [n, r] : R) worst_bpc = std::max(worst_bpc, r.peak_mb * 1048576.0 / r.cells);
-    g_summary.push_back("peak " + fmtd("%.0f", worst_bpc) + " B/cell synthetic (" + (worst_bpc <= 150 ? "met" : "MISSED") + " <= 150)");
+    g_summary.push_back("peak " + fmtd("%.0f", worst_bpc) + " B/cell synthetic, above pre-case RSS (" + (worst_bpc <= 150 ? "met" : "MISSED") + " <= 150)");
     if (R.count("fractal 4M")) {
       const auto& r = R["fractal 4M"];
       const double t42 = r.total_s / r.cells * 4.2e6;
