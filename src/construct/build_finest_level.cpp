@@ -58,7 +58,8 @@ WorkPoints initial_points(const TerrainSamples& terrain, const NetworkParts& net
   w.xyz.insert(w.xyz.end(), terrain.points.begin(), terrain.points.end());
   w.xyz.insert(w.xyz.end(), net.xyz.begin(), net.xyz.end());
   w.flags.assign(T, kPointTerrain);
-  if (!terrain.point_flags.empty())
+  w.caller_fixed = !terrain.point_flags.empty();
+  if (w.caller_fixed)
     for (std::size_t i = 0; i < T; ++i)
       if (terrain.point_flags[i] != 0) w.flags[i] = terrain.point_flags[i];
   w.flags.resize(T + net.size(), 0);

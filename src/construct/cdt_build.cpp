@@ -473,6 +473,9 @@ std::optional<CdtResult> build_cdt_raster(WorkPoints& points, const NetworkParts
         out.triangles.push_back({q[0], q[2], q[3]});
       }
     }
+    // Every kept sample is a vertex: of a complex face or of a plain cell.
+    for (std::uint32_t i = 0; i < T; ++i)
+      if (points.flags[i] != 0 && !used[i] && !seen[i]) return std::nullopt;
   }
   // Check: every CGAL vertex in some complex face, and F = 2V - h - 2 for the whole.
   std::size_t hull = 0;

@@ -44,7 +44,9 @@ struct CdtResult {
 // With a raster (grid_cols > 0) the plain grid cells, away from every network and
 // with all four posts kept, are split along their Delaunay diagonal directly and only
 // the rest goes through CGAL, with the plain cells' borders as constraints; the result
-// is checked and the full route runs if the check fails (see cdt_build.cpp).
+// is checked and the full route runs if the check fails (see cdt_build.cpp). Samples
+// that are no post (a tile's border points appended after its posts) go to CGAL and
+// make every cell they touch complex; cells with a kNone post are complex too.
 // Throws InputError when the points do not span a triangle.
 CdtResult build_cdt(WorkPoints& points, const NetworkParts& net, const TerrainSamples* raster = nullptr);
 

@@ -45,7 +45,7 @@ void fix_river_profiles(const Topology& topo, const NetworkParts& net, const Cdt
   std::vector<VertexId> bridge_vertices;
   for (const Bridge& b : topo.bridges) bridge_vertices.push_back(b.vertex);
   std::sort(bridge_vertices.begin(), bridge_vertices.end());
-  constexpr std::uint8_t kPinned = kPointLake | kPointBorder | kPointCorner | kPointLocked;
+  const std::uint8_t kPinned = points.caller_fixed ? kPointLake | kFixedPointFlags : kPointLake;
   auto pinned = [&](std::uint32_t v) {
     return (points.flags[v] & kPinned) != 0 || std::binary_search(bridge_vertices.begin(), bridge_vertices.end(), v);
   };

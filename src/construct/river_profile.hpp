@@ -28,8 +28,8 @@ namespace tnm {
 // towards its lower end. Counts uphill steps into report->river_violations (unless
 // monotone is off); with fix changes points z and fills river_fixed, river_max_change
 // and one warning per link fixed.
-// Pinned: lake vertices, bridge vertices and fixed points (kPointBorder, kPointCorner,
-// kPointLocked: a tile's border heights are shared with its neighbour and never change).
+// Pinned: lake vertices, bridge vertices and caller-fixed points (work_points.hpp: a
+// tile's border heights are shared with its neighbour and never change).
 void fix_river_profiles(const Topology& topo, const NetworkParts& net, const CdtResult& cdt,
                         const RulesSection& rules, WorkPoints& points, ConstructionReport* report);
 

@@ -3,6 +3,7 @@
 // network heights resolved once over whole features before tiling, lake levels for
 // the border pre-pass, and the finest vertices of a border line.
 #include <functional>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -24,7 +25,14 @@ using HeightSampler = std::function<std::vector<double>(std::span<const Vec2>)>;
 // vertices, non-lake vertices inside a lake set to its level (rivers always, others
 // where sampled), river profiles made non-increasing downstream per rules (same
 // algorithm and report as build_finest_level, junctions found by exact coordinates).
-// Afterwards no z is NaN. Counts and warnings go to report.
+// Afterwards no z is NaN. Counts and warnings go to report (may be null).
+// Details: the sampler is called at most once, with the NaN vertices of non-lake parts
+// and every vertex of lakes without any z, in network, fid, part, vertex order. River
+// links are the river parts split where a vertex (exact coordinates) appears on two or
+// more parts of any network; a vertex shared with a lake takes the lake level and is
+// pinned, like lake-interior river vertices. Bridges are not known here (no crossings
+// are computed), so nothing else is pinned. Throws RuntimeError if the sampler leaves
+// a NaN.
 void prepare_network_heights(std::vector<NetworkData>& networks, const HeightSampler& sampler,
                              const RulesSection& rules, ConstructionReport* report);
 
@@ -47,7 +55,10 @@ class LakeLevels {
 // snap_eps of the segment's line and between its ends (moved exactly onto it) and every crossing of a
 // triangulation edge with the segment (z interpolated along the edge), sorted from a
 // to b, duplicates removed. Points on a vertical segment get x == a.x exactly, on a
-// horizontal one y == a.y exactly. Fewer than 3 samples: empty.
+// horizontal one y == a.y exactly. Fewer than 3 non-collinear samples: empty.
+// Deterministic in the sample set (not its order); of exact duplicate samples the
+// first in (x, y, index) order is used; of results at one position the sample wins
+// over an edge crossing. Throws RuntimeError if a-b is not axis-aligned.
 std::vector<Vec3> line_vertices(std::span<const Vec3> samples, Vec2 a, Vec2 b, double snap_eps);
 
 }  // namespace tnm

@@ -149,7 +149,7 @@ Topology build_topology(const NetworkParts& net, const CdtResult& cdt, const std
         nv.open_end = true;
         // A piece end on a tile's fixed border point is a border node too.
         nv.clipped |= (app[k].pos == 0 && part.clipped_start) || (app[k].pos + 1 == m && part.clipped_end) ||
-                      (points.flags[app[k].vertex] & (kPointBorder | kPointCorner)) != 0;
+                      (points.caller_fixed && (points.flags[app[k].vertex] & (kPointBorder | kPointCorner)) != 0);
       }
     }
     g.count = static_cast<std::uint32_t>(nets.size()) - g.first;
@@ -177,7 +177,9 @@ Topology build_topology(const NetworkParts& net, const CdtResult& cdt, const std
                                  class_rank(networks[nets[best].network].input.cls))
           best = a;
       }
-    points.xyz[g.vertex].z = nets[best].z;
+    // A fixed point (a tile's border or corner point, a locked point) keeps its own z:
+    // its neighbour tile has the same point with that z, but maybe not this network.
+    if (!points.caller_fixed || !(points.flags[g.vertex] & kFixedPointFlags)) points.xyz[g.vertex].z = nets[best].z;
     std::uint8_t fl = kPointNetwork;
     if (nets[best].lake) fl |= kPointLake;
     if (g.is_node) fl |= kPointNode;

@@ -31,12 +31,14 @@ struct Topology {
 // the lower network's z is the vertex z and the upper network's node keeps its own z.
 // A vertex is a node if it ends an open part or appears twice or more on the parts
 // (of any network). Node kind per network: part end not shared -> end (border where
-// clipped, or on a fixed border/corner point); shared only within the network -> junction; shared with another network
+// clipped, or on a caller-fixed border/corner point); shared only within the network -> junction; shared with another network
 // -> crossing, or bridge when (this class, other class) or the reverse is in
 // rules.bridges (same class both ways: the earlier network is the upper one). Chains
 // are split at nodes into links; a ring without a node is one closed link with an end
 // node at its first vertex. Node and link ids follow (network, fid, part, position).
-// points: z and flags (kPointNetwork, kPointNode, kPointLake) of chain vertices set.
+// points: z and flags (kPointNetwork, kPointNode, kPointLake) of chain vertices set;
+// caller-fixed points (work_points.hpp) keep their z, so a tile border stays
+// watertight even where only one tile's network touches it.
 Topology build_topology(const NetworkParts& net, const CdtResult& cdt, const std::vector<NetworkData>& networks,
                         const RulesSection& rules, WorkPoints& points);
 

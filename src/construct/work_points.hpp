@@ -21,6 +21,11 @@ struct WorkPoints {
   std::vector<std::uint8_t> flags;  // PointFlag bits; 0 = not a triangulation vertex
   std::uint32_t first_network = 0;  // T
   std::uint32_t first_steiner = 0;  // T + N
+  // The caller fixed points (TerrainSamples::point_flags given): points with
+  // kFixedPointFlags also keep their z under networks, pin river profiles, and network
+  // part ends on kPointBorder / kPointCorner points are border nodes. Without it the
+  // only such points are the raster's corners, which are merely never dropped.
+  bool caller_fixed = false;
 };
 
 }  // namespace tnm

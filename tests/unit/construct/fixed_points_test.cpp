@@ -84,7 +84,9 @@ TileScene tile_scene(bool border_at_posts, bool drop_column0) {
   for (int k = 0; k < 20; ++k)
     ring.push_back({130 + 25 * std::cos(k * M_PI / 10), 130 + 22 * std::sin(k * M_PI / 10), kNaN});
   s.networks = {make_network("rivers", NetworkClass::river, {{{50, 50, kNaN}, {250, 50, kNaN}}}, false, ZSource::sample),
-                make_network("roads", NetworkClass::road, {{{150, 200, kNaN}, s.road_end}}, false, ZSource::sample),
+                make_network("roads", NetworkClass::road,
+                             {{{150, 200, kNaN}, s.road_end}, {{hi, lo + 7 * 15, 500.0}, {hi, lo + 7 * 23, 500.0}}},
+                             false, ZSource::sample),
                 make_network("lakes", NetworkClass::lake, {ring}, true, ZSource::sample)};
   Box2 box;
   for (const Vec3& p : t.points) box.expand(p.x, p.y);
@@ -107,6 +109,8 @@ void check_fixed(const TileScene& s, const TNModel& m) {
     const std::uint32_t v = test::find_point(m, f.p.xy());
     ASSERT_NE(v, kNone) << "fixed point (" << f.p.x << ", " << f.p.y << ") lost";
     EXPECT_EQ(m.points.flags(v) & f.flags, f.flags) << "at (" << f.p.x << ", " << f.p.y << ")";
+    // Own z kept, also under the road along the east border (z 500 there).
+    if (f.p.xy() != s.in_lake) EXPECT_EQ(m.points[v].z, f.p.z) << "at (" << f.p.x << ", " << f.p.y << ")";
   }
   // Inside the lake (drop_interior): kept, at the lake level.
   const std::uint32_t lake_vertex = m.networks[2].nodes.at(0).vertex;
@@ -124,6 +128,10 @@ void check_fixed(const TileScene& s, const TNModel& m) {
   for (const Node& n : m.networks[1].nodes) border_node |= n.vertex == end && n.kind == NodeKind::border;
   EXPECT_TRUE(border_node);
   EXPECT_EQ(m.points[end].z, s.road_end.z);
+  // The road along the border: ends are border nodes, its chain runs on border points.
+  std::size_t border_nodes = 0;
+  for (const Node& n : m.networks[1].nodes) border_nodes += n.kind == NodeKind::border;
+  EXPECT_EQ(border_nodes, 3u);
 }
 
 // (x, y, z, flags) of every point, sorted.
