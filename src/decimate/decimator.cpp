@@ -73,8 +73,8 @@ Decimator::Decimator(const Mesh& finest, std::span<const Vec3> points,
   twn_.assign(finest.twins().begin(), finest.twins().end());
   flg_.assign(finest.all_flags().begin(), finest.all_flags().end());
   dead_.assign(finest.num_triangles(), 0);
-  head_.assign(finest.num_triangles(), kNone);
-  snext_.assign(n, kNone);
+  sbeg_.assign(finest.num_triangles(), 0);
+  scnt_.assign(finest.num_triangles(), 0);
   out_ = finest.outgoing_half_edges();
   out_.resize(n, kNone);
   alive_.assign(n, 0);
@@ -220,8 +220,10 @@ std::uint32_t Decimator::locate(const Vec3& v, const Vec3& p, std::uint32_t k0) 
   std::int8_t side[kCache];
   constexpr std::int8_t kUnknown = 2;
   std::fill(side, side + fan_n_, kUnknown);
+  const double qx = p.x - v.x, qy = p.y - v.y;
   auto ray = [&](std::uint32_t k) {
-    if (side[k] == kUnknown) side[k] = static_cast<std::int8_t>(orient2d_filtered(v, f[k], p));
+    if (side[k] == kUnknown)
+      side[k] = static_cast<std::int8_t>(orient2d_from(f[k].x - v.x, f[k].y - v.y, qx, qy, v, f[k], p));
     return side[k];
   };
   for (std::uint32_t r = 0; r < nw; ++r) {
@@ -237,31 +239,6 @@ std::uint32_t Decimator::locate(const Vec3& v, const Vec3& p, std::uint32_t k0) 
     if (!any) break;
   }
   return kNone;
-}
-
-// The wedge holding p, scanning from wedge `from` towards wedge `to` (inclusive), one
-// ray orientation per step. A sample of star triangle (u, r_i, r_i+1) lies, seen from v,
-// between ray r_i (or r_i+1) and the direction of u, so the scan from the wedge that
-// replaces its triangle towards u's wedge finds it; the full search is only a fallback.
-std::uint32_t Decimator::locate_toward(const Vec3& v, const Vec3& p, std::uint32_t from, std::uint32_t to) const {
-  const Vec3* f = rxyz2_.data() + fan_off_;
-  if (from <= to) {
-    int lo = orient2d_filtered(v, f[from], p);
-    for (std::uint32_t k = from; k <= to; ++k) {
-      const int hi = orient2d_filtered(v, f[k + 1], p);
-      if (lo >= 0 && hi <= 0) return k;
-      lo = hi;
-    }
-  } else {
-    int hi = orient2d_filtered(v, f[from + 1], p);
-    for (std::uint32_t k = from;; --k) {
-      const int lo = orient2d_filtered(v, f[k], p);
-      if (lo >= 0 && hi <= 0) return k;
-      hi = lo;
-      if (k == to) break;
-    }
-  }
-  return locate(v, p, from);
 }
 
 double Decimator::error_in_wedge(const Vec3& v, std::uint32_t k, const Vec3& p) const {
@@ -291,12 +268,32 @@ std::uint32_t Decimator::start_wedge(std::uint32_t i, std::uint32_t j) const {
 
 // Error at u alone against the new fan of ring_[j] (ignoring legality); -1 if u is in
 // no wedge (the fan folds over). The ray from v through u crosses the middle of the
-// fan, so the search starts there.
+// fan, so the search starts there and alternates outwards.
 double Decimator::lower_bound(VertexId u, std::uint32_t j) {
   build_fan(j);
+  if (fan_n_ < 2) return -1;
   const Vec3& v = xyz_[ring_[j]];
   const Vec3& p = xyz_[u];
-  const std::uint32_t k = locate(v, p, (fan_n_ - 1) / 2);
+  const Vec3* f = rxyz2_.data() + fan_off_;
+  const double qx = p.x - v.x, qy = p.y - v.y;
+  auto side = [&](std::uint32_t k) { return orient2d_from(f[k].x - v.x, f[k].y - v.y, qx, qy, v, f[k], p); };
+  const std::uint32_t nw = fan_n_ - 1, mid = (nw - 1) / 2;
+  std::uint32_t k = kNone;
+  // Wedges mid, mid+1, mid-1, mid+2, ...: the up-scan keeps its lower ray's side, the
+  // down-scan its upper ray's side, so each step costs one orientation.
+  int up_lo = side(mid), down_hi = up_lo;
+  for (std::uint32_t r = 0; k == kNone && (mid + r < nw || r <= mid); ++r) {
+    if (mid + r < nw) {
+      const int hi = side(mid + r + 1);
+      if (up_lo >= 0 && hi <= 0) k = mid + r;
+      up_lo = hi;
+    }
+    if (k == kNone && r > 0 && r <= mid) {
+      const int lo = side(mid - r);
+      if (lo >= 0 && down_hi <= 0) k = mid - r;
+      down_hi = lo;
+    }
+  }
   if (k == kNone) return -1;
   const double e = error_in_wedge(v, k, p);
   return e <= eps_ ? e : -1;
@@ -397,40 +394,73 @@ double Decimator::exact_cost(VertexId u, std::uint32_t j, double limit, std::vec
   const std::uint32_t nw = fan_n_ - 1;
   const Vec3 v = xyz_[ring_[j]];
   const Vec3* f = rxyz2_.data() + fan_off_;
-  planes_.resize(nw);
-  for (std::uint32_t k = 0; k < nw; ++k) {
-    const Vec3& a = f[k];
-    const Vec3& b = f[k + 1];
-    const double d1x = a.x - v.x, d1y = a.y - v.y, d1z = a.z - v.z;
-    const double d2x = b.x - v.x, d2y = b.y - v.y, d2z = b.z - v.z;
-    const double det = d1x * d2y - d2x * d1y;
-    planes_[k] = {(d1z * d2y - d2z * d1y) / det, (d1x * d2z - d2x * d1z) / det};
+  if (rays_.size() < fan_n_) {
+    rays_.resize(2 * fan_n_);
+    planes_.resize(2 * fan_n_);
   }
-  auto err_at = [&](std::uint32_t k, const Vec3& p) {
-    return std::abs(p.z - (v.z + planes_[k].a * (p.x - v.x) + planes_[k].b * (p.y - v.y)));
+  Vec3* r = rays_.data();
+  Plane* planes = planes_.data();
+  for (std::uint32_t k = 0; k < fan_n_; ++k) r[k] = {f[k].x - v.x, f[k].y - v.y, f[k].z - v.z};
+  for (std::uint32_t k = 0; k < nw; ++k) {
+    const Vec3& d1 = r[k];
+    const Vec3& d2 = r[k + 1];
+    const double det = d1.x * d2.y - d2.x * d1.y;
+    planes[k] = {(d1.z * d2.y - d2.z * d1.y) / det, (d1.x * d2.z - d2.x * d1.z) / det};
+  }
+  // Side of ray k for the point p (q = p - v).
+  auto side = [&](std::uint32_t k, double qx, double qy, const Vec3& p) {
+    return orient2d_from(r[k].x, r[k].y, qx, qy, v, f[k], p);
   };
-  const std::uint32_t ku = locate(v, xyz_[u], (nw - 1) / 2);
+  // The wedge holding p, scanning from wedge `from` towards wedge `to`, one ray per step
+  // (a sample of star triangle (u, r_i, r_i+1) lies, seen from v,
+  // between ray r_i or r_i+1 and the direction of u, so the scan from the wedge that
+  // replaces its triangle towards u's wedge finds it; the full search is a fallback); kNone if p is in none of them.
+  auto scan = [&](std::uint32_t from, std::uint32_t to, double qx, double qy, const Vec3& p) -> std::uint32_t {
+    if (from <= to) {
+      int lo = side(from, qx, qy, p);
+      for (std::uint32_t k = from; k <= to; ++k) {
+        const int hi = side(k + 1, qx, qy, p);
+        if (lo >= 0 && hi <= 0) return k;
+        lo = hi;
+      }
+    } else {
+      int hi = side(from + 1, qx, qy, p);
+      for (std::uint32_t k = from;; --k) {
+        const int lo = side(k, qx, qy, p);
+        if (lo >= 0 && hi <= 0) return k;
+        hi = lo;
+        if (k == to) break;
+      }
+    }
+    return kNone;
+  };
+  const Vec3& pu = xyz_[u];
+  const std::uint32_t ku = locate(v, pu, (nw - 1) / 2);
   if (ku == kNone) return -1;
-  double worst = err_at(ku, xyz_[u]);
+  double worst = std::abs(pu.z - (v.z + planes[ku].a * (pu.x - v.x) + planes[ku].b * (pu.y - v.y)));
   if (!(worst <= limit)) return -1;
-  out.push_back({u, ku, worst});
+  out.push_back({pu, ku, worst});
   const std::uint32_t d = ring_n_;
   const std::uint32_t m = ring_boundary_ ? d - 1 : d;
-  // Each list starts with its triangle's worst sample: try those first, so that a
+  // Each range starts with its triangle's worst sample: try those first, so that a
   // collapse that fails usually fails after a handful of samples.
   for (int pass = 0; pass < 2; ++pass)
     for (std::uint32_t i = 0; i < m; ++i) {
-      const VertexId h = head_[rtri2_[i]];
-      if (h == kNone) continue;
+      const TriangleId t = rtri2_[i];
+      const std::uint32_t count = scnt_[t];
+      if (count == 0) continue;
+      const Vec3* samples = sbuf_.data() + sbeg_[t];
       const std::uint32_t k0 = start_wedge(i, j);
-      for (VertexId s = pass == 0 ? h : snext_[h]; s != kNone; s = pass == 0 ? kNone : snext_[s]) {
-        const Vec3& p = xyz_[s];
-        const std::uint32_t k = locate_toward(v, p, k0, ku);
+      for (std::uint32_t si = pass == 0 ? 0 : 1; si < (pass == 0 ? 1 : count); ++si) {
+        const Vec3& p = samples[si];
+        const double qx = p.x - v.x, qy = p.y - v.y;
+        std::uint32_t k = scan(k0, ku, qx, qy, p);
+        if (k == kNone) k = locate(v, p, k0);
         if (k == kNone) return -1;
-        const double e = err_at(k, p);
+        const double e = std::abs(p.z - (v.z + planes[k].a * qx + planes[k].b * qy));
         if (!(e <= limit)) return -1;
         worst = std::max(worst, e);
-        out.push_back({s, k, e});
+        out.push_back({p, k, e});
       }
     }
   return worst;
@@ -555,25 +585,11 @@ void Decimator::collapse(VertexId u, std::uint32_t j, const std::vector<Assign>&
     max_offset_ = std::max(max_offset_, offset);
     links_.remove(link_slot_);
   }
-  for (std::uint32_t i = 0; i < m; ++i) head_[rtri2_[i]] = kNone;
-  // Rebuild the lists of the new fan, each with its worst sample pushed last (at the head).
-  worst_.assign(fan_n_ - 1, kNone);
-  for (std::uint32_t i = 0; i < assign.size(); ++i) {
-    std::uint32_t& w = worst_[assign[i].k];
-    if (w == kNone || assign[i].e > assign[w].e) w = i;
+  for (std::uint32_t i = 0; i < m; ++i) {
+    sgarbage_ += scnt_[rtri2_[i]];
+    scnt_[rtri2_[i]] = 0;
   }
-  for (std::uint32_t i = 0; i < assign.size(); ++i) {
-    if (worst_[assign[i].k] == i) continue;
-    const TriangleId t = rtri2_[fan_off_ + assign[i].k];
-    snext_[assign[i].s] = head_[t];
-    head_[t] = assign[i].s;
-  }
-  for (std::uint32_t k = 0; k + 1 < fan_n_; ++k)
-    if (worst_[k] != kNone) {
-      const TriangleId t = rtri2_[fan_off_ + k];
-      snext_[assign[worst_[k]].s] = head_[t];
-      head_[t] = assign[worst_[k]].s;
-    }
+  store_samples(assign, std::span<const TriangleId>(rtri2_.data() + fan_off_, fan_n_ - 1));
 
   // The two edges of a removed triangle that do not contain u-v become one edge; it
   // keeps the flags of both (a link edge u-w that becomes w-v stays constrained).
@@ -701,14 +717,14 @@ bool Decimator::try_flip(HalfEdgeId h) {
   const TriangleId ta = h / 3, tb = g / 3;
   flip_side_.clear();
   for (const TriangleId t : {ta, tb})
-    for (VertexId x = head_[t]; x != kNone; x = snext_[x]) {
-      const Vec3& X = xyz_[x];
+    for (std::uint32_t si = 0; si < scnt_[t]; ++si) {
+      const Vec3& X = sbuf_[sbeg_[t] + si];
       // Left of r->s is the new triangle (s, q, r), right of it (r, p, s).
       const bool left = orient2d_filtered(R, S, X) > 0;
       const double e = left ? std::abs(X.z - (S.z + pa.a * (X.x - S.x) + pa.b * (X.y - S.y)))
                             : std::abs(X.z - (R.z + pb.a * (X.x - R.x) + pb.b * (X.y - R.y)));
       if (!(e <= eps_)) return false;
-      flip_side_.push_back({x, left ? 0u : 1u, e});
+      flip_side_.push_back({X, left ? 0u : 1u, e});
     }
   const HalfEdgeId ta2 = twn_[a2], tb2 = twn_[b2];
   const std::uint8_t fa2 = flg_[a2], fb2 = flg_[b2], fh = flg_[h], fg = flg_[g];
@@ -729,21 +745,10 @@ bool Decimator::try_flip(HalfEdgeId h) {
   if (out_[q] == g) out_[q] = a1;
   if (out_[s] == b2) out_[s] = h;
   if (out_[r] == a2) out_[r] = g;
-  head_[ta] = head_[tb] = kNone;
-  std::uint32_t worst[2] = {kNone, kNone};
-  for (std::uint32_t i = 0; i < flip_side_.size(); ++i) {
-    std::uint32_t& w = worst[flip_side_[i].k];
-    if (w == kNone || flip_side_[i].e > flip_side_[w].e) w = i;
-  }
-  auto push = [&](const Assign& x) {
-    const TriangleId t = x.k == 0 ? ta : tb;
-    snext_[x.s] = head_[t];
-    head_[t] = x.s;
-  };
-  for (std::uint32_t i = 0; i < flip_side_.size(); ++i)
-    if (worst[flip_side_[i].k] != i) push(flip_side_[i]);
-  for (const std::uint32_t w : worst)  // the worst sample of each side goes to the head
-    if (w != kNone) push(flip_side_[w]);
+  sgarbage_ += scnt_[ta] + scnt_[tb];
+  scnt_[ta] = scnt_[tb] = 0;
+  const TriangleId sides[2] = {ta, tb};
+  store_samples(flip_side_, sides);
   for (const HalfEdgeId e : {a1, h, b1, g}) {
     const HalfEdgeId t = twn_[e];
     if (t == kNone || flip_queued_[e] || flip_queued_[t] || ((flg_[e] | flg_[t]) & kEdgeConstrained)) continue;
@@ -756,14 +761,14 @@ bool Decimator::try_flip(HalfEdgeId h) {
 double Decimator::max_sample_error() const {
   double worst = 0;
   for (TriangleId t = 0; t < dead_.size(); ++t) {
-    if (dead_[t] || head_[t] == kNone) continue;
+    if (dead_[t] || scnt_[t] == 0) continue;
     const Vec3 &o = xyz_[org_[3 * t]], &b = xyz_[org_[3 * t + 1]], &c = xyz_[org_[3 * t + 2]];
     const double d1x = b.x - o.x, d1y = b.y - o.y, d1z = b.z - o.z;
     const double d2x = c.x - o.x, d2y = c.y - o.y, d2z = c.z - o.z;
     const double det = d1x * d2y - d2x * d1y;
     const double ca = (d1z * d2y - d2z * d1y) / det, cb = (d1x * d2z - d2x * d1z) / det;
-    for (VertexId x = head_[t]; x != kNone; x = snext_[x]) {
-      const Vec3& p = xyz_[x];
+    for (std::uint32_t si = 0; si < scnt_[t]; ++si) {
+      const Vec3& p = sbuf_[sbeg_[t] + si];
       worst = std::max(worst, std::abs(p.z - (o.z + ca * (p.x - o.x) + cb * (p.y - o.y))));
     }
   }
@@ -783,11 +788,12 @@ Mesh Decimator::compact_mesh() {
   o.resize(3 * static_cast<std::size_t>(count));
   tw.resize(o.size());
   f.resize(o.size());
-  std::vector<VertexId> heads(count, kNone);
+  std::vector<TriangleId> live;
+  live.reserve(count);
   for (std::size_t t = 0; t < nt; ++t) {
     if (dead_[t]) continue;
+    live.push_back(static_cast<TriangleId>(t));
     const std::size_t nt3 = 3 * static_cast<std::size_t>(new_of_old[t]);
-    heads[new_of_old[t]] = head_[t];
     for (int i = 0; i < 3; ++i) {
       const std::size_t h = 3 * t + i;
       o[nt3 + i] = org_[h];
@@ -801,9 +807,59 @@ Mesh Decimator::compact_mesh() {
   org_ = o;
   twn_ = tw;
   flg_ = f;
+  compact_samples(live);  // ranges in the new triangle order, so triangle t's is live[t]'s
   dead_.assign(count, 0);
-  head_ = std::move(heads);
   return mesh;
+}
+
+// Appends the samples of an operation's new triangles (tri_of_k[k] holds those with
+// k == k), each range with its worst sample first.
+void Decimator::store_samples(std::span<const Assign> samples, std::span<const TriangleId> tri_of_k) {
+  const std::size_t nk = tri_of_k.size();
+  worst_.assign(nk, kNone);
+  wcount_.assign(nk, 0);
+  wpos_.resize(nk);
+  for (std::uint32_t i = 0; i < samples.size(); ++i) {
+    const std::uint32_t k = samples[i].k;
+    ++wcount_[k];
+    if (worst_[k] == kNone || samples[i].e > samples[worst_[k]].e) worst_[k] = i;
+  }
+  std::size_t at = sbuf_.size();
+  sbuf_.resize(at + samples.size());
+  for (std::size_t k = 0; k < nk; ++k) {
+    sbeg_[tri_of_k[k]] = static_cast<std::uint32_t>(at);
+    scnt_[tri_of_k[k]] = wcount_[k];
+    wpos_[k] = static_cast<std::uint32_t>(at + 1);
+    at += wcount_[k];
+  }
+  for (std::uint32_t i = 0; i < samples.size(); ++i) {
+    const std::uint32_t k = samples[i].k;
+    sbuf_[worst_[k] == i ? sbeg_[tri_of_k[k]] : wpos_[k]++] = samples[i].p;
+  }
+  if (sgarbage_ > sbuf_.size() / 2 && sgarbage_ > (1u << 16)) {
+    // Keep triangle ids: compact in id order (dead triangles hold nothing).
+    wedge_tri_.resize(scnt_.size());
+    for (std::size_t t = 0; t < scnt_.size(); ++t) wedge_tri_[t] = static_cast<TriangleId>(t);
+    compact_samples(wedge_tri_);
+  }
+}
+
+// Rewrites the sample buffer with the ranges of order[0], order[1], ... so that
+// afterwards triangle i's range is the one order[i] had (no garbage).
+void Decimator::compact_samples(std::span<const TriangleId> order) {
+  std::vector<Vec3> buf;
+  buf.reserve(sbuf_.size() - sgarbage_ + (sbuf_.size() - sgarbage_) / 4);
+  std::vector<std::uint32_t> beg(order.size()), cnt(order.size());
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    const TriangleId t = order[i];
+    beg[i] = static_cast<std::uint32_t>(buf.size());
+    cnt[i] = scnt_[t];
+    buf.insert(buf.end(), sbuf_.begin() + sbeg_[t], sbuf_.begin() + sbeg_[t] + scnt_[t]);
+  }
+  sbuf_ = std::move(buf);
+  sbeg_ = std::move(beg);
+  scnt_ = std::move(cnt);
+  sgarbage_ = 0;
 }
 
 }  // namespace tnm

@@ -51,8 +51,8 @@ class Decimator {
     double len2;
   };
   struct Assign {
-    VertexId s;       // sample
-    std::uint32_t k;  // wedge of the new fan holding it
+    Vec3 p;           // sample
+    std::uint32_t k;  // wedge of the new fan (or side of a flip) holding it
     double e;         // its error there
   };
   struct Plane {
@@ -72,7 +72,6 @@ class Decimator {
   bool fan_ccw(const Vec3& v) const;
   std::uint32_t locate(const Vec3& v, const Vec3& p, std::uint32_t k0) const;
   bool in_wedge(const Vec3& v, std::uint32_t k, const Vec3& p) const;
-  std::uint32_t locate_toward(const Vec3& v, const Vec3& p, std::uint32_t from, std::uint32_t to) const;
   double error_in_wedge(const Vec3& v, std::uint32_t k, const Vec3& p) const;
   double lower_bound(VertexId u, std::uint32_t j);
   std::uint32_t start_wedge(std::uint32_t i, std::uint32_t j) const;
@@ -95,9 +94,15 @@ class Decimator {
   std::vector<HalfEdgeId> out_;     // per vertex: an outgoing half-edge, the boundary one if any
   std::vector<std::uint8_t> alive_, locked_;
   std::size_t live_ = 0;
-  // Samples: every finest vertex; removed ones live in the list of the triangle holding them.
-  std::vector<VertexId> head_;   // per triangle
-  std::vector<VertexId> snext_;  // per vertex
+  // Samples: every finest vertex; a removed one is kept (as a position) by the triangle
+  // holding it. Each triangle's samples are one contiguous range of sbuf_, its worst
+  // sample first; an operation appends the new ranges and leaves the old ones as
+  // garbage, which is compacted away once it outweighs the live samples.
+  std::vector<Vec3> sbuf_;
+  std::vector<std::uint32_t> sbeg_, scnt_;  // per triangle
+  std::size_t sgarbage_ = 0;
+  void store_samples(std::span<const Assign> samples, std::span<const TriangleId> tri_of_k);
+  void compact_samples(std::span<const TriangleId> order);
   LinkTracker links_;
   // The candidate queue: error bands of eps / kBands in a BucketQueue when eps is
   // finite, exact keys in a binary heap otherwise (target_percent levels).
@@ -135,6 +140,7 @@ class Decimator {
   // rxyz2_[fan_off_ ..], fan_n_ points, and takes the place of star triangle rtri2_[fan_off_ + k].
   std::uint32_t fan_off_ = 0, fan_n_ = 0;
   std::vector<Plane> planes_;
+  std::vector<Vec3> rays_;  // fan point minus v, per ray
   std::vector<Assign> assign_, best_assign_;
   std::vector<std::uint32_t> mark_;
   std::uint32_t stamp_ = 0;
@@ -142,7 +148,8 @@ class Decimator {
   std::vector<HalfEdgeId> flip_stack_;
   std::vector<std::uint8_t> flip_queued_;
   std::vector<Assign> flip_side_;
-  std::vector<std::uint32_t> worst_;  // per wedge: index into an assignment of its worst sample
+  std::vector<std::uint32_t> worst_, wcount_, wpos_;  // per wedge, while storing samples
+  std::vector<TriangleId> wedge_tri_;
 };
 
 }  // namespace tnm

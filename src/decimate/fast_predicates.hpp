@@ -35,6 +35,30 @@ inline int orient2d_filtered(const Vec3& a, const Vec3& b, const Vec3& c) {
   return orient2d(a.xy(), b.xy(), c.xy());
 }
 
+// orient2d(v, a, p) from the differences r = a - v and q = p - v, computed by the caller
+// once per ray and once per point (it is Shewchuk's orient2d(a, p, v), term by term, so
+// the same bound applies); the exact fallback needs the points themselves.
+inline int orient2d_from(double rx, double ry, double qx, double qy, const Vec3& v, const Vec3& a,
+                         const Vec3& p) {
+  constexpr double kErrBound = (3.0 + 16.0 * 0x1p-53) * 0x1p-53;
+  const double detleft = rx * qy;
+  const double detright = ry * qx;
+  const double det = detleft - detright;
+  double detsum;
+  if (detleft > 0) {
+    if (detright <= 0) return det > 0 ? 1 : (det < 0 ? -1 : 0);
+    detsum = detleft + detright;
+  } else if (detleft < 0) {
+    if (detright >= 0) return det > 0 ? 1 : (det < 0 ? -1 : 0);
+    detsum = -detleft - detright;
+  } else {
+    return det > 0 ? 1 : (det < 0 ? -1 : 0);
+  }
+  const double bound = kErrBound * detsum;
+  if (det >= bound || -det >= bound) return det > 0 ? 1 : -1;
+  return orient2d(v.xy(), a.xy(), p.xy());
+}
+
 // Incircle with the same kind of filter (Shewchuk's iccerrboundA).
 inline int incircle_filtered(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
   constexpr double kErrBound = (10.0 + 96.0 * 0x1p-53) * 0x1p-53;
