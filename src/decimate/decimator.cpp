@@ -5,14 +5,26 @@
 // subset placement, so every coarser point set is a subset of the finer one) in the
 // order of the L-infinity error they cause, as in Garland & Heckbert, "Fast Polygonal
 // Approximation of Terrains and Height Fields" (CMU-CS-95-181), run as decimation.
-// Every removed vertex becomes a sample held by the triangle that contains it, so the
-// error of a collapse is measured exactly and locally: after every accepted operation
-// every finest vertex lies within eps vertically of the surface (the certificate).
-// Legality keeps the triangulation a valid disk with the same outline (exact
-// orientation, link condition, boundary vertices only along collinear boundary
-// edges) and every link a path of constrained edges within delta of the original.
-// After the collapses, Lawson flips towards Delaunay are applied where they keep the
-// certificate.
+//
+// Guarantee (the certificate): every removed vertex becomes a sample held by the
+// triangle that contains it (exact orientation), and every operation re-measures all
+// samples of the triangles it changes, so after each accepted collapse or flip every
+// finest vertex lies within eps vertically of the surface. Legality keeps a valid disk
+// with the same outline (exact orientation, link condition, boundary vertices only
+// along exactly collinear boundary edges), every link a path of constrained edges
+// within delta (2D) and eps (profile) of its finest chain, and nodes, corners and
+// locked vertices in place.
+//
+// Order: a vertex's key is the error band (eps / kBands) of its cheapest collapse,
+// ties by vertex id. Keys start as a lower bound (the error at u alone) and are made
+// exact when the vertex reaches the top; a vertex whose exact cost falls in a higher
+// band goes back (lazy evaluation). Keys of queued neighbours are left stale after a
+// collapse and re-derived at the top. Within a band the bucket queue sweeps in id order.
+// Each triangle keeps its samples in one contiguous range, its worst sample first, so
+// checks stream through memory and failing ones stop early.
+//
+// After the collapses, Lawson flips towards Delaunay are applied where both new
+// triangles are well shaped and every affected sample stays within eps.
 #include "decimate/decimator.hpp"
 
 #include <algorithm>
@@ -411,10 +423,11 @@ double Decimator::exact_cost(VertexId u, std::uint32_t j, double limit, std::vec
   auto side = [&](std::uint32_t k, double qx, double qy, const Vec3& p) {
     return orient2d_from(r[k].x, r[k].y, qx, qy, v, f[k], p);
   };
-  // The wedge holding p, scanning from wedge `from` towards wedge `to`, one ray per step
-  // (a sample of star triangle (u, r_i, r_i+1) lies, seen from v,
-  // between ray r_i or r_i+1 and the direction of u, so the scan from the wedge that
-  // replaces its triangle towards u's wedge finds it; the full search is a fallback); kNone if p is in none of them.
+  // The wedge holding p, scanning from wedge `from` towards wedge `to`, one ray per
+  // step; kNone if none of them holds p. Seen from v, a sample of star triangle
+  // (u, r_i, r_i+1) lies between ray r_i (or r_i+1) and the direction of u, so the scan
+  // from the wedge that replaces its triangle towards u's wedge finds it (the full
+  // search below is only a fallback).
   auto scan = [&](std::uint32_t from, std::uint32_t to, double qx, double qy, const Vec3& p) -> std::uint32_t {
     if (from <= to) {
       int lo = side(from, qx, qy, p);
@@ -660,7 +673,9 @@ LevelOutcome Decimator::run_level(double eps, double delta, std::size_t target_v
   if (!banded_) heap_.heapify();
   // No sweep is needed afterwards: a collapse u -> v changes the link condition only
   // of collapses out of u's former neighbours (re-evaluated) or into v (which gains
-  // neighbours, so those only get harder).
+  // neighbours, so those only get harder). The apexes a, b lose one neighbour, which can
+  // lift the valence bound for a collapse into them from outside u's ring; those few
+  // are left to the next level.
   while (!queue_empty() && !(target_vertices != 0 && live_ <= target_vertices))
     if (pop_and_collapse(queue_top())) ++out.collapses;
   buckets_.reset(0, 1);

@@ -1,10 +1,11 @@
 #pragma once
 // Decimator: the working state from which the level hierarchy is peeled, one level per
-// call of run_level (DESIGN.md section 4). It owns a copy of the surface as flat
-// half-edge arrays (dead triangles marked, compacted after each level), the samples
-// (every vertex of the finest level) as intrusive lists per triangle, the link chains
-// (LinkTracker) and the candidate queue (CollapseQueue). Single-threaded, no
-// allocation per collapse: all per-collapse work runs on reused scratch buffers.
+// call of run_level (DESIGN.md section 4; the algorithm is described in decimator.cpp).
+// It owns a copy of the surface as flat half-edge arrays (dead triangles marked,
+// compacted after each level), the samples (every vertex of the finest level) as
+// contiguous ranges per triangle, the link chains (LinkTracker) and the candidate
+// queue (BucketQueue, or CollapseQueue for target_percent levels). Single-threaded; no
+// allocation per collapse beyond amortised growth of reused scratch buffers.
 #include <cmath>
 #include <cstdint>
 #include <span>

@@ -210,6 +210,23 @@ TEST(BuildLevels, ExplicitHorizontalToleranceAndNoNetworks) {
     LevelsSection l = tolerances({1, 4});
     l.horizontal = {0.5, 3};
     check_hierarchy(build(spec, l), true);
+    // delta = 0: only exactly collinear link vertices may go (the check above measures
+    // every original link vertex against the simplified chain within 1e-9).
+    l.horizontal = {0, 0};
+    const Built straight = build(spec, l);
+    check_hierarchy(straight, true);
+    const TNModel& m = straight.gm.model;
+    for (std::size_t n = 0; n < m.networks.size(); ++n)
+      for (LinkId k = 0; k < m.networks[n].links.size(); ++k) {
+        const auto fine = m.levels.back().chains[n].chain(k);
+        const auto coarse = m.levels[0].chains[n].chain(k);
+        const std::set<VertexId> kept(coarse.begin(), coarse.end());
+        for (std::size_t i = 1; i + 1 < fine.size(); ++i) {
+          if (orient2d(m.points[fine[i - 1]].xy(), m.points[fine[i]].xy(), m.points[fine[i + 1]].xy()) != 0) {
+            EXPECT_TRUE(kept.count(fine[i])) << m.networks[n].name << " link " << k << " lost a corner";
+          }
+        }
+      }
     spec.networks = false;
     check_hierarchy(build(spec, tolerances({1, 4})), false);
   }
@@ -354,6 +371,20 @@ TEST(BuildLevels, RejectsBadLevelsAndModels) {
   EXPECT_THROW(build_levels(m, p), ConfigError);
   m.levels.push_back(m.levels[0]);
   EXPECT_THROW(build_levels(m, tolerances({1})), RuntimeError);
+}
+
+// eps = 0 removes exactly the vertices that add nothing (here: a flat lake, a planar
+// strip), and the certificate is exact.
+TEST(BuildLevels, ZeroToleranceRemovesOnlyRedundantVertices) {
+  GridModelSpec spec;
+  spec.cols = 60;
+  spec.rows = 40;
+  spec.seed = 51;
+  spec.flat_west_half = true;
+  const Built b = build(spec, tolerances({0}));
+  check_hierarchy(b, true);
+  EXPECT_LE(b.gm.model.levels[0].max_error, 1e-9);  // rounding of the plane evaluation only
+  EXPECT_LT(b.gm.model.points.level_sizes()[0], b.gm.model.points.level_sizes()[1] * 3 / 4);
 }
 
 TEST(BuildLevels, NoTolerancesKeepsTheFinestLevelAlone) {
