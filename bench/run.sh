@@ -31,8 +31,9 @@ if [[ -n "$tnm" && -x "$tnm" ]]; then
         e=$(date +%s.%N); echo "$e - $s" | bc; }
   if t1=$(t 1) && rm -rf "$work/tiled/out" && t2=$(t 2); then
     tiles=$(ls "$work/tiled/out/tiles" 2>/dev/null | grep -c '\.tnt$' || true)
-    tiled=$(printf '%s cells, %s tiles: 1 thread %.2f s, 2 threads %.2f s, speed-up %.2fx' \
-      "$cells" "$tiles" "$t1" "$t2" "$(echo "$t1 / $t2" | bc -l)")
+    pre=""; [[ "$tiles" -lt 8 ]] && pre="n/a (tiled pipeline not available: only $tiles tile(s) written; single-job times) "
+    tiled=$(printf '%s%s cells, %s tiles: 1 thread %.2f s, 2 threads %.2f s, speed-up %.2fx' \
+      "$pre" "$cells" "$tiles" "$t1" "$t2" "$(echo "$t1 / $t2" | bc -l)")
   else
     tiled="n/a (tiled pipeline not available: tnm run failed, see log)"
     tail -5 "$work"/tiled/run*.log >&2 || true
