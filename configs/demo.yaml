@@ -15,7 +15,8 @@ networks:
   - {name: borders, path: ../../shared/data/rockies_north_gshhg.gpkg, layer: borders, class: other, z: sample}
 
 tiling:
-  tile_size: 0                 # one tile: 289 x 84 posts fit easily
+  tile_size: 250000            # metres: 5 x 2 tiles, so the demo shows borders and the tiled driver
+  halo: 10000                  # metres read around a tile (posts are ~4 km apart)
 
 levels:
   # Posts are 3.3-4.6 km apart and heights span 416..3781 m, so metre-scale tolerances

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <iostream>
 #include <optional>
+#include <thread>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -13,8 +14,11 @@
 #include "core/error.hpp"
 #include "core/timer.hpp"
 #include "export/exporters.hpp"
+#include "pipeline/job_plan.hpp"
 #include "pipeline/run_job.hpp"
+#include "pipeline/tiled_job.hpp"
 #include "store/manifest.hpp"
+#include "partition/shard.hpp"
 #include "store/tile_file.hpp"
 
 namespace tnm {
@@ -33,6 +37,8 @@ struct Args {
   std::string format;
   std::string output;
   std::string networks;
+  std::string shard = "1/1";
+  bool finalize = false;
 };
 Args args;
 
@@ -57,11 +63,38 @@ void print_run_summary(const RunSummary& s, double seconds) {
   }
 }
 
+int resolve_threads(const JobConfig& cfg) {
+  int n = args.threads >= 0 ? args.threads : cfg.job.threads;
+  if (n <= 0) n = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return n;
+}
+
 int cmd_run() {
   Timer t;
   const JobConfig cfg = load_config(args.config);
+  const ShardSpec shard = parse_shard(args.shard);
+  const int threads = resolve_threads(cfg);
+  const JobPlan plan = make_plan(cfg, threads);
+  if (plan.tiles.size() > 1 || shard.count > 1 || args.finalize) {
+    if (args.dry_run) {
+      std::cout << plan_table(plan) << "tnm run --dry-run: nothing written\n";
+      return 0;
+    }
+    TiledOptions topt;
+    topt.threads = threads;
+    topt.shard = shard;
+    topt.finalize_only = args.finalize;
+    const RunSummary s = run_tiled_job(cfg, plan, topt);
+    if (shard.count > 1 && !args.finalize) {
+      std::cout << fmt::format("tnm run: shard {}/{} done in {:.2f} s; run `tnm run {} --finalize` when all are\n",
+                               shard.index, shard.count, t.seconds(), args.config);
+      return 0;
+    }
+    print_run_summary(s, t.seconds());
+    return 0;
+  }
   RunOptions opt;
-  opt.threads = args.threads;
+  opt.threads = threads;
   opt.dry_run = args.dry_run;
   const RunSummary s = run_job(cfg, opt);
   if (args.dry_run) {
@@ -70,6 +103,19 @@ int cmd_run() {
     return 0;
   }
   print_run_summary(s, t.seconds());
+  return 0;
+}
+
+int cmd_plan() {
+  const JobConfig cfg = load_config(args.config);
+  const JobPlan plan = make_plan(cfg, resolve_threads(cfg));
+  for (const auto& w : plan.warnings) std::cout << "warning: " << w << "\n";
+  std::cout << plan_table(plan);
+  const std::string json = plan_to_json(plan).dump(2) + "\n";
+  if (!args.output.empty()) {
+    write_file_atomic(args.output, json);
+    std::cout << "plan written to " << args.output << "\n";
+  }
   return 0;
 }
 
@@ -158,8 +204,14 @@ void register_commands(CLI::App& app) {
   run->add_option("config", args.config, "job config (YAML)")->required();
   run->add_option("--threads", args.threads, "worker threads (default: job.threads)");
   run->add_flag("--dry-run", args.dry_run, "read and check the inputs, write nothing");
+  run->add_option("--shard", args.shard, "I/N: build the I-th of N shares of the tiles");
+  run->add_flag("--finalize", args.finalize, "merge the shards' manifests into manifest.json");
   run->add_option("--progress", args.progress, "auto, plain or none")
       ->check(CLI::IsMember({"auto", "plain", "none"}));
+
+  auto* plan = app.add_subcommand("plan", "Tiles, borders and memory per tile of a job; no work");
+  plan->add_option("config", args.config, "job config (YAML)")->required();
+  plan->add_option("-o,--output", args.output, "also write the plan as JSON to this file");
 
   auto* validate = app.add_subcommand("validate", "Check a config and open every input; write nothing");
   validate->add_option("config", args.config, "job config (YAML)")->required();
@@ -182,6 +234,7 @@ int run_selected_command(CLI::App& app) {
   const std::string name = sub->get_name();
   if (name == "run") return cmd_run();
   if (name == "validate") return cmd_validate();
+  if (name == "plan") return cmd_plan();
   if (name == "info") return cmd_info();
   if (name == "export") return cmd_export();
   throw ConfigError("unknown command " + name);

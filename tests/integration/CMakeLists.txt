@@ -46,3 +46,8 @@ set_tests_properties(cli.demo_as_shipped PROPERTIES LABELS integration)
 
 add_test(NAME cli.demo_checks COMMAND bash ${HERE}/check_demo.sh $<TARGET_FILE:tnm> ${WORK})
 set_tests_properties(cli.demo_checks PROPERTIES FIXTURES_REQUIRED cli_inputs LABELS integration RUN_SERIAL TRUE)
+
+# Tiled jobs (2x2 and 4x3 tiles): watertight at every level, max error within the
+# tolerance, byte-identical output for 1 and 2 threads and for shards + finalize.
+add_test(NAME cli.tiled_checks COMMAND bash ${HERE}/check_tiled.sh $<TARGET_FILE:tnm> ${CMAKE_CURRENT_BINARY_DIR}/tiled)
+set_tests_properties(cli.tiled_checks PROPERTIES LABELS integration RUN_SERIAL TRUE)

@@ -7,7 +7,8 @@ cd "$WORK"
 "$TNM" run demo1.yaml --threads 1 | tee run1.txt
 "$TNM" run demo2.yaml --threads 2 > run2.txt
 grep -q "store written to" run1.txt
-cmp demo1/tiles/0_0.tnt demo2/tiles/0_0.tnt
+diff -r demo1/tiles demo2/tiles     # 1 and 2 threads: byte-identical tiles
+diff -r demo1/borders demo2/borders
 "$TNM" info demo1 | tee info.txt
 "$TNM" info demo1 --json > info.json
 python3 -c "import json,sys; m=json.load(open('info.json')); assert len(m['levels'])>=2, m['levels']; \
@@ -19,4 +20,8 @@ ogrinfo -so -al exp/coarse.gpkg > ogr.txt
 grep -q "Layer name: terrain" ogr.txt
 grep -q "Layer name: rivers" ogr.txt
 grep -q "Layer name: nodes" ogr.txt
+for k in 0 4; do
+  "$TNM" export demo1 --level $k --format ply -o exp/l$k-all.ply > /dev/null
+  python3 "$(dirname "$0")/check_watertight.py" exp/l$k-all.ply 0 0 0 0 demo1   # no crack on any tile border
+done
 echo "demo checks passed"

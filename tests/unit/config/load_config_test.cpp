@@ -620,7 +620,7 @@ TEST(LoadConfig, DemoConfigIsTheRockiesJob) {
   EXPECT_EQ(cfg.networks[0].cls, NetworkClass::river);
   EXPECT_EQ(cfg.networks[1].cls, NetworkClass::lake);
   EXPECT_EQ(cfg.networks[2].cls, NetworkClass::other);
-  EXPECT_EQ(cfg.tiling.tile_size, 0);
+  EXPECT_EQ(cfg.tiling.tile_size, 250000);
   EXPECT_EQ(cfg.num_levels(), 5u);
   EXPECT_EQ(cfg.rules.snap, 500);
   EXPECT_EQ(cfg.rules.rivers_monotone, MonotoneRule::fix);

@@ -1,0 +1,80 @@
+#!/usr/bin/env bash
+# check_tiled.sh TNM WORK: tiled jobs on a synthetic projected DEM (EPSG:32633, 121 x 91
+# posts of 10 m) with a river and roads that cross borders, one along a grid line and
+# one through a grid corner, and a lake across a border. Checks, for 2x2 and 4x3 tiles:
+# every level merges watertight; max error <= tolerance; byte-identical tiles and
+# manifest for --threads 1 and 2 and for shards 1/2 + 2/2 + --finalize.
+set -euo pipefail
+TNM=$1; WORK=$2; HERE=$(cd "$(dirname "$0")" && pwd)
+rm -rf "$WORK"; mkdir -p "$WORK"; cd "$WORK"
+python3 - <<'PY'
+import math
+cols, rows = 121, 91
+with open("dem.asc", "w") as f:
+    f.write(f"ncols {cols}\nnrows {rows}\nxllcorner 500000\nyllcorner 5000000\ncellsize 10\nNODATA_value -9999\n")
+    for r in range(rows):
+        y = (rows - 1 - r) * 10.0
+        f.write(" ".join("%.3f" % (200 + 0.05 * x - 0.03 * y + 8 * math.sin(x / 70.0) * math.cos(y / 55.0)
+                                   + 3 * math.sin(x / 17.0 + y / 23.0))
+                         for x in (c * 10.0 for c in range(cols))) + "\n")
+CRS = '"crs":{"type":"name","properties":{"name":"urn:ogc:def:crs:EPSG::32633"}}'
+def fc(feats):
+    return '{"type":"FeatureCollection",%s,"features":[%s]}' % (CRS, ",".join(feats))
+def line(fid, pts):
+    return '{"type":"Feature","id":%d,"properties":{"name":"f%d"},"geometry":{"type":"LineString","coordinates":%s}}' % (
+        fid, fid, [[500000 + x, 5000000 + y] for x, y in pts])
+def poly(fid, pts):
+    return '{"type":"Feature","id":%d,"properties":{},"geometry":{"type":"Polygon","coordinates":[%s]}}' % (
+        fid, [[500000 + x, 5000000 + y] for x, y in pts + pts[:1]])
+open("rivers.geojson", "w").write(fc([
+    line(1, [(40, 860), (260, 700), (420, 520), (640, 430), (900, 250), (1160, 60)]),
+    line(2, [(605, 880), (605, 640), (605, 400), (640, 430)]),        # along the grid line x = 605
+]))
+open("roads.geojson", "w").write(fc([
+    line(1, [(30, 60), (400, 320), (800, 610), (1180, 880)]),
+    line(2, [(205, 205), (305, 305), (405, 405)]),                   # through the corner (305, 305)
+    line(3, [(880, 80), (920, 300), (880, 500), (920, 700), (880, 860)]),  # zig-zag across x = 905
+]))
+open("lakes.geojson", "w").write(fc([poly(1, [(830, 560), (990, 560), (990, 680), (830, 680)])]))
+PY
+gdal_translate -q -a_srs EPSG:32633 -of GTiff dem.asc dem.tif
+job() {  # job NAME TILE_SIZE
+  cat > "$1.yaml" <<YAML
+job: {name: $1, output: out/$1, threads: 1}
+crs: auto
+terrain: [{path: dem.tif}]
+networks:
+  - {name: rivers, path: rivers.geojson, class: river, z: sample}
+  - {name: roads, path: roads.geojson, class: road, z: sample}
+  - {name: lakes, path: lakes.geojson, class: lake, z: sample}
+tiling: {tile_size: $2, halo: 30}
+levels: {tolerances: [0.25, 1, 4]}
+rules: {snap: 2, bridges: [[road, river]]}
+YAML
+}
+BOX="500005 5000005 501205 5000905"   # the outer posts
+for t in 600 300; do
+  job t$t $t
+  "$TNM" plan t$t.yaml
+  "$TNM" run t$t.yaml --threads 1 > run1.txt
+  cp -r out/t$t out/t$t.threads1
+  rm -rf out/t$t
+  "$TNM" run t$t.yaml --threads 2 > run2.txt
+  cat run2.txt
+  diff -r out/t$t.threads1 out/t$t            # byte-identical for 1 and 2 threads
+  rm -rf out/t$t
+  "$TNM" run t$t.yaml --shard 2/2 > /dev/null
+  "$TNM" run t$t.yaml --shard 1/2 > /dev/null
+  "$TNM" run t$t.yaml --finalize > /dev/null
+  rm -f out/t$t/manifest.shard-*
+  diff -r out/t$t.threads1 out/t$t            # shards + finalize == one run
+  "$TNM" info out/t$t --json > info.json
+  python3 -c "import json; m=json.load(open('info.json')); \
+    bad=[l for l in m['levels'] if l['max_error'] > l['tolerance'] + 1e-6]; \
+    print('levels', len(m['levels']), 'tiles', len(m['tiles'])); assert not bad, bad"
+  for k in 0 1 2 3; do
+    "$TNM" export out/t$t --level $k --format ply -o exp/t$t-l$k.ply > /dev/null
+    python3 "$HERE/check_watertight.py" exp/t$t-l$k.ply $BOX
+  done
+done
+echo "tiled checks passed"
