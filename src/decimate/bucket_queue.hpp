@@ -28,6 +28,7 @@ class BucketQueue {
   }
   bool empty() const { return size_ == 0; }
   bool contains(VertexId v) const { return band_[v] != kNoBand; }
+  std::uint32_t band_of(VertexId v) const { return band_[v]; }  // valid if contains(v)
 
   void set(VertexId v, std::uint32_t band) {
     if (band_[v] == band) return;

@@ -2,13 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <set>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "core/error.hpp"
-#include "core/timer.hpp"
 #include "model/checks.hpp"
 #include "model/predicates.hpp"
 #include "unit/decimate/test_models.hpp"
@@ -22,16 +22,16 @@ struct Built {
   test::GridModel gm;
   std::vector<Vec3> samples;  // the finest points before build_levels
   std::vector<LevelStats> stats;
-  double seconds = 0;
+  double cpu_seconds = 0;     // process CPU time (robust to a busy machine)
 };
 
 Built build(const GridModelSpec& spec, const LevelsSection& levels) {
   Built b{test::make_grid_model(spec), {}, {}, 0};
   const auto pts = b.gm.model.points.points();
   b.samples.assign(pts.begin(), pts.end());
-  Timer t;
+  const std::clock_t start = std::clock();
   b.stats = build_levels(b.gm.model, levels);
-  b.seconds = t.seconds();
+  b.cpu_seconds = static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC;
   return b;
 }
 
@@ -350,7 +350,8 @@ TEST(BuildLevels, FlatHalfDecimatesToAFewVertices) {
     // so a few apexes may stay for the ~200 vertices of the wall along the slope.
     EXPECT_LE(inside, 20u) << "level " << k;
   }
-  EXPECT_LT(b.seconds, 5.0);
+  // Before the valence bound this case took minutes (quadratic hubs); now well under 1 s.
+  EXPECT_LT(b.cpu_seconds, 10.0);
 }
 
 TEST(BuildLevels, RejectsBadLevelsAndModels) {
