@@ -91,6 +91,10 @@ Decimator::Decimator(const Mesh& finest, std::span<const Vec3> points,
   dead_.assign(finest.num_triangles(), 0);
   sbeg_.assign(finest.num_triangles(), 0);
   scnt_.assign(finest.num_triangles(), 0);
+  // At most n samples live, and garbage is compacted once it exceeds them: reserving
+  // avoids reallocating (and faulting in) the buffers while they grow.
+  sbuf_.reserve(2 * n + 1024);
+  sspare_.reserve(n + 1024);
   out_ = finest.outgoing_half_edges();
   out_.resize(n, kNone);
   alive_.assign(n, 0);
@@ -867,18 +871,23 @@ void Decimator::store_samples(std::span<const Assign> samples, std::span<const T
 // Rewrites the sample buffer with the ranges of order[0], order[1], ... so that
 // afterwards triangle i's range is the one order[i] had (no garbage).
 void Decimator::compact_samples(std::span<const TriangleId> order) {
-  std::vector<Vec3> buf;
-  buf.reserve(sbuf_.size() - sgarbage_ + (sbuf_.size() - sgarbage_) / 4);
-  std::vector<std::uint32_t> beg(order.size()), cnt(order.size());
+  // The spare buffers keep their capacity across compactions, so after the first few no
+  // fresh memory is touched (allocating anew each time costs page faults).
+  const std::size_t live = sbuf_.size() - sgarbage_;
+  sspare_.resize(live);
+  sbeg2_.resize(order.size());
+  scnt2_.resize(order.size());
+  std::size_t at = 0;
   for (std::size_t i = 0; i < order.size(); ++i) {
     const TriangleId t = order[i];
-    beg[i] = static_cast<std::uint32_t>(buf.size());
-    cnt[i] = scnt_[t];
-    buf.insert(buf.end(), sbuf_.begin() + sbeg_[t], sbuf_.begin() + sbeg_[t] + scnt_[t]);
+    sbeg2_[i] = static_cast<std::uint32_t>(at);
+    scnt2_[i] = scnt_[t];
+    std::copy(sbuf_.begin() + sbeg_[t], sbuf_.begin() + sbeg_[t] + scnt_[t], sspare_.begin() + at);
+    at += scnt_[t];
   }
-  sbuf_ = std::move(buf);
-  sbeg_ = std::move(beg);
-  scnt_ = std::move(cnt);
+  sbuf_.swap(sspare_);
+  sbeg_.swap(sbeg2_);
+  scnt_.swap(scnt2_);
   sgarbage_ = 0;
 }
 

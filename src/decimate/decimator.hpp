@@ -99,8 +99,9 @@ class Decimator {
   // holding it. Each triangle's samples are one contiguous range of sbuf_, its worst
   // sample first; an operation appends the new ranges and leaves the old ones as
   // garbage, which is compacted away once it outweighs the live samples.
-  std::vector<Vec3> sbuf_;
+  std::vector<Vec3> sbuf_, sspare_;         // sspare_: compaction target, swapped in (keeps its pages)
   std::vector<std::uint32_t> sbeg_, scnt_;  // per triangle
+  std::vector<std::uint32_t> sbeg2_, scnt2_;
   std::size_t sgarbage_ = 0;
   void store_samples(std::span<const Assign> samples, std::span<const TriangleId> tri_of_k);
   void compact_samples(std::span<const TriangleId> order);
