@@ -91,10 +91,12 @@ Decimator::Decimator(const Mesh& finest, std::span<const Vec3> points,
   dead_.assign(finest.num_triangles(), 0);
   sbeg_.assign(finest.num_triangles(), 0);
   scnt_.assign(finest.num_triangles(), 0);
-  // At most n samples live, and garbage is compacted once it exceeds them: reserving
-  // avoids reallocating (and faulting in) the buffers while they grow.
-  sbuf_.reserve(2 * n + 1024);
-  sspare_.reserve(n + 1024);
+  scap_.assign(finest.num_triangles(), 0);
+  // At most n samples live and garbage is compacted once it exceeds them, so 2n slots
+  // always suffice; the buffers are never reallocated and only touched where used.
+  scapacity_ = 2 * n + 1024;
+  sbuf_.reset(new Pos[scapacity_]);
+  sspare_.reset(new Pos[scapacity_]);
   out_ = finest.outgoing_half_edges();
   out_.resize(n, kNone);
   alive_.assign(n, 0);
@@ -460,7 +462,7 @@ double Decimator::exact_cost(VertexId u, std::uint32_t j, double limit, std::vec
   if (ku == kNone) return -1;
   double worst = std::abs(pu.z - (v.z + planes[ku].a * (pu.x - v.x) + planes[ku].b * (pu.y - v.y)));
   if (!(worst <= limit)) return -1;
-  out.push_back({pu, ku, worst});
+  out.push_back({{pu.x, pu.y, pu.z}, ku, worst});
   const std::uint32_t d = ring_n_;
   const std::uint32_t m = ring_boundary_ ? d - 1 : d;
   // Each range starts with its triangle's worst sample: try those first, so that a
@@ -470,10 +472,10 @@ double Decimator::exact_cost(VertexId u, std::uint32_t j, double limit, std::vec
       const TriangleId t = rtri2_[i];
       const std::uint32_t count = scnt_[t];
       if (count == 0) continue;
-      const Vec3* samples = sbuf_.data() + sbeg_[t];
+      const Pos* samples = sbuf_.get() + sbeg_[t];
       const std::uint32_t k0 = start_wedge(i, j);
       for (std::uint32_t si = pass == 0 ? 0 : 1; si < (pass == 0 ? 1 : count); ++si) {
-        const Vec3& p = samples[si];
+        const Vec3 p{samples[si].x, samples[si].y, samples[si].z};
         const double qx = p.x - v.x, qy = p.y - v.y;
         std::uint32_t k = scan(k0, ku, qx, qy, p);
         if (k == kNone) k = locate(v, p, k0);
@@ -481,7 +483,7 @@ double Decimator::exact_cost(VertexId u, std::uint32_t j, double limit, std::vec
         const double e = std::abs(p.z - (v.z + planes[k].a * qx + planes[k].b * qy));
         if (!(e <= limit)) return -1;
         worst = std::max(worst, e);
-        out.push_back({p, k, e});
+        out.push_back({{p.x, p.y, p.z}, k, e});
       }
     }
   return worst;
@@ -607,10 +609,10 @@ void Decimator::collapse(VertexId u, std::uint32_t j, const std::vector<Assign>&
     max_offset_ = std::max(max_offset_, offset);
     links_.remove(link_slot_);
   }
-  for (std::uint32_t i = 0; i < m; ++i) {
-    sgarbage_ += scnt_[rtri2_[i]];
-    scnt_[rtri2_[i]] = 0;
-  }
+  // The removed triangles' ranges become garbage; the others are rewritten.
+  for (const std::uint32_t i : {del1, del2})
+    if (i != kNone) scnt_[rtri2_[i]] = scap_[rtri2_[i]] = 0;
+  ++slive_;  // u joins the samples
   store_samples(assign, std::span<const TriangleId>(rtri2_.data() + fan_off_, fan_n_ - 1));
 
   // The two edges of a removed triangle that do not contain u-v become one edge; it
@@ -673,11 +675,14 @@ LevelOutcome Decimator::run_level(double eps, double delta, std::size_t target_v
   if (banded_) buckets_.reset(n, kBands + 1);
   else heap_.reset(n);
   std::fill(exact_.begin(), exact_.end(), 0);
+  // Banded: every vertex starts in band 0 (a valid lower bound); its first pop derives
+  // the true cost anyway, so a separate pass of bounds would be spent twice. The heap
+  // (exact keys, target_percent) starts from the cheap bounds.
   for (std::size_t v = 0; v < n; ++v) {
+    if (!alive_[v] || locked_[v]) continue;
     double e = 0, l = 0;
-    if (!alive_[v] || !cheap_key(static_cast<VertexId>(v), &e, &l)) continue;
-    if (banded_) buckets_.set(static_cast<VertexId>(v), band(e));
-    else heap_.append(static_cast<VertexId>(v), e, l);
+    if (banded_) buckets_.set(static_cast<VertexId>(v), 0);
+    else if (cheap_key(static_cast<VertexId>(v), &e, &l)) heap_.append(static_cast<VertexId>(v), e, l);
   }
   if (!banded_) heap_.heapify();
   // No sweep is needed afterwards: a collapse u -> v changes the link condition only
@@ -742,13 +747,14 @@ bool Decimator::try_flip(HalfEdgeId h) {
   flip_side_.clear();
   for (const TriangleId t : {ta, tb})
     for (std::uint32_t si = 0; si < scnt_[t]; ++si) {
-      const Vec3& X = sbuf_[sbeg_[t] + si];
+      const Pos& x = sbuf_[sbeg_[t] + si];
+      const Vec3 X{x.x, x.y, x.z};
       // Left of r->s is the new triangle (s, q, r), right of it (r, p, s).
       const bool left = orient2d_filtered(R, S, X) > 0;
       const double e = left ? std::abs(X.z - (S.z + pa.a * (X.x - S.x) + pa.b * (X.y - S.y)))
                             : std::abs(X.z - (R.z + pb.a * (X.x - R.x) + pb.b * (X.y - R.y)));
       if (!(e <= eps_)) return false;
-      flip_side_.push_back({X, left ? 0u : 1u, e});
+      flip_side_.push_back({x, left ? 0u : 1u, e});
     }
   const HalfEdgeId ta2 = twn_[a2], tb2 = twn_[b2];
   const std::uint8_t fa2 = flg_[a2], fb2 = flg_[b2], fh = flg_[h], fg = flg_[g];
@@ -769,8 +775,6 @@ bool Decimator::try_flip(HalfEdgeId h) {
   if (out_[q] == g) out_[q] = a1;
   if (out_[s] == b2) out_[s] = h;
   if (out_[r] == a2) out_[r] = g;
-  sgarbage_ += scnt_[ta] + scnt_[tb];
-  scnt_[ta] = scnt_[tb] = 0;
   const TriangleId sides[2] = {ta, tb};
   store_samples(flip_side_, sides);
   for (const HalfEdgeId e : {a1, h, b1, g}) {
@@ -792,7 +796,7 @@ double Decimator::max_sample_error() const {
     const double det = d1x * d2y - d2x * d1y;
     const double ca = (d1z * d2y - d2z * d1y) / det, cb = (d1x * d2z - d2x * d1z) / det;
     for (std::uint32_t si = 0; si < scnt_[t]; ++si) {
-      const Vec3& p = sbuf_[sbeg_[t] + si];
+      const Pos& p = sbuf_[sbeg_[t] + si];
       worst = std::max(worst, std::abs(p.z - (o.z + ca * (p.x - o.x) + cb * (p.y - o.y))));
     }
   }
@@ -836,8 +840,9 @@ Mesh Decimator::compact_mesh() {
   return mesh;
 }
 
-// Appends the samples of an operation's new triangles (tri_of_k[k] holds those with
-// k == k), each range with its worst sample first.
+// Stores the samples of an operation's new triangles (tri_of_k[k] holds those with
+// k == k), each range with its worst sample first: in the triangle's old range if they
+// fit (memory the check has just read), else in a new range at the end of the buffer.
 void Decimator::store_samples(std::span<const Assign> samples, std::span<const TriangleId> tri_of_k) {
   const std::size_t nk = tri_of_k.size();
   worst_.assign(nk, kNone);
@@ -848,23 +853,37 @@ void Decimator::store_samples(std::span<const Assign> samples, std::span<const T
     ++wcount_[k];
     if (worst_[k] == kNone || samples[i].e > samples[worst_[k]].e) worst_[k] = i;
   }
-  std::size_t at = sbuf_.size();
-  sbuf_.resize(at + samples.size());
+  auto growth = [&] {
+    std::size_t g = 0;
+    for (std::size_t k = 0; k < nk; ++k)
+      if (wcount_[k] > scap_[tri_of_k[k]]) g += wcount_[k];
+    return g;
+  };
+  std::size_t grow = growth();
+  if (ssize_ + grow > scapacity_) {
+    // Full: drop the garbage (live samples never exceed half the capacity, so this frees
+    // at least n slots and its O(triangles + samples) cost is amortised). The ranges'
+    // spare room goes too, so the growth is counted again. Triangle ids are kept.
+    wedge_tri_.resize(scnt_.size());
+    for (std::size_t t = 0; t < scnt_.size(); ++t) wedge_tri_[t] = static_cast<TriangleId>(t);
+    compact_samples(wedge_tri_);
+    grow = growth();
+  }
+  std::size_t at = ssize_;
+  ssize_ += grow;
   for (std::size_t k = 0; k < nk; ++k) {
-    sbeg_[tri_of_k[k]] = static_cast<std::uint32_t>(at);
-    scnt_[tri_of_k[k]] = wcount_[k];
-    wpos_[k] = static_cast<std::uint32_t>(at + 1);
-    at += wcount_[k];
+    const TriangleId t = tri_of_k[k];
+    if (wcount_[k] > scap_[t]) {
+      sbeg_[t] = static_cast<std::uint32_t>(at);
+      scap_[t] = wcount_[k];
+      at += wcount_[k];
+    }
+    scnt_[t] = wcount_[k];
+    wpos_[k] = sbeg_[t] + 1;
   }
   for (std::uint32_t i = 0; i < samples.size(); ++i) {
     const std::uint32_t k = samples[i].k;
     sbuf_[worst_[k] == i ? sbeg_[tri_of_k[k]] : wpos_[k]++] = samples[i].p;
-  }
-  if (sgarbage_ > sbuf_.size() / 2 && sgarbage_ > (1u << 16)) {
-    // Keep triangle ids: compact in id order (dead triangles hold nothing).
-    wedge_tri_.resize(scnt_.size());
-    for (std::size_t t = 0; t < scnt_.size(); ++t) wedge_tri_[t] = static_cast<TriangleId>(t);
-    compact_samples(wedge_tri_);
   }
 }
 
@@ -873,8 +892,6 @@ void Decimator::store_samples(std::span<const Assign> samples, std::span<const T
 void Decimator::compact_samples(std::span<const TriangleId> order) {
   // The spare buffers keep their capacity across compactions, so after the first few no
   // fresh memory is touched (allocating anew each time costs page faults).
-  const std::size_t live = sbuf_.size() - sgarbage_;
-  sspare_.resize(live);
   sbeg2_.resize(order.size());
   scnt2_.resize(order.size());
   std::size_t at = 0;
@@ -882,13 +899,14 @@ void Decimator::compact_samples(std::span<const TriangleId> order) {
     const TriangleId t = order[i];
     sbeg2_[i] = static_cast<std::uint32_t>(at);
     scnt2_[i] = scnt_[t];
-    std::copy(sbuf_.begin() + sbeg_[t], sbuf_.begin() + sbeg_[t] + scnt_[t], sspare_.begin() + at);
+    std::copy(sbuf_.get() + sbeg_[t], sbuf_.get() + sbeg_[t] + scnt_[t], sspare_.get() + at);
     at += scnt_[t];
   }
+  ssize_ = at;
   sbuf_.swap(sspare_);
   sbeg_.swap(sbeg2_);
   scnt_.swap(scnt2_);
-  sgarbage_ = 0;
+  scap_ = scnt_;
 }
 
 }  // namespace tnm

@@ -8,6 +8,7 @@
 // allocation per collapse beyond amortised growth of reused scratch buffers.
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -51,8 +52,11 @@ class Decimator {
     double lb;        // error of u alone against the new fan
     double len2;
   };
+  struct Pos {  // a sample; trivially constructible so buffers are not zero-filled
+    double x, y, z;
+  };
   struct Assign {
-    Vec3 p;           // sample
+    Pos p;            // sample
     std::uint32_t k;  // wedge of the new fan (or side of a flip) holding it
     double e;         // its error there
   };
@@ -96,13 +100,15 @@ class Decimator {
   std::vector<std::uint8_t> alive_, locked_;
   std::size_t live_ = 0;
   // Samples: every finest vertex; a removed one is kept (as a position) by the triangle
-  // holding it. Each triangle's samples are one contiguous range of sbuf_, its worst
-  // sample first; an operation appends the new ranges and leaves the old ones as
-  // garbage, which is compacted away once it outweighs the live samples.
-  std::vector<Vec3> sbuf_, sspare_;         // sspare_: compaction target, swapped in (keeps its pages)
-  std::vector<std::uint32_t> sbeg_, scnt_;  // per triangle
+  // holding it. Each triangle's samples are one contiguous range of sbuf_ (its worst
+  // sample first) with room for scap_ samples; an operation rewrites a triangle's range
+  // in place when the new samples fit, else appends a new one. Unused room is garbage,
+  // compacted away when the buffer is full (and after each level).
+  std::unique_ptr<Pos[]> sbuf_, sspare_;   // capacity scapacity_ each; sspare_: compaction target
+  std::size_t ssize_ = 0, scapacity_ = 0;  // used slots of sbuf_
+  std::vector<std::uint32_t> sbeg_, scnt_, scap_;  // per triangle
   std::vector<std::uint32_t> sbeg2_, scnt2_;
-  std::size_t sgarbage_ = 0;
+  std::size_t slive_ = 0;                   // samples held
   void store_samples(std::span<const Assign> samples, std::span<const TriangleId> tri_of_k);
   void compact_samples(std::span<const TriangleId> order);
   LinkTracker links_;
