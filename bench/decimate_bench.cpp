@@ -2,12 +2,16 @@
 // error re-measured by brute force (measure_vertical_error).
 //
 //   decimate_bench fractal [N=2048] [spacing=10] [relief=300]   levels 1, 5, 20 m
+//   decimate_bench lake [N=1000]     a flat circular lake (staircase ring, a constrained
+//                                    link) over about half of an N x N fractal grid
 //   decimate_bench dem [PATH=../shared/data/jacksboro_dem.tif]   1, 5, 20 m, alone and chained
 //
 // A geographic DEM is put on a local metric grid of its posts (equirectangular metres
 // at the centre latitude), two triangles per cell.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <cstdlib>
 #include <string>
 #include <vector>
@@ -52,6 +56,53 @@ TNModel grid_model(int cols, int rows, double dx, double dy, const std::vector<d
   return m;
 }
 
+// A lake over the cells whose centres are within 0.4 N of the middle: posts of those
+// cells flattened to their lowest height, the outline (grid edges, a staircase) one
+// closed constrained link with one node.
+void add_lake(TNModel& m, int n) {
+  const double c0 = (n - 1) / 2.0, radius = 0.4 * n;
+  auto inside = [&](int c, int r) {
+    return c >= 0 && r >= 0 && c < n - 1 && r < n - 1 && std::hypot(c + 0.5 - c0, r + 0.5 - c0) <= radius;
+  };
+  auto id = [&](int c, int r) { return static_cast<VertexId>(r * n + c); };
+  std::map<VertexId, VertexId> next;  // boundary edges, lake on the left
+  double level = 1e300;
+  std::vector<VertexId> lake;
+  for (int r = 0; r + 1 < n; ++r)
+    for (int c = 0; c + 1 < n; ++c) {
+      if (!inside(c, r)) continue;
+      for (VertexId v : {id(c, r), id(c + 1, r), id(c, r + 1), id(c + 1, r + 1)}) {
+        level = std::min(level, m.points[v].z);
+        lake.push_back(v);
+      }
+      if (!inside(c, r - 1)) next[id(c, r)] = id(c + 1, r);
+      if (!inside(c + 1, r)) next[id(c + 1, r)] = id(c + 1, r + 1);
+      if (!inside(c, r + 1)) next[id(c + 1, r + 1)] = id(c, r + 1);
+      if (!inside(c - 1, r)) next[id(c, r + 1)] = id(c, r);
+    }
+  for (VertexId v : lake) m.points[v].z = level;
+  std::vector<VertexId> ring{next.begin()->first};
+  do ring.push_back(next.at(ring.back()));
+  while (ring.back() != ring.front());
+  CurveNetwork net;
+  net.name = "lakes";
+  net.cls = NetworkClass::lake;
+  net.nodes.push_back({0, ring.front(), NodeKind::end, false, 0});
+  net.links.push_back({0, 0, 0, 0, 0, {}});
+  m.networks.push_back(net);
+  m.points.add_flags(ring.front(), kPointNode);
+  m.levels[0].chains.resize(1);
+  m.levels[0].chains[0].add_chain(ring);
+  Mesh& mesh = m.levels[0].mesh;
+  for (HalfEdgeId h = 0; h < mesh.num_half_edges(); ++h) {
+    const VertexId a = mesh.origin(h), b = mesh.dest(h);
+    const auto fa = next.find(a), fb = next.find(b);
+    if ((fa != next.end() && fa->second == b) || (fb != next.end() && fb->second == a))
+      mesh.add_flags(h, kEdgeConstrained | kEdgeLake);
+  }
+  std::printf("lake: %zu ring vertices, %zu lake posts at %.2f m\n", ring.size() - 1, lake.size() / 4, level);
+}
+
 void run(const TNModel& base, const std::vector<double>& tolerances, bool verify) {
   TNModel m = base;
   const auto pts = m.points.points();
@@ -89,6 +140,15 @@ int main(int argc, char** argv) {
     const TNModel m = grid_model(n, n, spacing, spacing, g.z);
     std::printf("fractal %dx%d, %.0f m spacing, relief %.0f m: %zu vertices, %zu triangles\n", n, n, spacing, relief,
                 m.points.size(), m.levels[0].mesh.num_triangles());
+    run(m, {1, 5, 20}, n <= 1024);
+    return 0;
+  }
+  if (mode == "lake") {
+    const int n = argc > 2 ? std::atoi(argv[2]) : 1000;
+    const test::Grid g = test::fractal_grid(n, n, 10, 1000, 300);
+    TNModel m = grid_model(n, n, 10, 10, g.z);
+    add_lake(m, n);
+    std::printf("lake %dx%d, 10 m spacing: %zu vertices\n", n, n, m.points.size());
     run(m, {1, 5, 20}, n <= 1024);
     return 0;
   }

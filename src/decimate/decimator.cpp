@@ -55,6 +55,12 @@ constexpr std::uint32_t kBands = 8;
 // at once instead of going back to the queue (its stale key was usually only a little
 // low): a third fewer samples are visited, triangle counts and RMSE stay within 0.3%.
 constexpr std::uint32_t kSlackBands = 2;
+// Band 0 (errors below eps / kBands: flat and near-planar ground, most collapses) is
+// split by edge length, shortest first (classes of factor 2 in length). Taken in id
+// order instead, zero-error regions coarsen as a sweep: a few triangles grow huge and
+// their samples move with every collapse (quadratic on a large lake); by length they
+// coarsen evenly and each sample moves O(log n) times.
+constexpr std::uint32_t kLengthClasses = 24;
 
 // Every triangle a collapse or flip creates must have 2 * area >= kMinShape * (longest
 // edge)^2 (about a 0.06 degree smallest angle). Exact orientation alone admits
@@ -108,6 +114,10 @@ Decimator::Decimator(const Mesh& finest, std::span<const Vec3> points,
     }
     if (links_.pinned(static_cast<VertexId>(v))) locked_[v] = 1;
   }
+  min_len2_ = std::numeric_limits<double>::infinity();
+  for (HalfEdgeId h = 0; h < org_.size(); ++h)
+    min_len2_ = std::min(min_len2_, dist2(xyz_[org_[h]], xyz_[org_[next(h)]]));
+  if (!(min_len2_ > 0) || !std::isfinite(min_len2_)) min_len2_ = 1;
   exact_.assign(n, 0);
   target_.assign(n, kNone);
   mark_.assign(n, 0);
@@ -495,6 +505,15 @@ std::uint32_t Decimator::band(double err) const {
   return std::min(kBands, static_cast<std::uint32_t>(err * band_scale_));
 }
 
+// Queue bucket: band 0 by length class, then bands 1.. kBands.
+std::uint32_t Decimator::bucket(double err, double len2) const {
+  const std::uint32_t b = band(err);
+  if (b > 0) return kLengthClasses - 1 + b;
+  const double ratio = len2 / min_len2_;
+  const int cls = ratio > 1 ? static_cast<int>(std::log2(ratio) / 2) : 0;
+  return static_cast<std::uint32_t>(std::min<int>(cls, kLengthClasses - 1));
+}
+
 void Decimator::evaluate(VertexId u) {
   exact_[u] = 0;
   double e = 0, l = 0;
@@ -505,7 +524,8 @@ void Decimator::evaluate(VertexId u) {
 // u is at the top of the queue. Either collapses it (true), or re-queues it at its true
 // cost (its key was a lower bound or stale), or drops it when it has no legal collapse.
 bool Decimator::pop_and_collapse(VertexId u) {
-  const std::uint32_t popped_band = banded_ ? buckets_.band_of(u) : 0;
+  const std::uint32_t popped = banded_ ? buckets_.band_of(u) : 0;
+  const std::uint32_t popped_band = popped < kLengthClasses ? 0 : popped - (kLengthClasses - 1);
   if (exact_[u]) {
     // The key is u's exact cost into target_[u] and u's star has not changed since;
     // only the link condition (which depends on v's ring) needs checking again.
@@ -560,8 +580,17 @@ bool Decimator::pop_and_collapse(VertexId u) {
     queue_remove(u);
     return false;
   }
-  if (!(banded_ && band(be) <= popped_band + kSlackBands)) queue_set(u, be, bl);
-  if (queue_top() != u) {
+  // Collapse now if u still comes first: its bucket did not rise, or only its error band
+  // rose and by at most kSlackBands; otherwise it goes back to its bucket.
+  bool now = false;
+  if (banded_) {
+    const std::uint32_t want = bucket(be, bl);
+    now = want <= popped || (band(be) > 0 && band(be) <= popped_band + kSlackBands);
+    if (!now) buckets_.set(u, want);
+  } else {
+    heap_.set(u, be, bl);
+  }
+  if (!now && queue_top() != u) {
     exact_[u] = 1;
     target_[u] = ring_[bj];
     return false;
@@ -672,17 +701,14 @@ LevelOutcome Decimator::run_level(double eps, double delta, std::size_t target_v
   banded_ = std::isfinite(eps);
   band_scale_ = eps > 0 && banded_ ? kBands / eps : 0;
   const std::size_t n = xyz_.size();
-  if (banded_) buckets_.reset(n, kBands + 1);
+  if (banded_) buckets_.reset(n, kLengthClasses + kBands);
   else heap_.reset(n);
   std::fill(exact_.begin(), exact_.end(), 0);
-  // Banded: every vertex starts in band 0 (a valid lower bound); its first pop derives
-  // the true cost anyway, so a separate pass of bounds would be spent twice. The heap
-  // (exact keys, target_percent) starts from the cheap bounds.
   for (std::size_t v = 0; v < n; ++v) {
-    if (!alive_[v] || locked_[v]) continue;
     double e = 0, l = 0;
-    if (banded_) buckets_.set(static_cast<VertexId>(v), 0);
-    else if (cheap_key(static_cast<VertexId>(v), &e, &l)) heap_.append(static_cast<VertexId>(v), e, l);
+    if (!alive_[v] || !cheap_key(static_cast<VertexId>(v), &e, &l)) continue;
+    if (banded_) buckets_.set(static_cast<VertexId>(v), bucket(e, l));
+    else heap_.append(static_cast<VertexId>(v), e, l);
   }
   if (!banded_) heap_.heapify();
   // No sweep is needed afterwards: a collapse u -> v changes the link condition only

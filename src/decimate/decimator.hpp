@@ -118,7 +118,7 @@ class Decimator {
   BucketQueue buckets_;
   CollapseQueue heap_;
   void queue_set(VertexId v, double err, double len2) {
-    if (banded_) buckets_.set(v, band(err));
+    if (banded_) buckets_.set(v, bucket(err, len2));
     else heap_.set(v, err, len2);
   }
   void queue_remove(VertexId v) { banded_ ? buckets_.remove(v) : heap_.remove(v); }
@@ -129,7 +129,9 @@ class Decimator {
   std::vector<VertexId> target_;      // per vertex
   double eps_ = 0, delta_ = 0, max_offset_ = 0;
   double band_scale_ = 0;  // band of an error: floor(err * band_scale_)
+  double min_len2_ = 0;    // shortest squared edge length of the finest mesh
   std::uint32_t band(double err) const;
+  std::uint32_t bucket(double err, double len2) const;
 
   // Scratch of the vertex under evaluation.
   std::vector<VertexId> ring_;        // neighbours, counter-clockwise
