@@ -153,9 +153,23 @@ void check_hierarchy(const Built& b, bool crossings) {
       for (const Node& node : m.networks[n].nodes) EXPECT_TRUE(used.count(node.vertex)) << "node " << node.id;
     }
     for (const Bridge& br : m.bridges) EXPECT_TRUE(used.count(br.vertex));
-    // The lake ring is constrained, so the surface inside it stays exactly flat.
+    // The lake ring is constrained, so the surface inside this level's ring stays
+    // exactly flat (posts the simplified ring leaves outside are within eps anyway).
     if (!lake_samples.empty()) {
-      const VerticalError lake = measure_vertical_error(lv.mesh, m.points, lake_samples);
+      const auto ring = lv.chains[b.gm.lake].chain(0);
+      std::vector<Vec3> inside;
+      for (const Vec3& p : lake_samples) {
+        bool in = false;  // crossing number; points on the ring count as inside
+        bool on = false;
+        for (std::size_t i = 0; i + 1 < ring.size(); ++i) {
+          const Vec3 &a = m.points[ring[i]], &c = m.points[ring[i + 1]];
+          if (distance2_point_segment(p.xy(), a.xy(), c.xy()) < 1e-12) on = true;
+          if ((a.y > p.y) != (c.y > p.y) && p.x < a.x + (p.y - a.y) * (c.x - a.x) / (c.y - a.y)) in = !in;
+        }
+        if (in || on) inside.push_back(p);
+      }
+      EXPECT_GT(inside.size(), lake_samples.size() / 2);
+      const VerticalError lake = measure_vertical_error(lv.mesh, m.points, inside);
       EXPECT_EQ(lake.outside, 0u);
       EXPECT_LE(lake.max, 1e-9);
     }
@@ -167,6 +181,7 @@ struct Case {
   int cols, rows;
   std::uint32_t seed;
   double spacing = 10, stretch_y = 1;
+  bool round_lake = false;
 };
 
 class HierarchyProperties : public ::testing::TestWithParam<Case> {};
@@ -179,6 +194,7 @@ TEST_P(HierarchyProperties, CertificateMeshLinksNestingOutline) {
   spec.seed = c.seed;
   spec.spacing = c.spacing;
   spec.stretch_y = c.stretch_y;
+  spec.round_lake = c.round_lake;
   spec.alternate_diagonals = c.seed % 2 == 1;
   const Built b = build(spec, tolerances({0.5, 2, 8}));
   check_hierarchy(b, true);
@@ -195,7 +211,9 @@ INSTANTIATE_TEST_SUITE_P(Grids, HierarchyProperties,
                                            // Inexact, anisotropic spacings (like a geographic DEM put
                                            // on metres): grid-collinear posts are only nearly collinear.
                                            Case{60, 50, 7, 7.47, 1.2410}, Case{100, 90, 8, 7.47, 1.2410},
-                                           Case{120, 100, 9, 0.3, 3.1}),
+                                           Case{120, 100, 9, 0.3, 3.1},
+                                           // A closed ring with many corners (staircase circle).
+                                           Case{100, 120, 10, 10, 1, true}, Case{140, 120, 11, 7.47, 1.2410, true}),
                          [](const auto& info) {
                            return std::to_string(info.param.cols) + "x" + std::to_string(info.param.rows) + "_seed" +
                                   std::to_string(info.param.seed);

@@ -1,6 +1,8 @@
 #include "unit/decimate/test_models.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <map>
 #include <set>
 #include <stdexcept>
 
@@ -169,26 +171,40 @@ GridModel make_grid_model(const GridModelSpec& spec) {
   for (int rr = 0; rr < rows; ++rr) road.push_back(b.id(rc, rr));
   const VertexId bridge_v = b.id(rc, river_row[rc]);
 
-  // Lake: a rectangular ring south of the river, ring and interior at one level.
+  // Lake south of the river, ring and interior at one level: a rectangular ring, or the
+  // staircase outline (grid edges) of the cells whose centres lie in a circle.
   const int lc0 = static_cast<int>(cols * 0.55), lc1 = static_cast<int>(cols * 0.8);
   const int lr0 = static_cast<int>(rows * 0.1), lr1 = static_cast<int>(rows * 0.3);
   std::vector<VertexId> ring;
   if (spec.lake) {
-  for (int c = lc0; c < lc1; ++c) ring.push_back(b.id(c, lr0));
-  for (int rr = lr0; rr < lr1; ++rr) ring.push_back(b.id(lc1, rr));
-  for (int c = lc1; c > lc0; --c) ring.push_back(b.id(c, lr1));
-  for (int rr = lr1; rr > lr0; --rr) ring.push_back(b.id(lc0, rr));
-  ring.push_back(ring.front());
-  double lz = 1e300;
-  for (int rr = lr0; rr <= lr1; ++rr)
-    for (int c = lc0; c <= lc1; ++c) lz = std::min(lz, zref(b.id(c, rr)));
-  for (int rr = lr0; rr <= lr1; ++rr)
-    for (int c = lc0; c <= lc1; ++c) {
-      zref(b.id(c, rr)) = lz;
-      m.points.add_flags(b.id(c, rr), kPointLake);
-      out.lake_vertices.push_back(b.id(c, rr));
+    auto in_lake = [&](int c, int rr) {
+      if (c < lc0 || c >= lc1 || rr < lr0 || rr >= lr1) return false;
+      if (!spec.round_lake) return true;
+      const double cx = (lc0 + lc1) / 2.0, cy = (lr0 + lr1) / 2.0, rad = std::min(lc1 - lc0, lr1 - lr0) / 2.0;
+      return std::hypot(c + 0.5 - cx, rr + 0.5 - cy) <= rad;
+    };
+    std::map<VertexId, VertexId> next;  // boundary edges with the lake on the left
+    std::set<VertexId> posts;
+    for (int rr = lr0; rr < lr1; ++rr)
+      for (int c = lc0; c < lc1; ++c) {
+        if (!in_lake(c, rr)) continue;
+        for (VertexId v : {b.id(c, rr), b.id(c + 1, rr), b.id(c, rr + 1), b.id(c + 1, rr + 1)}) posts.insert(v);
+        if (!in_lake(c, rr - 1)) next[b.id(c, rr)] = b.id(c + 1, rr);
+        if (!in_lake(c + 1, rr)) next[b.id(c + 1, rr)] = b.id(c + 1, rr + 1);
+        if (!in_lake(c, rr + 1)) next[b.id(c + 1, rr + 1)] = b.id(c, rr + 1);
+        if (!in_lake(c - 1, rr)) next[b.id(c, rr + 1)] = b.id(c, rr);
+      }
+    ring.push_back(next.begin()->first);
+    do ring.push_back(next.at(ring.back()));
+    while (ring.back() != ring.front());
+    double lz = 1e300;
+    for (VertexId v : posts) lz = std::min(lz, zref(v));
+    for (VertexId v : posts) {
+      zref(v) = lz;
+      m.points.add_flags(v, kPointLake);
+      out.lake_vertices.push_back(v);
     }
-  out.lake_z = lz;
+    out.lake_z = lz;
   }
 
   m.networks.resize(3);

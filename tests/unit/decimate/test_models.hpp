@@ -20,6 +20,7 @@ struct GridModelSpec {
   bool alternate_diagonals = true; // else every cell is split south-west to north-east
   bool networks = true;            // river + tributary, lake, road with a bridge
   bool lake = true, tributary = true;  // parts of the networks that change heights
+  bool round_lake = false;         // lake outline: a staircase circle (many corners) instead of a rectangle
   bool flat_west_half = false;     // posts with c < cols/2 all at one height
   double plane_x = 0, plane_y = 0; // if either is set: z = plane_x*x + plane_y*y + 10 (no fractal)
 };
