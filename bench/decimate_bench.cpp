@@ -8,15 +8,15 @@
 //
 // A geographic DEM is put on a local metric grid of its posts (equirectangular metres
 // at the centre latitude), two triangles per cell.
+#include <gdal_priv.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <map>
 #include <cstdlib>
+#include <map>
 #include <string>
 #include <vector>
-
-#include <gdal_priv.h>
 
 #include "core/timer.hpp"
 #include "decimate/build_levels.hpp"
@@ -118,8 +118,8 @@ void run(const TNModel& base, const std::vector<double>& tolerances, bool verify
   for (std::size_t k = stats.size(); k-- > 0;) {
     const Level& lv = m.levels[k];
     std::printf("    eps %6g: %9zu vertices %9zu triangles %9zu collapses %7.2f s  bookkept max %.4f",
-                stats[k].tolerance, stats[k].vertices, stats[k].triangles, stats[k].collapses, stats[k].seconds,
-                lv.max_error);
+                stats[k].tolerance, stats[k].vertices, stats[k].triangles, stats[k].collapses,
+                stats[k].seconds, lv.max_error);
     if (verify) {
       const VerticalError err = measure_vertical_error(lv.mesh, m.points, samples);
       std::printf("  measured max %.4f rmse %.4f outside %zu", err.max, err.rmse, err.outside);
@@ -138,8 +138,8 @@ int main(int argc, char** argv) {
     const double relief = argc > 4 ? std::atof(argv[4]) : 300;
     const test::Grid g = test::fractal_grid(n, n, spacing, 1, relief);
     const TNModel m = grid_model(n, n, spacing, spacing, g.z);
-    std::printf("fractal %dx%d, %.0f m spacing, relief %.0f m: %zu vertices, %zu triangles\n", n, n, spacing, relief,
-                m.points.size(), m.levels[0].mesh.num_triangles());
+    std::printf("fractal %dx%d, %.0f m spacing, relief %.0f m: %zu vertices, %zu triangles\n", n, n, spacing,
+                relief, m.points.size(), m.levels[0].mesh.num_triangles());
     run(m, {1, 5, 20}, n <= 1024);
     return 0;
   }
@@ -163,7 +163,8 @@ int main(int argc, char** argv) {
   double gt[6];
   ds->GetGeoTransform(gt);
   std::vector<double> raster(static_cast<std::size_t>(cols) * rows);
-  if (ds->GetRasterBand(1)->RasterIO(GF_Read, 0, 0, cols, rows, raster.data(), cols, rows, GDT_Float64, 0, 0) != CE_None)
+  if (ds->GetRasterBand(1)->RasterIO(GF_Read, 0, 0, cols, rows, raster.data(), cols, rows, GDT_Float64, 0,
+                                     0) != CE_None)
     return 3;
   const bool geographic = ds->GetSpatialRef() && ds->GetSpatialRef()->IsGeographic();
   GDALClose(ds);

@@ -65,10 +65,10 @@ class BucketQueue {
   static constexpr std::uint32_t kNoBand = 0xff;
   std::size_t words_ = 0, size_ = 0;
   std::uint32_t lowest_ = 0;
-  std::vector<std::uint64_t> bits_;     // band-major bitmaps
-  std::vector<std::size_t> cursor_;     // per band: no set bit before this word
-  std::vector<std::uint32_t> count_;    // per band
-  std::vector<std::uint8_t> band_;      // per vertex, kNoBand if not queued
+  std::vector<std::uint64_t> bits_;   // band-major bitmaps
+  std::vector<std::size_t> cursor_;   // per band: no set bit before this word
+  std::vector<std::uint32_t> count_;  // per band
+  std::vector<std::uint8_t> band_;    // per vertex, kNoBand if not queued
 };
 
 }  // namespace tnm

@@ -1,12 +1,12 @@
 #include "decimate/build_levels.hpp"
 
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
-
-#include <fmt/format.h>
-#include <spdlog/spdlog.h>
 
 #include "core/error.hpp"
 #include "core/timer.hpp"
@@ -19,8 +19,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 void validate(const TNModel& model, const LevelsSection& levels) {
   if (model.levels.size() != 1)
-    throw RuntimeError(fmt::format("decimate: the model must hold exactly one level (the finest), it holds {}",
-                                   model.levels.size()));
+    throw RuntimeError(fmt::format(
+        "decimate: the model must hold exactly one level (the finest), it holds {}", model.levels.size()));
   if (model.finest().chains.size() != model.networks.size())
     throw RuntimeError(fmt::format("decimate: the finest level has chains for {} networks, the model has {}",
                                    model.finest().chains.size(), model.networks.size()));
@@ -29,31 +29,36 @@ void validate(const TNModel& model, const LevelsSection& levels) {
   const auto& t = levels.tolerances;
   for (std::size_t i = 0; i < t.size(); ++i) {
     if (!(t[i] >= 0) || !std::isfinite(t[i]))
-      throw ConfigError(fmt::format("levels.tolerances[{}]: {} (expected a finite value >= 0, metres)", i, t[i]));
+      throw ConfigError(
+          fmt::format("levels.tolerances[{}]: {} (expected a finite value >= 0, metres)", i, t[i]));
     if (i > 0 && t[i] < t[i - 1])
-      throw ConfigError(fmt::format("levels.tolerances[{}]: {} is below the previous {} (expected fine to coarse, "
-                                    "non-decreasing)", i, t[i], t[i - 1]));
+      throw ConfigError(
+          fmt::format("levels.tolerances[{}]: {} is below the previous {} (expected fine to coarse, "
+                      "non-decreasing)",
+                      i, t[i], t[i - 1]));
   }
   const auto& h = levels.horizontal;
   const std::size_t count = std::max(t.size(), levels.target_percent.size());
   if (!h.empty() && h.size() != count)
-    throw ConfigError(fmt::format("levels.horizontal: {} values for {} levels (expected one per level, or none)",
-                                  h.size(), count));
+    throw ConfigError(fmt::format(
+        "levels.horizontal: {} values for {} levels (expected one per level, or none)", h.size(), count));
   for (std::size_t i = 0; i < h.size(); ++i) {
     if (!(h[i] >= 0))
       throw ConfigError(fmt::format("levels.horizontal[{}]: {} (expected a value >= 0, metres)", i, h[i]));
     // A coarser chain is a subset of the finer one, so its offset can only grow.
     if (i > 0 && h[i] < h[i - 1])
-      throw ConfigError(fmt::format("levels.horizontal[{}]: {} is below the previous {} (expected non-decreasing)",
-                                    i, h[i], h[i - 1]));
+      throw ConfigError(fmt::format(
+          "levels.horizontal[{}]: {} is below the previous {} (expected non-decreasing)", i, h[i], h[i - 1]));
   }
   const auto& p = levels.target_percent;
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (!(p[i] > 0 && p[i] <= 100))
       throw ConfigError(fmt::format("levels.target_percent[{}]: {} (expected a share in (0, 100])", i, p[i]));
     if (i > 0 && p[i] > p[i - 1])
-      throw ConfigError(fmt::format("levels.target_percent[{}]: {} is above the previous {} (expected fine to "
-                                    "coarse, non-increasing)", i, p[i], p[i - 1]));
+      throw ConfigError(
+          fmt::format("levels.target_percent[{}]: {} is above the previous {} (expected fine to "
+                      "coarse, non-increasing)",
+                      i, p[i], p[i - 1]));
   }
 }
 
@@ -68,7 +73,8 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
   // Nodes, tile corners, locked border vertices and bridge vertices are never removed.
   std::vector<std::uint8_t> locked(n, 0);
   for (std::size_t v = 0; v < n; ++v)
-    if (model.points.flags(static_cast<VertexId>(v)) & (kPointNode | kPointCorner | kPointLocked)) locked[v] = 1;
+    if (model.points.flags(static_cast<VertexId>(v)) & (kPointNode | kPointCorner | kPointLocked))
+      locked[v] = 1;
   for (const auto& net : model.networks)
     for (const auto& node : net.nodes)
       if (node.vertex != kNone && node.vertex < n) locked[node.vertex] = 1;
@@ -119,8 +125,10 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
     st.triangles = level.mesh.num_triangles();
     st.collapses = res.collapses;
     st.seconds = timer.seconds();
-    spdlog::debug("decimate: level eps {} -> {} vertices, {} triangles, {} collapses, {} flips, max error {:.4f}, {:.3f} s",
-                level.tolerance, st.vertices, st.triangles, st.collapses, res.flips, res.max_error, st.seconds);
+    spdlog::debug(
+        "decimate: level eps {} -> {} vertices, {} triangles, {} collapses, {} flips, max error {:.4f}, "
+        "{:.3f} s",
+        level.tolerance, st.vertices, st.triangles, st.collapses, res.flips, res.max_error, st.seconds);
     built.push_back(std::move(level));
     stats.push_back(st);
   }
@@ -143,7 +151,7 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
   std::vector<std::uint32_t> first(n);
   std::vector<std::uint32_t> group(count + 2, 0);
   for (std::size_t v = 0; v < n; ++v) {
-    first[v] = !in_finest[v] ? static_cast<std::uint32_t>(count)
+    first[v] = !in_finest[v]            ? static_cast<std::uint32_t>(count)
                : removed_at[v] == kNone ? 0
                                         : static_cast<std::uint32_t>(count - removed_at[v]);
     ++group[first[v] + 1];

@@ -7,10 +7,10 @@
 namespace tnm {
 
 struct LevelStats {
-  double tolerance = 0;                // certified vertical tolerance of the level (m)
+  double tolerance = 0;  // certified vertical tolerance of the level (m)
   std::size_t vertices = 0, triangles = 0;
-  std::size_t collapses = 0;           // collapses that made it from the next finer level
-  double seconds = 0;                  // wall time to build it (collapses, flips, compaction)
+  std::size_t collapses = 0;  // collapses that made it from the next finer level
+  double seconds = 0;         // wall time to build it (collapses, flips, compaction)
 };
 
 // model has exactly one level (the finest, from construction). Adds the coarser levels

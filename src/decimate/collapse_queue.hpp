@@ -44,7 +44,10 @@ class CollapseQueue {
     }
     const bool smaller = less(e, heap_[i]);
     heap_[i] = e;
-    if (smaller) up(i); else down(i);
+    if (smaller)
+      up(i);
+    else
+      down(i);
   }
 
   // Appends without ordering; call heapify() after a batch of append().
@@ -65,7 +68,10 @@ class CollapseQueue {
     if (i == heap_.size()) return;
     heap_[i] = last;
     pos_[last.v] = i;
-    if (i > 0 && less(last, heap_[(i - 1) / 2])) up(i); else down(i);
+    if (i > 0 && less(last, heap_[(i - 1) / 2]))
+      up(i);
+    else
+      down(i);
   }
 
  private:

@@ -84,8 +84,8 @@ double dist2(const Vec3& a, const Vec3& b) {
 
 }  // namespace
 
-Decimator::Decimator(const Mesh& finest, std::span<const Vec3> points,
-                     std::span<const LinkChains> chains, std::vector<std::uint8_t> locked)
+Decimator::Decimator(const Mesh& finest, std::span<const Vec3> points, std::span<const LinkChains> chains,
+                     std::vector<std::uint8_t> locked)
     : xyz_(points.begin(), points.end()), locked_(std::move(locked)), links_(chains, points.size()) {
   const std::size_t n = points.size();
   if (finest.vertex_bound() > n)
@@ -158,7 +158,8 @@ bool Decimator::gather_ring(VertexId u) {
   for (std::uint32_t i = 0; i < d; ++i) {
     const HalfEdgeId hi = ring_he_[i];
     const HalfEdgeId in = i > 0 ? ring_he_[i - 1] : (boundary ? kNone : ring_he_[d - 1]);
-    ring_flag_[i] = static_cast<std::uint8_t>((hi != kNone ? flg_[hi] : 0) | (in != kNone ? flg_[prev(in)] : 0));
+    ring_flag_[i] =
+        static_cast<std::uint8_t>((hi != kNone ? flg_[hi] : 0) | (in != kNone ? flg_[prev(in)] : 0));
     rxyz2_[i] = rxyz2_[i + d] = xyz_[ring_[i]];
     rtri2_[i] = rtri2_[i + d] = hi != kNone ? hi / 3 : kNone;
   }
@@ -185,8 +186,10 @@ bool Decimator::candidate_targets(VertexId u) {
   std::uint32_t nc = 0;
   for (std::uint32_t j = 0; j < d; ++j)
     if (ring_flag_[j] & kEdgeConstrained) {
-      if (nc == 0) c0_ = j;
-      else if (nc == 1) c1_ = j;
+      if (nc == 0)
+        c0_ = j;
+      else if (nc == 1)
+        c1_ = j;
       if (++nc > 2) return false;
     }
   link_slot_ = links_.slot(u);
@@ -290,8 +293,8 @@ std::uint32_t Decimator::start_wedge(std::uint32_t i, std::uint32_t j) const {
   const std::uint32_t nw = fan_n_ - 1;
   if (!ring_boundary_) {
     const std::uint32_t k = i >= j + 1 ? i - j - 1 : i + d - j - 1;
-    if (k == d - 1) return 0;        // triangle (u, v, ring[j+1]): next to wedge 0
-    if (k == d - 2) return nw - 1;   // triangle (u, ring[j-1], v): next to the last wedge
+    if (k == d - 1) return 0;       // triangle (u, v, ring[j+1]): next to wedge 0
+    if (k == d - 2) return nw - 1;  // triangle (u, ring[j-1], v): next to the last wedge
     return k;
   }
   if (j == 0) return i == 0 ? 0 : i - 1;
@@ -385,8 +388,10 @@ bool Decimator::link_ok(VertexId u, std::uint32_t j) {
     const std::uint32_t other = j == c0_ ? c1_ : c0_;
     HalfEdgeId outer = kNone;
     if (!ring_boundary_) {
-      if (other == (j + 1) % d) outer = next(ring_he_[j]);
-      else if (other == (j + d - 1) % d) outer = next(ring_he_[(j + d - 1) % d]);
+      if (other == (j + 1) % d)
+        outer = next(ring_he_[j]);
+      else if (other == (j + d - 1) % d)
+        outer = next(ring_he_[(j + d - 1) % d]);
     } else if (j == 0 && other == 1) {
       outer = next(ring_he_[0]);
     } else if (j == d - 1 && other == d - 2) {
@@ -448,7 +453,8 @@ double Decimator::exact_cost(VertexId u, std::uint32_t j, double limit, std::vec
   // (u, r_i, r_i+1) lies between ray r_i (or r_i+1) and the direction of u, so the scan
   // from the wedge that replaces its triangle towards u's wedge finds it (the full
   // search below is only a fallback).
-  auto scan = [&](std::uint32_t from, std::uint32_t to, double qx, double qy, const Vec3& p) -> std::uint32_t {
+  auto scan = [&](std::uint32_t from, std::uint32_t to, double qx, double qy,
+                  const Vec3& p) -> std::uint32_t {
     if (from <= to) {
       int lo = side(from, qx, qy, p);
       for (std::uint32_t k = from; k <= to; ++k) {
@@ -517,8 +523,10 @@ std::uint32_t Decimator::bucket(double err, double len2) const {
 void Decimator::evaluate(VertexId u) {
   exact_[u] = 0;
   double e = 0, l = 0;
-  if (cheap_key(u, &e, &l)) queue_set(u, e, l);
-  else queue_remove(u);
+  if (cheap_key(u, &e, &l))
+    queue_set(u, e, l);
+  else
+    queue_remove(u);
 }
 
 // u is at the top of the queue. Either collapses it (true), or re-queues it at its true
@@ -649,8 +657,14 @@ void Decimator::collapse(VertexId u, std::uint32_t j, const std::vector<Assign>&
   auto join = [&](HalfEdgeId x, HalfEdgeId y, std::uint8_t f) {
     if (x != kNone) f |= flg_[x];
     if (y != kNone) f |= flg_[y];
-    if (x != kNone) { twn_[x] = y; flg_[x] = f; }
-    if (y != kNone) { twn_[y] = x; flg_[y] = f; }
+    if (x != kNone) {
+      twn_[x] = y;
+      flg_[x] = f;
+    }
+    if (y != kNone) {
+      twn_[y] = x;
+      flg_[y] = f;
+    }
   };
   VertexId a = kNone, b = kNone;
   HalfEdgeId hint_a = kNone, hint_b = kNone;
@@ -701,14 +715,18 @@ LevelOutcome Decimator::run_level(double eps, double delta, std::size_t target_v
   banded_ = std::isfinite(eps);
   band_scale_ = eps > 0 && banded_ ? kBands / eps : 0;
   const std::size_t n = xyz_.size();
-  if (banded_) buckets_.reset(n, kLengthClasses + kBands);
-  else heap_.reset(n);
+  if (banded_)
+    buckets_.reset(n, kLengthClasses + kBands);
+  else
+    heap_.reset(n);
   std::fill(exact_.begin(), exact_.end(), 0);
   for (std::size_t v = 0; v < n; ++v) {
     double e = 0, l = 0;
     if (!alive_[v] || !cheap_key(static_cast<VertexId>(v), &e, &l)) continue;
-    if (banded_) buckets_.set(static_cast<VertexId>(v), bucket(e, l));
-    else heap_.append(static_cast<VertexId>(v), e, l);
+    if (banded_)
+      buckets_.set(static_cast<VertexId>(v), bucket(e, l));
+    else
+      heap_.append(static_cast<VertexId>(v), e, l);
   }
   if (!banded_) heap_.heapify();
   // No sweep is needed afterwards: a collapse u -> v changes the link condition only
@@ -805,7 +823,8 @@ bool Decimator::try_flip(HalfEdgeId h) {
   store_samples(flip_side_, sides);
   for (const HalfEdgeId e : {a1, h, b1, g}) {
     const HalfEdgeId t = twn_[e];
-    if (t == kNone || flip_queued_[e] || flip_queued_[t] || ((flg_[e] | flg_[t]) & kEdgeConstrained)) continue;
+    if (t == kNone || flip_queued_[e] || flip_queued_[t] || ((flg_[e] | flg_[t]) & kEdgeConstrained))
+      continue;
     flip_stack_.push_back(e);
     flip_queued_[e] = 1;
   }

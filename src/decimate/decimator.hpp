@@ -104,11 +104,11 @@ class Decimator {
   // sample first) with room for scap_ samples; an operation rewrites a triangle's range
   // in place when the new samples fit, else appends a new one. Unused room is garbage,
   // compacted away when the buffer is full (and after each level).
-  std::unique_ptr<Pos[]> sbuf_, sspare_;   // capacity scapacity_ each; sspare_: compaction target
-  std::size_t ssize_ = 0, scapacity_ = 0;  // used slots of sbuf_
+  std::unique_ptr<Pos[]> sbuf_, sspare_;           // capacity scapacity_ each; sspare_: compaction target
+  std::size_t ssize_ = 0, scapacity_ = 0;          // used slots of sbuf_
   std::vector<std::uint32_t> sbeg_, scnt_, scap_;  // per triangle
   std::vector<std::uint32_t> sbeg2_, scnt2_;
-  std::size_t slive_ = 0;                   // samples held
+  std::size_t slive_ = 0;  // samples held
   void store_samples(std::span<const Assign> samples, std::span<const TriangleId> tri_of_k);
   void compact_samples(std::span<const TriangleId> order);
   LinkTracker links_;
@@ -118,15 +118,17 @@ class Decimator {
   BucketQueue buckets_;
   CollapseQueue heap_;
   void queue_set(VertexId v, double err, double len2) {
-    if (banded_) buckets_.set(v, bucket(err, len2));
-    else heap_.set(v, err, len2);
+    if (banded_)
+      buckets_.set(v, bucket(err, len2));
+    else
+      heap_.set(v, err, len2);
   }
   void queue_remove(VertexId v) { banded_ ? buckets_.remove(v) : heap_.remove(v); }
   bool queue_contains(VertexId v) const { return banded_ ? buckets_.contains(v) : heap_.contains(v); }
   bool queue_empty() const { return banded_ ? buckets_.empty() : heap_.empty(); }
   VertexId queue_top() { return banded_ ? buckets_.top() : heap_.top(); }
-  std::vector<std::uint8_t> exact_;   // per vertex: queue key is the exact cost of target_
-  std::vector<VertexId> target_;      // per vertex
+  std::vector<std::uint8_t> exact_;  // per vertex: queue key is the exact cost of target_
+  std::vector<VertexId> target_;     // per vertex
   double eps_ = 0, delta_ = 0, max_offset_ = 0;
   double band_scale_ = 0;  // band of an error: floor(err * band_scale_)
   double min_len2_ = 0;    // shortest squared edge length of the finest mesh
@@ -134,10 +136,10 @@ class Decimator {
   std::uint32_t bucket(double err, double len2) const;
 
   // Scratch of the vertex under evaluation.
-  std::vector<VertexId> ring_;        // neighbours, counter-clockwise
-  std::vector<HalfEdgeId> ring_he_;   // ring_he_[i]: u -> ring_[i] (star triangle i), kNone for a boundary end
+  std::vector<VertexId> ring_;       // neighbours, counter-clockwise
+  std::vector<HalfEdgeId> ring_he_;  // ring_he_[i]: u -> ring_[i] (star triangle i), kNone for a boundary end
   std::vector<std::uint8_t> ring_flag_;
-  std::uint32_t ring_n_ = 0;          // ring size (the arrays above are capacity)
+  std::uint32_t ring_n_ = 0;  // ring size (the arrays above are capacity)
   // The ring twice over (positions and star triangles), so a fan is a window into it.
   std::vector<Vec3> rxyz2_;
   std::vector<TriangleId> rtri2_;

@@ -30,8 +30,7 @@ class LinkTracker {
   // Whether dropping slot s keeps every original chain vertex between its current
   // neighbours within delta (2D distance) of the new segment and within eps of the
   // segment's linear height profile. *offset receives the largest 2D distance.
-  bool within(std::uint32_t s, std::span<const Vec3> xyz, double eps, double delta,
-              double* offset) const;
+  bool within(std::uint32_t s, std::span<const Vec3> xyz, double eps, double delta, double* offset) const;
 
   void remove(std::uint32_t s);
 
@@ -39,12 +38,12 @@ class LinkTracker {
   std::vector<LinkChains> chains() const;
 
  private:
-  std::vector<VertexId> vert_;               // every finest chain, flat
-  std::vector<std::uint32_t> prev_, next_;   // current chain neighbours of a slot
-  std::vector<std::uint32_t> slot_;          // per vertex
-  std::vector<std::uint8_t> pinned_;         // per vertex
-  std::vector<std::uint32_t> link_begin_;    // first slot of each link (all networks), + end
-  std::vector<std::uint32_t> net_links_;     // links per network
+  std::vector<VertexId> vert_;              // every finest chain, flat
+  std::vector<std::uint32_t> prev_, next_;  // current chain neighbours of a slot
+  std::vector<std::uint32_t> slot_;         // per vertex
+  std::vector<std::uint8_t> pinned_;        // per vertex
+  std::vector<std::uint32_t> link_begin_;   // first slot of each link (all networks), + end
+  std::vector<std::uint32_t> net_links_;    // links per network
 };
 
 }  // namespace tnm

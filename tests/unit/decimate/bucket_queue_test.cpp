@@ -1,10 +1,10 @@
 #include "decimate/bucket_queue.hpp"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <utility>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "support/synthetic.hpp"
 

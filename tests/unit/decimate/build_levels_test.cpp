@@ -1,12 +1,12 @@
 #include "decimate/build_levels.hpp"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <ctime>
 #include <set>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "core/error.hpp"
 #include "model/checks.hpp"
@@ -22,7 +22,7 @@ struct Built {
   test::GridModel gm;
   std::vector<Vec3> samples;  // the finest points before build_levels
   std::vector<LevelStats> stats;
-  double cpu_seconds = 0;     // process CPU time (robust to a busy machine)
+  double cpu_seconds = 0;  // process CPU time (robust to a busy machine)
 };
 
 Built build(const GridModelSpec& spec, const LevelsSection& levels) {
@@ -123,7 +123,8 @@ void check_hierarchy(const Built& b, bool crossings) {
     for (HalfEdgeId h = 0; h < lv.mesh.num_half_edges(); ++h) {
       if (!lv.mesh.is_boundary(h)) continue;
       const Vec3 &p = m.points[lv.mesh.origin(h)], &q = m.points[lv.mesh.dest(h)];
-      const bool same_side = (p.x == box.min_x && q.x == box.min_x) || (p.x == box.max_x && q.x == box.max_x) ||
+      const bool same_side = (p.x == box.min_x && q.x == box.min_x) ||
+                             (p.x == box.max_x && q.x == box.max_x) ||
                              (p.y == box.min_y && q.y == box.min_y) || (p.y == box.max_y && q.y == box.max_y);
       EXPECT_TRUE(same_side) << "boundary edge " << lv.mesh.origin(h) << "-" << lv.mesh.dest(h);
     }
@@ -143,7 +144,8 @@ void check_hierarchy(const Built& b, bool crossings) {
           EXPECT_LE(polyline_distance(m.points[v].xy(), m, chain), lv.horizontal + 1e-9)
               << m.networks[n].name << " link " << l;
         if (m.networks[n].cls == NetworkClass::river) {
-          for (std::size_t i = 0; i + 1 < chain.size(); ++i) EXPECT_GE(m.points[chain[i]].z, m.points[chain[i + 1]].z);
+          for (std::size_t i = 0; i + 1 < chain.size(); ++i)
+            EXPECT_GE(m.points[chain[i]].z, m.points[chain[i + 1]].z);
         }
         if (m.networks[n].cls == NetworkClass::lake) {
           EXPECT_GE(chain.size(), 4u);  // a closed ring keeps at least a triangle
@@ -213,10 +215,11 @@ INSTANTIATE_TEST_SUITE_P(Grids, HierarchyProperties,
                                            Case{60, 50, 7, 7.47, 1.2410}, Case{100, 90, 8, 7.47, 1.2410},
                                            Case{120, 100, 9, 0.3, 3.1},
                                            // A closed ring with many corners (staircase circle).
-                                           Case{100, 120, 10, 10, 1, true}, Case{140, 120, 11, 7.47, 1.2410, true}),
+                                           Case{100, 120, 10, 10, 1, true},
+                                           Case{140, 120, 11, 7.47, 1.2410, true}),
                          [](const auto& info) {
-                           return std::to_string(info.param.cols) + "x" + std::to_string(info.param.rows) + "_seed" +
-                                  std::to_string(info.param.seed);
+                           return std::to_string(info.param.cols) + "x" + std::to_string(info.param.rows) +
+                                  "_seed" + std::to_string(info.param.seed);
                          });
 
 TEST(BuildLevels, ExplicitHorizontalToleranceAndNoNetworks) {
@@ -280,7 +283,8 @@ TEST(BuildLevels, PlaneCollapsesToItsCornersAndNodes) {
     const Vec2 p = m.points[mesh.origin(h)].xy(), q = m.points[mesh.dest(h)].xy();
     const Vec2 r = m.points[mesh.origin(Mesh::prev(h))].xy(), s = m.points[mesh.origin(Mesh::prev(g))].xy();
     // incircle(p, q, r, s) <= 0 in exact-enough doubles (integer-ish coordinates here).
-    const double adx = p.x - s.x, ady = p.y - s.y, bdx = q.x - s.x, bdy = q.y - s.y, cdx = r.x - s.x, cdy = r.y - s.y;
+    const double adx = p.x - s.x, ady = p.y - s.y, bdx = q.x - s.x, bdy = q.y - s.y, cdx = r.x - s.x,
+                 cdy = r.y - s.y;
     const double det = (adx * adx + ady * ady) * (bdx * cdy - cdx * bdy) +
                        (bdx * bdx + bdy * bdy) * (cdx * ady - adx * cdy) +
                        (cdx * cdx + cdy * cdy) * (adx * bdy - bdx * ady);
@@ -337,8 +341,8 @@ TEST(BuildLevels, Deterministic) {
   const TNModel &x = a.gm.model, &y = b.gm.model;
   EXPECT_TRUE(std::equal(x.points.points().begin(), x.points.points().end(), y.points.points().begin(),
                          y.points.points().end()));
-  EXPECT_TRUE(std::equal(x.points.all_flags().begin(), x.points.all_flags().end(), y.points.all_flags().begin(),
-                         y.points.all_flags().end()));
+  EXPECT_TRUE(std::equal(x.points.all_flags().begin(), x.points.all_flags().end(),
+                         y.points.all_flags().begin(), y.points.all_flags().end()));
   EXPECT_EQ(x.points.level_sizes(), y.points.level_sizes());
   EXPECT_TRUE(x.levels == y.levels);
   EXPECT_TRUE(x.networks == y.networks);

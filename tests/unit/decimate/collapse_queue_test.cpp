@@ -1,10 +1,10 @@
 #include "decimate/collapse_queue.hpp"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <tuple>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "support/synthetic.hpp"
 

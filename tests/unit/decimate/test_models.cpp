@@ -57,8 +57,8 @@ void add_links(Builder& b, std::size_t net_index, const std::vector<VertexId>& c
   NodeId from = b.add_node(net, chain.front(), kind_of(chain.front()));
   for (std::size_t i = 1; i < chain.size(); ++i) {
     part.push_back(chain[i]);
-    const bool cut = i + 1 == chain.size() ||
-                     std::any_of(cuts.begin(), cuts.end(), [&](const auto& c) { return c.first == chain[i]; });
+    const bool cut = i + 1 == chain.size() || std::any_of(cuts.begin(), cuts.end(),
+                                                          [&](const auto& c) { return c.first == chain[i]; });
     if (!cut) continue;
     const NodeId to = b.add_node(net, chain[i], kind_of(chain[i]));
     Link l;
@@ -103,7 +103,8 @@ GridModel make_grid_model(const GridModelSpec& spec) {
   Builder b{spec, m, {}};
   auto tri = [&](VertexId a, VertexId bb, VertexId c) {
     mesh.add_triangle(a, bb, c);
-    for (auto [x, y] : {std::pair{a, bb}, std::pair{bb, c}, std::pair{c, a}}) b.edges.insert({std::min(x, y), std::max(x, y)});
+    for (auto [x, y] : {std::pair{a, bb}, std::pair{bb, c}, std::pair{c, a}})
+      b.edges.insert({std::min(x, y), std::max(x, y)});
   };
   for (int r = 0; r + 1 < spec.rows; ++r)
     for (int c = 0; c + 1 < spec.cols; ++c) {
@@ -138,31 +139,32 @@ GridModel make_grid_model(const GridModelSpec& spec) {
     river_row[c] = r;
     river.push_back(b.id(c, r));
   }
-  for (std::size_t i = 1; i < river.size(); ++i) zref(river[i]) = std::min(zref(river[i]), zref(river[i - 1]));
+  for (std::size_t i = 1; i < river.size(); ++i)
+    zref(river[i]) = std::min(zref(river[i]), zref(river[i - 1]));
 
   // Tributary: from the north down to the river, columns 0.6..0.85.
   std::vector<VertexId> trib;
   VertexId junction = kNone;
   if (spec.tributary) {
-  const int tc_lo = static_cast<int>(cols * 0.6), tc_hi = static_cast<int>(cols * 0.85);
-  int tc = static_cast<int>(cols * 0.7), tr = static_cast<int>(rows * 0.9);
-  trib.push_back(b.id(tc, tr));
-  while (tr > river_row[tc]) {
-    std::vector<int> options;
-    for (int dc : {0, 1, -1}) {
-      const int nc = tc + dc;
-      if (nc < tc_lo || nc > tc_hi || tr - 1 < river_row[nc]) continue;
-      if (b.has_edge(b.id(tc, tr), b.id(nc, tr - 1))) options.push_back(nc);
-    }
-    tc = options[rng.next() % options.size()];
-    --tr;
+    const int tc_lo = static_cast<int>(cols * 0.6), tc_hi = static_cast<int>(cols * 0.85);
+    int tc = static_cast<int>(cols * 0.7), tr = static_cast<int>(rows * 0.9);
     trib.push_back(b.id(tc, tr));
-    if (tr == river_row[tc]) break;
-  }
-  junction = trib.back();
-  const double zj = zref(junction);
-  for (VertexId v : trib) zref(v) = std::max(zref(v), zj);
-  for (std::size_t i = 1; i < trib.size(); ++i) zref(trib[i]) = std::min(zref(trib[i]), zref(trib[i - 1]));
+    while (tr > river_row[tc]) {
+      std::vector<int> options;
+      for (int dc : {0, 1, -1}) {
+        const int nc = tc + dc;
+        if (nc < tc_lo || nc > tc_hi || tr - 1 < river_row[nc]) continue;
+        if (b.has_edge(b.id(tc, tr), b.id(nc, tr - 1))) options.push_back(nc);
+      }
+      tc = options[rng.next() % options.size()];
+      --tr;
+      trib.push_back(b.id(tc, tr));
+      if (tr == river_row[tc]) break;
+    }
+    junction = trib.back();
+    const double zj = zref(junction);
+    for (VertexId v : trib) zref(v) = std::max(zref(v), zj);
+    for (std::size_t i = 1; i < trib.size(); ++i) zref(trib[i]) = std::min(zref(trib[i]), zref(trib[i - 1]));
   }
 
   // Road: a straight column crossing the river at one vertex (a bridge).
@@ -188,7 +190,8 @@ GridModel make_grid_model(const GridModelSpec& spec) {
     for (int rr = lr0; rr < lr1; ++rr)
       for (int c = lc0; c < lc1; ++c) {
         if (!in_lake(c, rr)) continue;
-        for (VertexId v : {b.id(c, rr), b.id(c + 1, rr), b.id(c, rr + 1), b.id(c + 1, rr + 1)}) posts.insert(v);
+        for (VertexId v : {b.id(c, rr), b.id(c + 1, rr), b.id(c, rr + 1), b.id(c + 1, rr + 1)})
+          posts.insert(v);
         if (!in_lake(c, rr - 1)) next[b.id(c, rr)] = b.id(c + 1, rr);
         if (!in_lake(c + 1, rr)) next[b.id(c + 1, rr)] = b.id(c + 1, rr + 1);
         if (!in_lake(c, rr + 1)) next[b.id(c + 1, rr + 1)] = b.id(c, rr + 1);

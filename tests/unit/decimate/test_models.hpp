@@ -13,16 +13,16 @@ namespace tnm::test {
 
 struct GridModelSpec {
   int cols = 60, rows = 50;
-  double spacing = 10;             // metres between posts (x)
-  double stretch_y = 1;            // y spacing = spacing * stretch_y (inexact values: near-collinear posts)
+  double spacing = 10;   // metres between posts (x)
+  double stretch_y = 1;  // y spacing = spacing * stretch_y (inexact values: near-collinear posts)
   std::uint32_t seed = 1;
-  double relief = 100;             // metres
-  bool alternate_diagonals = true; // else every cell is split south-west to north-east
-  bool networks = true;            // river + tributary, lake, road with a bridge
+  double relief = 100;                 // metres
+  bool alternate_diagonals = true;     // else every cell is split south-west to north-east
+  bool networks = true;                // river + tributary, lake, road with a bridge
   bool lake = true, tributary = true;  // parts of the networks that change heights
-  bool round_lake = false;         // lake outline: a staircase circle (many corners) instead of a rectangle
-  bool flat_west_half = false;     // posts with c < cols/2 all at one height
-  double plane_x = 0, plane_y = 0; // if either is set: z = plane_x*x + plane_y*y + 10 (no fractal)
+  bool round_lake = false;          // lake outline: a staircase circle (many corners) instead of a rectangle
+  bool flat_west_half = false;      // posts with c < cols/2 all at one height
+  double plane_x = 0, plane_y = 0;  // if either is set: z = plane_x*x + plane_y*y + 10 (no fractal)
 };
 
 struct GridModel {
@@ -30,7 +30,7 @@ struct GridModel {
   GridModelSpec spec;
   std::size_t river = 0, lake = 0, road = 0;  // network indices (when networks are on)
   double lake_z = 0;
-  std::vector<VertexId> lake_vertices;         // ring and interior
+  std::vector<VertexId> lake_vertices;  // ring and interior
   double flat_z = 0;
 };
 
