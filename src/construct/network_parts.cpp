@@ -10,8 +10,8 @@
 
 namespace tnm {
 
-NetworkParts gather_network_parts(const std::vector<NetworkData>& networks,
-                                  std::vector<std::string>* warnings) {
+NetworkParts gather_network_parts(const std::vector<NetworkData>& networks, std::vector<std::string>* warnings,
+                                  bool keep_every_point) {
   NetworkParts out;
   for (std::uint32_t n = 0; n < networks.size(); ++n) {
     const auto& nd = networks[n];
@@ -39,13 +39,14 @@ NetworkParts gather_network_parts(const std::vector<NetworkData>& networks,
           if (!std::isfinite(q.x) || !std::isfinite(q.y))
             throw InputError(fmt::format("network {}: {} layer {} feature {} part {}: non-finite coordinate",
                                          nd.input.name, nd.layer.source, nd.layer.layer, feat.fid, p));
-          if (out.xyz.size() > np.begin && out.xyz.back().xy() == q.xy()) continue;
+          if (!keep_every_point && out.xyz.size() > np.begin && out.xyz.back().xy() == q.xy()) continue;
           out.xyz.push_back(q);
         }
-        if (np.closed && out.xyz.size() > np.begin + 1 && out.xyz.back().xy() == out.xyz[np.begin].xy())
+        if (!keep_every_point && np.closed && out.xyz.size() > np.begin + 1 &&
+            out.xyz.back().xy() == out.xyz[np.begin].xy())
           out.xyz.pop_back();
         np.end = static_cast<std::uint32_t>(out.xyz.size());
-        if (np.end - np.begin < 2) {
+        if (!keep_every_point && np.end - np.begin < 2) {
           warnings->push_back(fmt::format("network {} feature {} part {}: fewer than 2 distinct points, skipped",
                                           nd.input.name, feat.fid, p));
           out.xyz.resize(np.begin);

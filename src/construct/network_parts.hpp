@@ -33,7 +33,9 @@ struct NetworkParts {
 // Flattens the parts. Consecutive exact duplicate points are dropped (and the closing
 // duplicate of a ring); a part with fewer than 2 distinct points is skipped with a
 // warning. Throws InputError for a non-finite x or y, naming network, layer and fid.
-NetworkParts gather_network_parts(const std::vector<NetworkData>& networks,
-                                  std::vector<std::string>* warnings);
+// keep_every_point: drop nothing, so vertex begin + i is point i of its part (for
+// writing results back into the features); warnings are then never added.
+NetworkParts gather_network_parts(const std::vector<NetworkData>& networks, std::vector<std::string>* warnings,
+                                  bool keep_every_point = false);
 
 }  // namespace tnm

@@ -23,47 +23,6 @@
 namespace tnm {
 namespace {
 
-// Every feature part as one NetworkPart, nothing dropped (so vertex begin + i is point
-// i of the part, for writing back), in network, fid, part order.
-NetworkParts flatten_all(const std::vector<NetworkData>& networks) {
-  NetworkParts out;
-  for (std::uint32_t n = 0; n < networks.size(); ++n) {
-    const auto& nd = networks[n];
-    const auto& feats = nd.layer.features;
-    std::vector<std::uint32_t> order(feats.size());
-    std::iota(order.begin(), order.end(), 0u);
-    std::stable_sort(order.begin(), order.end(),
-                     [&](std::uint32_t a, std::uint32_t b) { return feats[a].fid < feats[b].fid; });
-    for (const std::uint32_t f : order) {
-      const Feature& feat = feats[f];
-      for (std::uint32_t p = 0; p < feat.parts.size(); ++p) {
-        const FeaturePart& part = feat.parts[p];
-        NetworkPart np;
-        np.network = n;
-        np.feature = f;
-        np.part = p;
-        np.fid = feat.fid;
-        np.cls = nd.input.cls;
-        np.closed = part.closed;
-        np.clipped_start = part.clipped_start;
-        np.clipped_end = part.clipped_end;
-        np.begin = static_cast<std::uint32_t>(out.xyz.size());
-        for (const Vec3& q : part.points) {
-          if (!std::isfinite(q.x) || !std::isfinite(q.y))
-            throw InputError(fmt::format("network {}: {} layer {} feature {} part {}: non-finite coordinate",
-                                         nd.input.name, nd.layer.source, nd.layer.layer, feat.fid, p));
-          out.xyz.push_back(q);
-        }
-        np.end = static_cast<std::uint32_t>(out.xyz.size());
-        out.parts.push_back(np);
-      }
-    }
-  }
-  out.sampled.assign(out.xyz.size(), 0);
-  out.lake.assign(out.xyz.size(), 0);
-  return out;
-}
-
 // The river fix of build_finest_level on whole features. Vertices at exactly the same
 // coordinates are one vertex (group); a group with a lake vertex has the lake's level
 // and is pinned, as the lake wins a shared vertex in the triangulation. Links are the
@@ -164,7 +123,7 @@ void prepare_network_heights(std::vector<NetworkData>& networks, const HeightSam
                              const RulesSection& rules, ConstructionReport* report) {
   ConstructionReport local;
   if (!report) report = &local;
-  NetworkParts net = flatten_all(networks);
+  NetworkParts net = gather_network_parts(networks, nullptr, /*keep_every_point=*/true);
   const std::vector<Lake> lakes = resolve_network_heights(net, networks, sampler, &report->warnings);
   const LakeIndex lake_index(lake_rings(net, lakes));
   flatten_vertices_in_lakes(net, lake_index, lakes);
