@@ -39,6 +39,7 @@ struct Args {
   std::string networks;
   std::string shard = "1/1";
   bool finalize = false;
+  bool resume = false;
 };
 Args args;
 
@@ -53,10 +54,16 @@ void print_run_summary(const RunSummary& s, double seconds) {
     std::cout << fmt::format("  {:>5} {:>10.3f} {:>10} {:>10} {:>12} {:>10.3f} {:>10.3f}\n", it->level,
                              it->tolerance, it->vertices, it->triangles, it->link_vertices, it->max_error,
                              it->rmse);
+  std::cout << fmt::format("  tiles         {} built, {} unchanged (skipped), {} failed, {} without data\n",
+                           s.tiles_built, s.tiles_reused, s.tiles_failed, s.tiles_empty);
+  std::cout << fmt::format("  borders       {} built, {} unchanged (skipped)\n", s.borders_built, s.borders_reused);
+  if (s.samples_skipped + s.features_skipped > 0)
+    std::cout << fmt::format("  bad input     {} samples, {} features skipped (listed in qa/input.json)\n",
+                             s.samples_skipped, s.features_skipped);
   std::cout << "  stages       ";
   for (const auto& st : s.stages) std::cout << fmt::format(" {} {:.2f}s", st.stage, st.seconds);
-  std::cout << fmt::format("\n  total         {:.2f} s, peak memory {:.1f} MiB\n", seconds,
-                           peak_rss_bytes() / 1048576.0);
+  std::cout << fmt::format("\n  total         {:.2f} s, {:.0f} cells/s, peak memory {:.1f} MiB\n", seconds,
+                           seconds > 0 ? s.cells / seconds : 0.0, peak_rss_bytes() / 1048576.0);
   for (const auto& e : s.exports) std::cout << fmt::format("  export        {}\n", e.string());
   if (!s.warnings.empty()) {
     std::cout << fmt::format("  warnings      {} (first: {})\n", s.warnings.size(), s.warnings.front());
@@ -75,31 +82,21 @@ int cmd_run() {
   const ShardSpec shard = parse_shard(args.shard);
   const int threads = resolve_threads(cfg);
   const JobPlan plan = make_plan(cfg, threads);
-  if (plan.tiles.size() > 1 || shard.count > 1 || args.finalize) {
-    if (args.dry_run) {
-      std::cout << plan_table(plan) << "tnm run --dry-run: nothing written\n";
-      return 0;
-    }
-    TiledOptions topt;
-    topt.threads = threads;
-    topt.shard = shard;
-    topt.finalize_only = args.finalize;
-    const RunSummary s = run_tiled_job(cfg, plan, topt);
-    if (shard.count > 1 && !args.finalize) {
-      std::cout << fmt::format("tnm run: shard {}/{} done in {:.2f} s; run `tnm run {} --finalize` when all are\n",
-                               shard.index, shard.count, t.seconds(), args.config);
-      return 0;
-    }
-    print_run_summary(s, t.seconds());
+  if (args.dry_run) {
+    std::cout << plan_table(plan) << "tnm run --dry-run: nothing written\n";
     return 0;
   }
-  RunOptions opt;
-  opt.threads = threads;
-  opt.dry_run = args.dry_run;
-  const RunSummary s = run_job(cfg, opt);
-  if (args.dry_run) {
-    std::cout << fmt::format("tnm run --dry-run: {} samples read, CRS {}; nothing written\n", s.samples,
-                             s.crs_name);
+  // Every job goes through the tiled driver; a single-tile job is a 1 x 1 tiling.
+  TiledOptions topt;
+  topt.threads = threads;
+  topt.shard = shard;
+  topt.finalize_only = args.finalize;
+  topt.resume = args.resume;
+  const RunSummary s = run_tiled_job(cfg, plan, topt);
+  if (shard.count > 1 && !args.finalize) {
+    std::cout << fmt::format("tnm run: shard {}/{} done in {:.2f} s ({} tiles built, {} unchanged); "
+                             "run `tnm run {} --finalize` when all are\n",
+                             shard.index, shard.count, t.seconds(), s.tiles_built, s.tiles_reused, args.config);
     return 0;
   }
   print_run_summary(s, t.seconds());
@@ -206,6 +203,8 @@ void register_commands(CLI::App& app) {
   run->add_flag("--dry-run", args.dry_run, "read and check the inputs, write nothing");
   run->add_option("--shard", args.shard, "I/N: build the I-th of N shares of the tiles");
   run->add_flag("--finalize", args.finalize, "merge the shards' manifests into manifest.json");
+  run->add_flag("--resume", args.resume,
+                "keep the tiles and borders whose inputs and config are unchanged; rebuild the rest");
   run->add_option("--progress", args.progress, "auto, plain or none")
       ->check(CLI::IsMember({"auto", "plain", "none"}));
 

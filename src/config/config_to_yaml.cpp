@@ -120,6 +120,10 @@ std::string config_to_yaml(const JobConfig& cfg) {
   line(fmt::format("  bridges: {}]", bridges));
   line(fmt::format("  on_bad_feature: {}", cfg.rules.on_bad_feature));
   line(fmt::format("  on_bad_sample: {}", cfg.rules.on_bad_sample));
+  if (cfg.rules.outliers)
+    line(fmt::format("  outliers: {{min_z: {}, max_z: {}}}", cfg.rules.outlier_min_z, cfg.rules.outlier_max_z));
+  else
+    line("  outliers: off");
   line(cfg.outputs.empty() ? "outputs: []" : "outputs:");
   for (const OutputSpec& o : cfg.outputs) {
     line(fmt::format("  - format: {}", o.format));

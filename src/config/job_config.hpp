@@ -66,6 +66,13 @@ struct RulesSection {
   std::vector<std::pair<NetworkClass, NetworkClass>> bridges;  // (upper, lower) class pairs
   std::string on_bad_feature = "fail";  // fail | skip
   std::string on_bad_sample = "skip";   // fail | skip
+  // Heights outside [outlier_min_z, outlier_max_z] (m) are bad: terrain samples follow
+  // on_bad_sample, network heights from geometry or attributes on_bad_feature.
+  // Default: the Earth's range (-10 935 m .. 8 849 m) with a margin, which catches
+  // undeclared nodata such as -32768 or 3.4e38. rules.outliers: off disables the check.
+  bool outliers = true;
+  double outlier_min_z = -11000;
+  double outlier_max_z = 9000;
 };
 
 struct OutputSpec {

@@ -39,8 +39,9 @@ constexpr const char* kNetworkKeys[] = {"name", "path", "layer", "class", "z", "
 constexpr const char* kTilingKeys[] = {"tile_size", "halo"};
 constexpr const char* kLevelsKeys[] = {"tolerances", "horizontal", "target"};
 constexpr const char* kTargetKeys[] = {"percent"};
-constexpr const char* kRulesKeys[] = {"snap",    "lakes",          "rivers",
-                                      "bridges", "on_bad_feature", "on_bad_sample"};
+constexpr const char* kRulesKeys[] = {"snap",           "lakes",         "rivers",  "bridges",
+                                      "on_bad_feature", "on_bad_sample", "outliers"};
+constexpr const char* kOutlierKeys[] = {"min_z", "max_z"};
 constexpr const char* kLakesKeys[] = {"drop_interior"};
 constexpr const char* kRiversKeys[] = {"monotone", "flow"};
 constexpr const char* kOutputKeys[] = {"format", "level", "path"};
@@ -738,6 +739,27 @@ void read_rules(Walker& w, const Value& v, const std::vector<NetworkInput>& netw
     if (auto s = w.choice(*e, "value", kFailSkip)) rules.on_bad_feature = *s;
   if (auto* e = m.get("on_bad_sample"))
     if (auto s = w.choice(*e, "value", kFailSkip)) rules.on_bad_sample = *s;
+  if (auto* e = m.get("outliers")) {
+    bool on = true;
+    if (e->node.IsScalar() && e->node.Tag() != "!" && YAML::convert<bool>::decode(e->node, on)) {
+      if (on) w.fail(*e, "got true (expected off, or a map with min_z and max_z, e.g. {min_z: -500, max_z: 9000})");
+      else rules.outliers = false;
+    } else {
+      Map o = w.map(*e, kOutlierKeys, "off, or a map with min_z and max_z, e.g. {min_z: -500, max_z: 9000}");
+      if (o.valid) {
+        std::optional<double> lo, hi;
+        if (auto* d = o.get("min_z")) lo = w.number(*d, "a height in metres");
+        if (auto* d = o.get("max_z")) hi = w.number(*d, "a height in metres");
+        if (lo) rules.outlier_min_z = *lo;
+        if (hi) rules.outlier_max_z = *hi;
+        if (!(rules.outlier_min_z < rules.outlier_max_z)) {
+          const Value* at = o.get("max_z") ? o.get("max_z") : o.get("min_z") ? o.get("min_z") : e;
+          w.fail(*at, fmt::format("max_z {} is not greater than min_z {} (expected min_z < max_z)",
+                                  rules.outlier_max_z, rules.outlier_min_z));
+        }
+      }
+    }
+  }
 }
 
 void read_outputs(Walker& w, const Value& v, std::size_t num_levels, std::vector<OutputSpec>& out) {

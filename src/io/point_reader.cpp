@@ -93,9 +93,12 @@ void walk_points(OGRLayer& layer, const TerrainInput& in, int zf, const std::str
 }
 
 // Marks (in drop) every point whose x, y equals an earlier one's in the given order,
-// keeping the first; returns how many. Sorting indices keeps this O(n log n) and exact.
-std::uint64_t mark_duplicates(std::span<const double> xs, std::span<const double> ys,
-                              std::span<const std::uint32_t> order_in, std::vector<char>& drop) {
+// keeping the first: drop[k] = 1 when its height is the same as the kept point's, 2
+// when it differs (a conflict, see on_bad_sample), and head[k] = the kept point's k.
+// Returns how many are dropped. Sorting indices keeps this O(n log n) and exact.
+std::uint64_t mark_duplicates(std::span<const double> xs, std::span<const double> ys, std::span<const double> zs,
+                              std::span<const std::uint32_t> order_in, std::vector<char>& drop,
+                              std::vector<std::uint32_t>& head) {
   std::vector<std::uint32_t> rank(order_in.size());
   std::iota(rank.begin(), rank.end(), 0u);
   std::sort(rank.begin(), rank.end(), [&](std::uint32_t a, std::uint32_t b) {
@@ -105,15 +108,28 @@ std::uint64_t mark_duplicates(std::span<const double> xs, std::span<const double
     return a < b;
   });
   drop.assign(order_in.size(), 0);
+  head.assign(order_in.size(), 0);
   std::uint64_t n = 0;
+  std::uint32_t first = rank.empty() ? 0 : rank[0];  // the kept point of the current x,y
   for (std::size_t k = 1; k < rank.size(); ++k) {
-    const std::uint32_t a = order_in[rank[k - 1]], b = order_in[rank[k]];
+    const std::uint32_t a = order_in[first], b = order_in[rank[k]];
     if (xs[a] == xs[b] && ys[a] == ys[b]) {
-      drop[rank[k]] = 1;  // rank[k-1] precedes it in the order (ties sorted by rank)
+      drop[rank[k]] = zs[a] == zs[b] ? 1 : 2;  // `first` precedes it (ties sorted by rank)
+      head[rank[k]] = first;
       ++n;
+    } else {
+      first = rank[k];
     }
   }
   return n;
+}
+
+// The first conflicting duplicate in the order (on_bad_sample: fail).
+[[noreturn]] void fail_duplicate(const std::string& where, double x, double y, double z_kept, double z_dup,
+                                 std::int64_t fid_kept, std::int64_t fid_dup) {
+  throw InputError(fmt::format("{} fid {}: duplicate x,y ({}, {}) of fid {} with another height ({} and {}) "
+                               "(on_bad_sample: fail)",
+                               where, fid_dup, x, y, fid_kept, z_dup, z_kept));
 }
 
 }  // namespace
@@ -147,17 +163,20 @@ TerrainSamples read_points(GDALDataset& ds, const TerrainInput& in, const std::s
 
   TerrainSamples s;
   std::vector<double> xs, ys, zs;
+  std::vector<GIntBig> fids;
   if (const GIntBig n = layer->GetFeatureCount(FALSE); n > 0) {
     xs.reserve(n);
     ys.reserve(n);
     zs.reserve(n);
+    fids.reserve(n);
   }
   walk_points(
       *layer, in, zf, where, [](GIntBig) {},
-      [&](double x, double y, double z, GIntBig) {
+      [&](double x, double y, double z, GIntBig fid) {
         xs.push_back(x);
         ys.push_back(y);
         zs.push_back(z);
+        fids.push_back(fid);
       },
       [&](GIntBig fid, const std::string& what, bool, double, double) {
         if (fail) throw InputError(fmt::format("{} fid {}: {} (on_bad_sample: fail)", where, fid, what));
@@ -172,10 +191,13 @@ TerrainSamples read_points(GDALDataset& ds, const TerrainInput& in, const std::s
   std::vector<std::uint32_t> order(xs.size());
   std::iota(order.begin(), order.end(), 0u);
   std::vector<char> drop;
-  s.duplicates_skipped = mark_duplicates(xs, ys, order, drop);
+  std::vector<std::uint32_t> head;
+  s.duplicates_skipped = mark_duplicates(xs, ys, zs, order, drop, head);
   s.points.reserve(xs.size() - s.duplicates_skipped);
-  for (std::size_t i = 0; i < xs.size(); ++i)
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    if (drop[i] == 2 && fail) fail_duplicate(where, xs[i], ys[i], zs[head[i]], zs[i], fids[head[i]], fids[i]);
     if (!drop[i]) s.points.push_back({xs[i], ys[i], zs[i]});
+  }
 
   s.domain = convex_hull(s.points);
   if (s.domain.size() < 3) {
@@ -252,6 +274,7 @@ TerrainSamples read_points_box(GDALDataset& ds, const TerrainInput& in, const st
     throw InputError(fmt::format("{} (on_bad_sample: fail)", summary.first_unlocated_bad));
   }
   TerrainSamples s;
+  s.unlocated_skipped = summary.unlocated_bad;
   if (box.empty()) return s;
 
   // The spatial filter may return features in another order (an R-tree join): when
@@ -291,12 +314,14 @@ TerrainSamples read_points_box(GDALDataset& ds, const TerrainInput& in, const st
   std::vector<std::string> bw;
   std::vector<char> bok;
   std::optional<std::pair<GIntBig, std::string>> first_bad;
+  std::vector<std::pair<GIntBig, Vec2>> bad_at;  // skipped, positioned in the box
   const auto flush_bad = [&] {
     bok.resize(bx.size());
     tr.try_apply(bx, by, bok);
     for (std::size_t i = 0; i < bx.size(); ++i) {
       if (!bok[i] || !box.contains(bx[i], by[i])) continue;
       ++s.invalid_skipped;
+      bad_at.emplace_back(bf[i], Vec2{bx[i], by[i]});
       if (!first_bad || (filter && bf[i] < first_bad->first)) first_bad.emplace(bf[i], bw[i]);
     }
     bx.clear();
@@ -323,6 +348,9 @@ TerrainSamples read_points_box(GDALDataset& ds, const TerrainInput& in, const st
       });
   flush();
   flush_bad();
+  // In file order, as read_terrain meets them (a filtered read comes in another order).
+  if (filter) std::stable_sort(bad_at.begin(), bad_at.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (const auto& [fid, at] : bad_at) s.skipped.push_back({at, SkippedSample::Fault::invalid_height});
   if (fail && first_bad) {
     throw InputError(
         fmt::format("{} fid {}: {} (on_bad_sample: fail)", where, first_bad->first, first_bad->second));
@@ -334,10 +362,18 @@ TerrainSamples read_points_box(GDALDataset& ds, const TerrainInput& in, const st
   // Stable: the points of one multipoint feature keep their order.
   if (filter) std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return fids[a] < fids[b]; });
   std::vector<char> drop;
-  s.duplicates_skipped = mark_duplicates(xs, ys, order, drop);
+  std::vector<std::uint32_t> head;
+  s.duplicates_skipped = mark_duplicates(xs, ys, zs, order, drop, head);
   s.points.reserve(order.size() - s.duplicates_skipped);
-  for (std::size_t k = 0; k < order.size(); ++k)
-    if (!drop[k]) s.points.push_back({xs[order[k]], ys[order[k]], zs[order[k]]});
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const std::uint32_t i = order[k];
+    if (drop[k] == 2) {
+      const std::uint32_t h = order[head[k]];
+      if (fail) fail_duplicate(where, xs[i], ys[i], zs[h], zs[i], fids[h], fids[i]);
+      s.skipped.push_back({{xs[i], ys[i]}, SkippedSample::Fault::duplicate_conflict});
+    }
+    if (!drop[k]) s.points.push_back({xs[i], ys[i], zs[i]});
+  }
   return s;
 }
 

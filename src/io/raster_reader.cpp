@@ -341,6 +341,7 @@ TerrainSamples read_raster_box(GDALDataset& ds, const TerrainInput& in, const st
                                        path, v, w.col0 + c, w.row0 + r));
         }
         ++s.invalid_skipped;
+        s.skipped.push_back({{xs[k], ys[k]}, SkippedSample::Fault::invalid_height});
         continue;
       }
       s.post_index[k] = static_cast<std::uint32_t>(s.points.size());

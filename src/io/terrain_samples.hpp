@@ -9,6 +9,17 @@
 
 namespace tnm {
 
+// A bad sample that a window read skipped (on_bad_sample: skip), at its working-CRS
+// position, so that the job can list it once (in the tile that owns the position).
+struct SkippedSample {
+  enum class Fault : std::uint8_t {
+    invalid_height,      // NaN, infinite, or a null z_field
+    duplicate_conflict,  // same x,y as an earlier point but another height (the first is kept)
+  };
+  Vec2 at;
+  Fault fault = Fault::invalid_height;
+};
+
 struct TerrainSamples {
   std::vector<Vec3> points;  // working CRS; nodata / invalid samples excluded
 
@@ -36,6 +47,12 @@ struct TerrainSamples {
   std::uint64_t nodata_skipped = 0;      // posts skipped as nodata
   std::uint64_t invalid_skipped = 0;     // NaN / Inf heights skipped (on_bad_sample: skip)
   std::uint64_t duplicates_skipped = 0;  // duplicate x,y dropped (scattered points)
+
+  // Window reads (read_terrain_window) only: the skipped invalid heights and conflicting
+  // duplicates positioned in the window, in reading order; and, for points, how many
+  // features of the whole input have no position at all (in no window; skipped).
+  std::vector<SkippedSample> skipped;
+  std::uint64_t unlocated_skipped = 0;
 };
 
 }  // namespace tnm

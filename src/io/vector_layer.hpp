@@ -25,11 +25,19 @@ struct Feature {
   std::vector<std::string> values;  // attribute values, in VectorLayer::fields order
 };
 
+// A feature (or part of one) dropped as unusable under on_bad_feature: skip.
+struct SkippedFeature {
+  std::int64_t fid = -1;
+  std::string reason;  // "zero-length link", "self-intersecting link", "unclosed lake", ...
+  double x = std::nan(""), y = std::nan("");  // where (working CRS); NaN when it has no position
+};
+
 struct VectorLayer {
   std::string source;  // file path
   std::string layer;   // layer name
   std::vector<Field> fields;
   std::vector<Feature> features;  // sorted by fid (deterministic)
+  std::vector<SkippedFeature> skipped;  // in reading order (on_bad_feature: skip)
 };
 
 }  // namespace tnm

@@ -154,13 +154,32 @@ class NetworkReader {
 
   std::string where(std::int64_t fid) const { return fmt::format("{}:{} fid {}", path_, layer_, fid); }
 
-  // A bad part: throws with on_bad_feature: fail, else records a warning.
-  void bad(std::int64_t fid, const std::string& what) {
+  // A bad part: throws with on_bad_feature: fail, else records a warning and the
+  // skipped item. `at` is in the layer's CRS when source_crs, else in the working CRS.
+  void bad(std::int64_t fid, const std::string& what, std::optional<Vec2> at = std::nullopt,
+           bool source_crs = false) {
     if (!skip_) throw InputError(fmt::format("{}: {}", where(fid), what));
     const std::string w = fmt::format("{}: {} (skipped: on_bad_feature: skip)", where(fid), what);
     spdlog::debug("{}", w);
     if (warnings_) warnings_->push_back(w);
+    SkippedFeature sf;
+    sf.fid = fid;
+    sf.reason = what;
+    if (at && source_crs && tr_) {
+      try {
+        at = tr_->apply(*at, where(fid));
+      } catch (const Error&) {
+        at.reset();
+      }
+    }
+    if (at && std::isfinite(at->x) && std::isfinite(at->y)) {
+      sf.x = at->x;
+      sf.y = at->y;
+    }
+    skipped.push_back(std::move(sf));
   }
+
+  std::vector<SkippedFeature> skipped;
 
   // Geometry -> raw parts in the source CRS. Returns false for a type that does not fit.
   void collect(const OGRGeometry* g, std::int64_t fid, double z_const, bool z_geom,
@@ -174,8 +193,10 @@ class NetworkReader {
         if (lake) {
           if (!closed) {
             if (p.pts.empty()) return;
-            bad(fid, fmt::format("unclosed lake: the line starts at ({}, {}) but ends at ({}, {})",
-                                 p.pts.front().x, p.pts.front().y, p.pts.back().x, p.pts.back().y));
+            bad(fid,
+                fmt::format("unclosed lake: the line starts at ({}, {}) but ends at ({}, {})", p.pts.front().x,
+                            p.pts.front().y, p.pts.back().x, p.pts.back().y),
+                p.pts.back().xy(), true);
             return;
           }
           p.kind = RawPart::Kind::ring;
@@ -214,11 +235,11 @@ class NetworkReader {
   // Checks one cleaned part; returns false (after bad()) if it is to be dropped.
   bool check(std::int64_t fid, const std::vector<Vec3>& pts, bool closed) {
     if (pts.size() < 2) {
-      bad(fid, "zero-length link");
+      bad(fid, "zero-length link", pts.empty() ? std::nullopt : std::optional<Vec2>(pts.front().xy()));
       return false;
     }
     if (const auto p = io_detail::find_self_intersection(pts, closed)) {
-      bad(fid, fmt::format("self-intersecting link at ({}, {})", p->x, p->y));
+      bad(fid, fmt::format("self-intersecting link at ({}, {})", p->x, p->y), Vec2{p->x, p->y});
       return false;
     }
     return true;
@@ -276,7 +297,8 @@ class NetworkReader {
     std::unique_ptr<OGRGeometry> clipped(poly.Intersection(&domain_poly_));
     if (!clipped) {
       bad(fid,
-          fmt::format("cannot clip the polygon to the terrain domain (invalid polygon?){}", errors.suffix()));
+          fmt::format("cannot clip the polygon to the terrain domain (invalid polygon?){}", errors.suffix()),
+          rings.front().front().xy());
       return;
     }
     std::vector<std::vector<Vec3>> out;
@@ -299,8 +321,7 @@ class NetworkReader {
       f.values.push_back(field_value(of, static_cast<int>(i), fields[i].type));
     const OGRGeometry* g = of.GetGeometryRef();
     if (g == nullptr || g->IsEmpty()) {
-      const std::string w = fmt::format("{}: no geometry (feature ignored)", where(f.fid));
-      if (warnings_) warnings_->push_back(w);
+      bad(f.fid, g == nullptr ? "no geometry (null)" : "empty geometry");
       return;
     }
     std::unique_ptr<OGRGeometry> linear;
@@ -321,7 +342,19 @@ class NetworkReader {
     }
     std::vector<RawPart> raw;
     int polygons = 0;
+    tr_ = &tr;
     collect(g, f.fid, z_const, z_geom, raw, polygons);
+    // Heights from the data must be finite (z: sample leaves NaN on purpose).
+    if (in_.z != ZSource::sample)
+      for (const RawPart& p : raw)
+        for (const Vec3& q : p.pts)
+          if (!std::isfinite(q.z)) {
+            bad(f.fid,
+                fmt::format("non-finite height {} at ({}, {}) (z: {})", q.z, q.x, q.y,
+                            in_.z == ZSource::geometry ? "geometry" : "attribute"),
+                q.xy(), true);
+            return;
+          }
 
     // Reproject all parts of the feature in one call.
     std::vector<double> xs, ys;
@@ -348,9 +381,9 @@ class NetworkReader {
       if (p.kind == RawPart::Kind::ring) {
         if (p.pts.size() < 3) {
           if (p.pts.size() < 2)
-            bad(f.fid, "zero-length link");
+            bad(f.fid, "zero-length link", p.pts.empty() ? std::nullopt : std::optional<Vec2>(p.pts[0].xy()));
           else
-            bad(f.fid, fmt::format("self-intersecting link at ({}, {})", p.pts[1].x, p.pts[1].y));
+            bad(f.fid, fmt::format("self-intersecting link at ({}, {})", p.pts[1].x, p.pts[1].y), p.pts[1].xy());
           polygon_ok = false;
         } else if (polygon_ok && !check(f.fid, p.pts, true)) {
           polygon_ok = false;
@@ -382,6 +415,7 @@ class NetworkReader {
   OGRPolygon domain_poly_;
   bool skip_;
   std::vector<std::string>* warnings_;
+  const Transform* tr_ = nullptr;  // of the feature being processed
 };
 
 }  // namespace
@@ -457,6 +491,7 @@ VectorLayer read_network(const NetworkInput& in, const std::filesystem::path& ba
   CPLErrorReset();
   layer->ResetReading();
   for (auto& f : *layer) reader.process(*f, tr, z_index, out.fields, out.features);
+  out.skipped = std::move(reader.skipped);
   if (CPLGetLastErrorType() == CE_Failure) {
     if (!in.where.empty()) {
       throw ConfigError(fmt::format("networks[{}].where: filter '{}' failed on {}{}", in.name, in.where,

@@ -1,7 +1,7 @@
 #pragma once
-// run_job: the whole job as a script (DESIGN.md section 1): resolve the working CRS →
-// read inputs → construct T_N → decimate T_{N-1}..T_0 → write the tile file → write
-// the manifest → exports. Each phase is timed.
+// run_job: a whole job (DESIGN.md section 1): plan, then the tiled driver
+// (pipeline/tiled_job.hpp), which runs a single-tile job as a 1 x 1 tiling. Each phase
+// is timed.
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -13,6 +13,7 @@ namespace tnm {
 struct RunOptions {
   int threads = -1;          // -1: take job.threads from the config
   bool dry_run = false;      // resolve and check everything, write nothing
+  bool resume = false;       // reuse tiles and borders whose inputs are unchanged
 };
 
 struct StageTime {
@@ -35,6 +36,11 @@ struct RunSummary {
   std::vector<StageTime> stages;
   std::vector<std::filesystem::path> exports;
   std::vector<std::string> warnings;
+  // Tiles of this run (its shard): built now, reused unchanged (--resume), failed, and
+  // without data (no file); borders built and reused.
+  std::size_t tiles_built = 0, tiles_reused = 0, tiles_failed = 0, tiles_empty = 0;
+  std::size_t borders_built = 0, borders_reused = 0;
+  std::uint64_t samples_skipped = 0, features_skipped = 0;  // bad input skipped (qa/input.json)
 };
 
 // The working CRS of a job as WKT: `crs:` resolved, or for `crs: auto` the input's

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 #include <mutex>
+#include <set>
 #include <unordered_map>
 
 #include <fmt/format.h>
@@ -26,6 +27,11 @@
 #include "model/checks.hpp"
 #include "partition/border_profile.hpp"
 #include "partition/cut_polyline.hpp"
+#include "core/log.hpp"
+#include "pipeline/feature_checks.hpp"
+#include "pipeline/input_hash.hpp"
+#include "pipeline/input_report.hpp"
+#include "pipeline/resume.hpp"
 #include "store/border_file.hpp"
 #include "store/manifest.hpp"
 #include "store/tile_file.hpp"
@@ -34,12 +40,61 @@ namespace tnm {
 namespace fs = std::filesystem;
 namespace {
 
-// Terrain samples in a window, over every terrain input (in config order).
-std::vector<Vec3> window_samples(const JobConfig& cfg, const JobPlan& plan, const Box2& window) {
+bool is_outlier(const RulesSection& r, double z) { return r.outliers && !(z >= r.outlier_min_z && z <= r.outlier_max_z); }
+
+std::string outlier_reason(const RulesSection& r) {
+  return fmt::format("height outside rules.outliers [{}, {}]", r.outlier_min_z, r.outlier_max_z);
+}
+
+// Where a tile's window read reports the bad samples it skipped: only those the tile
+// owns (half-open rule), so that a sample read by several windows is listed once.
+struct SampleQa {
+  TileKey tile;
+  bool first_tile = false;  // reports the input-wide counts (points without position)
+  InputReport* report = nullptr;
+};
+
+// Terrain samples in a window, over every terrain input (in config order), outliers
+// (rules.outliers) removed, or fatal with on_bad_sample: fail. Every window applies the
+// same rule, so tiles, borders and corners agree on the samples.
+std::vector<Vec3> window_samples(const JobConfig& cfg, const JobPlan& plan, const Box2& window,
+                                 const SampleQa* qa = nullptr) {
   std::vector<Vec3> out;
+  const bool fail = cfg.rules.on_bad_sample == "fail";
   for (const auto& t : cfg.terrain) {
     TerrainSamples s = read_terrain_window(t, cfg.file.parent_path(), plan.wkt, window, cfg.rules.on_bad_sample);
-    out.insert(out.end(), s.points.begin(), s.points.end());
+    const std::string input = t.path.string();
+    const auto owned = [&](Vec2 p) { return plan.scheme.tile_of(p.x, p.y) == qa->tile; };
+    if (qa) {
+      for (const SkippedSample& b : s.skipped)
+        if (owned(b.at)) {
+          ++qa->report->samples_read;
+          qa->report->skip_sample(input,
+                                  b.fault == SkippedSample::Fault::invalid_height
+                                      ? "invalid height (NaN, infinite or null)"
+                                      : "duplicate x,y with another height (the first is kept)",
+                                  b.at, qa->tile);
+        }
+      if (qa->first_tile && s.unlocated_skipped > 0) {
+        qa->report->samples_read += s.unlocated_skipped;
+        qa->report->skip_sample(input, "no position (no geometry or invalid x,y)", std::nullopt, qa->tile,
+                                s.unlocated_skipped);
+      }
+    }
+    out.reserve(out.size() + s.points.size());
+    for (const Vec3& p : s.points) {
+      const bool mine = qa && owned(p.xy());
+      if (mine) ++qa->report->samples_read;
+      if (is_outlier(cfg.rules, p.z)) {
+        if (fail)
+          throw InputError(fmt::format("{}: height {} at ({}, {}) is outside rules.outliers [{}, {}] "
+                                       "(on_bad_sample: fail)",
+                                       input, p.z, p.x, p.y, cfg.rules.outlier_min_z, cfg.rules.outlier_max_z));
+        if (mine) qa->report->skip_sample(input, outlier_reason(cfg.rules), p.xy(), qa->tile);
+        continue;
+      }
+      out.push_back(p);
+    }
   }
   return out;
 }
@@ -173,17 +228,54 @@ std::optional<Vec3> corner_vertex(const JobConfig& cfg, const JobPlan& plan, con
   return Vec3{c.x, c.y, z};
 }
 
-BorderData build_border(const JobConfig& cfg, const JobPlan& plan, const LakeLevels& lakes, const BorderKey& key,
-                        const std::map<std::pair<int, int>, std::optional<Vec3>>& corners,
+// Everything a border is built from, read before it is built so that --resume can
+// compare its hash with the border file's (input_hash.hpp says what the hash covers).
+struct BorderInputs {
+  std::vector<Vec3> samples;           // the strip's samples, lake interiors at their level
+  std::optional<Vec3> ends[2];         // the corner vertices at its two ends
+  std::string hash;
+};
+
+BorderInputs border_inputs(const JobConfig& cfg, const JobPlan& plan, const LakeLevels& lakes, const BorderKey& key,
+                           const std::map<std::pair<int, int>, std::optional<Vec3>>& corners,
+                           const std::vector<BorderPoint>& net_points, const std::string& config_hash) {
+  BorderInputs in;
+  const auto [a, b] = border_segment(plan.scheme, key);
+  const bool vertical = key.axis == BorderAxis::vertical;
+  Box2 strip{std::min(a.x, b.x), std::min(a.y, b.y), std::max(a.x, b.x), std::max(a.y, b.y)};
+  strip = strip.inflated(margin(cfg, plan));
+  in.samples = window_samples(cfg, plan, strip);
+  for (auto& p : in.samples)
+    if (const auto lv = lakes.level_at(p.xy())) p.z = *lv;
+  const int c0 = key.col, r0 = key.row;
+  const std::pair<int, int> ends[2] = {{c0, r0}, vertical ? std::pair{c0, r0 + 1} : std::pair{c0 + 1, r0}};
+  for (int e = 0; e < 2; ++e)
+    if (const auto it = corners.find(ends[e]); it != corners.end()) in.ends[e] = it->second;
+  Hash64 h = start_input_hash("border", config_hash, plan.wkt);
+  h.add(key.name());
+  for (const Vec2 p : {a, b}) {
+    h.add_double(p.x);
+    h.add_double(p.y);
+  }
+  hash_points(h, in.samples);
+  h.add_u64(net_points.size());
+  for (const BorderPoint& p : net_points) {
+    hash_points(h, std::span<const Vec3>(&p.p, 1));
+    h.add_u64(p.flags);
+  }
+  for (const auto& e : in.ends) {
+    h.add_u64(e ? 1 : 0);
+    if (e) hash_points(h, std::span<const Vec3>(&*e, 1));
+  }
+  in.hash = h.hex();
+  return in;
+}
+
+BorderData build_border(const JobConfig& cfg, const JobPlan& plan, const BorderKey& key, const BorderInputs& in,
                         const std::vector<BorderPoint>& net_points) {
   const auto [a, b] = border_segment(plan.scheme, key);
   const bool vertical = key.axis == BorderAxis::vertical;
-  const double m = margin(cfg, plan);
-  Box2 strip{std::min(a.x, b.x), std::min(a.y, b.y), std::max(a.x, b.x), std::max(a.y, b.y)};
-  strip = strip.inflated(m);
-  std::vector<Vec3> samples = window_samples(cfg, plan, strip);
-  for (auto& p : samples)
-    if (const auto lv = lakes.level_at(p.xy())) p.z = *lv;
+  const std::vector<Vec3>& samples = in.samples;
   std::vector<BorderPoint> pts;
   const double len = vertical ? b.y - a.y : b.x - a.x;
   const double eps = 1e-9 * std::max(len, 1.0);
@@ -194,13 +286,8 @@ BorderData build_border(const JobConfig& cfg, const JobPlan& plan, const LakeLev
   }
   for (const auto& np : net_points) pts.push_back(np);
   // The corners at the two ends.
-  const int c0 = key.col, r0 = key.row;
-  const std::pair<int, int> ends[2] = {{c0, r0}, vertical ? std::pair{c0, r0 + 1} : std::pair{c0 + 1, r0}};
-  for (const auto& e : ends) {
-    const auto it = corners.find(e);
-    if (it != corners.end() && it->second)
-      pts.push_back({*it->second, static_cast<std::uint8_t>(kPointBorder | kPointCorner | kPointLocked)});
-  }
+  for (const auto& e : in.ends)
+    if (e) pts.push_back({*e, static_cast<std::uint8_t>(kPointBorder | kPointCorner | kPointLocked)});
   auto along = [&](const BorderPoint& p) { return vertical ? p.p.y : p.p.x; };
   std::stable_sort(pts.begin(), pts.end(), [&](const BorderPoint& u, const BorderPoint& v) {
     if (along(u) != along(v)) return along(u) < along(v);
@@ -208,6 +295,7 @@ BorderData build_border(const JobConfig& cfg, const JobPlan& plan, const LakeLev
   });
   BorderData out;
   out.name = key.name();
+  out.input_hash = in.hash;
   for (const auto& p : pts) {
     if (!out.points.empty() && along(p) - (vertical ? out.points.back().y : out.points.back().x) <= eps) {
       out.flags.back() |= p.flags;  // duplicate position: keep the first (locked first)
@@ -238,16 +326,20 @@ struct TileResult {
   ManifestTile entry;             // file empty: the tile holds no data and has no file
   std::size_t samples = 0;
   double seconds = 0;
+  enum class Status { built, reused, failed } status = Status::built;
+  ExitCode error_code = ExitCode::ok;  // failed: the error's class and message
+  std::string error;
+  InputReport qa;                 // the bad samples this tile owns
 };
 
-TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const LakeLevels& lakes, const TileKey& key,
-                      const std::vector<NetworkData>& nets, const std::vector<const BorderData*>& borders,
-                      const fs::path& store) {
-  Timer t;
+// The tile's own terrain samples: those strictly inside its rectangle (the ones on a
+// grid line are border points), lake interiors at their level (or dropped).
+TerrainSamples tile_samples(const JobConfig& cfg, const JobPlan& plan, const LakeLevels& lakes, const TileKey& key,
+                            const SampleQa* qa) {
   const Box2 box = plan.scheme.tile_box(key);
   TerrainSamples terrain;
   const double eps = snap_eps(plan);
-  for (const Vec3& p : window_samples(cfg, plan, box))
+  for (const Vec3& p : window_samples(cfg, plan, box, qa))
     if (p.x > box.min_x + eps && p.x < box.max_x - eps && p.y > box.min_y + eps && p.y < box.max_y - eps) {
       // Lakes are cut into open pieces at tile borders, so construction cannot see
       // them as rings here: their interior samples are set (or dropped) against the
@@ -262,6 +354,29 @@ TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const LakeLevel
       terrain.points.push_back(q);
       terrain.point_flags.push_back(flags);
     }
+  return terrain;
+}
+
+// The tile's input hash (input_hash.hpp): everything build_tile reads.
+std::string tile_input_hash(const std::string& config_hash, const JobPlan& plan, const TileKey& key,
+                            const TerrainSamples& own, const std::vector<NetworkData>& nets,
+                            const std::vector<const BorderData*>& borders) {
+  Hash64 h = start_input_hash("tile", config_hash, plan.wkt);
+  h.add(key.name());
+  const Box2 box = plan.scheme.tile_box(key);
+  for (const double v : {box.min_x, box.min_y, box.max_x, box.max_y}) h.add_double(v);
+  hash_terrain(h, own);
+  hash_networks(h, nets);
+  h.add_u64(borders.size());
+  for (const BorderData* b : borders) hash_border(h, *b);
+  return h.hex();
+}
+
+TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const TileKey& key, TerrainSamples terrain,
+                      const std::vector<NetworkData>& nets, const std::vector<const BorderData*>& borders,
+                      const fs::path& store) {
+  Timer t;
+  const Box2 box = plan.scheme.tile_box(key);
   // Border points of the four borders; corners come twice (two borders) and once is kept.
   std::map<std::pair<double, double>, std::uint8_t> seen;
   for (const BorderData* b : borders)
@@ -289,6 +404,63 @@ TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const LakeLevel
   return res;
 }
 
+// With --resume: the border file if it holds this border built from the same inputs.
+bool reuse_border(const fs::path& file, const std::string& name, const std::string& hash, BorderData* out) {
+  std::error_code ec;
+  if (!fs::exists(file, ec)) return false;
+  try {
+    BorderData b = read_border(file);
+    if (b.name != name || b.input_hash != hash) return false;
+    *out = std::move(b);
+    return true;
+  } catch (const Error& e) {
+    spdlog::debug("rebuilding: {}", e.what());
+    return false;
+  }
+}
+
+// One tile of the pipeline: its inputs read and hashed; reused when --resume finds it
+// unchanged, else built, written and recorded. Errors fail this tile only.
+TileResult run_tile(const JobConfig& cfg, const JobPlan& plan, const LakeLevels& lakes, const TileKey& k,
+                    bool first_tile, const std::vector<NetworkData>& nets,
+                    const std::vector<const BorderData*>& borders, const std::string& config_hash,
+                    const ResumeState& resume, const fs::path& store) {
+  TileResult r;
+  try {
+    Timer t;
+    InputReport qa;
+    const SampleQa sq{k, first_tile, &qa};
+    TerrainSamples own = tile_samples(cfg, plan, lakes, k, &sq);
+    const std::string hash = tile_input_hash(config_hash, plan, k, own, nets, borders);
+    if (const auto prev = resume.reusable(k, hash)) {
+      r.entry = *prev;
+      r.status = TileResult::Status::reused;
+      r.samples = own.points.size();
+      spdlog::info("unchanged (input hash {}), kept {}", hash, prev->file.empty() ? "(no data)" : prev->file);
+    } else {
+      r = build_tile(cfg, plan, k, std::move(own), nets, borders, store);
+      r.entry.col = k.col;
+      r.entry.row = k.row;
+      r.entry.input_hash = hash;
+      resume.record(r.entry);
+      spdlog::info("{} samples, {:.2f} s{}", r.samples, t.seconds(), r.entry.file.empty() ? " (no data)" : "");
+    }
+    r.qa = std::move(qa);
+  } catch (const Error& e) {
+    r.status = TileResult::Status::failed;
+    r.error_code = e.code();
+    r.error = e.what();
+  } catch (const std::exception& e) {
+    r.status = TileResult::Status::failed;
+    r.error_code = ExitCode::runtime_failure;
+    r.error = e.what();
+  }
+  if (r.status == TileResult::Status::failed) spdlog::error("failed: {}", r.error);
+  r.entry.col = k.col;
+  r.entry.row = k.row;
+  return r;
+}
+
 }  // namespace
 
 void write_outputs(const JobConfig& cfg, RunSummary* sum);
@@ -301,6 +473,7 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   sum.warnings = plan.warnings;
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(opt.threads));
   const fs::path store = cfg.job.output;
+  const std::string config_hash = tile_config_hash(cfg);
   Timer t;
   auto stage = [&](const std::string& name) {
     sum.stages.push_back({name, t.seconds(), peak_rss_bytes()});
@@ -308,14 +481,17 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
     t.reset();
   };
 
-  // Network pre-pass: whole features, final heights.
+  // Network pre-pass: whole features, checked, final heights.
   const fs::path base = cfg.file.parent_path();
+  InputReport qa;
   std::vector<NetworkData> nets;
   for (const auto& n : cfg.networks) {
     std::vector<std::string> w;
     nets.push_back({n, read_network(n, base, plan.wkt, plan.outline, cfg.rules.on_bad_feature, &w)});
+    check_network_features(nets.back(), cfg.rules, &w);
     sum.warnings.insert(sum.warnings.end(), w.begin(), w.end());
   }
+  qa.features = skipped_features(nets);
   ConstructionReport net_report;
   prepare_network_heights(nets, make_sampler(cfg, plan), cfg.rules, &net_report);
   sum.warnings.insert(sum.warnings.end(), net_report.warnings.begin(), net_report.warnings.end());
@@ -323,6 +499,14 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   CutNetworks cut = cut_networks(nets, plan.scheme);
   nets.clear();
   stage("networks");
+
+  ensure_directory(store / "borders");
+  ensure_directory(store / "tiles");
+  ensure_directory(store / "progress");
+  // A killed run's temporary files (never read) go; with shards, other processes may
+  // be writing theirs on another machine, so only a whole run cleans up.
+  if (opt.shard.count == 1)
+    if (const std::size_t n = remove_stale_temporaries(store)) spdlog::info("removed {} stale temporary file(s)", n);
 
   // Corners, then borders (each a pure function of its own data), in parallel.
   std::map<std::pair<int, int>, std::optional<Vec3>> corners;
@@ -337,25 +521,35 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   });
   for (std::size_t i = 0; i < corner_keys.size(); ++i) corners[corner_keys[i]] = corner_values[i];
   std::vector<BorderData> borders(plan.borders.size());
-  fs::create_directories(store / "borders");
-  fs::create_directories(store / "tiles");
+  std::vector<char> border_reused(plan.borders.size(), 0);
   static const std::vector<BorderPoint> kNoPoints;
   tbb::parallel_for(std::size_t{0}, plan.borders.size(), [&](std::size_t i) {
+    const LogScope scope("border " + plan.borders[i].name());
     const auto it = cut.border_points.find(plan.borders[i]);
-    borders[i] = build_border(cfg, plan, lakes, plan.borders[i], corners,
-                              it == cut.border_points.end() ? kNoPoints : it->second);
-    write_border(store / "borders" / (borders[i].name + ".tnb"), borders[i]);
+    const auto& net_points = it == cut.border_points.end() ? kNoPoints : it->second;
+    const BorderInputs in = border_inputs(cfg, plan, lakes, plan.borders[i], corners, net_points, config_hash);
+    const fs::path file = store / "borders" / (plan.borders[i].name() + ".tnb");
+    if (opt.resume && reuse_border(file, plan.borders[i].name(), in.hash, &borders[i])) {
+      border_reused[i] = 1;
+      return;
+    }
+    borders[i] = build_border(cfg, plan, plan.borders[i], in, net_points);
+    write_border(file, borders[i]);
   });
   std::map<BorderKey, std::size_t> border_index;
   for (std::size_t i = 0; i < plan.borders.size(); ++i) border_index[plan.borders[i]] = i;
+  sum.borders_reused = static_cast<std::size_t>(std::count(border_reused.begin(), border_reused.end(), 1));
+  sum.borders_built = plan.borders.size() - sum.borders_reused;
   stage("borders");
 
   // Tiles through a bounded pipeline: at most threads + 1 tiles in memory. The sink is
   // serial and in order so the manifest lists tiles in canonical order whatever
-  // finishes first.
+  // finishes first. A tile that fails is reported and the others go on.
   std::vector<TileKey> keys;
   for (const auto& tp : plan.tiles) keys.push_back(tp.key);
+  const TileKey first_tile = keys.front();
   keys = select_shard(keys, opt.shard);
+  const ResumeState resume(store, opt.resume);
   std::vector<TileResult> results;
   std::size_t next = 0;
   tbb::parallel_pipeline(
@@ -372,19 +566,44 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
               tbb::filter_mode::parallel,
               [&](std::size_t i) {
                 const TileKey& k = keys[i];
+                const LogScope scope("tile " + k.name());
                 std::vector<const BorderData*> bs;
                 for (const BorderKey& b : tile_borders(k)) bs.push_back(&borders[border_index.at(b)]);
-                TileResult r = build_tile(cfg, plan, lakes, k, cut.tiles.at(k), bs, store);
-                spdlog::info("[tile {}] {} samples, {:.2f} s", k.name(), r.samples, r.seconds);
-                return r;
+                return run_tile(cfg, plan, lakes, k, k == first_tile, cut.tiles.at(k), bs, config_hash, resume,
+                                store);
               }) &
-          tbb::make_filter<TileResult, void>(tbb::filter_mode::serial_in_order,
-                                             [&](TileResult r) { results.push_back(std::move(r)); }));
+          tbb::make_filter<TileResult, void>(tbb::filter_mode::serial_in_order, [&](TileResult r) {
+            qa.merge_samples(r.qa);
+            r.qa = InputReport{};
+            results.push_back(std::move(r));
+          }));
   stage("tiles");
 
   std::vector<ManifestTile> entries;
-  for (const auto& r : results)
+  const TileResult* first_failure = nullptr;
+  for (const auto& r : results) {
+    if (r.status == TileResult::Status::failed) {
+      ++sum.tiles_failed;
+      if (!first_failure) first_failure = &r;
+      continue;
+    }
+    if (r.entry.file.empty()) ++sum.tiles_empty;
+    else if (r.status == TileResult::Status::reused) ++sum.tiles_reused;
+    else ++sum.tiles_built;
     if (!r.entry.file.empty()) entries.push_back(r.entry);
+  }
+  sum.samples_skipped = qa.skipped_count() - qa.features.size();
+  sum.features_skipped = qa.features.size();
+  if (first_failure) {
+    // manifest.json is left as it was (the last finished run); the tiles built are kept
+    // with their progress records, so --resume redoes only the failed ones.
+    throw Error(first_failure->error_code,
+                fmt::format("{} of {} tile(s) failed (first: tile {}: {}); {} tile(s) built or unchanged are kept: "
+                            "fix the cause and run again with --resume",
+                            sum.tiles_failed, results.size(), TileKey{first_failure->entry.col,
+                                                                       first_failure->entry.row}.name(),
+                            first_failure->error, results.size() - sum.tiles_failed));
+  }
   nlohmann::json prepass = {{"river_violations", net_report.river_violations},
                             {"river_fixed", net_report.river_fixed},
                             {"river_max_change", net_report.river_max_change},
@@ -392,29 +611,56 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   if (opt.shard.count > 1) {
     // A shard records what it built; `tnm run --finalize` writes the manifest.
     Manifest part;
+    part.tnm_version = kTnmVersion;
     part.job_name = cfg.job.name;
     part.crs_wkt = plan.wkt;
     part.crs_name = plan.crs_name;
     part.tiles = entries;
     part.summary = prepass;
+    part.summary["qa_input"] = to_json(qa);
     write_manifest_file(store / fmt::format("manifest.shard-{}-of-{}.json", opt.shard.index, opt.shard.count), part);
     stage("shard");
     return sum;
   }
-  finalize_store(cfg, plan, entries, prepass, &sum);
+  finalize_store(cfg, plan, entries, prepass, qa, &sum);
   stage("finalize");
   write_outputs(cfg, &sum);
   stage("export");
   return sum;
 }
 
+namespace {
+
+// Tile and border files the manifest does not list: left by an earlier run with another
+// tiling, or a tile that has no data any more. Removed so that the store holds exactly
+// what its manifest says (and equals a fresh run's).
+void remove_unlisted_files(const fs::path& store, const Manifest& man) {
+  std::set<std::string> listed;
+  for (const auto& t : man.tiles) listed.insert(fs::path(t.file).lexically_normal().string());
+  for (const auto& b : man.borders) listed.insert(fs::path(b.file).lexically_normal().string());
+  for (const char* dir : {"tiles", "borders"}) {
+    std::error_code ec;
+    if (!fs::is_directory(store / dir, ec)) continue;
+    for (const auto& f : fs::directory_iterator(store / dir, ec)) {
+      const std::string ext = f.path().extension().string();
+      if (ext != ".tnt" && ext != ".tnb") continue;
+      const std::string rel = (fs::path(dir) / f.path().filename()).lexically_normal().string();
+      if (listed.count(rel)) continue;
+      std::error_code rm;
+      if (fs::remove(f.path(), rm)) spdlog::info("removed {} (not part of this job any more)", rel);
+    }
+  }
+}
+
+}  // namespace
+
 void finalize_store(const JobConfig& cfg, const JobPlan& plan, std::vector<ManifestTile> entries,
-                    const nlohmann::json& prepass, RunSummary* sum) {
+                    const nlohmann::json& prepass, const InputReport& qa, RunSummary* sum) {
   const fs::path store = cfg.job.output;
   std::sort(entries.begin(), entries.end(),
             [](const ManifestTile& a, const ManifestTile& b) { return std::pair{a.row, a.col} < std::pair{b.row, b.col}; });
   Manifest man;
-  man.tnm_version = "0.1.0";
+  man.tnm_version = kTnmVersion;
   man.job_name = cfg.job.name;
   man.crs_wkt = plan.wkt;
   man.crs_name = plan.crs_name;
@@ -479,8 +725,12 @@ void finalize_store(const JobConfig& cfg, const JobPlan& plan, std::vector<Manif
   man.summary["bridges"] = bridges;
   man.summary["tiles"] = man.tiles.size();
   man.summary["samples_snapped"] = snapped;
+  write_input_report(store, qa);
   write_file_atomic(store / "config.yaml", config_to_yaml(cfg));
-  write_manifest(store, man);
+  write_manifest(store, man);  // the commit point: the store is now this run's
+  remove_unlisted_files(store, man);
+  ResumeState(store, false).clear();
+  remove_stale_temporaries(store);
   if (sum) {
     sum->samples = samples;
     sum->cells = plan.total_samples;
@@ -530,6 +780,7 @@ RunSummary finalize_shards(const JobConfig& cfg, const JobPlan& plan) {
   if (n == 0) throw RuntimeError(store.string() + ": no shard manifests (manifest.shard-I-of-N.json) to finalize");
   std::vector<ManifestTile> entries;
   nlohmann::json prepass;
+  InputReport qa;
   for (int i = 1; i <= n; ++i) {
     const fs::path f = store / fmt::format("manifest.shard-{}-of-{}.json", i, n);
     if (!fs::exists(f))
@@ -537,9 +788,13 @@ RunSummary finalize_shards(const JobConfig& cfg, const JobPlan& plan) {
                                      store.string(), i, n, f.filename().string()));
     const Manifest part = read_manifest_file(f);
     if (i == 1) prepass = part.summary;
+    const InputReport part_qa = input_report_from_json(part.summary.value("qa_input", nlohmann::json()));
+    if (i == 1) qa.features = part_qa.features;  // every shard read the same features
+    qa.merge_samples(part_qa);
     entries.insert(entries.end(), part.tiles.begin(), part.tiles.end());
   }
-  finalize_store(cfg, plan, entries, prepass, &sum);
+  prepass.erase("qa_input");
+  finalize_store(cfg, plan, entries, prepass, qa, &sum);
   sum.warnings = prepass.value("warnings", std::vector<std::string>{});
   write_outputs(cfg, &sum);
   return sum;

@@ -4,6 +4,7 @@
 // finalize. Every tile is a pure function of (config, tile key, inputs, border files),
 // so the output is the same for any thread count, tile order or shard split.
 #include "partition/shard.hpp"
+#include "pipeline/input_report.hpp"
 #include "pipeline/job_plan.hpp"
 #include "pipeline/run_job.hpp"
 #include "store/manifest.hpp"
@@ -14,14 +15,17 @@ struct TiledOptions {
   int threads = 1;                 // worker threads (>= 1)
   ShardSpec shard;                 // which share of the tiles to build
   bool finalize_only = false;      // only merge shard manifests into manifest.json
+  bool resume = false;             // reuse tiles and borders whose inputs are unchanged (resume.hpp)
 };
 
 RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledOptions& opt);
 
 // Writes manifest.json from the tile files listed (recomputing every figure from them)
-// and the network pre-pass summary. Used by a whole run and by --finalize.
+// and the network pre-pass summary, and qa/input.json; then removes what the manifest
+// does not list (tiles and borders of no tile any more, progress records, a killed
+// run's temporary files). Used by a whole run and by --finalize.
 void finalize_store(const JobConfig& cfg, const JobPlan& plan, std::vector<ManifestTile> entries,
-                    const nlohmann::json& prepass, RunSummary* sum);
+                    const nlohmann::json& prepass, const InputReport& qa, RunSummary* sum);
 // Merges manifest.shard-I-of-N.json of every shard into manifest.json.
 RunSummary finalize_shards(const JobConfig& cfg, const JobPlan& plan);
 

@@ -350,11 +350,50 @@ TEST(VectorReader, MultiPartsAndFidOrder) {
   test::write_layer(s.path, "rivers", test::epsg_wkt(32613), wkbMultiLineString,
                     {{"w", TestField::Type::real}},
                     {{"MULTILINESTRING ((1 1, 2 2, 2 2, 3 1), (5 5, 6 6))", {"0.1"}}, {"", {"2"}}});
-  const VectorLayer v = s.read("rivers", NetworkClass::river);
+  // A feature without geometry is a bad feature: fatal with fail, listed with skip.
+  EXPECT_THROW(s.read("rivers", NetworkClass::river), InputError);
+  const VectorLayer v = s.read("rivers", NetworkClass::river, "skip");
   ASSERT_EQ(v.features.size(), 1u);  // the second has no geometry
   ASSERT_EQ(v.features[0].parts.size(), 2u);
   EXPECT_EQ(v.features[0].parts[0].points.size(), 3u);  // repeated point removed
   EXPECT_EQ(v.features[0].values[0], "0.1");
+  ASSERT_EQ(v.skipped.size(), 1u);
+  EXPECT_EQ(v.skipped[0].fid, 2);
+  EXPECT_THAT(v.skipped[0].reason, HasSubstr("no geometry"));
+  EXPECT_TRUE(std::isnan(v.skipped[0].x));
+}
+
+// Skipped features are listed with their fid, reason and position (working CRS).
+TEST(VectorReader, SkippedFeaturesAreListedWithTheirPosition) {
+  Synthetic s;
+  test::write_layer(s.path, "lakes", test::epsg_wkt(32613), wkbLineString, {},
+                    {{"LINESTRING (10 10, 20 10, 20 20)", {}},
+                     {"LINESTRING (50 50, 60 50, 60 60, 50 50)", {}},
+                     {"LINESTRING (70 70, 90 90, 90 70, 70 90, 70 70)", {}}});
+  const VectorLayer v = s.read("lakes", NetworkClass::lake, "skip");
+  ASSERT_EQ(v.skipped.size(), 2u);
+  EXPECT_EQ(v.skipped[0].fid, 1);
+  EXPECT_THAT(v.skipped[0].reason, HasSubstr("unclosed lake"));
+  EXPECT_NEAR(v.skipped[0].x, 20, 1e-9);  // where the line ends
+  EXPECT_NEAR(v.skipped[0].y, 20, 1e-9);
+  EXPECT_EQ(v.skipped[1].fid, 3);
+  EXPECT_THAT(v.skipped[1].reason, HasSubstr("self-intersecting"));
+  EXPECT_NEAR(v.skipped[1].x, 80, 1e-9);
+  EXPECT_NEAR(v.skipped[1].y, 80, 1e-9);
+}
+
+// Heights taken from the data must be finite: NaN Z with z: geometry is a bad feature.
+TEST(VectorReader, NonFiniteGeometryZIsABadFeature) {
+  Synthetic s;
+  test::write_layer(s.path, "roads", test::epsg_wkt(32613), wkbLineString25D, {},
+                    {{"LINESTRING Z (10 10 5, 20 10 6)", {}}, {"LINESTRING Z (30 30 nan, 40 30 7)", {}}});
+  const VectorLayer ok = s.read("roads", NetworkClass::road, "skip", ZSource::geometry);
+  if (ok.features.size() == 2) GTEST_SKIP() << "this GDAL does not keep NaN Z in GeoPackage";
+  ASSERT_EQ(ok.features.size(), 1u);
+  ASSERT_EQ(ok.skipped.size(), 1u);
+  EXPECT_EQ(ok.skipped[0].fid, 2);
+  EXPECT_THAT(ok.skipped[0].reason, HasSubstr("non-finite height"));
+  EXPECT_THROW(s.read("roads", NetworkClass::road, "fail", ZSource::geometry), InputError);
 }
 
 }  // namespace
