@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 
 #include "core/error.hpp"
@@ -19,6 +20,15 @@ namespace {
 
 [[noreturn]] void fail_write(const std::filesystem::path& path, const std::string& step, int err) {
   throw RuntimeError(path.string() + ": cannot write (" + step + ": " + std::strerror(err) + ")");
+}
+
+// Test-only fault injection, for tests that cannot shrink a file system (no mount
+// privilege): with TNM_TEST_FAIL_WRITE=<text> set, writing any path that contains
+// <text> fails half-way with ENOSPC, exactly as a full disk would (the temporary file
+// is removed and the error is thrown).
+bool injected_disk_full(const std::filesystem::path& path) {
+  static const char* const pattern = std::getenv("TNM_TEST_FAIL_WRITE");
+  return pattern != nullptr && *pattern != '\0' && path.string().find(pattern) != std::string::npos;
 }
 
 }  // namespace
@@ -35,6 +45,8 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& byt
   };
   const char* p = bytes.data();
   std::size_t left = bytes.size();
+  const bool full = injected_disk_full(path);
+  if (full) left /= 2;
   while (left > 0) {
     const ssize_t n = ::write(fd, p, left);
     if (n < 0) {
@@ -45,6 +57,7 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& byt
     p += n;
     left -= static_cast<std::size_t>(n);
   }
+  if (full) abandon("write " + tmp, ENOSPC, true);
   if (::fsync(fd) != 0) abandon("fsync " + tmp, errno, true);
   if (::close(fd) != 0) abandon("close " + tmp, errno, false);
   if (::rename(tmp.c_str(), path.c_str()) != 0) abandon("rename " + tmp, errno, false);

@@ -51,3 +51,20 @@ set_tests_properties(cli.demo_checks PROPERTIES FIXTURES_REQUIRED cli_inputs LAB
 # tolerance, byte-identical output for 1 and 2 threads and for shards + finalize.
 add_test(NAME cli.tiled_checks COMMAND bash ${HERE}/check_tiled.sh $<TARGET_FILE:tnm> ${CMAKE_CURRENT_BINARY_DIR}/tiled)
 set_tests_properties(cli.tiled_checks PROPERTIES LABELS integration RUN_SERIAL TRUE)
+
+# Resume and incremental update: --resume rebuilds exactly the tiles and borders whose
+# inputs changed (DEM edits, a feature edit, a config change) and the store then equals a
+# fresh run byte for byte.
+add_test(NAME cli.resume_checks COMMAND bash ${HERE}/check_resume.sh $<TARGET_FILE:tnm> ${CMAKE_CURRENT_BINARY_DIR}/resume)
+set_tests_properties(cli.resume_checks PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300)
+
+# Crash safety: 20 SIGKILLs at random times, every file valid after each, and the
+# resumed store equal to an uninterrupted run's.
+add_test(NAME cli.crash_checks COMMAND bash ${HERE}/check_crash.sh $<TARGET_FILE:tnm> ${CMAKE_CURRENT_BINARY_DIR}/crash)
+set_tests_properties(cli.crash_checks PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300)
+
+# Write faults (a file in the store's path, a directory in a tile's place, a full disk):
+# the tile fails with a clear message, the previous state stays, --resume finishes.
+add_test(NAME cli.write_fault_checks
+         COMMAND bash ${HERE}/check_write_faults.sh $<TARGET_FILE:tnm> ${CMAKE_CURRENT_BINARY_DIR}/write_faults)
+set_tests_properties(cli.write_fault_checks PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300)
