@@ -28,7 +28,10 @@ rules:
   snap: 500                    # WDBII lines are 1:1M-3M: drop posts within 500 m of a network
   lakes: {drop_interior: false}
   rivers: {monotone: fix, flow: auto}
-  on_bad_feature: fail
+  # WDBII has a closed river loop of 177 m (rivers fid 11), shorter than the 500 m snap
+  # distance: it is skipped and listed in out/demo/qa/input.json (with fail the run
+  # would stop there with exit code 3).
+  on_bad_feature: skip
   on_bad_sample: skip
 
 outputs:

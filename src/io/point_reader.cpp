@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <numeric>
 #include <optional>
 #include <span>
@@ -46,6 +47,8 @@ int z_field_index(OGRLayer& layer, const TerrainInput& in, const std::string& wh
 template <class Feature, class Valid, class Bad>
 void walk_points(OGRLayer& layer, const TerrainInput& in, int zf, const std::string& where, Feature&& feature,
                  Valid&& valid, Bad&& bad) {
+  // A text column (CSV) is parsed here: GetFieldAsDouble reads "" or "abc" as 0.
+  const bool z_text = zf >= 0 && layer.GetLayerDefn()->GetFieldDefn(zf)->GetType() == OFTString;
   const auto add = [&](const OGRPoint& p, OGRFeature& f) {
     const double x = p.getX(), y = p.getY();
     const bool located = std::isfinite(x) && std::isfinite(y);
@@ -53,7 +56,19 @@ void walk_points(OGRLayer& layer, const TerrainInput& in, int zf, const std::str
     if (zf >= 0) {
       if (!f.IsFieldSetAndNotNull(zf))
         return bad(f.GetFID(), fmt::format("z_field '{}' is null", in.z_field), located, x, y);
-      z = f.GetFieldAsDouble(zf);
+      if (z_text) {
+        const char* text = f.GetFieldAsString(zf);
+        while (*text == ' ' || *text == '\t') ++text;
+        if (*text == '\0')
+          return bad(f.GetFID(), fmt::format("z_field '{}' is null (empty)", in.z_field), located, x, y);
+        char* end = nullptr;
+        z = std::strtod(text, &end);
+        while (end && (*end == ' ' || *end == '\t')) ++end;
+        if (end == text || (end && *end != '\0'))
+          return bad(f.GetFID(), fmt::format("z_field '{}' is not a number ('{}')", in.z_field, text), located, x, y);
+      } else {
+        z = f.GetFieldAsDouble(zf);
+      }
     } else {
       if (!p.Is3D()) {
         throw InputError(fmt::format(

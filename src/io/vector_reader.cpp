@@ -320,10 +320,7 @@ class NetworkReader {
     for (std::size_t i = 0; i < fields.size(); ++i)
       f.values.push_back(field_value(of, static_cast<int>(i), fields[i].type));
     const OGRGeometry* g = of.GetGeometryRef();
-    if (g == nullptr || g->IsEmpty()) {
-      bad(f.fid, g == nullptr ? "no geometry (null)" : "empty geometry");
-      return;
-    }
+    if (g == nullptr || g->IsEmpty()) return;  // reported by scan_geometryless()
     std::unique_ptr<OGRGeometry> linear;
     if (g->hasCurveGeometry()) {
       linear.reset(g->getLinearGeometry());
@@ -409,6 +406,27 @@ class NetworkReader {
     if (!f.parts.empty()) out.push_back(std::move(f));
   }
 
+  // Features without a geometry (null or empty) are bad features; no spatial filter
+  // returns them, so they are found by a scan of the geometries alone (the attribute
+  // filter still applies).
+  void scan_geometryless(OGRLayer& layer) {
+    OGRFeatureDefn& defn = *layer.GetLayerDefn();
+    std::vector<std::string> names;
+    for (int i = 0; i < defn.GetFieldCount(); ++i) names.push_back(defn.GetFieldDefn(i)->GetNameRef());
+    std::vector<const char*> ignored;
+    for (const auto& n : names) ignored.push_back(n.c_str());
+    ignored.push_back(nullptr);
+    layer.SetSpatialFilter(nullptr);
+    // Attribute filters may need the fields: only skip reading them without one.
+    if (in_.where.empty()) layer.SetIgnoredFields(ignored.data());
+    layer.ResetReading();
+    for (auto& f : layer) {
+      const OGRGeometry* g = f->GetGeometryRef();
+      if (g == nullptr || g->IsEmpty()) bad(f->GetFID(), g == nullptr ? "no geometry (null)" : "empty geometry");
+    }
+    layer.SetIgnoredFields(nullptr);
+  }
+
   const NetworkInput& in_;
   std::string path_, layer_;
   DomainClipper clipper_;
@@ -491,6 +509,7 @@ VectorLayer read_network(const NetworkInput& in, const std::filesystem::path& ba
   CPLErrorReset();
   layer->ResetReading();
   for (auto& f : *layer) reader.process(*f, tr, z_index, out.fields, out.features);
+  reader.scan_geometryless(*layer);
   out.skipped = std::move(reader.skipped);
   if (CPLGetLastErrorType() == CE_Failure) {
     if (!in.where.empty()) {

@@ -99,6 +99,13 @@ std::vector<Vec3> window_samples(const JobConfig& cfg, const JobPlan& plan, cons
   return out;
 }
 
+// The terrain inputs, for messages: "a.tif" or "a.tif, b.csv".
+std::string terrain_names(const JobConfig& cfg) {
+  std::string s;
+  for (const auto& t : cfg.terrain) s += (s.empty() ? "" : ", ") + t.path.string();
+  return s;
+}
+
 // Samples this close to a grid line are on it: they become border points, and no tile
 // takes them as its own samples (so no sliver next to a border point).
 double snap_eps(const JobPlan& plan) { return 1e-9 * std::max(plan.scheme.size_x, plan.scheme.size_y); }
@@ -119,7 +126,12 @@ HeightSampler make_sampler(const JobConfig& cfg, const JobPlan& plan) {
       for (std::size_t i : idx) win.expand(q[i].x, q[i].y);
       win.expand(plan.scheme.tile_box(key));
       const auto samples = window_samples(cfg, plan, win.inflated(margin(cfg, plan)));
-      if (samples.size() < 3) continue;
+      if (samples.size() < 3) {
+        const Vec2 p = q[idx.front()];
+        throw InputError(fmt::format("{}: no valid sample within {} m of ({}, {}), where a network height is to "
+                                     "be sampled (is the terrain nodata there?)",
+                                     terrain_names(cfg), margin(cfg, plan), p.x, p.y));
+      }
       std::vector<Vec2> qq;
       for (std::size_t i : idx) qq.push_back(q[i]);
       const auto h = sample_heights(samples, qq);
@@ -592,6 +604,9 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
     else ++sum.tiles_built;
     if (!r.entry.file.empty()) entries.push_back(r.entry);
   }
+  if (opt.shard.count == 1 && !first_failure && sum.tiles_empty == results.size())
+    throw InputError(fmt::format("{}: no valid sample in the domain (all nodata{})", terrain_names(cfg),
+                                 qa.samples_skipped.empty() ? "" : ", or every sample skipped as bad"));
   sum.samples_skipped = qa.skipped_count() - qa.features.size();
   sum.features_skipped = qa.features.size();
   if (first_failure) {

@@ -22,6 +22,7 @@ tnm_cli_case(missing_file 2 "terrain\\[0\\]\\.path.*missing\\.tif" run missing_f
 tnm_cli_case(missing_layer 3 "layer 'nope' not found" run missing_layer.yaml)
 tnm_cli_case(raster_without_crs 3 "nocrs\\.tif.*no CRS" run nocrs.yaml)
 tnm_cli_case(all_nodata 3 "nodata\\.tif.*(nodata|no valid sample)" run nodata.yaml)
+tnm_cli_case(all_nodata_without_networks 3 "nodata\\.tif: no valid sample in the domain \\(all nodata\\)" run nodata_only.yaml)
 tnm_cli_case(unclosed_lake 3 "unclosed_lake\\.geojson.*7.*(unclosed|not closed)" run unclosed_lake.yaml)
 tnm_cli_case(zero_length_link 3 "zero_length\\.geojson.*5.*zero-length" run zero_length.yaml)
 tnm_cli_case(self_intersecting_link 3 "self_intersecting\\.geojson.*9.*self-intersect" run self_intersecting.yaml)
@@ -68,3 +69,9 @@ set_tests_properties(cli.crash_checks PROPERTIES LABELS integration RUN_SERIAL T
 add_test(NAME cli.write_fault_checks
          COMMAND bash ${HERE}/check_write_faults.sh $<TARGET_FILE:tnm> ${CMAKE_CURRENT_BINARY_DIR}/write_faults)
 set_tests_properties(cli.write_fault_checks PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300)
+
+# The bad-data policy, table-driven over 24 broken inputs (CSV, GeoPackage, GeoTIFF):
+# exit 3 naming the file and feature id with fail, exit 0 and the item listed in
+# qa/input.json with skip.
+add_test(NAME cli.bad_data_checks COMMAND python3 ${HERE}/check_bad_data.py $<TARGET_FILE:tnm> ${CMAKE_CURRENT_BINARY_DIR}/bad_data)
+set_tests_properties(cli.bad_data_checks PROPERTIES LABELS integration TIMEOUT 300)

@@ -54,6 +54,7 @@ NETS='  - {name: rivers, path: rivers.geojson, class: river, z: sample}
 config good grid.tif "$NETS" "" ", bridges: [[road, river]]"
 config nocrs nocrs.tif "$NETS"
 config nodata nodata.tif "$NETS"
+config nodata_only nodata.tif ""
 config missing_file missing.tif "$NETS"
 config missing_layer grid.tif '  - {name: rivers, path: rivers.geojson, layer: nope, class: river}'
 config unclosed_lake grid.tif '  - {name: lakes, path: unclosed_lake.geojson, class: lake}'

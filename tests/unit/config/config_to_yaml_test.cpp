@@ -55,6 +55,11 @@ void expect_same(const JobConfig& a, const JobConfig& b) {
   EXPECT_EQ(a.rules.bridges, b.rules.bridges);
   EXPECT_EQ(a.rules.on_bad_feature, b.rules.on_bad_feature);
   EXPECT_EQ(a.rules.on_bad_sample, b.rules.on_bad_sample);
+  EXPECT_EQ(a.rules.outliers, b.rules.outliers);
+  if (a.rules.outliers) {  // the range means nothing with outliers: off
+    EXPECT_EQ(a.rules.outlier_min_z, b.rules.outlier_min_z);
+    EXPECT_EQ(a.rules.outlier_max_z, b.rules.outlier_max_z);
+  }
   ASSERT_EQ(a.outputs.size(), b.outputs.size());
   for (std::size_t i = 0; i < a.outputs.size(); ++i) {
     EXPECT_EQ(a.outputs[i].format, b.outputs[i].format);
@@ -120,11 +125,15 @@ rules:
   bridges: [[road, river]]
   on_bad_feature: skip
   on_bad_sample: fail
+  outliers: {min_z: -0.125, max_z: 1e5}
 outputs: [{format: glb, level: 3, path: a.glb}, {format: tiles3d}]
 )");
   JobConfig cfg = load_config(file);
   EXPECT_EQ(cfg.job.name, "job: 'x' #1");
   EXPECT_EQ(cfg.networks[0].where, "name = 'x\ny'");
+  EXPECT_EQ(cfg.rules.outlier_max_z, 1e5);
+  round_trip(cfg, s);
+  cfg.rules.outliers = false;
   round_trip(cfg, s);
 }
 

@@ -218,6 +218,16 @@ const std::vector<BrokenCase>& broken_cases() {
        "unknown value 'ignore' (expected fail or skip)"},
       {"on_bad_sample_unknown", kBase + "rules: {on_bad_sample: warn}\n", "rules.on_bad_sample", "3:24",
        "unknown value 'warn' (expected fail or skip)"},
+      {"outliers_true", kBase + "rules: {outliers: true}\n", "rules.outliers", "3:19",
+       "got true (expected off, or a map with min_z and max_z"},
+      {"outliers_unknown_key", kBase + "rules: {outliers: {min: -5}}\n", "rules.outliers.min", "3:20",
+       "unknown key 'min' (expected min_z or max_z)"},
+      {"outliers_not_a_number", kBase + "rules: {outliers: {max_z: high}}\n", "rules.outliers.max_z", "3:27",
+       "'high' is not a number"},
+      {"outliers_reversed", kBase + "rules: {outliers: {min_z: 100, max_z: 10}}\n", "rules.outliers.max_z", "3:39",
+       "max_z 10 is not greater than min_z 100 (expected min_z < max_z)"},
+      {"outliers_max_below_default_min", kBase + "rules: {outliers: {max_z: -20000}}\n", "rules.outliers.max_z",
+       "3:27", "max_z -20000 is not greater than min_z -11000"},
       {"bridge_not_a_pair", kRoadRiver + "  bridges: [[road, river, road]]\n", "rules.bridges[0]", "7:13",
        "got a list of 3 (expected a pair [upper, lower]"},
       {"bridge_scalar", kRoadRiver + "  bridges: [road]\n", "rules.bridges[0]", "7:13",
@@ -465,6 +475,23 @@ TEST(LoadConfig, TargetPercentInsteadOfTolerances) {
   EXPECT_EQ(cfg.levels.target_percent, (std::vector<double>{50, 25, 10}));
   EXPECT_EQ(cfg.levels.horizontal, (std::vector<double>{2, 4, 8}));
   EXPECT_EQ(cfg.num_levels(), 4u);
+}
+
+TEST(LoadConfig, OutlierRange) {
+  TempDir dir;
+  JobConfig def;
+  EXPECT_TRUE(def.rules.outliers);
+  EXPECT_EQ(def.rules.outlier_min_z, -11000);
+  EXPECT_EQ(def.rules.outlier_max_z, 9000);
+  JobConfig cfg = load_config(dir.write("a.yaml", kBase + "rules: {outliers: {min_z: -500}}\n"));
+  EXPECT_TRUE(cfg.rules.outliers);
+  EXPECT_EQ(cfg.rules.outlier_min_z, -500);
+  EXPECT_EQ(cfg.rules.outlier_max_z, 9000);
+  cfg = load_config(dir.write("b.yaml", kBase + "rules: {outliers: off}\n"));
+  EXPECT_FALSE(cfg.rules.outliers);
+  cfg = load_config(dir.write("c.yaml", kBase + "rules:\n  outliers:\n    min_z: 0\n    max_z: 2500.5\n"));
+  EXPECT_EQ(cfg.rules.outlier_min_z, 0);
+  EXPECT_EQ(cfg.rules.outlier_max_z, 2500.5);
 }
 
 TEST(LoadConfig, MemoryLimitSizes) {

@@ -131,6 +131,51 @@ TEST(PointReader, CsvWithZField_NaN_AndReprojection) {
   expect_input_error([&] { read_terrain(in, {}, utm, "skip"); }, {"z_field 'height' not found", "elev"});
 }
 
+// A point at the x,y of an earlier one with another height is a bad sample: fatal with
+// fail (naming both fids), dropped with skip (the first is kept) and, in a window read,
+// listed with its position. An exact duplicate is dropped silently. A text height that
+// is empty or not a number is a bad sample too (GDAL would read it as 0).
+TEST(PointReader, ConflictingDuplicatesAndTextHeightsFollowOnBadSample) {
+  test::TempDir dir;
+  std::ofstream(dir.file("dup.csv")) << "x,y,z\n0,0,1\n10,0,2\n0,10,3\n10,0,2\n0,10,4\n";
+  std::ofstream(dir.file("text.csv")) << "x,y,z\n0,0,1\n10,0,2\n0,10,3\n10,10,\n5,5,abc\n";
+  const auto input = [&](const char* name) {
+    return test::terrain(dir.file(name), "", [](TerrainInput& t) {
+      t.z_field = "z";
+      t.crs = "EPSG:32613";
+    });
+  };
+  const std::string utm = resolve_crs("EPSG:32613", "crs");
+  const TerrainSamples d = read_terrain(input("dup.csv"), {}, utm, "skip");
+  EXPECT_EQ(d.points.size(), 3u);
+  EXPECT_EQ(d.duplicates_skipped, 2u);
+  EXPECT_EQ(d.invalid_skipped, 0u);
+  EXPECT_EQ(d.points[2], (Vec3{0, 10, 3}));  // the first in file order
+  expect_input_error([&] { read_terrain(input("dup.csv"), {}, utm, "fail"); },
+                     {"dup.csv:dup fid 5: duplicate x,y (0, 10) of fid 3 with another height (4 and 3)",
+                      "on_bad_sample: fail"});
+  const Box2 all{-1, -1, 11, 11};
+  const TerrainSamples w = read_terrain_window(input("dup.csv"), {}, utm, all, "skip");
+  ASSERT_EQ(w.skipped.size(), 1u);  // the exact duplicate is no fault
+  EXPECT_EQ(w.skipped[0].at, (Vec2{0, 10}));
+  EXPECT_EQ(w.skipped[0].fault, SkippedSample::Fault::duplicate_conflict);
+  expect_input_error([&] { read_terrain_window(input("dup.csv"), {}, utm, all, "fail"); }, {"fid 5: duplicate x,y"});
+
+  const TerrainSamples t = read_terrain(input("text.csv"), {}, utm, "skip");
+  EXPECT_EQ(t.points.size(), 3u);
+  EXPECT_EQ(t.invalid_skipped, 2u);
+  expect_input_error([&] { read_terrain(input("text.csv"), {}, utm, "fail"); },
+                     {"text.csv:text fid 4: z_field 'z' is null (empty)"});
+  const TerrainSamples tw = read_terrain_window(input("text.csv"), {}, utm, all, "skip");
+  ASSERT_EQ(tw.skipped.size(), 2u);
+  EXPECT_EQ(tw.skipped[0].at, (Vec2{10, 10}));
+  EXPECT_EQ(tw.skipped[1].at, (Vec2{5, 5}));
+  EXPECT_EQ(tw.skipped[1].fault, SkippedSample::Fault::invalid_height);
+  std::ofstream(dir.file("text2.csv")) << "x,y,z\n0,0,1\n10,0,2\n0,10,3\n5,5,abc\n";
+  expect_input_error([&] { read_terrain(input("text2.csv"), {}, utm, "fail"); },
+                     {"text2.csv:text2 fid 4: z_field 'z' is not a number ('abc')"});
+}
+
 TEST(PointReader, PointsWithoutZNeedAZField) {
   test::TempDir dir;
   test::write_layer(dir.file("flat.gpkg"), "pts", test::epsg_wkt(32613), wkbPoint, {},

@@ -328,6 +328,9 @@ TEST(TerrainWindow, RasterCountsReferToTheWindowAndFailOnlyThere) {
   const TerrainSamples skip = read_terrain_window(dem.in, {}, utm33, around, "skip");
   EXPECT_EQ(skip.invalid_skipped, 1u);
   EXPECT_EQ(skip.points.size(), 8u);
+  ASSERT_EQ(skip.skipped.size(), 1u);  // listed with its position
+  EXPECT_EQ(skip.skipped[0].at, n);
+  EXPECT_EQ(skip.skipped[0].fault, SkippedSample::Fault::invalid_height);
   expect_input_error([&] { read_terrain_window(dem.in, {}, utm33, around, "fail"); },
                      {"utm33.tif", "column 7, row 40", "on_bad_sample: fail"});
   EXPECT_NO_THROW(read_terrain_window(dem.in, {}, utm33, nd, "fail"));

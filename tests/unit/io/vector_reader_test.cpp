@@ -1,10 +1,13 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <ogr_core.h>
+#include <gdal_priv.h>
 #include <ogr_geometry.h>
+#include <ogrsf_frmts.h>
 
 #include <cmath>
 #include <iostream>
+#include <memory>
 
 #include "core/error.hpp"
 #include "core/timer.hpp"
@@ -386,9 +389,15 @@ TEST(VectorReader, SkippedFeaturesAreListedWithTheirPosition) {
 TEST(VectorReader, NonFiniteGeometryZIsABadFeature) {
   Synthetic s;
   test::write_layer(s.path, "roads", test::epsg_wkt(32613), wkbLineString25D, {},
-                    {{"LINESTRING Z (10 10 5, 20 10 6)", {}}, {"LINESTRING Z (30 30 nan, 40 30 7)", {}}});
+                    {{"LINESTRING Z (10 10 5, 20 10 6)", {}}, {"LINESTRING Z (30 30 1, 40 30 7)", {}}});
+  {  // WKT has no NaN: set it through the API (GeoPackage keeps it in the blob)
+    GDALDatasetUniquePtr ds(GDALDataset::Open(s.path.c_str(), GDAL_OF_VECTOR | GDAL_OF_UPDATE));
+    OGRLayer* l = ds->GetLayer(0);
+    std::unique_ptr<OGRFeature> f(l->GetFeature(2));
+    f->GetGeometryRef()->toLineString()->setPoint(0, 30, 30, std::nan(""));
+    ASSERT_EQ(l->SetFeature(f.get()), OGRERR_NONE);
+  }
   const VectorLayer ok = s.read("roads", NetworkClass::road, "skip", ZSource::geometry);
-  if (ok.features.size() == 2) GTEST_SKIP() << "this GDAL does not keep NaN Z in GeoPackage";
   ASSERT_EQ(ok.features.size(), 1u);
   ASSERT_EQ(ok.skipped.size(), 1u);
   EXPECT_EQ(ok.skipped[0].fid, 2);

@@ -1,0 +1,105 @@
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "core/checksum.hpp"
+#include "core/error.hpp"
+#include "pipeline/resume.hpp"
+#include "store/tile_file.hpp"
+
+namespace tnm {
+namespace {
+namespace fs = std::filesystem;
+
+struct Store {
+  fs::path dir = fs::temp_directory_path() / ("tnm_resume_test_" + std::to_string(::getpid()));
+  Store() {
+    fs::remove_all(dir);
+    fs::create_directories(dir / "tiles");
+    fs::create_directories(dir / "progress");
+  }
+  ~Store() { fs::remove_all(dir); }
+  ManifestTile tile(int c, int r, const std::string& bytes, const std::string& hash) {
+    const std::string rel = "tiles/" + TileKey{c, r}.name() + ".tnt";
+    write_file_atomic(dir / rel, bytes);
+    return {c, r, rel, crc32(bytes.data(), bytes.size()), bytes.size(), hash};
+  }
+};
+
+TEST(ResumeState, ReusesOnlyAnIntactFileWithTheSameInputHash) {
+  Store s;
+  const ManifestTile a = s.tile(0, 0, "tile zero", "h0");
+  const ManifestTile b = s.tile(1, 0, "tile one", "h1");
+  ResumeState(s.dir, true).record(a);
+  ResumeState(s.dir, true).record(b);
+  const ResumeState r(s.dir, true);
+  ASSERT_TRUE(r.reusable({0, 0}, "h0"));
+  EXPECT_EQ(r.reusable({0, 0}, "h0")->crc32, a.crc32);
+  EXPECT_FALSE(r.reusable({0, 0}, "other"));     // inputs changed
+  EXPECT_FALSE(r.reusable({2, 0}, "h0"));        // never built
+  write_file_atomic(s.dir / b.file, "tile 0ne");  // same size, other bytes
+  EXPECT_FALSE(r.reusable({1, 0}, "h1"));
+  fs::remove(s.dir / a.file);
+  EXPECT_FALSE(r.reusable({0, 0}, "h0"));
+  // Without --resume nothing is reused.
+  s.tile(0, 0, "tile zero", "h0");
+  EXPECT_FALSE(ResumeState(s.dir, false).reusable({0, 0}, "h0"));
+  EXPECT_TRUE(ResumeState(s.dir, true).reusable({0, 0}, "h0"));
+}
+
+TEST(ResumeState, ManifestRecordsAndNewerProgressRecords) {
+  Store s;
+  const ManifestTile a = s.tile(0, 0, "first", "h0");
+  Manifest m;
+  m.tiles = {a};
+  write_manifest(s.dir, m);
+  fs::remove_all(s.dir / "progress");
+  EXPECT_TRUE(ResumeState(s.dir, true).reusable({0, 0}, "h0"));
+  // A later (killed) run rebuilt the tile for other inputs: its record wins.
+  fs::create_directories(s.dir / "progress");
+  const ManifestTile a2 = s.tile(0, 0, "second", "h0b");
+  ResumeState(s.dir, true).record(a2);
+  const ResumeState r(s.dir, true);
+  EXPECT_FALSE(r.reusable({0, 0}, "h0"));
+  EXPECT_TRUE(r.reusable({0, 0}, "h0b"));
+  // A tile without data has no file to check.
+  ResumeState(s.dir, true).record({3, 3, "", 0, 0, "empty"});
+  EXPECT_TRUE(ResumeState(s.dir, true).reusable({3, 3}, "empty"));
+  // Garbage in a record (a torn write cannot happen, but a foreign file can) is ignored.
+  std::ofstream(s.dir / "progress" / "9_9.json") << "{not json";
+  EXPECT_TRUE(ResumeState(s.dir, true).reusable({0, 0}, "h0b"));
+  ResumeState(s.dir, true).clear();
+  EXPECT_FALSE(fs::exists(s.dir / "progress"));
+}
+
+TEST(ResumeState, StaleTemporariesOfDeadProcessesAreRemoved) {
+  Store s;
+  const std::string mine = ".tmp." + std::to_string(::getpid());
+  std::ofstream(s.dir / "tiles" / ("0_0.tnt" + mine)) << "being written";
+  std::ofstream(s.dir / "tiles" / "1_0.tnt.tmp.999999999") << "left by a killed run";
+  std::ofstream(s.dir / ("manifest.json.tmp.999999998")) << "{";
+  std::ofstream(s.dir / "tiles" / "2_0.tnt") << "a tile";
+  EXPECT_EQ(remove_stale_temporaries(s.dir), 2u);
+  EXPECT_TRUE(fs::exists(s.dir / "tiles" / ("0_0.tnt" + mine)));  // this process is alive
+  EXPECT_TRUE(fs::exists(s.dir / "tiles" / "2_0.tnt"));
+  EXPECT_FALSE(fs::exists(s.dir / "tiles" / "1_0.tnt.tmp.999999999"));
+}
+
+TEST(EnsureDirectory, NamesThePathWhenAComponentIsAFile) {
+  Store s;
+  std::ofstream(s.dir / "blocker") << "x";
+  try {
+    ensure_directory(s.dir / "blocker" / "store" / "tiles");
+    FAIL() << "no error";
+  } catch (const RuntimeError& e) {
+    EXPECT_NE(std::string(e.what()).find("blocker/store/tiles: cannot create the directory"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_NO_THROW(ensure_directory(s.dir / "a" / "b"));
+  EXPECT_TRUE(fs::is_directory(s.dir / "a" / "b"));
+}
+
+}  // namespace
+}  // namespace tnm
