@@ -200,7 +200,7 @@ void register_commands(CLI::App& app) {
   auto* run = app.add_subcommand("run", "Run a job: build the store from a config");
   run->add_option("config", args.config, "job config (YAML)")->required();
   run->add_option("--threads", args.threads, "worker threads (default: job.threads)");
-  run->add_flag("--dry-run", args.dry_run, "read and check the inputs, write nothing");
+  run->add_flag("--dry-run", args.dry_run, "resolve the CRS and print the plan (tiles, borders, memory); write nothing");
   run->add_option("--shard", args.shard, "I/N: build the I-th of N shares of the tiles");
   run->add_flag("--finalize", args.finalize, "merge the shards' manifests into manifest.json");
   run->add_flag("--resume", args.resume,

@@ -29,11 +29,15 @@ LogScope::LogScope(std::string tag) : previous_(std::move(t_scope)) { t_scope = 
 LogScope::~LogScope() { t_scope = std::move(previous_); }
 const std::string& LogScope::current() { return t_scope; }
 
-void init_logging(const std::string& level) {
-  auto logger = spdlog::stderr_color_mt("tnm");
+std::unique_ptr<spdlog::formatter> make_log_formatter() {
   auto formatter = std::make_unique<spdlog::pattern_formatter>();
   formatter->add_flag<ScopeFlag>('*').set_pattern("%^[%l]%$ %*%v");
-  logger->set_formatter(std::move(formatter));
+  return formatter;
+}
+
+void init_logging(const std::string& level) {
+  auto logger = spdlog::stderr_color_mt("tnm");
+  logger->set_formatter(make_log_formatter());
   const auto lv = spdlog::level::from_str(level);
   if (lv == spdlog::level::off && level != "off")
     throw ConfigError("--log-level: unknown level '" + level +

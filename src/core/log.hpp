@@ -1,5 +1,6 @@
 #pragma once
 // Logging goes through spdlog; one logger, configured once by the app.
+#include <memory>
 #include <string>
 
 #include <spdlog/spdlog.h>
@@ -8,6 +9,9 @@ namespace tnm {
 
 // level: trace, debug, info, warn, error, off. Messages go to stderr.
 void init_logging(const std::string& level);
+
+// The formatter init_logging gives the logger: "[level] [scope] message".
+std::unique_ptr<spdlog::formatter> make_log_formatter();
 
 // Names the unit of work (a tile "tile 3_1", a border "border V_2_0") in every log line
 // written by this thread while the scope lives, whatever module writes it: the logger's
