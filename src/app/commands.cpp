@@ -57,6 +57,9 @@ void print_run_summary(const RunSummary& s, double seconds) {
   for (const auto& st : s.stages) std::cout << fmt::format(" {} {:.2f}s", st.stage, st.seconds);
   std::cout << fmt::format("\n  total         {:.2f} s, peak memory {:.1f} MiB\n", seconds,
                            peak_rss_bytes() / 1048576.0);
+  if (s.border_vetoes)
+    std::cout << fmt::format("  borders       {} vetoed removals kept, {} extra tile round(s)\n", s.border_vetoes,
+                             s.border_rounds);
   for (const auto& e : s.exports) std::cout << fmt::format("  export        {}\n", e.string());
   if (!s.warnings.empty()) {
     std::cout << fmt::format("  warnings      {} (first: {})\n", s.warnings.size(), s.warnings.front());

@@ -64,22 +64,38 @@ void validate(const TNModel& model, const LevelsSection& levels) {
 
 }  // namespace
 
-std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels) {
+std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels,
+                                     std::span<const std::uint32_t> remove_at, std::vector<Vec3>* vetoed) {
   validate(model, levels);
+  if (!remove_at.empty() && remove_at.size() != model.points.size())
+    throw RuntimeError(fmt::format("decimate: remove_at has {} entries for {} points", remove_at.size(),
+                                   model.points.size()));
   const std::size_t count = std::max(levels.tolerances.size(), levels.target_percent.size());
   const bool by_percent = !levels.target_percent.empty();
   const std::size_t n = model.points.size();
 
-  // Nodes, tile corners, locked border vertices and bridge vertices are never removed.
-  std::vector<std::uint8_t> locked(n, 0);
-  for (std::size_t v = 0; v < n; ++v)
-    if (model.points.flags(static_cast<VertexId>(v)) & (kPointNode | kPointCorner | kPointLocked))
-      locked[v] = 1;
+  // Nodes, tile corners, bridge vertices and locked vertices are never removed;
+  // scheduled border vertices (remove_at) are kept from ordinary collapses and removed
+  // at their step (ascending vertex id within a step). A node, corner or bridge vertex
+  // is never scheduled, whatever remove_at says.
+  std::vector<std::uint8_t> locked(n, 0), hard(n, 0);
+  for (std::size_t v = 0; v < n; ++v) {
+    const std::uint8_t f = model.points.flags(static_cast<VertexId>(v));
+    if (f & (kPointNode | kPointCorner)) hard[v] = 1;
+    if (f & kPointLocked) locked[v] = 1;
+  }
   for (const auto& net : model.networks)
     for (const auto& node : net.nodes)
-      if (node.vertex != kNone && node.vertex < n) locked[node.vertex] = 1;
+      if (node.vertex != kNone && node.vertex < n) hard[node.vertex] = 1;
   for (const auto& b : model.bridges)
-    if (b.vertex != kNone && b.vertex < n) locked[b.vertex] = 1;
+    if (b.vertex != kNone && b.vertex < n) hard[b.vertex] = 1;
+  std::vector<std::vector<VertexId>> force(count);
+  for (std::size_t v = 0; v < n; ++v) {
+    if (hard[v]) locked[v] = 1;
+    if (v >= remove_at.size() || remove_at[v] == kNone || hard[v]) continue;
+    locked[v] = 1;
+    if (remove_at[v] < count) force[remove_at[v]].push_back(static_cast<VertexId>(v));
+  }
 
   Decimator dec(model.finest().mesh, model.points.points(), model.finest().chains, std::move(locked));
   const std::size_t finest_vertices = dec.live_vertices();
@@ -101,7 +117,9 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
       eps = levels.tolerances[k];
       delta = levels.horizontal.empty() ? 4 * eps : levels.horizontal[k];
     }
-    const LevelOutcome res = dec.run_level(eps, delta, target);
+    const LevelOutcome res = dec.run_level(eps, delta, target, force[k]);
+    if (vetoed)
+      for (const VertexId v : res.vetoed) vetoed->push_back(model.points.points()[v]);
     Level level;
     level.mesh = dec.compact_mesh();
     level.max_error = res.max_error;

@@ -1,6 +1,9 @@
 #pragma once
 // Level hierarchy by topology-preserving half-edge collapse with a certified vertical
 // error (DESIGN.md section 4).
+#include <span>
+#include <vector>
+
 #include "config/job_config.hpp"
 #include "model/tn_model.hpp"
 
@@ -27,6 +30,16 @@ struct LevelStats {
 // inconsistent levels (both kinds given, decreasing tolerances, wrong lengths) and
 // RuntimeError if the model does not hold exactly one level. With no levels at all the
 // model keeps its finest level alone (level_sizes = {size}).
-std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels);
+//
+// remove_at (empty, or one entry per point): a vertex with remove_at[v] = s != kNone is
+// kept from ordinary collapses and removed at the start of built step s (0 = the first
+// level coarser than the finest, i.e. levels.tolerances[0]) by a collapse along the
+// outline (Decimator::run_level's `force`): a tile's border vertices that the border's
+// keep-set drops. One that cannot be removed within that level's tolerance stays in
+// every coarser level, and its position is appended to *vetoed (if given): the caller
+// must then keep it in every tile sharing it (docs/tiling.md).
+std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels,
+                                     std::span<const std::uint32_t> remove_at = {},
+                                     std::vector<Vec3>* vetoed = nullptr);
 
 }  // namespace tnm

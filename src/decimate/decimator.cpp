@@ -707,7 +707,43 @@ void Decimator::collapse(VertexId u, std::uint32_t j, const std::vector<Assign>&
   }
 }
 
-LevelOutcome Decimator::run_level(double eps, double delta, std::size_t target_vertices) {
+// Removes outline vertex u (kept from ordinary collapses) by a collapse along the
+// outline into its better outline neighbour, if that is legal and within eps. u's two
+// outline neighbours and u are exactly collinear (a tile border line), so the outline
+// does not change; the collapse is checked like any other (fan orientation and shape,
+// link condition, every sample of u's star re-measured).
+bool Decimator::force_remove(VertexId u) {
+  if (!alive_[u] || out_[u] == kNone) return false;
+  if (!gather_ring(u) || ring_n_ < 3) return false;
+  const std::uint32_t d = ring_n_;
+  if (orient2d_filtered(xyz_[ring_[0]], xyz_[u], xyz_[ring_[d - 1]]) != 0) return false;
+  for (std::uint32_t i = 0; i < d; ++i)
+    if (ring_flag_[i] & kEdgeConstrained) return false;
+  if (links_.on_chain(u)) return false;
+  cand_.clear();
+  link_slot_ = kNone;
+  c0_ = c1_ = kNone;
+  mark_ring();
+  double be = kInf;
+  std::uint32_t bj = kNone;
+  for (const std::uint32_t j : {0u, d - 1}) {
+    if (!link_ok(u, j)) continue;
+    build_fan(j);
+    if (!fan_ccw(xyz_[ring_[j]])) continue;
+    const double c = exact_cost(u, j, bj == kNone ? eps_ : std::nextafter(be, 0.0), assign_);
+    if (c < 0) continue;
+    be = c;
+    bj = j;
+    std::swap(assign_, best_assign_);
+  }
+  if (bj == kNone) return false;
+  build_fan(bj);
+  collapse(u, bj, best_assign_);
+  return true;
+}
+
+LevelOutcome Decimator::run_level(double eps, double delta, std::size_t target_vertices,
+                                  std::span<const VertexId> force) {
   LevelOutcome out;
   eps_ = eps;
   delta_ = delta;
@@ -720,6 +756,21 @@ LevelOutcome Decimator::run_level(double eps, double delta, std::size_t target_v
   else
     heap_.reset(n);
   std::fill(exact_.begin(), exact_.end(), 0);
+  // Forced removals first, while the mesh around them is still the finer level's; the
+  // keys they set for their neighbours are recomputed by the loop below.
+  for (const VertexId u : force) {
+    if (force_remove(u))
+      ++out.collapses;
+    else
+      out.vetoed.push_back(u);
+  }
+  if (!force.empty()) {
+    if (banded_)
+      buckets_.reset(n, kLengthClasses + kBands);
+    else
+      heap_.reset(n);
+    std::fill(exact_.begin(), exact_.end(), 0);
+  }
   for (std::size_t v = 0; v < n; ++v) {
     double e = 0, l = 0;
     if (!alive_[v] || !cheap_key(static_cast<VertexId>(v), &e, &l)) continue;

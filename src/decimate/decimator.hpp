@@ -26,6 +26,9 @@ struct LevelOutcome {
   std::size_t flips = 0;
   double max_error = 0;        // max |z - surface| over every sample at the end (m)
   double max_link_offset = 0;  // largest 2D offset of an original link vertex, this level (m)
+  // Forced removals (run_level's `force`) that could not be made within eps: the vertex
+  // is kept (vetoed), so the caller must keep it in every tile that shares it.
+  std::vector<VertexId> vetoed;
 };
 
 class Decimator {
@@ -38,7 +41,14 @@ class Decimator {
   // Half-edge collapses in order of the error they cause until none within eps (vertical)
   // and delta (horizontal, links) is legal or live_vertices() <= target_vertices
   // (0 = no target), then Delaunay flips that keep every sample within eps.
-  LevelOutcome run_level(double eps, double delta, std::size_t target_vertices);
+  //
+  // First, each vertex of `force` (boundary vertices on a straight stretch of the
+  // outline, off every link, normally locked: a tile's border vertices that the border's
+  // keep-set drops at this level) is removed by a half-edge collapse along the outline
+  // into one of its two outline neighbours, the one with the smaller error; when
+  // neither is legal or within eps the vertex stays and is reported in `vetoed`.
+  LevelOutcome run_level(double eps, double delta, std::size_t target_vertices,
+                         std::span<const VertexId> force = {});
 
   // The current surface as a compact Mesh (also compacts the working arrays).
   Mesh compact_mesh();
@@ -82,6 +92,7 @@ class Decimator {
   std::uint32_t start_wedge(std::uint32_t i, std::uint32_t j) const;
   double exact_cost(VertexId u, std::uint32_t j, double limit, std::vector<Assign>& out);
   bool pop_and_collapse(VertexId u);
+  bool force_remove(VertexId u);
   void collapse(VertexId u, std::uint32_t j, const std::vector<Assign>& assign);
   void fix_out(VertexId x, HalfEdgeId hint);
   void evaluate(VertexId u);

@@ -35,6 +35,8 @@ struct RunSummary {
   std::vector<StageTime> stages;
   std::vector<std::filesystem::path> exports;
   std::vector<std::string> warnings;
+  std::size_t border_rounds = 0;  // tiled: extra tile rounds for border vetoes (docs/tiling.md)
+  std::size_t border_vetoes = 0;  // tiled: border points kept because a tile vetoed their removal
 };
 
 // The working CRS of a job as WKT: `crs:` resolved, or for `crs: auto` the input's

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 #include <mutex>
+#include <set>
 #include <unordered_map>
 
 #include <fmt/format.h>
@@ -235,14 +236,18 @@ BorderData build_border(const JobConfig& cfg, const JobPlan& plan, const LakeLev
 }
 
 struct TileResult {
+  TileKey key;
   ManifestTile entry;             // file empty: the tile holds no data and has no file
   std::size_t samples = 0;
   double seconds = 0;
+  // Border points (border index in plan.borders, point index) whose scheduled removal
+  // could not be made within the level's tolerance in this tile.
+  std::vector<std::pair<std::size_t, std::size_t>> vetoes;
 };
 
 TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const LakeLevels& lakes, const TileKey& key,
                       const std::vector<NetworkData>& nets, const std::vector<const BorderData*>& borders,
-                      const fs::path& store) {
+                      const std::vector<std::size_t>& border_ids, const fs::path& store) {
   Timer t;
   const Box2 box = plan.scheme.tile_box(key);
   TerrainSamples terrain;
@@ -263,24 +268,49 @@ TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const LakeLevel
       terrain.point_flags.push_back(flags);
     }
   // Border points of the four borders; corners come twice (two borders) and once is kept.
-  std::map<std::pair<double, double>, std::uint8_t> seen;
-  for (const BorderData* b : borders)
+  // A point its border keeps at every level (min_level 0: ends, corners, link crossings
+  // and what the profile needs) is locked; the others are removed at the level their
+  // border's keep-set drops them, identically in both tiles.
+  struct BorderRef {
+    std::size_t border, index;
+    std::uint8_t min_level;
+  };
+  std::map<std::pair<double, double>, BorderRef> seen;
+  for (std::size_t bi = 0; bi < borders.size(); ++bi) {
+    const BorderData* b = borders[bi];
     for (std::size_t i = 0; i < b->points.size(); ++i) {
       const Vec3& p = b->points[i];
-      if (!seen.emplace(std::pair{p.x, p.y}, b->min_level[i]).second) continue;
+      if (!seen.emplace(std::pair{p.x, p.y}, BorderRef{border_ids[bi], i, b->min_level[i]}).second) continue;
       terrain.points.push_back(p);
-      // Border points are locked (kept at every level) until the decimator removes the
-      // ones a border's keep-set drops, identically in both tiles (issue 4 note).
-      terrain.point_flags.push_back(static_cast<std::uint8_t>(b->flags[i] | kPointLocked));
+      std::uint8_t flags = b->flags[i];
+      if (b->min_level[i] == 0) flags |= kPointLocked;
+      terrain.point_flags.push_back(flags);
     }
+  }
   TileResult res;
+  res.key = key;
   res.samples = terrain.points.size();
   if (terrain.points.size() < 3) return res;  // a tile without data: nothing to write
-  std::vector<Vec2> outline;
   terrain.domain = {{box.min_x, box.min_y}, {box.max_x, box.min_y}, {box.max_x, box.max_y}, {box.min_x, box.max_y}};
   TNModel model = build_finest_level(terrain, nets, cfg.rules, plan.wkt);
   terrain = TerrainSamples{};
-  build_levels(model, cfg.levels);
+  // min_level m (coarsest level keeping the point, 0 = coarsest) is removed in level
+  // m - 1, which is built step (levels - m) counted from the finest.
+  const std::size_t count = cfg.levels.tolerances.size();
+  std::vector<std::uint32_t> remove_at(model.points.size(), kNone);
+  for (std::size_t v = 0; v < model.points.size(); ++v) {
+    if (!(model.points.flags(static_cast<VertexId>(v)) & kPointBorder)) continue;
+    const Vec3& p = model.points.points()[v];
+    const auto it = seen.find({p.x, p.y});
+    if (it != seen.end() && it->second.min_level > 0 && it->second.min_level <= count)
+      remove_at[v] = static_cast<std::uint32_t>(count - it->second.min_level);
+  }
+  std::vector<Vec3> vetoed;
+  build_levels(model, cfg.levels, remove_at, &vetoed);
+  for (const Vec3& p : vetoed) {
+    const BorderRef& r = seen.at({p.x, p.y});
+    res.vetoes.push_back({r.border, r.index});
+  }
   const std::string bytes = encode_tile(model);
   const fs::path rel = fs::path("tiles") / (key.name() + ".tnt");
   write_file_atomic(store / rel, bytes);
@@ -289,12 +319,124 @@ TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const LakeLevel
   return res;
 }
 
+// The tiles that share a border (one for a domain-edge border).
+std::vector<TileKey> border_tiles(const TilingScheme& s, const BorderKey& b) {
+  std::vector<TileKey> out;
+  const TileKey t0 = b.axis == BorderAxis::vertical ? TileKey{b.col - 1, b.row} : TileKey{b.col, b.row - 1};
+  const TileKey t1{b.col, b.row};
+  for (const TileKey& t : {t0, t1})
+    if (t.col >= 0 && t.row >= 0 && t.col < s.cols && t.row < s.rows) out.push_back(t);
+  return out;
+}
+
+// Tiles through a bounded pipeline: at most threads + 1 tiles in memory. The sink is
+// serial and in order, so results come in the order of `keys` whatever finishes first.
+std::vector<TileResult> build_tiles(const JobConfig& cfg, const JobPlan& plan, const LakeLevels& lakes,
+                                    const CutNetworks& cut, const std::vector<BorderData>& borders,
+                                    const std::map<BorderKey, std::size_t>& border_index,
+                                    const std::vector<TileKey>& keys, int threads, const fs::path& store) {
+  std::vector<TileResult> results;
+  std::size_t next = 0;
+  tbb::parallel_pipeline(
+      static_cast<std::size_t>(threads + 1),
+      tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order,
+                                          [&](tbb::flow_control& fc) -> std::size_t {
+                                            if (next >= keys.size()) {
+                                              fc.stop();
+                                              return 0;
+                                            }
+                                            return next++;
+                                          }) &
+          tbb::make_filter<std::size_t, TileResult>(
+              tbb::filter_mode::parallel,
+              [&](std::size_t i) {
+                const TileKey& k = keys[i];
+                std::vector<const BorderData*> bs;
+                std::vector<std::size_t> ids;
+                for (const BorderKey& b : tile_borders(k)) {
+                  ids.push_back(border_index.at(b));
+                  bs.push_back(&borders[ids.back()]);
+                }
+                TileResult r = build_tile(cfg, plan, lakes, k, cut.tiles.at(k), bs, ids, store);
+                spdlog::info("[tile {}] {} samples, {:.2f} s{}", k.name(), r.samples, r.seconds,
+                             r.vetoes.empty() ? "" : fmt::format(", {} border vetoes", r.vetoes.size()));
+                return r;
+              }) &
+          tbb::make_filter<TileResult, void>(tbb::filter_mode::serial_in_order,
+                                             [&](TileResult r) { results.push_back(std::move(r)); }));
+  return results;
+}
+
+// Applies vetoes: each vetoed border point is kept at every level from now on (its
+// border file is rewritten). Returns the tiles that share a changed border, in
+// canonical order (row-major from the south-west), for the next round.
+std::vector<TileKey> apply_vetoes(const JobPlan& plan, std::vector<BorderData>& borders,
+                                  const std::vector<std::pair<std::size_t, std::size_t>>& vetoes,
+                                  const fs::path& store) {
+  std::set<std::size_t> changed;
+  for (const auto& [b, i] : vetoes)
+    if (b < borders.size() && i < borders[b].min_level.size() && borders[b].min_level[i] != 0) {
+      borders[b].min_level[i] = 0;
+      changed.insert(b);
+    }
+  std::set<std::pair<int, int>> tiles;  // (row, col)
+  for (const std::size_t b : changed) {
+    write_border(store / "borders" / (borders[b].name + ".tnb"), borders[b]);
+    for (const TileKey& t : border_tiles(plan.scheme, plan.borders[b])) tiles.insert({t.row, t.col});
+  }
+  std::vector<TileKey> out;
+  for (const auto& [r, c] : tiles) out.push_back({c, r});
+  return out;
+}
+
+// What the shards of the latest split left: their tiles, the pre-pass summary and the
+// border vetoes of their first round.
+struct ShardParts {
+  std::vector<ManifestTile> entries;
+  nlohmann::json prepass;
+  std::vector<std::pair<std::string, std::size_t>> vetoes;  // (border name, point index)
+};
+
+ShardParts read_shard_parts(const fs::path& store) {
+  // The shard manifests of the latest split: every I of N must be there.
+  int n = 0;
+  for (const auto& f : fs::directory_iterator(store)) {
+    int i = 0, c = 0;
+    if (std::sscanf(f.path().filename().string().c_str(), "manifest.shard-%d-of-%d.json", &i, &c) == 2) n = std::max(n, c);
+  }
+  if (n == 0) throw RuntimeError(store.string() + ": no shard manifests (manifest.shard-I-of-N.json) to finalize");
+  ShardParts out;
+  for (int i = 1; i <= n; ++i) {
+    const fs::path f = store / fmt::format("manifest.shard-{}-of-{}.json", i, n);
+    if (!fs::exists(f))
+      throw RuntimeError(fmt::format("{}: shard {}/{} has not finished (no {}); run it, then --finalize again",
+                                     store.string(), i, n, f.filename().string()));
+    const Manifest part = read_manifest_file(f);
+    if (i == 1) out.prepass = part.summary;
+    out.entries.insert(out.entries.end(), part.tiles.begin(), part.tiles.end());
+    if (part.summary.contains("border_vetoes"))
+      for (const auto& v : part.summary["border_vetoes"])
+        out.vetoes.push_back({v.at(0).get<std::string>(), v.at(1).get<std::size_t>()});
+  }
+  out.prepass.erase("border_vetoes");
+  std::sort(out.vetoes.begin(), out.vetoes.end());
+  out.vetoes.erase(std::unique(out.vetoes.begin(), out.vetoes.end()), out.vetoes.end());
+  return out;
+}
+
 }  // namespace
 
 void write_outputs(const JobConfig& cfg, RunSummary* sum);
 
 RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledOptions& opt) {
-  if (opt.finalize_only) return finalize_shards(cfg, plan);
+  // --finalize: when no shard vetoed a border removal, the shards' tiles are final;
+  // otherwise the pre-pass is run again here (it is deterministic) and the vetoed
+  // rounds continue from the shards' tiles, exactly as in one whole run.
+  std::optional<ShardParts> shards;
+  if (opt.finalize_only) {
+    shards = read_shard_parts(cfg.job.output);
+    if (shards->vetoes.empty()) return finalize_shards(cfg, plan);
+  }
   RunSummary sum;
   sum.store = cfg.job.output;
   sum.crs_name = plan.crs_name;
@@ -350,36 +492,52 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   for (std::size_t i = 0; i < plan.borders.size(); ++i) border_index[plan.borders[i]] = i;
   stage("borders");
 
-  // Tiles through a bounded pipeline: at most threads + 1 tiles in memory. The sink is
-  // serial and in order so the manifest lists tiles in canonical order whatever
-  // finishes first.
+  // Tiles, in rounds: a border point whose scheduled removal a tile cannot make within
+  // the level's tolerance (a veto) is kept at every level from then on, and the tiles
+  // sharing its border are built again, until no tile vetoes (each round only turns
+  // scheduled points into kept ones, so this ends; usually after one round). A shard
+  // runs the first round for its tiles and leaves the vetoes to --finalize.
   std::vector<TileKey> keys;
   for (const auto& tp : plan.tiles) keys.push_back(tp.key);
+  const std::set<TileKey> planned(keys.begin(), keys.end());
   keys = select_shard(keys, opt.shard);
+  std::map<TileKey, TileResult> built;
+  std::vector<std::pair<std::size_t, std::size_t>> vetoes;
+  std::vector<TileKey> todo = keys;
+  if (shards) {
+    for (const ManifestTile& e : shards->entries) {
+      TileResult r;
+      r.key = {e.col, e.row};
+      r.entry = e;
+      built[r.key] = r;
+    }
+    std::map<std::string, std::size_t> by_name;
+    for (std::size_t i = 0; i < borders.size(); ++i) by_name[borders[i].name] = i;
+    for (const auto& [name, i] : shards->vetoes) vetoes.push_back({by_name.at(name), i});
+    todo.clear();
+    for (const TileKey& t : apply_vetoes(plan, borders, vetoes, store))
+      if (planned.count(t)) todo.push_back(t);
+    sum.border_vetoes += vetoes.size();
+    ++sum.border_rounds;
+  }
+  while (!todo.empty()) {
+    vetoes.clear();
+    for (TileResult& r :
+         build_tiles(cfg, plan, lakes, cut, borders, border_index, todo, opt.threads, store)) {
+      vetoes.insert(vetoes.end(), r.vetoes.begin(), r.vetoes.end());
+      const TileKey k = r.key;
+      built[k] = std::move(r);
+    }
+    if (vetoes.empty() || opt.shard.count > 1) break;
+    todo.clear();
+    for (const TileKey& t : apply_vetoes(plan, borders, vetoes, store))
+      if (planned.count(t)) todo.push_back(t);
+    sum.border_vetoes += vetoes.size();
+    ++sum.border_rounds;
+    spdlog::info("border vetoes: {} points kept, {} tiles to build again", vetoes.size(), todo.size());
+  }
   std::vector<TileResult> results;
-  std::size_t next = 0;
-  tbb::parallel_pipeline(
-      static_cast<std::size_t>(opt.threads + 1),
-      tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order,
-                                          [&](tbb::flow_control& fc) -> std::size_t {
-                                            if (next >= keys.size()) {
-                                              fc.stop();
-                                              return 0;
-                                            }
-                                            return next++;
-                                          }) &
-          tbb::make_filter<std::size_t, TileResult>(
-              tbb::filter_mode::parallel,
-              [&](std::size_t i) {
-                const TileKey& k = keys[i];
-                std::vector<const BorderData*> bs;
-                for (const BorderKey& b : tile_borders(k)) bs.push_back(&borders[border_index.at(b)]);
-                TileResult r = build_tile(cfg, plan, lakes, k, cut.tiles.at(k), bs, store);
-                spdlog::info("[tile {}] {} samples, {:.2f} s", k.name(), r.samples, r.seconds);
-                return r;
-              }) &
-          tbb::make_filter<TileResult, void>(tbb::filter_mode::serial_in_order,
-                                             [&](TileResult r) { results.push_back(std::move(r)); }));
+  for (auto& [k, r] : built) results.push_back(std::move(r));
   stage("tiles");
 
   std::vector<ManifestTile> entries;
@@ -389,8 +547,12 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
                             {"river_fixed", net_report.river_fixed},
                             {"river_max_change", net_report.river_max_change},
                             {"warnings", sum.warnings}};
-  if (opt.shard.count > 1) {
-    // A shard records what it built; `tnm run --finalize` writes the manifest.
+  if (opt.shard.count > 1 && !shards) {
+    // A shard records what it built and its vetoes; `tnm run --finalize` writes the
+    // manifest (building the vetoed tiles again first).
+    nlohmann::json v = nlohmann::json::array();
+    for (const auto& [b, i] : vetoes) v.push_back({borders[b].name, i});
+    prepass["border_vetoes"] = v;
     Manifest part;
     part.job_name = cfg.job.name;
     part.crs_wkt = plan.wkt;
@@ -521,24 +683,9 @@ RunSummary finalize_shards(const JobConfig& cfg, const JobPlan& plan) {
   RunSummary sum;
   sum.store = store;
   sum.crs_name = plan.crs_name;
-  // The shard manifests of the latest split: every I of N must be there.
-  int n = 0;
-  for (const auto& f : fs::directory_iterator(store)) {
-    int i = 0, c = 0;
-    if (std::sscanf(f.path().filename().string().c_str(), "manifest.shard-%d-of-%d.json", &i, &c) == 2) n = std::max(n, c);
-  }
-  if (n == 0) throw RuntimeError(store.string() + ": no shard manifests (manifest.shard-I-of-N.json) to finalize");
-  std::vector<ManifestTile> entries;
-  nlohmann::json prepass;
-  for (int i = 1; i <= n; ++i) {
-    const fs::path f = store / fmt::format("manifest.shard-{}-of-{}.json", i, n);
-    if (!fs::exists(f))
-      throw RuntimeError(fmt::format("{}: shard {}/{} has not finished (no {}); run it, then --finalize again",
-                                     store.string(), i, n, f.filename().string()));
-    const Manifest part = read_manifest_file(f);
-    if (i == 1) prepass = part.summary;
-    entries.insert(entries.end(), part.tiles.begin(), part.tiles.end());
-  }
+  ShardParts parts = read_shard_parts(store);
+  const std::vector<ManifestTile>& entries = parts.entries;
+  const nlohmann::json& prepass = parts.prepass;
   finalize_store(cfg, plan, entries, prepass, &sum);
   sum.warnings = prepass.value("warnings", std::vector<std::string>{});
   write_outputs(cfg, &sum);

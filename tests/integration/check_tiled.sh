@@ -3,7 +3,8 @@
 # posts of 10 m) with a river and roads that cross borders, one along a grid line and
 # one through a grid corner, and a lake across a border. Checks, for 2x2 and 4x3 tiles:
 # every level merges watertight; max error <= tolerance; byte-identical tiles and
-# manifest for --threads 1 and 2 and for shards 1/2 + 2/2 + --finalize.
+# manifest for --threads 1 and 2 and for shards 1/2 + 2/2 + --finalize (vetoed border
+# removals included); border keep-sets applied (fewer border vertices at level 0).
 set -euo pipefail
 TNM=$1; WORK=$2; HERE=$(cd "$(dirname "$0")" && pwd)
 rm -rf "$WORK"; mkdir -p "$WORK"; cd "$WORK"
@@ -76,5 +77,6 @@ for t in 600 300; do
     "$TNM" export out/t$t --level $k --format ply -o exp/t$t-l$k.ply > /dev/null
     python3 "$HERE/check_watertight.py" exp/t$t-l$k.ply $BOX
   done
+  python3 "$HERE/check_border_keepsets.py" out/t$t exp/t$t-l3.ply exp/t$t-l0.ply
 done
 echo "tiled checks passed"
