@@ -736,9 +736,182 @@ bool Decimator::force_remove(VertexId u) {
     bj = j;
     std::swap(assign_, best_assign_);
   }
-  if (bj == kNone) return false;
+  if (bj == kNone) return remove_by_ears(u);
   build_fan(bj);
   collapse(u, bj, best_assign_);
+  return true;
+}
+
+// Whether a and b are joined by an edge (a walk around a's star).
+bool Decimator::edge_exists(VertexId a, VertexId b) const {
+  const HalfEdgeId start = out_[a];
+  HalfEdgeId h = start;
+  for (;;) {
+    if (org_[next(h)] == b) return true;
+    const HalfEdgeId p = prev(h);
+    if (org_[p] == b) return true;
+    const HalfEdgeId t = twn_[p];
+    if (t == kNone) return false;
+    h = t;
+    if (h == start) return false;
+  }
+}
+
+// Vertex removal for an outline vertex u whose collapses fold or exceed eps: u's star
+// (ring_ from gather_ring, a boundary fan) is replaced by an ear-clipping triangulation
+// of the polygon ring_[0..d-1], closed by the straight outline edge through u. Every
+// simple polygon has an ear, so only shape, existing edges and eps can stop it; the
+// ear cut at each step is the one whose samples fit best (smallest max error, then the
+// lowest position: deterministic). The samples of the star and u are assigned to the
+// ears holding them; nothing changes unless all of them stay within eps.
+bool Decimator::remove_by_ears(VertexId u) {
+  const std::uint32_t d = ring_n_;
+  const std::uint32_t nt = d - 1;  // star triangles (u, ring_[i], ring_[i+1])
+  if (edge_exists(ring_[0], ring_[d - 1])) return false;  // the closing edge would be doubled
+  ear_pool_.clear();
+  ear_pool_.push_back({{xyz_[u].x, xyz_[u].y, xyz_[u].z}, 0, 0});
+  for (std::uint32_t i = 0; i < nt; ++i) {
+    const TriangleId t = ring_he_[i] / 3;
+    for (std::uint32_t si = 0; si < scnt_[t]; ++si) ear_pool_.push_back({sbuf_[sbeg_[t] + si], 0, 0});
+  }
+  ear_poly_.resize(d);
+  for (std::uint32_t i = 0; i < d; ++i) ear_poly_[i] = i;
+  ear_tris_.clear();
+  ear_keep_.clear();
+  auto P = [&](std::uint32_t i) -> const Vec3& { return xyz_[ring_[i]]; };
+  // Max error over the pool's samples inside (closed) triangle a b c; -1 if above limit.
+  auto ear_error = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c, double limit) {
+    const Vec3 &A = P(a), &B = P(b), &C = P(c);
+    const double d1x = B.x - A.x, d1y = B.y - A.y, d1z = B.z - A.z;
+    const double d2x = C.x - A.x, d2y = C.y - A.y, d2z = C.z - A.z;
+    const double det = d1x * d2y - d2x * d1y;
+    const double ca = (d1z * d2y - d2z * d1y) / det, cb = (d1x * d2z - d2x * d1z) / det;
+    double worst = 0;
+    for (const Assign& s : ear_pool_) {
+      const Vec3 X{s.p.x, s.p.y, s.p.z};
+      if (orient2d_filtered(A, B, X) < 0 || orient2d_filtered(B, C, X) < 0 || orient2d_filtered(C, A, X) < 0)
+        continue;
+      const double e = std::abs(X.z - (A.z + ca * (X.x - A.x) + cb * (X.y - A.y)));
+      if (!(e <= limit)) return -1.0;
+      worst = std::max(worst, e);
+    }
+    return worst;
+  };
+  while (ear_poly_.size() > 3) {
+    const std::size_t m = ear_poly_.size();
+    std::size_t best = m;
+    double best_e = eps_;
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::uint32_t a = ear_poly_[(k + m - 1) % m], b = ear_poly_[k], c = ear_poly_[(k + 1) % m];
+      if (orient2d_filtered(P(a), P(b), P(c)) <= 0 || !well_shaped(P(a), P(b), P(c))) continue;
+      bool empty = true;
+      for (std::size_t q = 0; q < m && empty; ++q) {
+        const std::uint32_t x = ear_poly_[q];
+        if (x == a || x == b || x == c) continue;
+        empty = orient2d_filtered(P(a), P(b), P(x)) < 0 || orient2d_filtered(P(b), P(c), P(x)) < 0 ||
+                orient2d_filtered(P(c), P(a), P(x)) < 0;
+      }
+      if (!empty) continue;
+      // The diagonal a-c must be new (it is not a polygon edge: m > 3).
+      if (edge_exists(ring_[a], ring_[c])) continue;
+      const double e = ear_error(a, b, c, best == m ? eps_ : std::nextafter(best_e, 0.0));
+      if (e < 0) continue;
+      best = k;
+      best_e = e;
+    }
+    if (best == m) return false;
+    const std::uint32_t a = ear_poly_[(best + m - 1) % m], b = ear_poly_[best], c = ear_poly_[(best + 1) % m];
+    // The ear takes the samples inside it (closed: one on the diagonal is exact there).
+    const std::uint32_t k = static_cast<std::uint32_t>(ear_tris_.size());
+    ear_tris_.push_back({a, b, c});
+    const Vec3 &A = P(a), &B = P(b), &C = P(c);
+    std::size_t w = 0;
+    for (std::size_t i = 0; i < ear_pool_.size(); ++i) {
+      const Vec3 X{ear_pool_[i].p.x, ear_pool_[i].p.y, ear_pool_[i].p.z};
+      if (orient2d_filtered(A, B, X) >= 0 && orient2d_filtered(B, C, X) >= 0 && orient2d_filtered(C, A, X) >= 0)
+        ear_keep_.push_back({ear_pool_[i].p, k, 0});
+      else
+        ear_pool_[w++] = ear_pool_[i];
+    }
+    ear_pool_.resize(w);
+    ear_poly_.erase(ear_poly_.begin() + static_cast<std::ptrdiff_t>(best));
+  }
+  {
+    const std::uint32_t a = ear_poly_[0], b = ear_poly_[1], c = ear_poly_[2];
+    if (orient2d_filtered(P(a), P(b), P(c)) <= 0 || !well_shaped(P(a), P(b), P(c))) return false;
+    if (ear_error(a, b, c, eps_) < 0) return false;
+    const std::uint32_t k = static_cast<std::uint32_t>(ear_tris_.size());
+    ear_tris_.push_back({a, b, c});
+    for (const Assign& s : ear_pool_) ear_keep_.push_back({s.p, k, 0});
+  }
+  // Errors for the sample store (worst first per triangle).
+  for (Assign& s : ear_keep_) {
+    const auto& t = ear_tris_[s.k];
+    const Vec3 &A = P(t[0]), &B = P(t[1]), &C = P(t[2]);
+    const double d1x = B.x - A.x, d1y = B.y - A.y, d1z = B.z - A.z;
+    const double d2x = C.x - A.x, d2y = C.y - A.y, d2z = C.z - A.z;
+    const double det = d1x * d2y - d2x * d1y;
+    const double ca = (d1z * d2y - d2z * d1y) / det, cb = (d1x * d2z - d2x * d1z) / det;
+    s.e = std::abs(s.p.z - (A.z + ca * (s.p.x - A.x) + cb * (s.p.y - A.y)));
+  }
+
+  // Rewire: the d - 2 ears take the first d - 2 star slots, the last slot dies. Outer
+  // polygon edges ring_[i] -> ring_[i+1] keep their outside twins and flags; the closing
+  // edge ring_[d-1] -> ring_[0] is on the outline with the flags of u's two outline edges.
+  std::vector<HalfEdgeId> outer_twin(nt);
+  std::vector<std::uint8_t> outer_flag(nt);
+  std::vector<TriangleId> slot(nt);
+  for (std::uint32_t i = 0; i < nt; ++i) {
+    const HalfEdgeId e = next(ring_he_[i]);
+    outer_twin[i] = twn_[e];
+    outer_flag[i] = flg_[e];
+    slot[i] = ring_he_[i] / 3;
+  }
+  const std::uint8_t closing_flag =
+      static_cast<std::uint8_t>((flg_[ring_he_[0]] | flg_[prev(ring_he_[nt - 1])]) & ~kEdgeConstrained);
+  std::vector<std::pair<std::uint64_t, HalfEdgeId>> diagonals;
+  for (std::uint32_t k = 0; k < ear_tris_.size(); ++k) {
+    const TriangleId t = slot[k];
+    const auto& tri = ear_tris_[k];
+    for (int i = 0; i < 3; ++i) {
+      const HalfEdgeId h = 3 * t + i;
+      const std::uint32_t a = tri[i], b = tri[(i + 1) % 3];
+      org_[h] = ring_[a];
+      if (b == a + 1) {  // polygon edge i = a
+        twn_[h] = outer_twin[a];
+        flg_[h] = outer_flag[a];
+        if (outer_twin[a] != kNone) twn_[outer_twin[a]] = h;
+      } else if (a == d - 1 && b == 0) {
+        twn_[h] = kNone;
+        flg_[h] = closing_flag;
+      } else {
+        flg_[h] = 0;
+        twn_[h] = kNone;
+        diagonals.push_back({(static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b), h});
+      }
+    }
+  }
+  std::sort(diagonals.begin(), diagonals.end());
+  for (std::size_t i = 0; i + 1 < diagonals.size(); i += 2) {
+    twn_[diagonals[i].second] = diagonals[i + 1].second;
+    twn_[diagonals[i + 1].second] = diagonals[i].second;
+  }
+  const TriangleId gone = slot[nt - 1];
+  dead_[gone] = 1;
+  scnt_[gone] = scap_[gone] = 0;
+  ++slive_;  // u joins the samples
+  store_samples(ear_keep_, std::span<const TriangleId>(slot.data(), ear_tris_.size()));
+  for (std::uint32_t k = 0; k < ear_tris_.size(); ++k)
+    for (int i = 0; i < 3; ++i) fix_out(org_[3 * slot[k] + i], 3 * slot[k] + i);
+  alive_[u] = 0;
+  out_[u] = kNone;
+  --live_;
+  queue_remove(u);
+  ring_copy_.assign(ring_.begin(), ring_.begin() + ring_n_);
+  for (const VertexId w : ring_copy_) {
+    exact_[w] = 0;
+    if (!queue_contains(w)) evaluate(w);
+  }
   return true;
 }
 

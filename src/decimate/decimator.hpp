@@ -6,6 +6,7 @@
 // contiguous ranges per triangle, the link chains (LinkTracker) and the candidate
 // queue (BucketQueue, or CollapseQueue for target_percent levels). Single-threaded; no
 // allocation per collapse beyond amortised growth of reused scratch buffers.
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -93,6 +94,8 @@ class Decimator {
   double exact_cost(VertexId u, std::uint32_t j, double limit, std::vector<Assign>& out);
   bool pop_and_collapse(VertexId u);
   bool force_remove(VertexId u);
+  bool remove_by_ears(VertexId u);
+  bool edge_exists(VertexId a, VertexId b) const;
   void collapse(VertexId u, std::uint32_t j, const std::vector<Assign>& assign);
   void fix_out(VertexId x, HalfEdgeId hint);
   void evaluate(VertexId u);
@@ -173,6 +176,10 @@ class Decimator {
   std::vector<Assign> flip_side_;
   std::vector<std::uint32_t> worst_, wcount_, wpos_;  // per wedge, while storing samples
   std::vector<TriangleId> wedge_tri_;
+  // remove_by_ears scratch
+  std::vector<std::uint32_t> ear_poly_;
+  std::vector<std::array<std::uint32_t, 3>> ear_tris_;
+  std::vector<Assign> ear_pool_, ear_keep_;
 };
 
 }  // namespace tnm
