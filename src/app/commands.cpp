@@ -1,5 +1,7 @@
 #include "app/commands.hpp"
 
+#include "app/progress.hpp"
+
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -87,6 +89,8 @@ int cmd_run() {
     topt.threads = threads;
     topt.shard = shard;
     topt.finalize_only = args.finalize;
+    ProgressDisplay display(args.progress);
+    topt.progress = display.progress();
     const RunSummary s = run_tiled_job(cfg, plan, topt);
     if (shard.count > 1 && !args.finalize) {
       std::cout << fmt::format("tnm run: shard {}/{} done in {:.2f} s; run `tnm run {} --finalize` when all are\n",

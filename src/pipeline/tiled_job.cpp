@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <set>
@@ -334,7 +335,8 @@ std::vector<TileKey> border_tiles(const TilingScheme& s, const BorderKey& b) {
 std::vector<TileResult> build_tiles(const JobConfig& cfg, const JobPlan& plan, const LakeLevels& lakes,
                                     const CutNetworks& cut, const std::vector<BorderData>& borders,
                                     const std::map<BorderKey, std::size_t>& border_index,
-                                    const std::vector<TileKey>& keys, int threads, const fs::path& store) {
+                                    const std::vector<TileKey>& keys, int threads, const fs::path& store,
+                                    const std::function<void(const TileResult&)>& done) {
   std::vector<TileResult> results;
   std::size_t next = 0;
   tbb::parallel_pipeline(
@@ -363,7 +365,10 @@ std::vector<TileResult> build_tiles(const JobConfig& cfg, const JobPlan& plan, c
                 return r;
               }) &
           tbb::make_filter<TileResult, void>(tbb::filter_mode::serial_in_order,
-                                             [&](TileResult r) { results.push_back(std::move(r)); }));
+                                             [&](TileResult r) {
+                                               done(r);
+                                               results.push_back(std::move(r));
+                                             }));
   return results;
 }
 
@@ -504,6 +509,16 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   std::map<TileKey, TileResult> built;
   std::vector<std::pair<std::size_t, std::size_t>> vetoes;
   std::vector<TileKey> todo = keys;
+  // Progress: tiles done out of tiles to build (a round of vetoes adds its tiles).
+  std::size_t tiles_total = 0, tiles_done = 0, cells_done = 0;
+  Timer tiles_timer;
+  auto tile_done = [&](const TileResult& r) {
+    ++tiles_done;
+    cells_done += r.samples;
+    const double secs = std::max(tiles_timer.seconds(), 1e-9);
+    const std::string msg = fmt::format("tiles {}/{}, {:.3g} cells/s", tiles_done, tiles_total, cells_done / secs);
+    opt.progress(static_cast<double>(tiles_done) / std::max<std::size_t>(tiles_total, 1), msg.c_str());
+  };
   if (shards) {
     for (const ManifestTile& e : shards->entries) {
       TileResult r;
@@ -522,8 +537,9 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   }
   while (!todo.empty()) {
     vetoes.clear();
+    tiles_total += todo.size();
     for (TileResult& r :
-         build_tiles(cfg, plan, lakes, cut, borders, border_index, todo, opt.threads, store)) {
+         build_tiles(cfg, plan, lakes, cut, borders, border_index, todo, opt.threads, store, tile_done)) {
       vetoes.insert(vetoes.end(), r.vetoes.begin(), r.vetoes.end());
       const TileKey k = r.key;
       built[k] = std::move(r);

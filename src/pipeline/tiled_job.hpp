@@ -3,6 +3,7 @@
 // lines → corners and borders (parallel) → tiles through a bounded TBB pipeline →
 // finalize. Every tile is a pure function of (config, tile key, inputs, border files),
 // so the output is the same for any thread count, tile order or shard split.
+#include "core/progress.hpp"
 #include "partition/shard.hpp"
 #include "pipeline/job_plan.hpp"
 #include "pipeline/run_job.hpp"
@@ -14,6 +15,7 @@ struct TiledOptions {
   int threads = 1;                 // worker threads (>= 1)
   ShardSpec shard;                 // which share of the tiles to build
   bool finalize_only = false;      // only merge shard manifests into manifest.json
+  Progress progress;               // called after each tile: share of the tiles done, "tiles i/n, cells/s"
 };
 
 RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledOptions& opt);

@@ -57,10 +57,12 @@ BOX="500005 5000005 501205 5000905"   # the outer posts
 for t in 600 300; do
   job t$t $t
   "$TNM" plan t$t.yaml
-  "$TNM" run t$t.yaml --threads 1 > run1.txt
+  "$TNM" run t$t.yaml --threads 1 --progress none > run1.txt 2> quiet.txt
+  if grep -q "^progress" quiet.txt; then echo "--progress none printed progress"; exit 1; fi
   cp -r out/t$t out/t$t.threads1
   rm -rf out/t$t
-  "$TNM" run t$t.yaml --threads 2 > run2.txt
+  "$TNM" run t$t.yaml --threads 2 --progress plain > run2.txt 2> progress.txt
+  grep -q "progress 100%  tiles [0-9]*/[0-9]*, .* cells/s" progress.txt   # GDAL-style 0..1 progress, tiles and cells/s
   cat run2.txt
   diff -r out/t$t.threads1 out/t$t            # byte-identical for 1 and 2 threads
   rm -rf out/t$t
