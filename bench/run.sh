@@ -18,25 +18,31 @@ bench="$build/bench/tnm_bench"
 mkdir -p "$work"
 trap 'rm -rf "$work"' EXIT
 
-# Tiled pipeline, 9 tiles: `tnm run --threads 1` vs `--threads 2` (never a made-up number).
+# Tiled pipeline, 4 x 4 tiles: `tnm run --threads 1` vs `--threads 2` (never a made-up
+# number), and peak memory of a 1-tile vs the 16-tile domain of the same tile size.
 tiled="n/a (tiled pipeline not available)"
 tnm="${TNM_BIN:-}"
 if [[ -z "$tnm" ]]; then
   if cmake --build "$build" --target tnm -j"$(nproc)" >&2 2>/dev/null; then tnm="$build/src/app/tnm"; fi
 fi
 if [[ -n "$tnm" && -x "$tnm" ]]; then
-  cells=$([[ $quick == 1 ]] && echo 250000 || echo 1000000)
-  cfg="$("$bench" --gen-tiled "$work/tiled" "$cells")"
-  t() { local s e; s=$(date +%s.%N); "$tnm" run "$cfg" --threads "$1" >"$work/tiled/run$1.log" 2>&1 || return 1
+  per_tile=$([[ $quick == 1 ]] && echo 16384 || echo 262144)
+  cells=$((16 * per_tile))
+  cfg="$("$bench" --gen-tiled "$work/tiled" "$cells" 4)"
+  cfg1="$("$bench" --gen-tiled "$work/tile1" "$per_tile" 1)"
+  # t CONFIG THREADS: wall seconds of one run (its log beside the config).
+  t() { local s e d; d=$(dirname "$1"); rm -rf "$d/out"; s=$(date +%s.%N)
+        "$tnm" run "$1" --threads "$2" --progress none >"$d/run$2.log" 2>&1 || return 1
         e=$(date +%s.%N); echo "$e - $s" | bc; }
-  if t1=$(t 1) && rm -rf "$work/tiled/out" && t2=$(t 2); then
+  peak() { sed -n 's/.*peak memory \([0-9.]*\) MiB.*/\1/p' "$1" | tail -1; }
+  if t1=$(t "$cfg" 1) && m16=$(peak "$work/tiled/run1.log") && t2=$(t "$cfg" 2) && t "$cfg1" 1 >/dev/null; then
+    m1=$(peak "$work/tile1/run1.log")
     tiles=$(ls "$work/tiled/out/tiles" 2>/dev/null | grep -c '\.tnt$' || true)
-    pre=""; [[ "$tiles" -lt 8 ]] && pre="n/a (tiled pipeline not available: only $tiles tile(s) written; single-job times) "
-    tiled=$(printf '%s%s cells, %s tiles: 1 thread %.2f s, 2 threads %.2f s, speed-up %.2fx' \
-      "$pre" "$cells" "$tiles" "$t1" "$t2" "$(echo "$t1 / $t2" | bc -l)")
+    tiled=$(printf '%s cells, %s tiles: 1 thread %.2f s, 2 threads %.2f s, speed-up %.2fx; peak memory 1 thread: 16 tiles %s MiB, 1 tile %s MiB (ratio %.2f)' \
+      "$cells" "$tiles" "$t1" "$t2" "$(echo "$t1 / $t2" | bc -l)" "$m16" "$m1" "$(echo "$m16 / $m1" | bc -l)")
   else
     tiled="n/a (tiled pipeline not available: tnm run failed, see log)"
-    tail -5 "$work"/tiled/run*.log >&2 || true
+    tail -5 "$work"/tiled/run*.log "$work"/tile1/run*.log >&2 || true
   fi
 fi
 

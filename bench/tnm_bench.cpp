@@ -3,7 +3,7 @@
 // one-line summary. Driven by bench/run.sh.
 //
 //   tnm_bench [--quick] [--sizes 1,4,16] [--cgal-max-cells N] [--work DIR] [--tiled TEXT]
-//   tnm_bench --gen-tiled DIR CELLS      writes a synthetic DEM + networks + tiled config
+//   tnm_bench --gen-tiled DIR CELLS [K]  writes a synthetic DEM + networks + a config of K x K tiles (K = 3)
 //
 // Synthetic inputs are a pure function of the seed: a fractal DEM (tests/support) at 10 m
 // in EPSG:32633, written as GeoTIFF and read back through io/, rivers that follow the
@@ -537,6 +537,7 @@ int main(int argc, char** argv) {
   fs::path work = fs::temp_directory_path() / "tnm_bench";
   std::string tiled = "n/a (tiled pipeline not run)";
   std::optional<std::pair<fs::path, double>> gen_tiled;
+  int gen_tiles_per_side = 3;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--quick") quick = true;
@@ -550,6 +551,7 @@ int main(int argc, char** argv) {
     else if (a == "--gen-tiled" && i + 2 < argc) {
       gen_tiled = {{argv[i + 1], std::atof(argv[i + 2])}};
       i += 2;
+      if (i + 1 < argc && argv[i + 1][0] != '-') gen_tiles_per_side = std::max(1, std::atoi(argv[++i]));
     } else {
       std::fprintf(stderr, "usage: tnm_bench [--quick] [--sizes 1,4,16] [--cgal-max-cells N] [--work DIR] [--tiled TEXT] | --gen-tiled DIR CELLS\n");
       return 2;
@@ -565,7 +567,8 @@ int main(int argc, char** argv) {
       const fs::path dir = fs::absolute(gen_tiled->first);
       JobConfig cfg = write_synthetic(make_synthetic(side, 4242, false), dir, "tiled");
       std::ofstream y(dir / "job.yaml");
-      const double tile = (side - 1) * 10.0 / 3.0 + 1;  // 3 x 3 = 9 tiles
+      // K x K tiles (K = gen_tiles_per_side; 3 unless given).
+      const double tile = (side - 1) * 10.0 / gen_tiles_per_side + 1;
       y << "job: {name: tiled, output: out, threads: 0}\ncrs: EPSG:32633\nterrain:\n  - path: dem.tif\nnetworks:\n";
       for (const auto& n : cfg.networks)
         y << "  - {name: " << n.name << ", path: " << n.path.filename().string() << ", class: "
