@@ -30,6 +30,10 @@ if(NOT TARGET GeographicLib::GeographicLib)
   target_link_libraries(GeographicLib::GeographicLib INTERFACE ${GeographicLib_LIBRARIES})
 endif()
 
+# tinygltf: Debian ships it as a shared library (libtinygltf.so, built with stb and
+# nlohmann-json) with a CMake config; the glb writer links it from src/export.
+tnm_require(TinyGLTF "libtinygltf-dev" CONFIG QUIET)
+
 if(TNM_BUILD_TESTS)
   tnm_require(GTest "libgtest-dev libgmock-dev" CONFIG QUIET)
 endif()

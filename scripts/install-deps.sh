@@ -8,7 +8,15 @@ PACKAGES=(
   libgdal-dev gdal-bin libtbb-dev libgeographiclib-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
+  libtinygltf-dev
+  chromium  # the 3D Tiles test loads the tileset in CesiumJS in headless Chromium
 )
+# node and npm (the glTF validator and the CesiumJS test, tests/browser): Debian's
+# packages unless a node with npm is already installed (e.g. from another source,
+# whose nodejs package would conflict with Debian's npm).
+if ! command -v npm >/dev/null 2>&1; then
+  PACKAGES+=(nodejs npm)
+fi
 missing=()
 for p in "${PACKAGES[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then

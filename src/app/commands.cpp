@@ -39,6 +39,7 @@ struct Args {
   std::string networks;
   std::string shard = "1/1";
   bool finalize = false;
+  bool local = false;
 };
 Args args;
 
@@ -161,9 +162,28 @@ std::vector<std::string> split_list(const std::string& s) {
   return out;
 }
 
+// All levels of every tile as a 3D Tiles tileset; geometricError = the manifest's ε_k.
+int cmd_export_tiles3d(const Manifest& m) {
+  if (args.level || args.tolerance) throw ConfigError("--format tiles3d writes every level: drop --level/--tolerance");
+  if (args.local) throw ConfigError("--format tiles3d is always in ECEF: drop --local");
+  std::vector<fs::path> tiles;
+  for (const auto& t : m.tiles) tiles.push_back(fs::path(args.store) / t.file);
+  std::vector<double> errors;
+  for (const auto& l : m.levels) errors.push_back(l.tolerance);
+  ExportOptions eo;
+  eo.networks = split_list(args.networks);
+  const Timer t;
+  const Tiles3dStats s = export_tiles3d(tiles, eo, errors, args.output);
+  std::cout << fmt::format("exported {} tiles x {} levels ({} glb, {:.1f} MB) to {} in {:.1f} s\n", s.tiles, s.levels,
+                           s.contents, s.bytes / 1e6, (fs::path(args.output) / "tileset.json").string(), t.seconds());
+  return 0;
+}
+
 int cmd_export() {
   const Manifest m = read_manifest(args.store);
   if (m.levels.empty()) throw RuntimeError(args.store + ": the manifest lists no levels");
+  if (args.format == "tiles3d") return cmd_export_tiles3d(m);
+  if (args.local && args.format != "glb") throw ConfigError("--local applies to --format glb only");
   const int nlev = static_cast<int>(m.levels.size());
   int level = 0;
   if (args.level && args.tolerance) throw ConfigError("export: give --level or --tolerance, not both");
@@ -191,8 +211,9 @@ int cmd_export() {
   if (args.format == "ply") export_ply(tiles, eo, out);
   else if (args.format == "obj") export_obj(tiles, eo, out);
   else if (args.format == "gpkg") export_gpkg(tiles, eo, out);
+  else if (args.format == "glb") export_glb(tiles, eo, out, args.local ? GltfFrame::Kind::local : GltfFrame::Kind::ecef);
   else
-    throw ConfigError(fmt::format("--format: '{}' is not supported (expected ply, obj or gpkg)", args.format));
+    throw ConfigError(fmt::format("--format: '{}' is not supported (expected ply, obj, gpkg, glb or tiles3d)", args.format));
   std::cout << fmt::format("exported level {} (ε = {} m) to {}\n", level, m.levels[level].tolerance, out.string());
   return 0;
 }
@@ -220,13 +241,17 @@ void register_commands(CLI::App& app) {
   info->add_option("store", args.store, "store directory")->required();
   info->add_flag("--json", args.json, "print the manifest as JSON");
 
-  auto* exp = app.add_subcommand("export", "Export a level of a store");
+  auto* exp = app.add_subcommand("export", "Export a level of a store, or every level as 3D Tiles");
   exp->add_option("store", args.store, "store directory")->required();
   exp->add_option("--level", args.level, "level (0 = coarsest)");
   exp->add_option("--tolerance", args.tolerance, "coarsest level with certified ε ≤ this (m)");
-  exp->add_option("--format", args.format, "ply, obj or gpkg")->required();
+  exp->add_option("--format", args.format,
+                  "ply, obj, gpkg, glb (glTF binary, ECEF) or tiles3d (3D Tiles 1.1 of every level: -o is a "
+                  "directory; an existing one is replaced only if empty or holding a tileset.json)")
+      ->required();
+  exp->add_flag("--local", args.local, "glb: coordinates in the working CRS instead of ECEF");
   exp->add_option("--networks", args.networks, "comma-separated network names (default: all)");
-  exp->add_option("-o,--output", args.output, "output file")->required();
+  exp->add_option("-o,--output", args.output, "output file (directory for tiles3d)")->required();
 }
 
 int run_selected_command(CLI::App& app) {

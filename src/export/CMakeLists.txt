@@ -1,7 +1,10 @@
-# Exports of one level to files users open: PLY, OBJ, GeoPackage, from one model or
-# several tiles merged (tile files read through the store). GDAL only here (PRIVATE).
+# Exports of one level to files users open: PLY, OBJ, GeoPackage, glb, from one model or
+# several tiles merged (tile files read through the store), and the 3D Tiles tileset of
+# all levels. GDAL (and io's CRS transforms), GeographicLib (through geo) and tinygltf
+# only here (PRIVATE).
 tnm_module(export
-  SOURCES level_surface.cpp output_file.cpp network_selection.cpp export_tiles.cpp merge_level.cpp
-          check_watertight.cpp export_ply.cpp export_obj.cpp export_gpkg.cpp
+  SOURCES level_surface.cpp output_file.cpp output_dir.cpp network_selection.cpp network_lines.cpp
+          export_tiles.cpp merge_level.cpp check_watertight.cpp export_ply.cpp export_obj.cpp
+          export_gpkg.cpp gltf_frame.cpp write_glb.cpp export_glb.cpp export_tiles3d.cpp
   PUBLIC_DEPS tnm_model
-  PRIVATE_DEPS tnm_store GDAL::GDAL)
+  PRIVATE_DEPS tnm_store tnm_io tnm_geo GDAL::GDAL TinyGLTF::TinyGLTF)

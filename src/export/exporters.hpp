@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "export/export_tiles.hpp"
+#include "export/gltf_frame.hpp"
 #include "model/tn_model.hpp"
 
 namespace tnm {
@@ -77,5 +78,40 @@ void export_obj(const std::vector<const TNModel*>& tiles, const ExportOptions& o
                 const std::filesystem::path& out);
 void export_gpkg(const std::vector<const TNModel*>& tiles, const ExportOptions& opt,
                  const std::filesystem::path& out);
+
+// glTF 2.0 binary (export/write_glb.hpp has the layout): the level's surface (merged
+// over the tiles as the PLY export, watertight) and each selected network as LINES,
+// positions float32 relative to a centre stored as the root node's translation.
+// frame ecef: WGS84 ECEF (export/gltf_frame.hpp; the store's CRS must be
+// transformable to geographic coordinates, else InputError); local: the working CRS.
+// Errors as the other exports; written atomically.
+void export_glb(const TNModel& model, const ExportOptions& opt, const std::filesystem::path& out,
+                GltfFrame::Kind frame = GltfFrame::Kind::ecef);
+void export_glb(const ExportTiles& tiles, const ExportOptions& opt, const std::filesystem::path& out,
+                GltfFrame::Kind frame = GltfFrame::Kind::ecef);
+void export_glb(const std::vector<std::filesystem::path>& tile_files, const ExportOptions& opt,
+                const std::filesystem::path& out, GltfFrame::Kind frame = GltfFrame::Kind::ecef);
+
+// 3D Tiles 1.1 tileset of every level of every tile (ECEF), in directory `dir`:
+// dir/tileset.json and dir/content/L<k>/<tile>.glb (one glb per tile and level, as
+// write_glb, networks as ExportOptions::networks; ExportOptions::level is unused).
+// Tree: a root without content (geometricError = max(2 ε_0, its box's diagonal)),
+// refine REPLACE, with one chain per tile: level 0 (the coarsest), its child level 1,
+// ... down to the finest level, each with geometricError = level_errors[k] (the
+// certified ε_k of the manifest; empty = the first tile's Level::tolerance) and an
+// oriented box (ECEF, east/north/up axes at the tile) holding that level's and every
+// finer level's vertices, so each tile's box contains its content and its children's.
+// Streams tile by tile (one tile and one glb in memory). The tileset is built in
+// "<dir>.tmp-<pid>" and swapped into `dir`; an existing `dir` is replaced only when it
+// is empty or holds a tileset.json, anything else is a ConfigError (export/output_dir.hpp).
+// Every tile must have the same number of levels (level_errors.size() when given).
+struct Tiles3dStats {
+  std::size_t tiles = 0, levels = 0, contents = 0;  // contents = tiles * levels glb files
+  std::uint64_t bytes = 0;                          // all glb files and tileset.json
+};
+Tiles3dStats export_tiles3d(const ExportTiles& tiles, const ExportOptions& opt, const std::vector<double>& level_errors,
+                            const std::filesystem::path& dir);
+Tiles3dStats export_tiles3d(const std::vector<std::filesystem::path>& tile_files, const ExportOptions& opt,
+                            const std::vector<double>& level_errors, const std::filesystem::path& dir);
 
 }  // namespace tnm
