@@ -62,4 +62,9 @@ void export_glb(const std::vector<std::filesystem::path>& tile_files, const Expo
   export_glb(tiles_from_files(tile_files), opt, out, frame);
 }
 
+void export_glb(const std::vector<const TNModel*>& tiles, const ExportOptions& opt, const std::filesystem::path& out,
+                GltfFrame::Kind frame) {
+  export_glb(tiles_from_models(tiles), opt, out, frame);
+}
+
 }  // namespace tnm

@@ -91,6 +91,8 @@ void export_glb(const ExportTiles& tiles, const ExportOptions& opt, const std::f
                 GltfFrame::Kind frame = GltfFrame::Kind::ecef);
 void export_glb(const std::vector<std::filesystem::path>& tile_files, const ExportOptions& opt,
                 const std::filesystem::path& out, GltfFrame::Kind frame = GltfFrame::Kind::ecef);
+void export_glb(const std::vector<const TNModel*>& tiles, const ExportOptions& opt, const std::filesystem::path& out,
+                GltfFrame::Kind frame = GltfFrame::Kind::ecef);
 
 // 3D Tiles 1.1 tileset of every level of every tile (ECEF), in directory `dir`:
 // dir/tileset.json and dir/content/L<k>/<tile>.glb (one glb per tile and level, as

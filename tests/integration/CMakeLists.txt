@@ -51,3 +51,21 @@ set_tests_properties(cli.demo_checks PROPERTIES FIXTURES_REQUIRED cli_inputs LAB
 # tolerance, byte-identical output for 1 and 2 threads and for shards + finalize.
 add_test(NAME cli.tiled_checks COMMAND bash ${HERE}/check_tiled.sh $<TARGET_FILE:tnm> ${CMAKE_CURRENT_BINARY_DIR}/tiled)
 set_tests_properties(cli.tiled_checks PROPERTIES LABELS integration RUN_SERIAL TRUE)
+
+# glb and 3D Tiles exports of the demo store (tests/integration/check_export3d.sh):
+# the Khronos glTF validator on every glb, and the tileset in CesiumJS in headless
+# Chromium. npm modules (tests/browser/package.json) go into build/npm; no npm, node
+# or chromium is a failure, not a skip.
+set(NPM_DIR ${PROJECT_BINARY_DIR}/npm)
+set(EXPORT3D ${CMAKE_CURRENT_BINARY_DIR}/export3d)
+add_test(NAME export3d.npm_setup COMMAND bash ${PROJECT_SOURCE_DIR}/tests/browser/npm_setup.sh ${NPM_DIR})
+set_tests_properties(export3d.npm_setup PROPERTIES FIXTURES_SETUP npm_modules LABELS integration TIMEOUT 600)
+foreach(mode store glb cesium)
+  add_test(NAME cli.export3d_${mode}
+           COMMAND bash ${HERE}/check_export3d.sh ${mode} $<TARGET_FILE:tnm> ${EXPORT3D} ${NPM_DIR} ${TNM_SHARED_DATA})
+  set_tests_properties(cli.export3d_${mode} PROPERTIES LABELS integration TIMEOUT 120)
+endforeach()
+set_tests_properties(cli.export3d_store PROPERTIES FIXTURES_SETUP export3d_store)
+set_tests_properties(cli.export3d_glb cli.export3d_cesium PROPERTIES FIXTURES_REQUIRED "export3d_store;npm_modules")
+# The browser test reuses the glb test's tileset; it renders with SwiftShader on the CPU.
+set_tests_properties(cli.export3d_cesium PROPERTIES DEPENDS cli.export3d_glb RUN_SERIAL TRUE)

@@ -1,6 +1,7 @@
 # GDAL is linked here only to read the exported GeoPackages back (and the real DEM);
-# tnm_store to write tile files for the multi-tile exports.
+# tnm_store to write tile files for the multi-tile exports; tinygltf to read the glb
+# files back, GeographicLib and tnm_io for independent ECEF references and CRS.
 tnm_unit_test(export
   SOURCES level_surface_test.cpp merge_level_test.cpp check_watertight_test.cpp export_ply_test.cpp
-          export_obj_test.cpp export_gpkg_test.cpp
-  DEPS tnm_export tnm_store GDAL::GDAL)
+          export_obj_test.cpp export_gpkg_test.cpp export_glb_test.cpp export_tiles3d_test.cpp
+  DEPS tnm_export tnm_store tnm_io GDAL::GDAL TinyGLTF::TinyGLTF GeographicLib::GeographicLib)
