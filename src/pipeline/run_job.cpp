@@ -196,10 +196,13 @@ RunSummary run_job(const JobConfig& cfg, const RunOptions& opt) {
     fs::path path = out.path.empty() ? cfg.job.output / "exports" /
                                            fmt::format("level{}.{}", eo.level, export_extension(out.format))
                                      : out.path;
+    if (out.format == "tiles3d" && out.path.empty()) path = cfg.job.output / "exports" / "tiles3d";
     fs::create_directories(path.parent_path());
     if (out.format == "ply") export_ply(model, eo, path);
     else if (out.format == "obj") export_obj(model, eo, path);
     else if (out.format == "gpkg") export_gpkg(model, eo, path);
+    else if (out.format == "glb") export_glb(model, eo, path);
+    else if (out.format == "tiles3d") export_tiles3d(tiles_from_models({&model}, {"0_0"}), eo, {}, path);
     else {
       spdlog::warn("outputs: format '{}' is not implemented yet; skipped", out.format);
       continue;

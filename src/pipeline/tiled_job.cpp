@@ -493,6 +493,13 @@ void finalize_store(const JobConfig& cfg, const JobPlan& plan, std::vector<Manif
   }
 }
 
+// The manifest's certified ε_k, level 0 (coarsest) first: the tileset's geometricError.
+static std::vector<double> level_errors(const Manifest& m) {
+  std::vector<double> e;
+  for (const auto& l : m.levels) e.push_back(l.tolerance);
+  return e;
+}
+
 // The config's outputs, each a merge of every tile of its level.
 void write_outputs(const JobConfig& cfg, RunSummary* sum) {
   const Manifest m = read_manifest(cfg.job.output);
@@ -501,13 +508,16 @@ void write_outputs(const JobConfig& cfg, RunSummary* sum) {
   for (const auto& out : cfg.outputs) {
     ExportOptions eo;
     eo.level = static_cast<std::size_t>(out.level.value_or(0));
-    const fs::path path = out.path.empty()
-                              ? cfg.job.output / "exports" / fmt::format("level{}.{}", eo.level, out.format)
-                              : out.path;
+    fs::path path = out.path.empty()
+                        ? cfg.job.output / "exports" / fmt::format("level{}.{}", eo.level, out.format)
+                        : out.path;
+    if (out.format == "tiles3d" && out.path.empty()) path = cfg.job.output / "exports" / "tiles3d";
     fs::create_directories(path.parent_path());
     if (out.format == "ply") export_ply(tiles, eo, path);
     else if (out.format == "obj") export_obj(tiles, eo, path);
     else if (out.format == "gpkg") export_gpkg(tiles, eo, path);
+    else if (out.format == "glb") export_glb(tiles, eo, path);
+    else if (out.format == "tiles3d") export_tiles3d(tiles, eo, level_errors(m), path);
     else {
       spdlog::warn("outputs: format '{}' is not implemented yet; skipped", out.format);
       continue;
