@@ -31,7 +31,8 @@ void export_glb(const ExportTiles& tiles, const ExportOptions& opt, const std::f
         return;
       }
       for (const NetworkLines& t : tile_lines) {
-        auto it = std::find_if(lines.begin(), lines.end(), [&](const NetworkLines& l) { return l.name == t.name; });
+        auto it =
+            std::find_if(lines.begin(), lines.end(), [&](const NetworkLines& l) { return l.name == t.name; });
         if (it == lines.end())
           throw RuntimeError("export: tile " + tiles.names[i] + " has network " + t.name + " but tile " +
                              tiles.names[0] + " has not");
@@ -62,8 +63,8 @@ void export_glb(const std::vector<std::filesystem::path>& tile_files, const Expo
   export_glb(tiles_from_files(tile_files), opt, out, frame);
 }
 
-void export_glb(const std::vector<const TNModel*>& tiles, const ExportOptions& opt, const std::filesystem::path& out,
-                GltfFrame::Kind frame) {
+void export_glb(const std::vector<const TNModel*>& tiles, const ExportOptions& opt,
+                const std::filesystem::path& out, GltfFrame::Kind frame) {
   export_glb(tiles_from_models(tiles), opt, out, frame);
 }
 

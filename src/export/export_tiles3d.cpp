@@ -13,8 +13,8 @@
 // also holds every finer level's vertices, so a node's box contains its children.
 #include <cmath>
 #include <limits>
-#include <optional>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "core/error.hpp"
 #include "export/exporters.hpp"
@@ -87,7 +87,9 @@ struct Box {
     }
     return json{{"box", a}};
   }
-  double diagonal() const { return 2 * std::sqrt(dot(half[0], half[0]) + dot(half[1], half[1]) + dot(half[2], half[2])); }
+  double diagonal() const {
+    return 2 * std::sqrt(dot(half[0], half[0]) + dot(half[1], half[1]) + dot(half[2], half[2]));
+  }
 };
 
 Box make_box(const Frame& f, const Extent& e) {
@@ -100,12 +102,17 @@ Box make_box(const Frame& f, const Extent& e) {
   return b;
 }
 
-std::string level_dir(std::size_t k) { return "L" + std::to_string(k); }
+// Not "L" + std::to_string(k): GCC 12 gives a false -Wrestrict warning on that.
+std::string level_dir(std::size_t k) {
+  std::string s = std::to_string(k);
+  s.insert(s.begin(), 'L');
+  return s;
+}
 
 }  // namespace
 
-Tiles3dStats export_tiles3d(const ExportTiles& tiles, const ExportOptions& opt, const std::vector<double>& level_errors,
-                            const fs::path& dir) {
+Tiles3dStats export_tiles3d(const ExportTiles& tiles, const ExportOptions& opt,
+                            const std::vector<double>& level_errors, const fs::path& dir) {
   if (tiles.size() == 0) throw ConfigError("export: no tiles for the tileset");
   OutputDir outdir(dir, "tileset.json");
   const fs::path tmp = outdir.path();
@@ -134,7 +141,8 @@ Tiles3dStats export_tiles3d(const ExportTiles& tiles, const ExportOptions& opt, 
         if (errors.empty())
           for (const Level& l : m.levels) errors.push_back(l.tolerance);
         if (errors.empty()) throw RuntimeError(what + ": tile " + name + " has no level");
-        for (std::size_t k = 0; k < errors.size(); ++k) fs::create_directories(tmp / "content" / level_dir(k));
+        for (std::size_t k = 0; k < errors.size(); ++k)
+          fs::create_directories(tmp / "content" / level_dir(k));
       } else if (m.crs_wkt != crs_wkt) {
         throw RuntimeError(what + ": tile " + name + " has a different CRS than tile " + first_name);
       }

@@ -38,9 +38,9 @@ std::vector<NetworkLines> network_lines(const TNModel& model, std::size_t level,
       poly.clear();
       for (VertexId v : chains.chain(l)) {
         if (v >= model.points.size())
-          throw RuntimeError("export: network " + lines.name + " link " + std::to_string(l) + " uses vertex " +
-                             std::to_string(v) + " but the model has " + std::to_string(model.points.size()) +
-                             " points");
+          throw RuntimeError("export: network " + lines.name + " link " + std::to_string(l) +
+                             " uses vertex " + std::to_string(v) + " but the model has " +
+                             std::to_string(model.points.size()) + " points");
         poly.push_back(model.points[v]);
       }
       lines.add_polyline(poly);

@@ -39,8 +39,9 @@ void OutputDir::check_replaceable() const {
   if (!fs::is_directory(st))
     throw ConfigError(dir_.string() + ": exists and is not a directory (refusing to replace it)");
   if (fs::is_empty(dir_, ec) || fs::exists(dir_ / marker_)) return;
-  throw ConfigError(dir_.string() + ": exists, is not empty and holds no " + marker_ +
-                    " (an export replaces only a previous output of its kind; remove it or choose another -o)");
+  throw ConfigError(
+      dir_.string() + ": exists, is not empty and holds no " + marker_ +
+      " (an export replaces only a previous output of its kind; remove it or choose another -o)");
 }
 
 void OutputDir::commit() {
@@ -56,20 +57,21 @@ void OutputDir::commit() {
     const fs::path old(dir_.string() + ".old-" + std::to_string(::getpid()));
     fs::remove_all(old, ec);
     if (::rename(dir_.c_str(), old.c_str()) != 0)
-      throw RuntimeError(dir_.string() + ": cannot move the previous output aside (" + std::strerror(errno) + ")");
+      throw RuntimeError(dir_.string() + ": cannot move the previous output aside (" + std::strerror(errno) +
+                         ")");
     if (::rename(tmp_.c_str(), dir_.c_str()) != 0) {
       const int err = errno;
       ::rename(old.c_str(), dir_.c_str());
-      throw RuntimeError(dir_.string() + ": cannot rename " + tmp_.string() + " into place (" + std::strerror(err) +
-                         ")");
+      throw RuntimeError(dir_.string() + ": cannot rename " + tmp_.string() + " into place (" +
+                         std::strerror(err) + ")");
     }
     committed_ = true;
     fs::remove_all(old, ec);
     return;
   }
   if (::rename(tmp_.c_str(), dir_.c_str()) != 0)
-    throw RuntimeError(dir_.string() + ": cannot rename " + tmp_.string() + " into place (" + std::strerror(errno) +
-                       ")");
+    throw RuntimeError(dir_.string() + ": cannot rename " + tmp_.string() + " into place (" +
+                       std::strerror(errno) + ")");
   committed_ = true;
 }
 

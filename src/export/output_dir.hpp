@@ -16,7 +16,7 @@ namespace tnm {
 class OutputDir {
  public:
   OutputDir(std::filesystem::path dir, std::string marker);  // ConfigError / RuntimeError naming dir
-  ~OutputDir();                                              // removes the temporary directory unless committed
+  ~OutputDir();  // removes the temporary directory unless committed
   OutputDir(const OutputDir&) = delete;
   OutputDir& operator=(const OutputDir&) = delete;
 

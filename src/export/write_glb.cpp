@@ -141,12 +141,18 @@ struct Writer {
 
 std::array<double, 3> class_colour(NetworkClass c) {
   switch (c) {
-    case NetworkClass::river: return {0.05, 0.30, 0.90};
-    case NetworkClass::lake: return {0.20, 0.60, 1.00};
-    case NetworkClass::road: return {0.90, 0.15, 0.10};
-    case NetworkClass::rail: return {0.15, 0.15, 0.15};
-    case NetworkClass::coast: return {0.00, 0.65, 0.60};
-    case NetworkClass::other: break;
+    case NetworkClass::river:
+      return {0.05, 0.30, 0.90};
+    case NetworkClass::lake:
+      return {0.20, 0.60, 1.00};
+    case NetworkClass::road:
+      return {0.90, 0.15, 0.10};
+    case NetworkClass::rail:
+      return {0.15, 0.15, 0.15};
+    case NetworkClass::coast:
+      return {0.00, 0.65, 0.60};
+    case NetworkClass::other:
+      break;
   }
   return {1.00, 0.80, 0.00};
 }

@@ -1,8 +1,7 @@
 #include "geo/ecef.hpp"
 
-#include <vector>
-
 #include <GeographicLib/Geocentric.hpp>
+#include <vector>
 
 namespace tnm {
 

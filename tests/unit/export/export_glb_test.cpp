@@ -1,11 +1,11 @@
 // export_glb / write_glb: the glb read back with tinygltf. Expected ECEF positions are
 // computed here independently (OGR transform to WGS84, then GeographicLib).
-#include <GeographicLib/Geocentric.hpp>
-#include <GeographicLib/UTMUPS.hpp>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <ogr_spatialref.h>
 
+#include <GeographicLib/Geocentric.hpp>
+#include <GeographicLib/UTMUPS.hpp>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -147,7 +147,8 @@ TEST_F(ExportGlb, NetworksAreLinesThroughTheSurfaceVertices) {
     EXPECT_EQ(idx.size(), 2 * segs) << name;
     const auto pts = read_vec3(m, p.attributes.at("POSITION"));
     for (const auto& q : pts)
-      EXPECT_NE(std::find(terrain.begin(), terrain.end(), q), terrain.end()) << name << " point off the surface";
+      EXPECT_NE(std::find(terrain.begin(), terrain.end(), q), terrain.end())
+          << name << " point off the surface";
     const tinygltf::Material& mat = m.materials.at(p.material);
     EXPECT_TRUE(mat.extensions.count("KHR_materials_unlit"));
   }
@@ -173,13 +174,15 @@ TEST_F(ExportGlb, LocalFrameIsTheWorkingCrs) {
   const LevelSurface merged = merge_level(ptrs, 1);
   Box2 box;
   double zlo = INFINITY, zhi = -INFINITY;
-  for (const Vec3& v : merged.vertices) box.expand(v.x, v.y), zlo = std::min(zlo, v.z), zhi = std::max(zhi, v.z);
+  for (const Vec3& v : merged.vertices)
+    box.expand(v.x, v.y), zlo = std::min(zlo, v.z), zhi = std::max(zhi, v.z);
   const auto& t = node_named(m, "tnm")->translation;
   EXPECT_DOUBLE_EQ(t[0], 0.5 * (box.min_x + box.max_x));
   EXPECT_DOUBLE_EQ(t[1], 0.5 * (zlo + zhi));
   EXPECT_DOUBLE_EQ(t[2], -0.5 * (box.min_y + box.max_y));
   const auto pos = read_vec3(m, primitive_of(m, "terrain").attributes.at("POSITION"));
-  for (std::size_t i = 0; i < pos.size(); ++i) EXPECT_LT(dist(frame_point(t, pos[i]), merged.vertices[i]), 1e-5);
+  for (std::size_t i = 0; i < pos.size(); ++i)
+    EXPECT_LT(dist(frame_point(t, pos[i]), merged.vertices[i]), 1e-5);
 }
 
 // 90 601 vertices: 32-bit indices; normals unit length, pointing up (along the
@@ -208,7 +211,8 @@ TEST_F(ExportGlb, LargeSurfaceUsesUint32IndicesAndUpwardUnitNormals) {
   }
   const auto idx = read_indices(m, p.indices);
   for (std::size_t k = 0; k < idx.size(); k += 3) {
-    const Vec3 a = frame_point(t, pos[idx[k]]), b = frame_point(t, pos[idx[k + 1]]), c = frame_point(t, pos[idx[k + 2]]);
+    const Vec3 a = frame_point(t, pos[idx[k]]), b = frame_point(t, pos[idx[k + 1]]),
+               c = frame_point(t, pos[idx[k + 2]]);
     const Vec3 u = {b.x - a.x, b.y - a.y, b.z - a.z}, v = {c.x - a.x, c.y - a.y, c.z - a.z};
     const Vec3 n = {u.y * v.z - u.z * v.y, u.z * v.x - u.x * v.z, u.x * v.y - u.y * v.x};
     ASSERT_GT(n.x * a.x + n.y * a.y + n.z * a.z, 0) << "triangle " << k / 3 << " faces down";

@@ -32,7 +32,8 @@ std::array<TNModel, 2> rough_tiles(std::uint32_t seed) {
     t[i] = test::grid_model(g, {8, 4, 2, 1}, test::utm13n_wkt());
   }
   // The shared border column must be bit-identical, as in a real store.
-  for (int r = 0; r < 33; ++r) t[1].points[static_cast<VertexId>(r * 33)] = t[0].points[static_cast<VertexId>(r * 33 + 32)];
+  for (int r = 0; r < 33; ++r)
+    t[1].points[static_cast<VertexId>(r * 33)] = t[0].points[static_cast<VertexId>(r * 33 + 32)];
   return t;
 }
 
@@ -60,7 +61,8 @@ struct Box {
 };
 
 // All positions of a glb (terrain and lines) in ECEF.
-std::vector<Vec3> glb_points(const tinygltf::Model& m, std::size_t* terrain_vertices, std::size_t* triangles) {
+std::vector<Vec3> glb_points(const tinygltf::Model& m, std::size_t* terrain_vertices,
+                             std::size_t* triangles) {
   std::vector<Vec3> out;
   const auto& t = test::node_named(m, "tnm")->translation;
   for (const auto& mesh : m.meshes)
@@ -155,7 +157,9 @@ TEST_F(ExportTiles3d, ReplacesAPreviousTilesetAndRefusesAnythingElse) {
 
   fs::create_directories(dir_ / "mine");
   std::ofstream(dir_ / "mine" / "keep.txt") << "not a tileset";
-  EXPECT_THAT(test::error_of<ConfigError>([&] { export_tiles3d(src, {}, {30, 20, 10, 0}, dir_ / "mine"); }),
+  EXPECT_THAT(test::error_of<ConfigError>([&] {
+                export_tiles3d(src, {}, {30, 20, 10, 0}, dir_ / "mine");
+              }),
               ::testing::HasSubstr("tileset.json"));
   EXPECT_TRUE(fs::exists(dir_ / "mine" / "keep.txt"));
   EXPECT_FALSE(fs::exists(dir_ / "mine" / "tileset.json"));
@@ -164,7 +168,9 @@ TEST_F(ExportTiles3d, ReplacesAPreviousTilesetAndRefusesAnythingElse) {
 
   // A failure after the work started (wrong level count) leaves the previous tileset.
   const auto before = fs::file_size(dir / "tileset.json");
-  EXPECT_THAT(test::error_of<RuntimeError>([&] { export_tiles3d(src, {}, {30, 20, 0}, dir); }),
+  EXPECT_THAT(test::error_of<RuntimeError>([&] {
+                export_tiles3d(src, {}, {30, 20, 0}, dir);
+              }),
               ::testing::HasSubstr("4 levels, expected 3"));
   EXPECT_EQ(fs::file_size(dir / "tileset.json"), before);
   EXPECT_EQ(files(), (std::vector<std::string>{"empty", "file", "mine", "ts"}));

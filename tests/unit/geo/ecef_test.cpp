@@ -9,9 +9,9 @@
 namespace tnm {
 namespace {
 
-constexpr double kA = 6378137.0;               // WGS84 semi-major axis
-constexpr double kF = 1 / 298.257223563;       // WGS84 flattening
-constexpr double kB = kA * (1 - kF);           // semi-minor axis
+constexpr double kA = 6378137.0;          // WGS84 semi-major axis
+constexpr double kF = 1 / 298.257223563;  // WGS84 flattening
+constexpr double kB = kA * (1 - kF);      // semi-minor axis
 
 double dot(const Vec3& a, const Vec3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 
