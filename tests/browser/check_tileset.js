@@ -29,6 +29,13 @@ const { chromium } = require(path.join(process.argv[2], 'playwright-core'));
       else console.log('console.' + m.type() + ': ' + m.text());
     });
     page.on('pageerror', (e) => problems.push('pageerror: ' + e.message));
+    // Everything comes from the local server: nothing from Cesium ion or elsewhere.
+    const origin = new URL(url).origin;
+    page.on('request', (r) => {
+      const u = r.url();
+      if (!u.startsWith(origin + '/') && !u.startsWith('data:') && !u.startsWith('blob:'))
+        problems.push('request off the local server: ' + u);
+    });
     page.on('requestfailed', (r) => problems.push('request failed: ' + r.url() + ' ' + (r.failure() || {}).errorText));
     stamp('browser started');
     await page.goto(url);
