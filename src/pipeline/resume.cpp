@@ -16,27 +16,10 @@ namespace tnm {
 namespace fs = std::filesystem;
 namespace {
 
-nlohmann::json record_json(const ManifestTile& e) {
+nlohmann::json entry_json(const ManifestTile& e) {
   return {{"col", e.col}, {"row", e.row}, {"file", e.file}, {"crc32", e.crc32},
           {"bytes", e.bytes}, {"input_hash", e.input_hash}};
 }
-
-std::optional<ManifestTile> record_from(const nlohmann::json& j) {
-  try {
-    ManifestTile e;
-    e.col = j.at("col").get<int>();
-    e.row = j.at("row").get<int>();
-    e.file = j.at("file").get<std::string>();
-    e.crc32 = j.at("crc32").get<std::uint32_t>();
-    e.bytes = j.at("bytes").get<std::uint64_t>();
-    e.input_hash = j.at("input_hash").get<std::string>();
-    return e;
-  } catch (const nlohmann::json::exception&) {
-    return std::nullopt;
-  }
-}
-
-fs::path progress_dir(const fs::path& store) { return store / "progress"; }
 
 std::string comm_of(const std::string& pid) {
   std::string s;
@@ -61,23 +44,62 @@ bool writer_alive(const std::string& pid_text) {
 
 }  // namespace
 
+nlohmann::json to_json(const TileRecord& r) {
+  nlohmann::json rounds = nlohmann::json::array();
+  for (const TileEvaluation& e : r.rounds) {
+    nlohmann::json v = nlohmann::json::array();
+    for (const auto& [border, point] : e.vetoes) v.push_back({border, point});
+    rounds.push_back({{"input_hash", e.input_hash}, {"vetoes", v}});
+  }
+  nlohmann::json j = entry_json(r.entry);
+  j["rounds"] = rounds;
+  return j;
+}
+
+std::optional<TileRecord> tile_record_from_json(const nlohmann::json& j) {
+  try {
+    TileRecord r;
+    r.entry.col = j.at("col").get<int>();
+    r.entry.row = j.at("row").get<int>();
+    r.entry.file = j.at("file").get<std::string>();
+    r.entry.crc32 = j.at("crc32").get<std::uint32_t>();
+    r.entry.bytes = j.at("bytes").get<std::uint64_t>();
+    r.entry.input_hash = j.at("input_hash").get<std::string>();
+    for (const auto& e : j.at("rounds")) {
+      TileEvaluation ev;
+      ev.input_hash = e.at("input_hash").get<std::string>();
+      for (const auto& v : e.at("vetoes")) ev.vetoes.push_back({v.at(0).get<std::string>(), v.at(1).get<std::size_t>()});
+      r.rounds.push_back(std::move(ev));
+    }
+    return r;
+  } catch (const nlohmann::json::exception&) {
+    return std::nullopt;
+  }
+}
+
+fs::path tile_record_path(const fs::path& store, const TileKey& key) {
+  return store / "tiles" / (key.name() + ".json");
+}
+
 ResumeState::ResumeState(fs::path store, bool resume) : store_(std::move(store)) {
   if (!resume) return;
   std::error_code ec;
+  // A finished run's entries are final evaluations: they vetoed nothing.
   if (fs::exists(store_ / "manifest.json", ec)) {
     try {
-      for (const ManifestTile& t : read_manifest(store_).tiles) records_[{t.col, t.row}] = t;
+      for (const ManifestTile& t : read_manifest(store_).tiles)
+        records_[{t.col, t.row}] = TileRecord{t, {TileEvaluation{t.input_hash, {}}}};
     } catch (const Error& e) {
       spdlog::warn("--resume: {}; rebuilding every tile", e.what());
     }
   }
-  // Progress records are newer than the manifest: they win.
-  if (!fs::is_directory(progress_dir(store_), ec)) return;
-  for (const auto& f : fs::directory_iterator(progress_dir(store_), ec)) {
+  // The records next to the tiles are at least as new: they win.
+  if (!fs::is_directory(store_ / "tiles", ec)) return;
+  for (const auto& f : fs::directory_iterator(store_ / "tiles", ec)) {
     if (f.path().extension() != ".json") continue;
     try {
-      const auto rec = record_from(nlohmann::json::parse(read_file(f.path())));
-      if (rec) records_[{rec->col, rec->row}] = *rec;
+      if (const auto rec = tile_record_from_json(nlohmann::json::parse(read_file(f.path()))))
+        records_[{rec->entry.col, rec->entry.row}] = *rec;
     } catch (const std::exception& e) {
       spdlog::debug("--resume: ignoring {}: {}", f.path().string(), e.what());
     }
@@ -86,8 +108,8 @@ ResumeState::ResumeState(fs::path store, bool resume) : store_(std::move(store))
 
 std::optional<ManifestTile> ResumeState::reusable(const TileKey& key, const std::string& input_hash) const {
   const auto it = records_.find(key);
-  if (it == records_.end() || it->second.input_hash != input_hash || input_hash.empty()) return std::nullopt;
-  const ManifestTile& e = it->second;
+  if (it == records_.end() || input_hash.empty() || it->second.entry.input_hash != input_hash) return std::nullopt;
+  const ManifestTile& e = it->second.entry;
   if (e.file.empty()) return e;  // a tile without data: nothing to check
   std::error_code ec;
   const fs::path path = store_ / e.file;
@@ -101,20 +123,26 @@ std::optional<ManifestTile> ResumeState::reusable(const TileKey& key, const std:
   return e;
 }
 
-void ResumeState::record(const ManifestTile& entry) const {
-  const TileKey key{entry.col, entry.row};
-  write_file_atomic(progress_dir(store_) / (key.name() + ".json"), record_json(entry).dump() + "\n");
+std::optional<BorderVetoes> ResumeState::known_vetoes(const TileKey& key, const std::string& input_hash) const {
+  const auto it = records_.find(key);
+  if (it == records_.end() || input_hash.empty()) return std::nullopt;
+  for (const TileEvaluation& e : it->second.rounds)
+    if (e.input_hash == input_hash) return e.vetoes;
+  return std::nullopt;
 }
 
-void ResumeState::clear() const {
-  std::error_code ec;
-  fs::remove_all(progress_dir(store_), ec);
-  if (ec) spdlog::warn("{}: cannot remove ({})", progress_dir(store_).string(), ec.message());
+void ResumeState::record(const TileKey& key, const TileRecord& r) const {
+  write_file_atomic(tile_record_path(store_, key), to_json(r).dump(1) + "\n");
+}
+
+const TileRecord* ResumeState::find(const TileKey& key) const {
+  const auto it = records_.find(key);
+  return it == records_.end() ? nullptr : &it->second;
 }
 
 std::size_t remove_stale_temporaries(const fs::path& store) {
   std::size_t removed = 0;
-  for (const fs::path dir : {store, store / "tiles", store / "borders", store / "progress", store / "qa"}) {
+  for (const fs::path& dir : {store, store / "tiles", store / "borders", store / "qa"}) {
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) continue;
     for (const auto& f : fs::directory_iterator(dir, ec)) {

@@ -1,19 +1,28 @@
 #pragma once
-// Resume and incremental update (DESIGN.md section 6): which tiles of a store are
-// still valid for their current inputs, and the progress records that make a killed
-// run resumable.
+// Resume and incremental update (DESIGN.md section 6): what a store already holds for
+// a tile, so that `tnm run --resume` rebuilds only what changed and still ends with
+// exactly the store a fresh run would write.
 //
-// A tile is reused when its file is present, its size and CRC-32 match the record,
-// and the record's input hash equals the hash of the tile's inputs now. Records come
-// from manifest.json (the last finished run) and from STORE/progress/C_R.json, one per
-// tile written atomically right after the tile file by the run that built it (a run
-// killed before finalize leaves them; finalize removes them once manifest.json lists
-// the tiles). A record is only a hint: the checks above decide, so a stale or foreign
+// Every run writes, next to each tile file, its record tiles/C_R.json (atomically,
+// right after the tile file): the file's entry {col, row, file, crc32, bytes,
+// input_hash} and the tile's evaluations in this run, one per tile round (docs/
+// tiling.md: a round rebuilds the tiles of borders whose keep-set a tile vetoed), each
+// {input_hash, vetoes: [[border, point], ...]}. A tile is a pure function of its input
+// hash, and so are its vetoes; the records let a resumed run replay the rounds:
+//  - an evaluation whose hash matches the tile file's entry (file present, size and
+//    CRC-32 equal) reuses the file;
+//  - one whose hash matches an earlier evaluation only takes its vetoes (the file is
+//    built at the end if that evaluation turns out to be the tile's last);
+//  - anything else builds the tile.
+// manifest.json's entries (the last finished run: final evaluations, no vetoes) back
+// up missing records. A record is a hint; the checks decide, so a stale or foreign
 // record costs a rebuild, never a wrong tile.
 #include <filesystem>
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -22,30 +31,51 @@
 
 namespace tnm {
 
+// Border vetoes of one tile evaluation: (border name, point index in its border file).
+using BorderVetoes = std::vector<std::pair<std::string, std::size_t>>;
+
+struct TileEvaluation {
+  std::string input_hash;
+  BorderVetoes vetoes;
+  friend bool operator==(const TileEvaluation&, const TileEvaluation&) = default;
+};
+
+struct TileRecord {
+  ManifestTile entry;                  // the tile file as written (file "" = no data)
+  std::vector<TileEvaluation> rounds;  // this run's evaluations of the tile, in round order
+};
+
+nlohmann::json to_json(const TileRecord& r);
+std::optional<TileRecord> tile_record_from_json(const nlohmann::json& j);
+
 class ResumeState {
  public:
-  // resume == false: nothing is reused (every tile is rebuilt). Unreadable records are
+  // resume == false: nothing is known (every tile is built). Unreadable records are
   // ignored (logged at debug level).
   ResumeState(std::filesystem::path store, bool resume);
 
-  // The record of the tile if it can be reused for input_hash. An entry with an empty
-  // file is a tile without data (it has no file).
+  // The file entry of the tile if its file holds the build for input_hash.
   std::optional<ManifestTile> reusable(const TileKey& key, const std::string& input_hash) const;
+  // The vetoes an earlier evaluation with this input hash produced, if one is known.
+  std::optional<BorderVetoes> known_vetoes(const TileKey& key, const std::string& input_hash) const;
 
-  // Writes STORE/progress/C_R.json for a tile just built (atomically).
-  void record(const ManifestTile& entry) const;
-
-  // Removes STORE/progress (after manifest.json has been written).
-  void clear() const;
+  // Writes tiles/C_R.json (atomically). Thread-safe (one file per tile); what was
+  // loaded is not changed, so lookups during a run see the store as it was.
+  void record(const TileKey& key, const TileRecord& r) const;
+  // The record loaded for the tile (nullptr: none).
+  const TileRecord* find(const TileKey& key) const;
 
  private:
   std::filesystem::path store_;
-  std::map<TileKey, ManifestTile> records_;
+  std::map<TileKey, TileRecord> records_;
 };
 
+// The path of a tile's record: tiles/C_R.json.
+std::filesystem::path tile_record_path(const std::filesystem::path& store, const TileKey& key);
+
 // Removes the temporary files (*.tmp.<pid>) of processes that no longer run from the
-// store and its tiles/, borders/, progress/ and qa/ directories: a killed run's
-// leftovers, which no reader opens. Returns how many were removed.
+// store and its tiles/, borders/ and qa/ directories: a killed run's leftovers, which
+// no reader opens. Returns how many were removed.
 std::size_t remove_stale_temporaries(const std::filesystem::path& store);
 
 // Creates a store directory, with a clear RuntimeError when it cannot be (e.g. a path

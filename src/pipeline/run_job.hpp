@@ -41,6 +41,8 @@ struct RunSummary {
   std::size_t tiles_built = 0, tiles_reused = 0, tiles_failed = 0, tiles_empty = 0;
   std::size_t borders_built = 0, borders_reused = 0;
   std::uint64_t samples_skipped = 0, features_skipped = 0;  // bad input skipped (qa/input.json)
+  std::size_t border_rounds = 0;  // tiled: extra tile rounds for border vetoes (docs/tiling.md)
+  std::size_t border_vetoes = 0;  // tiled: border points kept because a tile vetoed their removal
 };
 
 // The working CRS of a job as WKT: `crs:` resolved, or for `crs: auto` the input's

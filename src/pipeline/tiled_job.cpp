@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <set>
@@ -335,13 +336,20 @@ BorderData build_border(const JobConfig& cfg, const JobPlan& plan, const BorderK
 }
 
 struct TileResult {
+  TileKey key;
   ManifestTile entry;             // file empty: the tile holds no data and has no file
   std::size_t samples = 0;
   double seconds = 0;
-  enum class Status { built, reused, failed } status = Status::built;
+  // Border points (border index in plan.borders, point index) whose scheduled removal
+  // could not be made within the level's tolerance in this tile.
+  std::vector<std::pair<std::size_t, std::size_t>> vetoes;
+  // How this evaluation went (resume.hpp): built now, its file reused, or only its
+  // vetoes known from an earlier evaluation (the file is built at the end if needed).
+  enum class Status { built, reused, vetoes_known, failed } status = Status::built;
+  std::string input_hash;
   ExitCode error_code = ExitCode::ok;  // failed: the error's class and message
   std::string error;
-  InputReport qa;                 // the bad samples this tile owns
+  InputReport qa;                 // the bad samples this tile owns (first round only)
 };
 
 // The tile's own terrain samples: those strictly inside its rectangle (the ones on a
@@ -384,30 +392,57 @@ std::string tile_input_hash(const std::string& config_hash, const JobPlan& plan,
   return h.hex();
 }
 
+// Builds the tile from its own samples, its network pieces and its borders (their
+// keep-sets imposed), writes tiles/C_R.tnt and reports the border vetoes.
 TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const TileKey& key, TerrainSamples terrain,
                       const std::vector<NetworkData>& nets, const std::vector<const BorderData*>& borders,
-                      const fs::path& store) {
+                      const std::vector<std::size_t>& border_ids, const fs::path& store) {
   Timer t;
   const Box2 box = plan.scheme.tile_box(key);
   // Border points of the four borders; corners come twice (two borders) and once is kept.
-  std::map<std::pair<double, double>, std::uint8_t> seen;
-  for (const BorderData* b : borders)
+  // A point its border keeps at every level (min_level 0: ends, corners, link crossings
+  // and what the profile needs) is locked; the others are removed at the level their
+  // border's keep-set drops them, identically in both tiles.
+  struct BorderRef {
+    std::size_t border, index;
+    std::uint8_t min_level;
+  };
+  std::map<std::pair<double, double>, BorderRef> seen;
+  for (std::size_t bi = 0; bi < borders.size(); ++bi) {
+    const BorderData* b = borders[bi];
     for (std::size_t i = 0; i < b->points.size(); ++i) {
       const Vec3& p = b->points[i];
-      if (!seen.emplace(std::pair{p.x, p.y}, b->min_level[i]).second) continue;
+      if (!seen.emplace(std::pair{p.x, p.y}, BorderRef{border_ids[bi], i, b->min_level[i]}).second) continue;
       terrain.points.push_back(p);
-      // Border points are locked (kept at every level) until the decimator removes the
-      // ones a border's keep-set drops, identically in both tiles (issue 4 note).
-      terrain.point_flags.push_back(static_cast<std::uint8_t>(b->flags[i] | kPointLocked));
+      std::uint8_t flags = b->flags[i];
+      if (b->min_level[i] == 0) flags |= kPointLocked;
+      terrain.point_flags.push_back(flags);
     }
+  }
   TileResult res;
+  res.key = key;
   res.samples = terrain.points.size();
   if (terrain.points.size() < 3) return res;  // a tile without data: nothing to write
-  std::vector<Vec2> outline;
   terrain.domain = {{box.min_x, box.min_y}, {box.max_x, box.min_y}, {box.max_x, box.max_y}, {box.min_x, box.max_y}};
   TNModel model = build_finest_level(terrain, nets, cfg.rules, plan.wkt);
   terrain = TerrainSamples{};
-  build_levels(model, cfg.levels);
+  // min_level m (coarsest level keeping the point, 0 = coarsest) is removed in level
+  // m - 1, which is built step (levels - m) counted from the finest.
+  const std::size_t count = cfg.levels.tolerances.size();
+  std::vector<std::uint32_t> remove_at(model.points.size(), kNone);
+  for (std::size_t v = 0; v < model.points.size(); ++v) {
+    if (!(model.points.flags(static_cast<VertexId>(v)) & kPointBorder)) continue;
+    const Vec3& p = model.points.points()[v];
+    const auto it = seen.find({p.x, p.y});
+    if (it != seen.end() && it->second.min_level > 0 && it->second.min_level <= count)
+      remove_at[v] = static_cast<std::uint32_t>(count - it->second.min_level);
+  }
+  std::vector<Vec3> vetoed;
+  build_levels(model, cfg.levels, remove_at, &vetoed);
+  for (const Vec3& p : vetoed) {
+    const BorderRef& r = seen.at({p.x, p.y});
+    res.vetoes.push_back({r.border, r.index});
+  }
   const std::string bytes = encode_tile(model);
   const fs::path rel = fs::path("tiles") / (key.name() + ".tnt");
   write_file_atomic(store / rel, bytes);
@@ -416,47 +451,111 @@ TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const TileKey& 
   return res;
 }
 
-// With --resume: the border file if it holds this border built from the same inputs.
-bool reuse_border(const fs::path& file, const std::string& name, const std::string& hash, BorderData* out) {
+// The tiles that share a border (one for a domain-edge border).
+std::vector<TileKey> border_tiles(const TilingScheme& s, const BorderKey& b) {
+  std::vector<TileKey> out;
+  const TileKey t0 = b.axis == BorderAxis::vertical ? TileKey{b.col - 1, b.row} : TileKey{b.col, b.row - 1};
+  const TileKey t1{b.col, b.row};
+  for (const TileKey& t : {t0, t1})
+    if (t.col >= 0 && t.row >= 0 && t.col < s.cols && t.row < s.rows) out.push_back(t);
+  return out;
+}
+
+// Whether a border file exists and was built from inputs with this hash (--resume:
+// the border is then unchanged; its keep-set may still gain vetoes in the rounds).
+bool same_border_inputs(const fs::path& file, const std::string& hash) {
   std::error_code ec;
   if (!fs::exists(file, ec)) return false;
   try {
-    BorderData b = read_border(file);
-    if (b.name != name || b.input_hash != hash) return false;
-    *out = std::move(b);
-    return true;
+    return read_border(file).input_hash == hash;
   } catch (const Error& e) {
-    spdlog::debug("rebuilding: {}", e.what());
+    spdlog::debug("{}", e.what());
     return false;
   }
 }
 
-// One tile of the pipeline: its inputs read and hashed; reused when --resume finds it
-// unchanged, else built, written and recorded. Errors fail this tile only.
-TileResult run_tile(const JobConfig& cfg, const JobPlan& plan, const LakeLevels& lakes, const TileKey& k,
-                    bool first_tile, const std::vector<NetworkData>& nets,
-                    const std::vector<const BorderData*>& borders, const std::string& config_hash,
-                    const ResumeState& resume, const fs::path& store) {
+// What one tile round needs besides the tile keys.
+struct RoundContext {
+  const JobConfig& cfg;
+  const JobPlan& plan;
+  const LakeLevels& lakes;
+  const CutNetworks& cut;
+  const std::vector<BorderData>& borders;
+  const std::map<BorderKey, std::size_t>& border_index;
+  const std::string& config_hash;
+  const fs::path& store;
+  const ResumeState& resume;
+  // This run's evaluations of each tile before this round (resume.hpp TileRecord).
+  const std::map<TileKey, std::vector<TileEvaluation>>& history;
+  TileKey first_tile;  // reports the input-wide sample counts
+  int threads = 1;
+};
+
+BorderVetoes veto_names(const RoundContext& c, const std::vector<std::pair<std::size_t, std::size_t>>& v) {
+  BorderVetoes out;
+  for (const auto& [b, i] : v) out.push_back({c.borders[b].name, i});
+  return out;
+}
+
+std::vector<std::pair<std::size_t, std::size_t>> veto_indices(const RoundContext& c, const BorderVetoes& v) {
+  std::map<std::string, std::size_t> by_name;
+  for (std::size_t i = 0; i < c.borders.size(); ++i) by_name[c.borders[i].name] = i;
+  std::vector<std::pair<std::size_t, std::size_t>> out;
+  for (const auto& [name, i] : v)
+    if (const auto it = by_name.find(name); it != by_name.end()) out.push_back({it->second, i});
+  return out;
+}
+
+// One tile of a round: its inputs read and hashed; then (resume.hpp) its file reused,
+// or its vetoes taken from an earlier evaluation (build_anyway = false), or built,
+// written and recorded. Errors fail this tile only.
+TileResult evaluate_tile(const RoundContext& c, const TileKey& k, bool first_round, bool build_anyway) {
+  const LogScope scope("tile " + k.name());
   TileResult r;
   try {
     Timer t;
+    std::vector<const BorderData*> bs;
+    std::vector<std::size_t> ids;
+    for (const BorderKey& b : tile_borders(k)) {
+      ids.push_back(c.border_index.at(b));
+      bs.push_back(&c.borders[ids.back()]);
+    }
     InputReport qa;
-    const SampleQa sq{k, first_tile, &qa};
-    TerrainSamples own = tile_samples(cfg, plan, lakes, k, &sq);
-    const std::string hash = tile_input_hash(config_hash, plan, k, own, nets, borders);
-    if (const auto prev = resume.reusable(k, hash)) {
+    const SampleQa sq{k, k == c.first_tile, &qa};
+    TerrainSamples own = tile_samples(c.cfg, c.plan, c.lakes, k, first_round ? &sq : nullptr);
+    const auto& nets = c.cut.tiles.at(k);
+    const std::string hash = tile_input_hash(c.config_hash, c.plan, k, own, nets, bs);
+    const auto known = c.resume.known_vetoes(k, hash);
+    if (const auto prev = known ? c.resume.reusable(k, hash) : std::nullopt) {
       r.entry = *prev;
       r.status = TileResult::Status::reused;
       r.samples = own.points.size();
+      r.vetoes = veto_indices(c, *known);
       spdlog::info("unchanged (input hash {}), kept {}", hash, prev->file.empty() ? "(no data)" : prev->file);
+    } else if (known && !build_anyway) {
+      r.status = TileResult::Status::vetoes_known;
+      r.samples = own.points.size();
+      r.vetoes = veto_indices(c, *known);
+      spdlog::debug("input hash {} seen before: its {} veto(es) reused, built if it stays", hash, known->size());
     } else {
-      r = build_tile(cfg, plan, k, std::move(own), nets, borders, store);
+      r = build_tile(c.cfg, c.plan, k, std::move(own), nets, bs, ids, c.store);
       r.entry.col = k.col;
       r.entry.row = k.row;
       r.entry.input_hash = hash;
-      resume.record(r.entry);
-      spdlog::info("{} samples, {:.2f} s{}", r.samples, t.seconds(), r.entry.file.empty() ? " (no data)" : "");
+      // The record: this run's evaluations so far, then what earlier runs knew.
+      TileRecord rec{r.entry, {}};
+      if (const auto it = c.history.find(k); it != c.history.end()) rec.rounds = it->second;
+      rec.rounds.push_back({hash, veto_names(c, r.vetoes)});
+      if (const TileRecord* old = c.resume.find(k))
+        for (const TileEvaluation& e : old->rounds)
+          if (std::none_of(rec.rounds.begin(), rec.rounds.end(),
+                           [&](const TileEvaluation& x) { return x.input_hash == e.input_hash; }))
+            rec.rounds.push_back(e);
+      c.resume.record(k, rec);
+      spdlog::info("{} samples, {:.2f} s{}{}", r.samples, t.seconds(), r.entry.file.empty() ? " (no data)" : "",
+                   r.vetoes.empty() ? "" : fmt::format(", {} border vetoes", r.vetoes.size()));
     }
+    r.input_hash = hash;
     r.qa = std::move(qa);
   } catch (const Error& e) {
     r.status = TileResult::Status::failed;
@@ -468,17 +567,136 @@ TileResult run_tile(const JobConfig& cfg, const JobPlan& plan, const LakeLevels&
     r.error = e.what();
   }
   if (r.status == TileResult::Status::failed) spdlog::error("failed: {}", r.error);
+  r.key = k;
   r.entry.col = k.col;
   r.entry.row = k.row;
   return r;
+}
+
+// Tiles through a bounded pipeline: at most threads + 1 tiles in memory. The sink is
+// serial and in order, so results come in the order of `keys` whatever finishes first.
+std::vector<TileResult> evaluate_tiles(const RoundContext& c, const std::vector<TileKey>& keys, bool first_round,
+                                       bool build_anyway, const std::function<void(const TileResult&)>& done) {
+  std::vector<TileResult> results;
+  std::size_t next = 0;
+  tbb::parallel_pipeline(
+      static_cast<std::size_t>(c.threads + 1),
+      tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order,
+                                          [&](tbb::flow_control& fc) -> std::size_t {
+                                            if (next >= keys.size()) {
+                                              fc.stop();
+                                              return 0;
+                                            }
+                                            return next++;
+                                          }) &
+          tbb::make_filter<std::size_t, TileResult>(
+              tbb::filter_mode::parallel,
+              [&](std::size_t i) { return evaluate_tile(c, keys[i], first_round, build_anyway); }) &
+          tbb::make_filter<TileResult, void>(tbb::filter_mode::serial_in_order, [&](TileResult r) {
+            done(r);
+            results.push_back(std::move(r));
+          }));
+  return results;
+}
+
+// Applies vetoes: each vetoed border point is kept at every level from now on (its
+// border file is written with the final keep-sets after the last round). Returns the
+// tiles that share a changed border, in canonical order (row-major from the south-
+// west), for the next round.
+std::vector<TileKey> apply_vetoes(const JobPlan& plan, std::vector<BorderData>& borders,
+                                  const std::vector<std::pair<std::size_t, std::size_t>>& vetoes) {
+  std::set<std::size_t> changed;
+  for (const auto& [b, i] : vetoes)
+    if (b < borders.size() && i < borders[b].min_level.size() && borders[b].min_level[i] != 0) {
+      borders[b].min_level[i] = 0;
+      changed.insert(b);
+    }
+  std::set<std::pair<int, int>> tiles;  // (row, col)
+  for (const std::size_t b : changed)
+    for (const TileKey& t : border_tiles(plan.scheme, plan.borders[b])) tiles.insert({t.row, t.col});
+  std::vector<TileKey> out;
+  for (const auto& [r, c] : tiles) out.push_back({c, r});
+  return out;
+}
+
+// What the shards of the latest split left: their tiles, the pre-pass summary and the
+// border vetoes of their first round.
+struct ShardParts {
+  std::vector<ManifestTile> entries;
+  nlohmann::json prepass;
+  InputReport qa;  // every shard's bad samples, merged (the features are the same in each)
+  std::vector<std::pair<std::string, std::size_t>> vetoes;  // (border name, point index)
+};
+
+ShardParts read_shard_parts(const fs::path& store) {
+  // The shard manifests of the latest split: every I of N must be there.
+  int n = 0;
+  for (const auto& f : fs::directory_iterator(store)) {
+    int i = 0, c = 0;
+    if (std::sscanf(f.path().filename().string().c_str(), "manifest.shard-%d-of-%d.json", &i, &c) == 2) n = std::max(n, c);
+  }
+  if (n == 0) throw RuntimeError(store.string() + ": no shard manifests (manifest.shard-I-of-N.json) to finalize");
+  ShardParts out;
+  for (int i = 1; i <= n; ++i) {
+    const fs::path f = store / fmt::format("manifest.shard-{}-of-{}.json", i, n);
+    if (!fs::exists(f))
+      throw RuntimeError(fmt::format("{}: shard {}/{} has not finished (no {}); run it, then --finalize again",
+                                     store.string(), i, n, f.filename().string()));
+    const Manifest part = read_manifest_file(f);
+    if (i == 1) out.prepass = part.summary;
+    const InputReport part_qa = input_report_from_json(part.summary.value("qa_input", nlohmann::json()));
+    if (i == 1) out.qa.features = part_qa.features;
+    out.qa.merge_samples(part_qa);
+    out.entries.insert(out.entries.end(), part.tiles.begin(), part.tiles.end());
+    if (part.summary.contains("border_vetoes"))
+      for (const auto& v : part.summary["border_vetoes"])
+        out.vetoes.push_back({v.at(0).get<std::string>(), v.at(1).get<std::size_t>()});
+  }
+  out.prepass.erase("border_vetoes");
+  out.prepass.erase("qa_input");
+  std::sort(out.vetoes.begin(), out.vetoes.end());
+  out.vetoes.erase(std::unique(out.vetoes.begin(), out.vetoes.end()), out.vetoes.end());
+  return out;
 }
 
 }  // namespace
 
 void write_outputs(const JobConfig& cfg, RunSummary* sum);
 
+namespace {
+
+// A round in which tiles failed ends the run: manifest.json is left as it was (the last
+// finished run); the tiles built are kept with their records, so --resume redoes only
+// the failed ones.
+void throw_if_failed(const std::vector<TileResult>& results, RunSummary& sum) {
+  const TileResult* first = nullptr;
+  std::size_t failed = 0;
+  for (const TileResult& r : results)
+    if (r.status == TileResult::Status::failed) {
+      ++failed;
+      if (!first) first = &r;
+    }
+  if (!first) return;
+  sum.tiles_failed = failed;
+  throw Error(first->error_code,
+              fmt::format("{} of {} tile(s) failed (first: tile {}: {}); {} tile(s) built or unchanged are kept: "
+                          "fix the cause and run again with --resume",
+                          failed, results.size(), first->key.name(), first->error, results.size() - failed));
+}
+
+}  // namespace
+
 RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledOptions& opt) {
-  if (opt.finalize_only) return finalize_shards(cfg, plan);
+  // --finalize: when no shard vetoed a border removal, the shards' tiles are final;
+  // otherwise the whole job runs again as a resume (the pre-pass is deterministic, and
+  // every shard tile is reused from its record) and the vetoed rounds continue from
+  // the shards' tiles, exactly as in one whole run.
+  bool resume = opt.resume;
+  if (opt.finalize_only) {
+    if (read_shard_parts(cfg.job.output).vetoes.empty()) return finalize_shards(cfg, plan);
+    resume = true;
+  }
+  const bool whole = opt.shard.count == 1;
   RunSummary sum;
   sum.store = cfg.job.output;
   sum.crs_name = plan.crs_name;
@@ -514,13 +732,13 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
 
   ensure_directory(store / "borders");
   ensure_directory(store / "tiles");
-  ensure_directory(store / "progress");
   // A killed run's temporary files (never read) go; with shards, other processes may
   // be writing theirs on another machine, so only a whole run cleans up.
-  if (opt.shard.count == 1)
+  if (whole)
     if (const std::size_t n = remove_stale_temporaries(store)) spdlog::info("removed {} stale temporary file(s)", n);
 
-  // Corners, then borders (each a pure function of its own data), in parallel.
+  // Corners, then borders (each a pure function of its own data), in parallel. The
+  // border files are written after the tile rounds, with their final keep-sets.
   std::map<std::pair<int, int>, std::optional<Vec3>> corners;
   for (int r = 0; r <= plan.scheme.rows; ++r)
     for (int c = 0; c <= plan.scheme.cols; ++c) corners[{c, r}];
@@ -533,98 +751,134 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   });
   for (std::size_t i = 0; i < corner_keys.size(); ++i) corners[corner_keys[i]] = corner_values[i];
   std::vector<BorderData> borders(plan.borders.size());
-  std::vector<char> border_reused(plan.borders.size(), 0);
+  std::vector<char> border_unchanged(plan.borders.size(), 0);
   static const std::vector<BorderPoint> kNoPoints;
   tbb::parallel_for(std::size_t{0}, plan.borders.size(), [&](std::size_t i) {
     const LogScope scope("border " + plan.borders[i].name());
     const auto it = cut.border_points.find(plan.borders[i]);
     const auto& net_points = it == cut.border_points.end() ? kNoPoints : it->second;
     const BorderInputs in = border_inputs(cfg, plan, lakes, plan.borders[i], corners, net_points, config_hash);
-    const fs::path file = store / "borders" / (plan.borders[i].name() + ".tnb");
-    if (opt.resume && reuse_border(file, plan.borders[i].name(), in.hash, &borders[i])) {
-      border_reused[i] = 1;
-      return;
-    }
     borders[i] = build_border(cfg, plan, plan.borders[i], in, net_points);
-    write_border(file, borders[i]);
+    border_unchanged[i] = resume && same_border_inputs(store / "borders" / (borders[i].name + ".tnb"), in.hash);
   });
   std::map<BorderKey, std::size_t> border_index;
   for (std::size_t i = 0; i < plan.borders.size(); ++i) border_index[plan.borders[i]] = i;
-  sum.borders_reused = static_cast<std::size_t>(std::count(border_reused.begin(), border_reused.end(), 1));
+  sum.borders_reused = static_cast<std::size_t>(std::count(border_unchanged.begin(), border_unchanged.end(), 1));
   sum.borders_built = plan.borders.size() - sum.borders_reused;
   stage("borders");
 
-  // Tiles through a bounded pipeline: at most threads + 1 tiles in memory. The sink is
-  // serial and in order so the manifest lists tiles in canonical order whatever
-  // finishes first. A tile that fails is reported and the others go on.
+  // Tiles, in rounds: a border point whose scheduled removal a tile cannot make within
+  // the level's tolerance (a veto) is kept at every level from then on, and the tiles
+  // sharing its border are evaluated again, until no tile vetoes (each round only turns
+  // scheduled points into kept ones, so this ends; usually after one round). A shard
+  // runs the first round for its tiles and leaves the vetoes to --finalize. With
+  // --resume every evaluation first looks for its input hash in the store's records.
   std::vector<TileKey> keys;
   for (const auto& tp : plan.tiles) keys.push_back(tp.key);
+  const std::set<TileKey> planned(keys.begin(), keys.end());
   const TileKey first_tile = keys.front();
   keys = select_shard(keys, opt.shard);
-  const ResumeState resume(store, opt.resume);
-  std::vector<TileResult> results;
-  std::size_t next = 0;
-  tbb::parallel_pipeline(
-      static_cast<std::size_t>(opt.threads + 1),
-      tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order,
-                                          [&](tbb::flow_control& fc) -> std::size_t {
-                                            if (next >= keys.size()) {
-                                              fc.stop();
-                                              return 0;
-                                            }
-                                            return next++;
-                                          }) &
-          tbb::make_filter<std::size_t, TileResult>(
-              tbb::filter_mode::parallel,
-              [&](std::size_t i) {
-                const TileKey& k = keys[i];
-                const LogScope scope("tile " + k.name());
-                std::vector<const BorderData*> bs;
-                for (const BorderKey& b : tile_borders(k)) bs.push_back(&borders[border_index.at(b)]);
-                return run_tile(cfg, plan, lakes, k, k == first_tile, cut.tiles.at(k), bs, config_hash, resume,
-                                store);
-              }) &
-          tbb::make_filter<TileResult, void>(tbb::filter_mode::serial_in_order, [&](TileResult r) {
-            qa.merge_samples(r.qa);
-            r.qa = InputReport{};
-            results.push_back(std::move(r));
-          }));
+  const ResumeState records(store, resume);
+  std::map<TileKey, std::vector<TileEvaluation>> history;
+  std::map<TileKey, TileResult> last;  // each tile's latest evaluation
+  std::set<TileKey> built;             // tiles built at least once by this run
+  std::vector<std::pair<std::size_t, std::size_t>> vetoes, first_vetoes;
+  const RoundContext ctx{cfg,    plan,  lakes,   cut,        borders, border_index, config_hash,
+                         store,  records, history, first_tile, opt.threads};
+  // Progress: tiles done out of tiles to evaluate (a round of vetoes adds its tiles).
+  std::size_t tiles_total = 0, tiles_done = 0, cells_done = 0;
+  Timer tiles_timer;
+  auto tile_done = [&](const TileResult& r) {
+    ++tiles_done;
+    cells_done += r.samples;
+    const double secs = std::max(tiles_timer.seconds(), 1e-9);
+    const std::string msg = fmt::format("tiles {}/{}, {:.3g} cells/s", tiles_done, tiles_total, cells_done / secs);
+    opt.progress(static_cast<double>(tiles_done) / std::max<std::size_t>(tiles_total, 1), msg.c_str());
+  };
+  auto take = [&](std::vector<TileResult> results, bool first_round) {
+    throw_if_failed(results, sum);
+    for (TileResult& r : results) {
+      if (r.status == TileResult::Status::built) built.insert(r.key);
+      vetoes.insert(vetoes.end(), r.vetoes.begin(), r.vetoes.end());
+      history[r.key].push_back({r.input_hash, veto_names(ctx, r.vetoes)});
+      if (first_round) qa.merge_samples(r.qa);
+      r.qa = InputReport{};
+      last[r.key] = std::move(r);
+    }
+  };
+  std::vector<TileKey> todo = keys;
+  for (bool first_round = true; !todo.empty(); first_round = false) {
+    vetoes.clear();
+    tiles_total += todo.size();
+    take(evaluate_tiles(ctx, todo, first_round, false, tile_done), first_round);
+    if (first_round) first_vetoes = vetoes;
+    if (vetoes.empty() || !whole) break;
+    todo.clear();
+    for (const TileKey& k : apply_vetoes(plan, borders, vetoes))
+      if (planned.count(k)) todo.push_back(k);
+    sum.border_vetoes += vetoes.size();
+    ++sum.border_rounds;
+    spdlog::info("border vetoes: {} points kept, {} tiles to evaluate again", vetoes.size(), todo.size());
+  }
+  // A tile whose last evaluation only took the vetoes an earlier run recorded is built
+  // now (deterministically: the same file and vetoes). The history keeps one entry.
+  std::vector<TileKey> deferred;
+  for (const TileKey& k : keys)
+    if (last.at(k).status == TileResult::Status::vetoes_known) deferred.push_back(k);
+  if (!deferred.empty()) {
+    tiles_total += deferred.size();
+    std::vector<TileResult> results = evaluate_tiles(ctx, deferred, false, true, tile_done);
+    throw_if_failed(results, sum);
+    for (TileResult& r : results) {
+      built.insert(r.key);
+      last[r.key] = std::move(r);
+    }
+  }
+  // Each tile's record: its file and exactly this run's evaluations, as a fresh run
+  // writes it; and the border files with their final keep-sets.
+  for (const TileKey& k : keys) {
+    const TileRecord rec{last.at(k).entry, history.at(k)};
+    const TileRecord* old = records.find(k);
+    if (!resume || !old || to_json(*old) != to_json(rec) || !fs::exists(tile_record_path(store, k)))
+      records.record(k, rec);
+  }
+  tbb::parallel_for(std::size_t{0}, borders.size(), [&](std::size_t i) {
+    const fs::path file = store / "borders" / (borders[i].name + ".tnb");
+    const std::string bytes = encode_border(borders[i]);
+    std::error_code ec;
+    if (resume && fs::file_size(file, ec) == bytes.size() && !ec) {
+      try {
+        if (read_file(file) == bytes) return;
+      } catch (const Error&) {
+      }
+    }
+    write_file_atomic(file, bytes);
+  });
   stage("tiles");
 
   std::vector<ManifestTile> entries;
-  const TileResult* first_failure = nullptr;
-  for (const auto& r : results) {
-    if (r.status == TileResult::Status::failed) {
-      ++sum.tiles_failed;
-      if (!first_failure) first_failure = &r;
-      continue;
-    }
+  for (const TileKey& k : keys) {
+    const TileResult& r = last.at(k);
     if (r.entry.file.empty()) ++sum.tiles_empty;
-    else if (r.status == TileResult::Status::reused) ++sum.tiles_reused;
-    else ++sum.tiles_built;
+    else if (built.count(k)) ++sum.tiles_built;
+    else ++sum.tiles_reused;
     if (!r.entry.file.empty()) entries.push_back(r.entry);
   }
-  if (opt.shard.count == 1 && !first_failure && sum.tiles_empty == results.size())
+  if (whole && entries.empty())
     throw InputError(fmt::format("{}: no valid sample in the domain (all nodata{})", terrain_names(cfg),
                                  qa.samples_skipped.empty() ? "" : ", or every sample skipped as bad"));
   sum.samples_skipped = qa.skipped_count() - qa.features.size();
   sum.features_skipped = qa.features.size();
-  if (first_failure) {
-    // manifest.json is left as it was (the last finished run); the tiles built are kept
-    // with their progress records, so --resume redoes only the failed ones.
-    throw Error(first_failure->error_code,
-                fmt::format("{} of {} tile(s) failed (first: tile {}: {}); {} tile(s) built or unchanged are kept: "
-                            "fix the cause and run again with --resume",
-                            sum.tiles_failed, results.size(), TileKey{first_failure->entry.col,
-                                                                       first_failure->entry.row}.name(),
-                            first_failure->error, results.size() - sum.tiles_failed));
-  }
   nlohmann::json prepass = {{"river_violations", net_report.river_violations},
                             {"river_fixed", net_report.river_fixed},
                             {"river_max_change", net_report.river_max_change},
                             {"warnings", sum.warnings}};
-  if (opt.shard.count > 1) {
-    // A shard records what it built; `tnm run --finalize` writes the manifest.
+  if (!whole) {
+    // A shard records what it built, its first-round vetoes and its bad samples; `tnm
+    // run --finalize` writes the manifest (evaluating the vetoed tiles again first).
+    nlohmann::json v = nlohmann::json::array();
+    for (const auto& [b, i] : first_vetoes) v.push_back({borders[b].name, i});
+    prepass["border_vetoes"] = v;
     Manifest part;
     part.tnm_version = kTnmVersion;
     part.job_name = cfg.job.name;
@@ -646,19 +900,20 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
 
 namespace {
 
-// Tile and border files the manifest does not list: left by an earlier run with another
-// tiling, or a tile that has no data any more. Removed so that the store holds exactly
-// what its manifest says (and equals a fresh run's).
-void remove_unlisted_files(const fs::path& store, const Manifest& man) {
+// Files the manifest does not account for: tiles and borders of an earlier tiling, a
+// tile that has no data any more, records of tiles outside the plan. Removed so that
+// the store holds exactly what its manifest says (and equals a fresh run's).
+void remove_unlisted_files(const fs::path& store, const JobPlan& plan, const Manifest& man) {
   std::set<std::string> listed;
   for (const auto& t : man.tiles) listed.insert(fs::path(t.file).lexically_normal().string());
   for (const auto& b : man.borders) listed.insert(fs::path(b.file).lexically_normal().string());
+  for (const auto& t : plan.tiles) listed.insert((fs::path("tiles") / (t.key.name() + ".json")).string());
   for (const char* dir : {"tiles", "borders"}) {
     std::error_code ec;
     if (!fs::is_directory(store / dir, ec)) continue;
     for (const auto& f : fs::directory_iterator(store / dir, ec)) {
       const std::string ext = f.path().extension().string();
-      if (ext != ".tnt" && ext != ".tnb") continue;
+      if (ext != ".tnt" && ext != ".tnb" && ext != ".json") continue;
       const std::string rel = (fs::path(dir) / f.path().filename()).lexically_normal().string();
       if (listed.count(rel)) continue;
       std::error_code rm;
@@ -743,8 +998,7 @@ void finalize_store(const JobConfig& cfg, const JobPlan& plan, std::vector<Manif
   write_input_report(store, qa);
   write_file_atomic(store / "config.yaml", config_to_yaml(cfg));
   write_manifest(store, man);  // the commit point: the store is now this run's
-  remove_unlisted_files(store, man);
-  ResumeState(store, false).clear();
+  remove_unlisted_files(store, plan, man);
   remove_stale_temporaries(store);
   if (sum) {
     sum->samples = samples;
@@ -758,6 +1012,13 @@ void finalize_store(const JobConfig& cfg, const JobPlan& plan, std::vector<Manif
   }
 }
 
+// The manifest's certified ε_k, level 0 (coarsest) first: the tileset's geometricError.
+static std::vector<double> level_errors(const Manifest& m) {
+  std::vector<double> e;
+  for (const auto& l : m.levels) e.push_back(l.tolerance);
+  return e;
+}
+
 // The config's outputs, each a merge of every tile of its level.
 void write_outputs(const JobConfig& cfg, RunSummary* sum) {
   const Manifest m = read_manifest(cfg.job.output);
@@ -766,13 +1027,16 @@ void write_outputs(const JobConfig& cfg, RunSummary* sum) {
   for (const auto& out : cfg.outputs) {
     ExportOptions eo;
     eo.level = static_cast<std::size_t>(out.level.value_or(0));
-    const fs::path path = out.path.empty()
-                              ? cfg.job.output / "exports" / fmt::format("level{}.{}", eo.level, out.format)
-                              : out.path;
+    fs::path path = out.path.empty()
+                        ? cfg.job.output / "exports" / fmt::format("level{}.{}", eo.level, out.format)
+                        : out.path;
+    if (out.format == "tiles3d" && out.path.empty()) path = cfg.job.output / "exports" / "tiles3d";
     fs::create_directories(path.parent_path());
     if (out.format == "ply") export_ply(tiles, eo, path);
     else if (out.format == "obj") export_obj(tiles, eo, path);
     else if (out.format == "gpkg") export_gpkg(tiles, eo, path);
+    else if (out.format == "glb") export_glb(tiles, eo, path);
+    else if (out.format == "tiles3d") export_tiles3d(tiles, eo, level_errors(m), path);
     else {
       spdlog::warn("outputs: format '{}' is not implemented yet; skipped", out.format);
       continue;
@@ -786,30 +1050,10 @@ RunSummary finalize_shards(const JobConfig& cfg, const JobPlan& plan) {
   RunSummary sum;
   sum.store = store;
   sum.crs_name = plan.crs_name;
-  // The shard manifests of the latest split: every I of N must be there.
-  int n = 0;
-  for (const auto& f : fs::directory_iterator(store)) {
-    int i = 0, c = 0;
-    if (std::sscanf(f.path().filename().string().c_str(), "manifest.shard-%d-of-%d.json", &i, &c) == 2) n = std::max(n, c);
-  }
-  if (n == 0) throw RuntimeError(store.string() + ": no shard manifests (manifest.shard-I-of-N.json) to finalize");
-  std::vector<ManifestTile> entries;
-  nlohmann::json prepass;
-  InputReport qa;
-  for (int i = 1; i <= n; ++i) {
-    const fs::path f = store / fmt::format("manifest.shard-{}-of-{}.json", i, n);
-    if (!fs::exists(f))
-      throw RuntimeError(fmt::format("{}: shard {}/{} has not finished (no {}); run it, then --finalize again",
-                                     store.string(), i, n, f.filename().string()));
-    const Manifest part = read_manifest_file(f);
-    if (i == 1) prepass = part.summary;
-    const InputReport part_qa = input_report_from_json(part.summary.value("qa_input", nlohmann::json()));
-    if (i == 1) qa.features = part_qa.features;  // every shard read the same features
-    qa.merge_samples(part_qa);
-    entries.insert(entries.end(), part.tiles.begin(), part.tiles.end());
-  }
-  prepass.erase("qa_input");
-  finalize_store(cfg, plan, entries, prepass, qa, &sum);
+  ShardParts parts = read_shard_parts(store);
+  const std::vector<ManifestTile>& entries = parts.entries;
+  const nlohmann::json& prepass = parts.prepass;
+  finalize_store(cfg, plan, entries, prepass, parts.qa, &sum);
   sum.warnings = prepass.value("warnings", std::vector<std::string>{});
   write_outputs(cfg, &sum);
   return sum;

@@ -3,6 +3,7 @@
 // lines → corners and borders (parallel) → tiles through a bounded TBB pipeline →
 // finalize. Every tile is a pure function of (config, tile key, inputs, border files),
 // so the output is the same for any thread count, tile order or shard split.
+#include "core/progress.hpp"
 #include "partition/shard.hpp"
 #include "pipeline/input_report.hpp"
 #include "pipeline/job_plan.hpp"
@@ -16,13 +17,14 @@ struct TiledOptions {
   ShardSpec shard;                 // which share of the tiles to build
   bool finalize_only = false;      // only merge shard manifests into manifest.json
   bool resume = false;             // reuse tiles and borders whose inputs are unchanged (resume.hpp)
+  Progress progress;               // called after each tile: share of the tiles done, "tiles i/n, cells/s"
 };
 
 RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledOptions& opt);
 
 // Writes manifest.json from the tile files listed (recomputing every figure from them)
 // and the network pre-pass summary, and qa/input.json; then removes what the manifest
-// does not list (tiles and borders of no tile any more, progress records, a killed
+// does not account for (tiles, borders and tile records outside the plan, a killed
 // run's temporary files). Used by a whole run and by --finalize.
 void finalize_store(const JobConfig& cfg, const JobPlan& plan, std::vector<ManifestTile> entries,
                     const nlohmann::json& prepass, const InputReport& qa, RunSummary* sum);

@@ -52,6 +52,6 @@ echo "$kills kills; $finished chains of killed runs finished by a resume, each e
 grep -E "^  tiles " last.txt
 python3 "$HERE/check_store_files.py" out/job | tee files.txt
 grep -q " 0 temporary" files.txt || { echo "FAIL: temporary files left"; find out/job -name "*.tmp.*"; exit 1; }
-test ! -e out/job/progress || { echo "FAIL: progress records left"; exit 1; }
+[ "$(ls out/job/tiles/*.json | wc -l)" -eq 24 ] || { echo "FAIL: not one record per tile"; exit 1; }
 diff -r out/reference out/job
 echo "crash checks passed"

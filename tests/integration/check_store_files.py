@@ -2,7 +2,7 @@
 """check_store_files.py STORE: every file of a (possibly interrupted) store is either
 complete and valid or a temporary file (*.tmp.<pid>) that readers ignore: tile and border
 files have their magic, every section's CRC-32 and the trailer CRC (store/README.md);
-manifest.json, progress/*.json and qa/*.json parse as JSON.
+manifest.json, the tile records tiles/*.json and qa/*.json parse as JSON.
 Prints the number of files checked and of temporaries; exits 1 on the first bad file."""
 import json
 import os

@@ -45,7 +45,12 @@ run_expect 1 "1 of 12 tile\(s\) failed \(first: tile 1_1: .*tiles/1_1.tnt: canno
 grep -q "\[error\] \[tile 1_1\] failed" isdir.txt
 intact out/job manifest.saved
 rmdir out/job/tiles/1_1.tnt
-run_expect 0 "1 built, 11 unchanged \(skipped\), 0 failed" isdir_resume.txt run job.yaml --resume
+run_expect 0 ", 0 failed" isdir_resume.txt run job.yaml --resume
+# The first round reuses the 11 tiles the failed run built; the vetoed round then
+# rebuilds the tiles of the borders whose keep-sets changed, as a fresh run does.
+n=$(sed '/border vetoes:/q' isdir_resume.txt | grep -c "unchanged (input hash")
+[ "$n" -eq 11 ] || { echo "FAIL: $n tiles reused in the first round, expected 11"; exit 1; }
+grep -qE "^\[info\] \[tile 1_1\] [0-9]+ samples" isdir_resume.txt
 mv out/job out/resumed
 run_expect 0 "12 built" isdir_fresh.txt run job.yaml
 diff -r out/resumed out/job

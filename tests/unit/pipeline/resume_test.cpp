@@ -18,7 +18,6 @@ struct Store {
   Store() {
     fs::remove_all(dir);
     fs::create_directories(dir / "tiles");
-    fs::create_directories(dir / "progress");
   }
   ~Store() { fs::remove_all(dir); }
   ManifestTile tile(int c, int r, const std::string& bytes, const std::string& hash) {
@@ -28,12 +27,14 @@ struct Store {
   }
 };
 
+TileRecord final_only(const ManifestTile& e) { return {e, {{e.input_hash, {}}}}; }
+
 TEST(ResumeState, ReusesOnlyAnIntactFileWithTheSameInputHash) {
   Store s;
   const ManifestTile a = s.tile(0, 0, "tile zero", "h0");
   const ManifestTile b = s.tile(1, 0, "tile one", "h1");
-  ResumeState(s.dir, true).record(a);
-  ResumeState(s.dir, true).record(b);
+  ResumeState(s.dir, true).record({0, 0}, final_only(a));
+  ResumeState(s.dir, true).record({1, 0}, final_only(b));
   const ResumeState r(s.dir, true);
   ASSERT_TRUE(r.reusable({0, 0}, "h0"));
   EXPECT_EQ(r.reusable({0, 0}, "h0")->crc32, a.crc32);
@@ -49,29 +50,54 @@ TEST(ResumeState, ReusesOnlyAnIntactFileWithTheSameInputHash) {
   EXPECT_TRUE(ResumeState(s.dir, true).reusable({0, 0}, "h0"));
 }
 
-TEST(ResumeState, ManifestRecordsAndNewerProgressRecords) {
+// A tile built in two rounds: the first evaluation's vetoes are known without its file
+// (the file holds the second build), so a replay of the rounds builds nothing.
+TEST(ResumeState, EarlierEvaluationsGiveTheirVetoes) {
+  Store s;
+  const ManifestTile second = s.tile(2, 1, "round 2 build", "h_round2");
+  const TileRecord rec{second, {{"h_round1", {{"V_2_1", 7}, {"H_2_1", 3}}}, {"h_round2", {}}}};
+  ResumeState(s.dir, true).record({2, 1}, rec);
+  const ResumeState r(s.dir, true);
+  ASSERT_TRUE(r.known_vetoes({2, 1}, "h_round1"));
+  EXPECT_EQ(*r.known_vetoes({2, 1}, "h_round1"), (BorderVetoes{{"V_2_1", 7}, {"H_2_1", 3}}));
+  EXPECT_FALSE(r.reusable({2, 1}, "h_round1"));
+  ASSERT_TRUE(r.known_vetoes({2, 1}, "h_round2"));
+  EXPECT_TRUE(r.known_vetoes({2, 1}, "h_round2")->empty());
+  EXPECT_TRUE(r.reusable({2, 1}, "h_round2"));
+  EXPECT_FALSE(r.known_vetoes({2, 1}, "h_other"));
+  ASSERT_NE(r.find({2, 1}), nullptr);
+  EXPECT_EQ(to_json(*r.find({2, 1})), to_json(rec));
+  const auto back = tile_record_from_json(to_json(rec));
+  ASSERT_TRUE(back);
+  EXPECT_EQ(back->rounds, rec.rounds);
+  EXPECT_FALSE(tile_record_from_json(nlohmann::json{{"col", 1}}));
+}
+
+TEST(ResumeState, ManifestEntriesBackUpMissingRecords) {
   Store s;
   const ManifestTile a = s.tile(0, 0, "first", "h0");
   Manifest m;
   m.tiles = {a};
   write_manifest(s.dir, m);
-  fs::remove_all(s.dir / "progress");
-  EXPECT_TRUE(ResumeState(s.dir, true).reusable({0, 0}, "h0"));
+  {
+    const ResumeState r(s.dir, true);
+    EXPECT_TRUE(r.reusable({0, 0}, "h0"));
+    ASSERT_TRUE(r.known_vetoes({0, 0}, "h0"));  // a finished run's tile vetoed nothing
+    EXPECT_TRUE(r.known_vetoes({0, 0}, "h0")->empty());
+  }
   // A later (killed) run rebuilt the tile for other inputs: its record wins.
-  fs::create_directories(s.dir / "progress");
   const ManifestTile a2 = s.tile(0, 0, "second", "h0b");
-  ResumeState(s.dir, true).record(a2);
+  ResumeState(s.dir, true).record({0, 0}, final_only(a2));
   const ResumeState r(s.dir, true);
   EXPECT_FALSE(r.reusable({0, 0}, "h0"));
   EXPECT_TRUE(r.reusable({0, 0}, "h0b"));
   // A tile without data has no file to check.
-  ResumeState(s.dir, true).record({3, 3, "", 0, 0, "empty"});
+  ResumeState(s.dir, true).record({3, 3}, final_only({3, 3, "", 0, 0, "empty"}));
   EXPECT_TRUE(ResumeState(s.dir, true).reusable({3, 3}, "empty"));
-  // Garbage in a record (a torn write cannot happen, but a foreign file can) is ignored.
-  std::ofstream(s.dir / "progress" / "9_9.json") << "{not json";
+  // A foreign or broken record is ignored.
+  std::ofstream(s.dir / "tiles" / "9_9.json") << "{not json";
   EXPECT_TRUE(ResumeState(s.dir, true).reusable({0, 0}, "h0b"));
-  ResumeState(s.dir, true).clear();
-  EXPECT_FALSE(fs::exists(s.dir / "progress"));
+  EXPECT_EQ(tile_record_path(s.dir, {3, 3}), s.dir / "tiles" / "3_3.json");
 }
 
 TEST(ResumeState, StaleTemporariesOfDeadProcessesAreRemoved) {
