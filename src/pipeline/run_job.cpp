@@ -66,6 +66,19 @@ std::vector<std::string> validate_job(const JobConfig& cfg) {
   for (const auto& t : cfg.terrain) inspect_terrain(t, base);
   // Networks are read in full (clipping needs a domain): use the first terrain's.
   const TerrainSamples terrain = read_all_terrain(cfg, wkt);
+  const RulesSection& r = cfg.rules;
+  std::uint64_t outliers = 0;
+  for (const Vec3& p : terrain.points)
+    if (r.outliers && !(p.z >= r.outlier_min_z && p.z <= r.outlier_max_z)) {
+      if (r.on_bad_sample == "fail")
+        throw InputError(fmt::format("terrain: height {} at ({}, {}) is outside rules.outliers [{}, {}] "
+                                     "(on_bad_sample: fail)",
+                                     p.z, p.x, p.y, r.outlier_min_z, r.outlier_max_z));
+      ++outliers;
+    }
+  if (outliers)
+    warnings.push_back(fmt::format("terrain: {} sample(s) outside rules.outliers [{}, {}] will be skipped", outliers,
+                                   r.outlier_min_z, r.outlier_max_z));
   for (const auto& n : cfg.networks) {
     NetworkData net{n, read_network(n, base, wkt, terrain.domain, cfg.rules.on_bad_feature, &warnings)};
     check_network_features(net, cfg.rules, &warnings);

@@ -670,18 +670,21 @@ namespace {
 // the failed ones.
 void throw_if_failed(const std::vector<TileResult>& results, RunSummary& sum) {
   const TileResult* first = nullptr;
-  std::size_t failed = 0;
-  for (const TileResult& r : results)
+  std::size_t failed = 0, built = 0, reused = 0;
+  for (const TileResult& r : results) {
     if (r.status == TileResult::Status::failed) {
       ++failed;
       if (!first) first = &r;
     }
+    built += r.status == TileResult::Status::built;
+    reused += r.status == TileResult::Status::reused;
+  }
   if (!first) return;
   sum.tiles_failed = failed;
   throw Error(first->error_code,
-              fmt::format("{} of {} tile(s) failed (first: tile {}: {}); {} tile(s) built or unchanged are kept: "
-                          "fix the cause and run again with --resume",
-                          failed, results.size(), first->key.name(), first->error, results.size() - failed));
+              fmt::format("{} of {} tile(s) failed (first: tile {}: {}); tiles {} built, {} unchanged, {} failed; "
+                          "the ones done are kept: fix the cause and run again with --resume",
+                          failed, results.size(), first->key.name(), first->error, built, reused, failed));
 }
 
 }  // namespace
@@ -838,8 +841,9 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   // writes it; and the border files with their final keep-sets.
   for (const TileKey& k : keys) {
     const TileRecord rec{last.at(k).entry, history.at(k)};
-    const TileRecord* old = records.find(k);
-    if (!resume || !old || to_json(*old) != to_json(rec) || !fs::exists(tile_record_path(store, k)))
+    const TileRecord* old = records.find(k);  // as loaded: a tile built now rewrote its record
+    if (!resume || built.count(k) || !old || to_json(*old) != to_json(rec) ||
+        !fs::exists(tile_record_path(store, k)))
       records.record(k, rec);
   }
   tbb::parallel_for(std::size_t{0}, borders.size(), [&](std::size_t i) {
