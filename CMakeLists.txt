@@ -27,7 +27,7 @@ include(cmake/TnmCompileOptions.cmake)
 
 # Modules in dependency order (each may only use the ones above it).
 foreach(module src/core src/model partition src/config src/geo src/io src/construct
-               src/decimate src/store src/export src/pipeline src/app)
+               src/decimate src/store src/export src/qa src/pipeline src/app)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt")
     add_subdirectory(${module})
   endif()

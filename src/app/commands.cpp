@@ -1,4 +1,6 @@
 #include "app/commands.hpp"
+#include "app/cmd_qa.hpp"
+#include "app/cmd_render.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -227,6 +229,8 @@ void register_commands(CLI::App& app) {
   exp->add_option("--format", args.format, "ply, obj or gpkg")->required();
   exp->add_option("--networks", args.networks, "comma-separated network names (default: all)");
   exp->add_option("-o,--output", args.output, "output file")->required();
+  register_qa(app);
+  register_render(app);
 }
 
 int run_selected_command(CLI::App& app) {
@@ -237,6 +241,8 @@ int run_selected_command(CLI::App& app) {
   if (name == "plan") return cmd_plan();
   if (name == "info") return cmd_info();
   if (name == "export") return cmd_export();
+  if (name == "qa") return run_qa();
+  if (name == "render") return run_render();
   throw ConfigError("unknown command " + name);
 }
 

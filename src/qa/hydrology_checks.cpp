@@ -1,0 +1,241 @@
+// Hydrology of one tile: flat lakes, rivers not uphill, bridges, crossings of roads and
+// railways with rivers at water level.
+//
+// A lake's level is the most frequent height among its vertices (lake levels are set
+// exactly, so the level is repeated); every shore vertex (its links) and every interior
+// vertex (qa/lake_regions.hpp) must have it.
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include <fmt/format.h>
+
+#include "qa/lake_regions.hpp"
+#include "qa/tile_checks.hpp"
+
+namespace tnm {
+namespace {
+
+// The most frequent value (smallest on ties) of a non-empty list.
+double mode(std::vector<double> z) {
+  std::sort(z.begin(), z.end());
+  double best = z.front();
+  std::size_t best_n = 0;
+  for (std::size_t i = 0; i < z.size();) {
+    std::size_t j = i;
+    while (j < z.size() && z[j] == z[i]) ++j;
+    if (j - i > best_n) {
+      best_n = j - i;
+      best = z[i];
+    }
+    i = j;
+  }
+  return best;
+}
+
+constexpr double kFlatSlack = 1e-6;  // m: lake levels are set exactly; this only absorbs printing
+
+void check_rivers(const TNModel& m, const std::string& tile, const QaRules& rules, QaReport& r) {
+  QaHydrology& hy = r.hydrology;
+  const std::size_t nlev = m.levels.size();
+  if (hy.uphill_after.size() < nlev) hy.uphill_after.resize(nlev, 0);
+  const auto& P = m.points;
+  const QaSeverity sev = rules.monotone == "fix" ? QaSeverity::fail : QaSeverity::warn;
+  for (std::uint32_t n = 0; n < m.networks.size(); ++n) {
+    const CurveNetwork& net = m.networks[n];
+    if (net.cls != NetworkClass::river) continue;
+    hy.river_links += net.links.size();
+    for (std::size_t k = 0; k < nlev; ++k) {
+      const LinkChains& ch = m.levels[k].chains[n];
+      for (LinkId l = 0; l < ch.num_links(); ++l) {
+        const auto c = ch.chain(l);
+        if (c.size() < 2) continue;
+        std::vector<VertexId> seq(c.begin(), c.end());
+        const bool ring = seq.front() == seq.back();
+        if (rules.flow != "digitized" && !ring && P[seq.front()].z < P[seq.back()].z)
+          std::reverse(seq.begin(), seq.end());
+        std::uint64_t steps = 0;
+        double rise = 0;
+        std::size_t at = 0;
+        for (std::size_t i = 0; i + 1 < seq.size(); ++i) {
+          const double d = P[seq[i + 1]].z - P[seq[i]].z;
+          if (d <= 0) continue;
+          ++steps;
+          if (d > rise) {
+            rise = d;
+            at = i + 1;
+          }
+        }
+        hy.uphill_after[k] += steps;
+        if (!steps || k + 1 != nlev) continue;
+        ++hy.uphill_links;
+        hy.uphill_max_rise = std::max(hy.uphill_max_rise, rise);
+        const Vec3& p = P[seq[at]];
+        r.findings.add(QaFinding::make("river_uphill", sev, fmt::format("tile {}: river {} link {} (feature {}) runs uphill downstream: {} step(s), "
+                                               "the largest +{:.3f} m to {:.3f} m at ({:.3f}, {:.3f})",
+                                               tile, net.name, l, net.links[l].feature, steps, rise, p.z, p.x, p.y)).on_tile(tile).on_level(static_cast<int>(k)).on_link(net.name, l, net.links[l].feature).at(p.x, p.y).with_value(rise));
+      }
+    }
+  }
+}
+
+void check_lakes(const TNModel& m, const std::string& tile, LakeLevelMap& lake_levels, QaReport& r) {
+  QaHydrology& hy = r.hydrology;
+  if (m.levels.empty()) return;
+  const Level& fin = m.finest();
+  const auto& P = m.points;
+  std::vector<std::uint8_t> on_lake_link(P.size(), 0);
+  for (std::uint32_t n = 0; n < m.networks.size(); ++n) {
+    const CurveNetwork& net = m.networks[n];
+    if (net.cls != NetworkClass::lake) continue;
+    hy.lake_links += net.links.size();
+    const LinkChains& ch = fin.chains[n];
+    for (LinkId l = 0; l < ch.num_links(); ++l) {
+      const auto c = ch.chain(l);
+      if (c.empty()) continue;
+      std::vector<double> z;
+      for (const VertexId v : c) {
+        on_lake_link[v] = 1;
+        z.push_back(P[v].z);
+      }
+      const double level = mode(z);
+      double dev = 0;
+      VertexId worst = c.front();
+      for (const VertexId v : c)
+        if (std::abs(P[v].z - level) > dev) {
+          dev = std::abs(P[v].z - level);
+          worst = v;
+        }
+      const std::int64_t fid = net.links[l].feature;
+      hy.lake_max_deviation = std::max(hy.lake_max_deviation, dev);
+      if (dev > kFlatSlack) {
+        ++hy.lakes_not_flat;
+        r.findings.add(QaFinding::fail("lake_flat", fmt::format("tile {}: lake {} link {} (feature {}) is not flat: a shore vertex at "
+                                               "{:.3f} m, {:+.3f} m from the lake level {:.3f} m, at ({:.3f}, {:.3f})",
+                                               tile, net.name, l, fid, P[worst].z, P[worst].z - level, level,
+                                               P[worst].x, P[worst].y)).on_tile(tile).on_level(static_cast<int>(m.levels.size() - 1)).on_link(net.name, l, fid).at(P[worst].x, P[worst].y).with_value(dev));
+      }
+      // The same lake, cut into several tiles, has one level.
+      const auto [it, fresh] = lake_levels.try_emplace({net.name, fid}, level, tile);
+      if (!fresh && std::abs(it->second.first - level) > kFlatSlack && dev <= kFlatSlack) {
+        ++hy.lakes_not_flat;
+        hy.lake_max_deviation = std::max(hy.lake_max_deviation, std::abs(it->second.first - level));
+        r.findings.add(QaFinding::fail("lake_flat", fmt::format("tile {}: lake {} feature {} is at {:.3f} m here but at {:.3f} m in tile {}",
+                                               tile, net.name, fid, level, it->second.first, it->second.second)).on_tile(tile).on_level(static_cast<int>(m.levels.size() - 1)).on_link(net.name, l, fid).at(P[c.front()].x, P[c.front()].y).with_value(std::abs(it->second.first - level)));
+      }
+    }
+  }
+
+  // Interior regions of the finest level (qa/lake_regions.hpp): the shore is checked
+  // with its link above, the vertices inside here.
+  const LakeRegions lr = find_lake_regions(m, m.levels.size() - 1);
+  const Mesh& mesh = fin.mesh;
+  std::vector<std::vector<VertexId>> verts(lr.count);
+  for (TriangleId t = 0; t < mesh.num_triangles(); ++t)
+    if (lr.region[t] != kNone)
+      for (int i = 0; i < 3; ++i) {
+        const VertexId v = mesh.vertex(t, i);
+        if ((P.flags(v) & kPointLake) || on_lake_link[v]) verts[lr.region[t]].push_back(v);
+      }
+  for (auto& vs : verts) {
+    std::sort(vs.begin(), vs.end());
+    vs.erase(std::unique(vs.begin(), vs.end()), vs.end());
+    if (std::all_of(vs.begin(), vs.end(), [&](VertexId v) { return on_lake_link[v] != 0; })) continue;
+    ++hy.lake_regions;
+    std::vector<double> z;
+    for (const VertexId v : vs) z.push_back(P[v].z);
+    const double level = mode(z);
+    double dev = 0;
+    VertexId worst = vs.front();
+    for (const VertexId v : vs)
+      if (!on_lake_link[v] && std::abs(P[v].z - level) > dev) {
+        dev = std::abs(P[v].z - level);
+        worst = v;
+      }
+    hy.lake_max_deviation = std::max(hy.lake_max_deviation, dev);
+    if (dev > kFlatSlack) {
+      ++hy.lakes_not_flat;
+      r.findings.add(QaFinding::fail("lake_flat", fmt::format("tile {}: a lake interior is not flat: a vertex at {:.3f} m, "
+                                                              "{:+.3f} m from the lake level {:.3f} m, at ({:.3f}, {:.3f})",
+                                                              tile, P[worst].z, P[worst].z - level, level, P[worst].x,
+                                                              P[worst].y))
+                         .on_tile(tile)
+                         .on_level(static_cast<int>(m.levels.size() - 1))
+                         .at(P[worst].x, P[worst].y)
+                         .with_value(dev));
+    }
+  }
+}
+
+void check_bridges(const TNModel& m, const std::string& tile, QaReport& r) {
+  QaHydrology& hy = r.hydrology;
+  const auto& P = m.points;
+  std::vector<VertexId> bridge_vertices;
+  for (const Bridge& b : m.bridges) {
+    bridge_vertices.push_back(b.vertex);
+    ++hy.bridges_total;
+    const bool ok_ids = b.upper_network < m.networks.size() && b.lower_network < m.networks.size() &&
+                        b.vertex < P.size() && b.upper_node < m.networks[b.upper_network].nodes.size() &&
+                        b.lower_node < m.networks[b.lower_network].nodes.size();
+    if (!ok_ids) {
+      r.findings.add(QaFinding::fail("bridge_heights", fmt::format("tile {}: a bridge refers to a network, node or vertex the tile lacks", tile)).on_tile(tile));
+      continue;
+    }
+    const CurveNetwork &up = m.networks[b.upper_network], &lo = m.networks[b.lower_network];
+    const Vec3& p = P[b.vertex];
+    if (hy.bridges.size() < 10000)
+      hy.bridges.push_back({tile, up.name, lo.name, b.upper_node, b.lower_node, p.x, p.y, b.deck_z, b.water_z});
+    std::vector<std::string> problems;
+    if (b.deck_z < b.water_z)
+      problems.push_back(fmt::format("deck {:.3f} m is below the water {:.3f} m", b.deck_z, b.water_z));
+    if (std::abs(p.z - b.water_z) > kFlatSlack)
+      problems.push_back(fmt::format("the terrain vertex is at {:.3f} m, not the water {:.3f} m", p.z, b.water_z));
+    const Node& un = up.nodes[b.upper_node];
+    if (!un.has_own_z || std::abs(un.own_z - b.deck_z) > kFlatSlack)
+      problems.push_back(fmt::format("{} node {} carries {} instead of the deck {:.3f} m", up.name, b.upper_node,
+                                     un.has_own_z ? fmt::format("{:.3f} m", un.own_z) : std::string("no own z"),
+                                     b.deck_z));
+    if (un.vertex != b.vertex || lo.nodes[b.lower_node].vertex != b.vertex)
+      problems.push_back("its nodes are not at its vertex");
+    for (const std::string& s : problems)
+      r.findings.add(QaFinding::fail("bridge_heights", fmt::format("tile {}: bridge of {} node {} over {} node {} at ({:.3f}, {:.3f}): {}", tile,
+                                             up.name, b.upper_node, lo.name, b.lower_node, p.x, p.y, s)).on_tile(tile).on_network(up.name).at(p.x, p.y).with_value(b.deck_z - b.water_z));
+  }
+  std::sort(bridge_vertices.begin(), bridge_vertices.end());
+
+  // Road and rail nodes on a river node without a bridge: the road is at water level.
+  std::vector<std::pair<VertexId, std::uint32_t>> river_nodes;  // vertex, network
+  for (std::uint32_t n = 0; n < m.networks.size(); ++n)
+    if (m.networks[n].cls == NetworkClass::river)
+      for (const Node& nd : m.networks[n].nodes) river_nodes.push_back({nd.vertex, n});
+  std::sort(river_nodes.begin(), river_nodes.end());
+  for (std::uint32_t n = 0; n < m.networks.size(); ++n) {
+    const CurveNetwork& net = m.networks[n];
+    if (net.cls != NetworkClass::road && net.cls != NetworkClass::rail) continue;
+    for (const Node& nd : net.nodes) {
+      if (nd.kind == NodeKind::border || nd.kind == NodeKind::bridge) continue;
+      auto it = std::lower_bound(river_nodes.begin(), river_nodes.end(), std::pair{nd.vertex, 0u});
+      if (it == river_nodes.end() || it->first != nd.vertex) continue;
+      if (std::binary_search(bridge_vertices.begin(), bridge_vertices.end(), nd.vertex)) continue;
+      ++hy.crossings_without_bridge;
+      const Vec3& p = P[nd.vertex];
+      r.findings.add(QaFinding::fail("crossing_without_bridge", fmt::format("tile {}: {} {} node {} meets {} at ({:.3f}, {:.3f}) at water level "
+                                             "{:.3f} m without a bridge (add a bridge rule [{}, river])",
+                                             tile, to_string(net.cls), net.name, nd.id,
+                                             m.networks[it->second].name, p.x, p.y, p.z, to_string(net.cls))).on_tile(tile).on_level(static_cast<int>(m.levels.size()) - 1).on_network(net.name).at(p.x, p.y).with_value(p.z));
+    }
+  }
+}
+
+}  // namespace
+
+void check_hydrology(const TNModel& m, const std::string& tile, const QaRules& rules, LakeLevelMap& lake_levels,
+                     QaReport& r) {
+  r.hydrology.monotone_rule = rules.monotone;
+  r.hydrology.flow = rules.flow;
+  check_rivers(m, tile, rules, r);
+  check_lakes(m, tile, lake_levels, r);
+  check_bridges(m, tile, r);
+}
+
+}  // namespace tnm

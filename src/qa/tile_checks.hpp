@@ -1,0 +1,50 @@
+#pragma once
+// The per-tile checks of `tnm qa`: pure, single-threaded functions of one tile's model
+// that add their figures and findings to a QaReport (so tiles are visited one at a
+// time and only the report grows). run_qa (qa/run_qa.hpp) calls them in this order for
+// every tile; tests call them on hand-built models.
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "model/tn_model.hpp"
+#include "qa/qa_report.hpp"
+
+namespace tnm {
+
+// The rules of the job that decide what is a fault (from the store's config.yaml).
+struct QaRules {
+  std::string monotone = "fix";  // rules.rivers.monotone: off | report | fix
+  std::string flow = "auto";     // rules.rivers.flow: auto | digitized
+  std::vector<double> tolerances;  // levels.tolerances, fine to coarse (empty: target percent)
+};
+
+// Levels: per level the counts, the certificate, the vertical error of the level's
+// surface at every point of the tile (the finest level's vertices are the samples the
+// certificate covers, DESIGN.md s. 4: the survivors of construction plus the network
+// vertices) with its histogram, and check_mesh. Findings: mesh_valid, max_error (one
+// per tile and level, at the worst sample, with the count over the tolerance),
+// samples_outside, certificate_raised.
+void check_level_errors(const TNModel& m, const std::string& tile, const QaRules& rules, QaReport& r);
+
+// Topology: per network and level the nodes and links present; links that are not
+// paths of constrained edges between their nodes (link_edge_path); two links that cross
+// or overlap without a node, geometrically or at a shared vertex they pass through
+// (link_crossing); a link that crosses, overlaps or revisits itself
+// (link_self_intersection). Segments are bucketed in a grid, so the cost is about
+// linear in the link vertices of the tile.
+void check_link_topology(const TNModel& m, const std::string& tile, QaReport& r);
+
+// Hydrology: lakes flat (every lake link's vertices, and every lake interior region of
+// the finest level, at one height; a lake's level equal in every tile), rivers not
+// uphill downstream at any level (downstream: from the higher end with flow auto, the
+// chain order with digitized), bridges (deck not below water, heights equal to the
+// nodes' and the vertex's), road/rail nodes on river nodes without a bridge.
+// `lake_levels` carries each lake's level from tile to tile: (network, feature) ->
+// (level, tile).
+using LakeLevelMap = std::map<std::pair<std::string, std::int64_t>, std::pair<double, std::string>>;
+void check_hydrology(const TNModel& m, const std::string& tile, const QaRules& rules, LakeLevelMap& lake_levels,
+                     QaReport& r);
+
+}  // namespace tnm
