@@ -18,7 +18,7 @@ function(tnm_unit_test module)
   gtest_discover_tests(tnm_${module}_tests DISCOVERY_TIMEOUT 120 PROPERTIES LABELS unit)
 endfunction()
 
-foreach(module core model config geo io construct decimate store export pipeline partition)
+foreach(module core model config geo io construct decimate store export qa pipeline partition)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/unit/${module}/CMakeLists.txt")
     add_subdirectory(unit/${module})
   endif()

@@ -25,34 +25,47 @@ TilingScheme scheme_of(const ManifestTiling& t) {
 
 bool vertical(const std::string& name) { return !name.empty() && name[0] == 'V'; }
 
+// Along the border, then by position (z last, so that equal positions are adjacent).
 bool along_less(bool vert, const Vec3& a, const Vec3& b) {
   const double sa = vert ? a.y : a.x, sb = vert ? b.y : b.x;
   if (sa != sb) return sa < sb;
   return std::tie(a.x, a.y, a.z) < std::tie(b.x, b.y, b.z);
 }
+bool same_place(const Vec3& a, const Vec3& b) { return a.x == b.x && a.y == b.y; }
 
-// Exact (x, y, z) comparison of two sorted lists: the count of vertices in one and not
-// the other, and the first such vertex along the border.
+// Exact comparison of two sorted lists: one mismatch per position held by one list only
+// and per position whose heights differ; and the first mismatch along the border.
 struct Diff {
   std::uint64_t count = 0;
   std::optional<Vec3> first;
-  std::string first_side;
+  std::string first_what;  // "only in 0_0", "heights differ: ..."
+  std::string first_tile;
 };
 Diff compare(bool vert, const std::vector<Vec3>& a, const std::vector<Vec3>& b, const std::string& name_a,
              const std::string& name_b) {
   Diff d;
   std::size_t i = 0, j = 0;
-  auto miss = [&](const Vec3& p, const std::string& side) {
+  auto miss = [&](const Vec3& p, const std::string& tile, const std::string& what) {
     if (!d.first || along_less(vert, p, *d.first)) {
       d.first = p;
-      d.first_side = side;
+      d.first_tile = tile;
+      d.first_what = what;
     }
     ++d.count;
   };
   while (i < a.size() || j < b.size()) {
-    if (j == b.size() || (i < a.size() && along_less(vert, a[i], b[j]))) miss(a[i++], name_a);
-    else if (i == a.size() || along_less(vert, b[j], a[i])) miss(b[j++], name_b);
-    else { ++i; ++j; }
+    if (i < a.size() && j < b.size() && same_place(a[i], b[j])) {
+      if (a[i].z != b[j].z)
+        miss(a[i], name_a, fmt::format("z {:.6f} m in {}, {:.6f} m in {}", a[i].z, name_a, b[j].z, name_b));
+      ++i;
+      ++j;
+    } else if (j == b.size() || (i < a.size() && along_less(vert, a[i], b[j]))) {
+      miss(a[i], name_a, "only in " + name_a);
+      ++i;
+    } else {
+      miss(b[j], name_b, "only in " + name_b);
+      ++j;
+    }
   }
   return d;
 }
@@ -130,9 +143,9 @@ void BorderMatch::finish(const std::filesystem::path& store, QaReport& r) const 
         qb.levels.push_back({static_cast<int>(k), a.levels[k].size(), b.levels[k].size(), d.count});
         if (d.count)
           r.findings.add(QaFinding::fail("border_match", fmt::format("border {} level {}: tiles {} and {} differ in {} vertex(es) "
-                                                 "({} and {} on the line); first at ({:.3f}, {:.3f}, z {:.3f}), only in {}",
+                                                 "({} and {} on the line); first at ({:.3f}, {:.3f}): {}",
                                                  mb.name, k, a.tile, b.tile, d.count, a.levels[k].size(),
-                                                 b.levels[k].size(), d.first->x, d.first->y, d.first->z, d.first_side)).on_tile(d.first_side).on_level(static_cast<int>(k)).on_border(mb.name).at(d.first->x, d.first->y).with_value(static_cast<double>(d.count)));
+                                                 b.levels[k].size(), d.first->x, d.first->y, d.first_what)).on_tile(d.first_tile).on_level(static_cast<int>(k)).on_border(mb.name).at(d.first->x, d.first->y).with_value(static_cast<double>(d.count)));
       }
     } else {
       qb.note = edge ? "domain edge (one tile)" : qb.tiles.empty() ? "no tile with data" : "the neighbour tile has no data";
@@ -164,9 +177,9 @@ void BorderMatch::finish(const std::filesystem::path& store, QaReport& r) const 
           qb.file_mismatches += d.count;
           if (d.count)
             r.findings.add(QaFinding::fail("border_file", fmt::format("border {}: tile {}'s finest level and {} differ in {} vertex(es); "
-                                                   "first at ({:.3f}, {:.3f}, z {:.3f}), only in {}",
+                                                   "first at ({:.3f}, {:.3f}): {}",
                                                    mb.name, sd.tile, mb.file, d.count, d.first->x, d.first->y,
-                                                   d.first->z, d.first_side)).on_tile(sd.tile).on_level(static_cast<int>(sd.levels.size() - 1)).on_border(mb.name).at(d.first->x, d.first->y).with_value(static_cast<double>(d.count)));
+                                                   d.first_what)).on_tile(sd.tile).on_level(static_cast<int>(sd.levels.size() - 1)).on_border(mb.name).at(d.first->x, d.first->y).with_value(static_cast<double>(d.count)));
         }
       }
     }

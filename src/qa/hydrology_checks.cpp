@@ -213,7 +213,7 @@ void check_bridges(const TNModel& m, const std::string& tile, QaReport& r) {
     const CurveNetwork& net = m.networks[n];
     if (net.cls != NetworkClass::road && net.cls != NetworkClass::rail) continue;
     for (const Node& nd : net.nodes) {
-      if (nd.kind == NodeKind::border || nd.kind == NodeKind::bridge) continue;
+      if (nd.kind == NodeKind::border) continue;
       auto it = std::lower_bound(river_nodes.begin(), river_nodes.end(), std::pair{nd.vertex, 0u});
       if (it == river_nodes.end() || it->first != nd.vertex) continue;
       if (std::binary_search(bridge_vertices.begin(), bridge_vertices.end(), nd.vertex)) continue;

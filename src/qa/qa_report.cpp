@@ -92,12 +92,14 @@ std::string status_line(const QaReport& r) {
 
 namespace {
 
-nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+nlohmann::ordered_json number_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+}
 
 }  // namespace
 
-nlohmann::json to_json(const QaFinding& f) {
-  nlohmann::json j = {{"check", f.check}, {"severity", to_string(f.severity)}, {"message", f.message}};
+nlohmann::ordered_json to_json(const QaFinding& f) {
+  nlohmann::ordered_json j = {{"check", f.check}, {"severity", to_string(f.severity)}, {"message", f.message}};
   if (!f.tile.empty()) j["tile"] = f.tile;
   if (f.level >= 0) j["level"] = f.level;
   if (!f.network.empty()) j["network"] = f.network;
@@ -112,8 +114,8 @@ nlohmann::json to_json(const QaFinding& f) {
   return j;
 }
 
-nlohmann::json to_json(const QaReport& r) {
-  using nlohmann::json;
+nlohmann::ordered_json to_json(const QaReport& r) {
+  using json = nlohmann::ordered_json;
   json j;
   j["status"] = r.status;
   j["status_line"] = status_line(r);

@@ -229,7 +229,8 @@ void finish_status(QaReport& r);
 // The status line: "PASS" or "FAIL: <check>: <message>".
 std::string status_line(const QaReport& r);
 
-nlohmann::json to_json(const QaFinding& f);
-nlohmann::json to_json(const QaReport& r);
+// Keys in report order (ordered_json): "status" and "status_line" first.
+nlohmann::ordered_json to_json(const QaFinding& f);
+nlohmann::ordered_json to_json(const QaReport& r);
 
 }  // namespace tnm

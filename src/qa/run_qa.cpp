@@ -96,8 +96,14 @@ QaReport run_qa(const QaOptions& opt) {
                                        L.max_error, worst_level, L.worst_tile, L.worst_x, L.worst_y, worst_level),
                            img.width(), img.height()});
     }
-    if (r.first_failure && r.first_failure->has_xy()) {
-      const QaFinding& f = *r.first_failure;
+    std::optional<QaFinding> placed;
+    for (const QaFinding& f : r.findings.kept())
+      if (f.severity == QaSeverity::fail && f.has_xy()) {
+        placed = f;
+        break;
+      }
+    if (placed) {
+      const QaFinding& f = *placed;
       RenderRequest req;
       const std::size_t k = f.level >= 0 && static_cast<std::size_t>(f.level) < nlev ? f.level : nlev - 1;
       req.levels = {k};
@@ -108,9 +114,9 @@ QaReport run_qa(const QaOptions& opt) {
       const RgbImage img = render_store(opt.store, req);
       write_png(img, opt.out / "render_failure.png");
       r.renders.push_back({"render_failure.png",
-                           fmt::format("The first failing check, {}, at ({:.1f}, {:.1f}) (marked), level {} with its "
-                                       "triangle edges.",
-                                       f.check, f.x, f.y, k),
+                           fmt::format("The first failing check with a place, {}, at ({:.1f}, {:.1f}) (marked), level {} "
+                                       "with its triangle edges: {}",
+                                       f.check, f.x, f.y, k, f.message),
                            img.width(), img.height()});
     }
   }

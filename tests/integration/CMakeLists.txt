@@ -51,3 +51,11 @@ set_tests_properties(cli.demo_checks PROPERTIES FIXTURES_REQUIRED cli_inputs LAB
 # tolerance, byte-identical output for 1 and 2 threads and for shards + finalize.
 add_test(NAME cli.tiled_checks COMMAND bash ${HERE}/check_tiled.sh $<TARGET_FILE:tnm> ${CMAKE_CURRENT_BINARY_DIR}/tiled)
 set_tests_properties(cli.tiled_checks PROPERTIES LABELS integration RUN_SERIAL TRUE)
+
+# `tnm qa` and `tnm render` on the demo (PASS, exit codes, PNG sizes and pixel statistics),
+# then report.html in headless Chromium (no console errors, screenshot not blank).
+add_test(NAME cli.qa_checks COMMAND bash ${HERE}/check_qa.sh $<TARGET_FILE:tnm> ${CMAKE_CURRENT_BINARY_DIR}/qa
+         ${TNM_SHARED_DATA} ${PROJECT_SOURCE_DIR}/configs)
+set_tests_properties(cli.qa_checks PROPERTIES LABELS integration FIXTURES_SETUP qa_report)
+add_test(NAME cli.qa_html COMMAND bash ${HERE}/check_qa_html.sh ${CMAKE_CURRENT_BINARY_DIR}/qa)
+set_tests_properties(cli.qa_html PROPERTIES LABELS integration FIXTURES_REQUIRED qa_report)
