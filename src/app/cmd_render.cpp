@@ -1,9 +1,9 @@
 #include "app/cmd_render.hpp"
 
+#include <fmt/format.h>
+
 #include <iostream>
 #include <optional>
-
-#include <fmt/format.h>
 
 #include "core/error.hpp"
 #include "core/timer.hpp"
@@ -37,13 +37,16 @@ std::vector<double> parse_numbers(const std::string& s, const char* option, std:
       used = 0;
     }
     if (cur.empty() || used != cur.size() || !std::isfinite(d))
-      throw ConfigError(fmt::format("{}: '{}' is not a number (expected {} comma-separated numbers)", option, cur, count));
+      throw ConfigError(
+          fmt::format("{}: '{}' is not a number (expected {} comma-separated numbers)", option, cur, count));
     v.push_back(d);
     cur.clear();
   };
   for (char c : s) {
-    if (c == ',') flush();
-    else if (c != ' ') cur += c;
+    if (c == ',')
+      flush();
+    else if (c != ' ')
+      cur += c;
   }
   flush();
   if (v.size() != count)
@@ -58,11 +61,13 @@ void register_render(CLI::App& app) {
   r->add_option("store", render_args.store, "store directory")->required();
   r->add_option("--level", render_args.level, "level (0 = coarsest)");
   r->add_option("--compare", render_args.compare, "K1,K2: two levels side by side, same area and scale");
-  r->add_option("--aoi", render_args.aoi, "minx,miny,maxx,maxy in the working CRS (default: the whole store)");
+  r->add_option("--aoi", render_args.aoi,
+                "minx,miny,maxx,maxy in the working CRS (default: the whole store)");
   r->add_flag("--wireframe", render_args.wireframe, "draw the triangle edges");
   r->add_flag("--no-networks", render_args.no_networks, "terrain only");
   r->add_option("--size", render_args.size, "width in pixels (of each panel)")->check(CLI::Range(16, 16384));
-  r->add_option("--z-factor", render_args.z_factor, "hillshade vertical exaggeration (default: from the slopes)")
+  r->add_option("--z-factor", render_args.z_factor,
+                "hillshade vertical exaggeration (default: from the slopes)")
       ->check(CLI::Range(0.0, 1e6));
   r->add_option("-o,--output", render_args.output, "PNG file")->required();
 }
@@ -77,7 +82,8 @@ int run_render() {
     req.levels = {static_cast<std::size_t>(*render_args.level)};
   } else if (!render_args.compare.empty()) {
     for (const double k : parse_numbers(render_args.compare, "--compare", 2)) {
-      if (k < 0 || k != std::floor(k)) throw ConfigError(fmt::format("--compare: {} is not a level number", k));
+      if (k < 0 || k != std::floor(k))
+        throw ConfigError(fmt::format("--compare: {} is not a level number", k));
       req.levels.push_back(static_cast<std::size_t>(k));
     }
   } else {
@@ -86,7 +92,8 @@ int run_render() {
   if (!render_args.aoi.empty()) {
     const auto v = parse_numbers(render_args.aoi, "--aoi", 4);
     if (!(v[0] < v[2] && v[1] < v[3]))
-      throw ConfigError(fmt::format("--aoi: {} is empty (expected minx,miny,maxx,maxy with min < max)", render_args.aoi));
+      throw ConfigError(
+          fmt::format("--aoi: {} is empty (expected minx,miny,maxx,maxy with min < max)", render_args.aoi));
     req.aoi = Box2{v[0], v[1], v[2], v[3]};
   }
   req.width = render_args.size;
@@ -98,7 +105,8 @@ int run_render() {
   const std::filesystem::path out = render_args.output;
   if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path());
   write_png(img, out);
-  std::cout << fmt::format("rendered {}x{} to {} in {:.2f} s\n", img.width(), img.height(), out.string(), t.seconds());
+  std::cout << fmt::format("rendered {}x{} to {} in {:.2f} s\n", img.width(), img.height(), out.string(),
+                           t.seconds());
   return 0;
 }
 

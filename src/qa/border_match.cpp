@@ -1,8 +1,8 @@
 #include "qa/border_match.hpp"
 
-#include <algorithm>
-
 #include <fmt/format.h>
+
+#include <algorithm>
 
 #include "partition/border_key.hpp"
 #include "store/border_file.hpp"
@@ -113,7 +113,8 @@ void BorderMatch::add_tile(const TNModel& model, int col, int row) {
         const double c = ln.vert ? p.x : p.y, t = ln.vert ? p.y : p.x;
         if (c == ln.at && t >= ln.lo && t <= ln.hi) out.push_back(p);
       }
-      std::sort(out.begin(), out.end(), [&](const Vec3& a, const Vec3& b) { return along_less(ln.vert, a, b); });
+      std::sort(out.begin(), out.end(),
+                [&](const Vec3& a, const Vec3& b) { return along_less(ln.vert, a, b); });
     }
   }
 }
@@ -142,13 +143,22 @@ void BorderMatch::finish(const std::filesystem::path& store, QaReport& r) const 
         const Diff d = compare(vert, a.levels[k], b.levels[k], a.tile, b.tile);
         qb.levels.push_back({static_cast<int>(k), a.levels[k].size(), b.levels[k].size(), d.count});
         if (d.count)
-          r.findings.add(QaFinding::fail("border_match", fmt::format("border {} level {}: tiles {} and {} differ in {} vertex(es) "
-                                                 "({} and {} on the line); first at ({:.3f}, {:.3f}): {}",
-                                                 mb.name, k, a.tile, b.tile, d.count, a.levels[k].size(),
-                                                 b.levels[k].size(), d.first->x, d.first->y, d.first_what)).on_tile(d.first_tile).on_level(static_cast<int>(k)).on_border(mb.name).at(d.first->x, d.first->y).with_value(static_cast<double>(d.count)));
+          r.findings.add(
+              QaFinding::fail("border_match",
+                              fmt::format("border {} level {}: tiles {} and {} differ in {} vertex(es) "
+                                          "({} and {} on the line); first at ({:.3f}, {:.3f}): {}",
+                                          mb.name, k, a.tile, b.tile, d.count, a.levels[k].size(),
+                                          b.levels[k].size(), d.first->x, d.first->y, d.first_what))
+                  .on_tile(d.first_tile)
+                  .on_level(static_cast<int>(k))
+                  .on_border(mb.name)
+                  .at(d.first->x, d.first->y)
+                  .with_value(static_cast<double>(d.count)));
       }
     } else {
-      qb.note = edge ? "domain edge (one tile)" : qb.tiles.empty() ? "no tile with data" : "the neighbour tile has no data";
+      qb.note = edge               ? "domain edge (one tile)"
+                : qb.tiles.empty() ? "no tile with data"
+                                   : "the neighbour tile has no data";
       if (e)
         for (int side = 0; side < 2; ++side)
           if (e->has[side])
@@ -166,20 +176,29 @@ void BorderMatch::finish(const std::filesystem::path& store, QaReport& r) const 
         error = ex.what();
       }
       if (!error.empty()) {
-        r.findings.add(QaFinding::fail("border_file", fmt::format("border {}: {}", mb.name, error)).on_border(mb.name));
+        r.findings.add(
+            QaFinding::fail("border_file", fmt::format("border {}: {}", mb.name, error)).on_border(mb.name));
       } else {
         std::vector<Vec3> pts = bd.points;
-        std::sort(pts.begin(), pts.end(), [&](const Vec3& a, const Vec3& b) { return along_less(vert, a, b); });
+        std::sort(pts.begin(), pts.end(),
+                  [&](const Vec3& a, const Vec3& b) { return along_less(vert, a, b); });
         for (int side = 0; side < 2; ++side) {
           if (!e->has[side] || e->side[side].levels.empty()) continue;
           const Side& sd = e->side[side];
           const Diff d = compare(vert, sd.levels.back(), pts, sd.tile, "the border file");
           qb.file_mismatches += d.count;
           if (d.count)
-            r.findings.add(QaFinding::fail("border_file", fmt::format("border {}: tile {}'s finest level and {} differ in {} vertex(es); "
-                                                   "first at ({:.3f}, {:.3f}): {}",
-                                                   mb.name, sd.tile, mb.file, d.count, d.first->x, d.first->y,
-                                                   d.first_what)).on_tile(sd.tile).on_level(static_cast<int>(sd.levels.size() - 1)).on_border(mb.name).at(d.first->x, d.first->y).with_value(static_cast<double>(d.count)));
+            r.findings.add(
+                QaFinding::fail(
+                    "border_file",
+                    fmt::format("border {}: tile {}'s finest level and {} differ in {} vertex(es); "
+                                "first at ({:.3f}, {:.3f}): {}",
+                                mb.name, sd.tile, mb.file, d.count, d.first->x, d.first->y, d.first_what))
+                    .on_tile(sd.tile)
+                    .on_level(static_cast<int>(sd.levels.size() - 1))
+                    .on_border(mb.name)
+                    .at(d.first->x, d.first->y)
+                    .with_value(static_cast<double>(d.count)));
         }
       }
     }

@@ -1,8 +1,8 @@
 #include "qa/histogram_png.hpp"
 
-#include <algorithm>
-
 #include <fmt/format.h>
+
+#include <algorithm>
 
 namespace tnm {
 
@@ -22,8 +22,10 @@ RgbImage draw_histogram(const QaHistogram& h, const std::string& title, int widt
   const double bw = static_cast<double>(right - left) / n;
   for (int i = 0; i < n; ++i) {
     const int x0 = left + static_cast<int>(i * bw) + 1, x1 = left + static_cast<int>((i + 1) * bw) - 1;
-    const int bh = static_cast<int>((bottom - top) * static_cast<double>(h.counts[i]) / static_cast<double>(peak));
-    if (h.counts[i] > 0) img.fill_rect(x0, bottom - std::max(1, bh), std::max(x0, x1), bottom - 1, {60, 110, 190});
+    const int bh =
+        static_cast<int>((bottom - top) * static_cast<double>(h.counts[i]) / static_cast<double>(peak));
+    if (h.counts[i] > 0)
+      img.fill_rect(x0, bottom - std::max(1, bh), std::max(x0, x1), bottom - 1, {60, 110, 190});
   }
   const int mid = left + (right - left) / 2;
   for (int y = top; y < bottom; y += 4) img.set(mid, y, {200, 60, 60});

@@ -4,11 +4,11 @@
 // A lake's level is the most frequent height among its vertices (lake levels are set
 // exactly, so the level is repeated); every shore vertex (its links) and every interior
 // vertex (qa/lake_regions.hpp) must have it.
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
-
-#include <fmt/format.h>
 
 #include "qa/lake_regions.hpp"
 #include "qa/tile_checks.hpp"
@@ -71,9 +71,17 @@ void check_rivers(const TNModel& m, const std::string& tile, const QaRules& rule
         ++hy.uphill_links;
         hy.uphill_max_rise = std::max(hy.uphill_max_rise, rise);
         const Vec3& p = P[seq[at]];
-        r.findings.add(QaFinding::make("river_uphill", sev, fmt::format("tile {}: river {} link {} (feature {}) runs uphill downstream: {} step(s), "
-                                               "the largest +{:.3f} m to {:.3f} m at ({:.3f}, {:.3f})",
-                                               tile, net.name, l, net.links[l].feature, steps, rise, p.z, p.x, p.y)).on_tile(tile).on_level(static_cast<int>(k)).on_link(net.name, l, net.links[l].feature).at(p.x, p.y).with_value(rise));
+        r.findings.add(
+            QaFinding::make(
+                "river_uphill", sev,
+                fmt::format("tile {}: river {} link {} (feature {}) runs uphill downstream: {} step(s), "
+                            "the largest +{:.3f} m to {:.3f} m at ({:.3f}, {:.3f})",
+                            tile, net.name, l, net.links[l].feature, steps, rise, p.z, p.x, p.y))
+                .on_tile(tile)
+                .on_level(static_cast<int>(k))
+                .on_link(net.name, l, net.links[l].feature)
+                .at(p.x, p.y)
+                .with_value(rise));
       }
     }
   }
@@ -110,18 +118,34 @@ void check_lakes(const TNModel& m, const std::string& tile, LakeLevelMap& lake_l
       hy.lake_max_deviation = std::max(hy.lake_max_deviation, dev);
       if (dev > kFlatSlack) {
         ++hy.lakes_not_flat;
-        r.findings.add(QaFinding::fail("lake_flat", fmt::format("tile {}: lake {} link {} (feature {}) is not flat: a shore vertex at "
-                                               "{:.3f} m, {:+.3f} m from the lake level {:.3f} m, at ({:.3f}, {:.3f})",
-                                               tile, net.name, l, fid, P[worst].z, P[worst].z - level, level,
-                                               P[worst].x, P[worst].y)).on_tile(tile).on_level(static_cast<int>(m.levels.size() - 1)).on_link(net.name, l, fid).at(P[worst].x, P[worst].y).with_value(dev));
+        r.findings.add(
+            QaFinding::fail(
+                "lake_flat",
+                fmt::format("tile {}: lake {} link {} (feature {}) is not flat: a shore vertex at "
+                            "{:.3f} m, {:+.3f} m from the lake level {:.3f} m, at ({:.3f}, {:.3f})",
+                            tile, net.name, l, fid, P[worst].z, P[worst].z - level, level, P[worst].x,
+                            P[worst].y))
+                .on_tile(tile)
+                .on_level(static_cast<int>(m.levels.size() - 1))
+                .on_link(net.name, l, fid)
+                .at(P[worst].x, P[worst].y)
+                .with_value(dev));
       }
       // The same lake, cut into several tiles, has one level.
       const auto [it, fresh] = lake_levels.try_emplace({net.name, fid}, level, tile);
       if (!fresh && std::abs(it->second.first - level) > kFlatSlack && dev <= kFlatSlack) {
         ++hy.lakes_not_flat;
         hy.lake_max_deviation = std::max(hy.lake_max_deviation, std::abs(it->second.first - level));
-        r.findings.add(QaFinding::fail("lake_flat", fmt::format("tile {}: lake {} feature {} is at {:.3f} m here but at {:.3f} m in tile {}",
-                                               tile, net.name, fid, level, it->second.first, it->second.second)).on_tile(tile).on_level(static_cast<int>(m.levels.size() - 1)).on_link(net.name, l, fid).at(P[c.front()].x, P[c.front()].y).with_value(std::abs(it->second.first - level)));
+        r.findings.add(
+            QaFinding::fail(
+                "lake_flat",
+                fmt::format("tile {}: lake {} feature {} is at {:.3f} m here but at {:.3f} m in tile {}",
+                            tile, net.name, fid, level, it->second.first, it->second.second))
+                .on_tile(tile)
+                .on_level(static_cast<int>(m.levels.size() - 1))
+                .on_link(net.name, l, fid)
+                .at(P[c.front()].x, P[c.front()].y)
+                .with_value(std::abs(it->second.first - level)));
       }
     }
   }
@@ -155,14 +179,15 @@ void check_lakes(const TNModel& m, const std::string& tile, LakeLevelMap& lake_l
     hy.lake_max_deviation = std::max(hy.lake_max_deviation, dev);
     if (dev > kFlatSlack) {
       ++hy.lakes_not_flat;
-      r.findings.add(QaFinding::fail("lake_flat", fmt::format("tile {}: a lake interior is not flat: a vertex at {:.3f} m, "
-                                                              "{:+.3f} m from the lake level {:.3f} m, at ({:.3f}, {:.3f})",
-                                                              tile, P[worst].z, P[worst].z - level, level, P[worst].x,
-                                                              P[worst].y))
-                         .on_tile(tile)
-                         .on_level(static_cast<int>(m.levels.size() - 1))
-                         .at(P[worst].x, P[worst].y)
-                         .with_value(dev));
+      r.findings.add(
+          QaFinding::fail("lake_flat",
+                          fmt::format("tile {}: a lake interior is not flat: a vertex at {:.3f} m, "
+                                      "{:+.3f} m from the lake level {:.3f} m, at ({:.3f}, {:.3f})",
+                                      tile, P[worst].z, P[worst].z - level, level, P[worst].x, P[worst].y))
+              .on_tile(tile)
+              .on_level(static_cast<int>(m.levels.size() - 1))
+              .at(P[worst].x, P[worst].y)
+              .with_value(dev));
     }
   }
 }
@@ -178,28 +203,40 @@ void check_bridges(const TNModel& m, const std::string& tile, QaReport& r) {
                         b.vertex < P.size() && b.upper_node < m.networks[b.upper_network].nodes.size() &&
                         b.lower_node < m.networks[b.lower_network].nodes.size();
     if (!ok_ids) {
-      r.findings.add(QaFinding::fail("bridge_heights", fmt::format("tile {}: a bridge refers to a network, node or vertex the tile lacks", tile)).on_tile(tile));
+      r.findings.add(
+          QaFinding::fail(
+              "bridge_heights",
+              fmt::format("tile {}: a bridge refers to a network, node or vertex the tile lacks", tile))
+              .on_tile(tile));
       continue;
     }
     const CurveNetwork &up = m.networks[b.upper_network], &lo = m.networks[b.lower_network];
     const Vec3& p = P[b.vertex];
     if (hy.bridges.size() < 10000)
-      hy.bridges.push_back({tile, up.name, lo.name, b.upper_node, b.lower_node, p.x, p.y, b.deck_z, b.water_z});
+      hy.bridges.push_back(
+          {tile, up.name, lo.name, b.upper_node, b.lower_node, p.x, p.y, b.deck_z, b.water_z});
     std::vector<std::string> problems;
     if (b.deck_z < b.water_z)
       problems.push_back(fmt::format("deck {:.3f} m is below the water {:.3f} m", b.deck_z, b.water_z));
     if (std::abs(p.z - b.water_z) > kFlatSlack)
-      problems.push_back(fmt::format("the terrain vertex is at {:.3f} m, not the water {:.3f} m", p.z, b.water_z));
+      problems.push_back(
+          fmt::format("the terrain vertex is at {:.3f} m, not the water {:.3f} m", p.z, b.water_z));
     const Node& un = up.nodes[b.upper_node];
     if (!un.has_own_z || std::abs(un.own_z - b.deck_z) > kFlatSlack)
-      problems.push_back(fmt::format("{} node {} carries {} instead of the deck {:.3f} m", up.name, b.upper_node,
-                                     un.has_own_z ? fmt::format("{:.3f} m", un.own_z) : std::string("no own z"),
-                                     b.deck_z));
+      problems.push_back(
+          fmt::format("{} node {} carries {} instead of the deck {:.3f} m", up.name, b.upper_node,
+                      un.has_own_z ? fmt::format("{:.3f} m", un.own_z) : std::string("no own z"), b.deck_z));
     if (un.vertex != b.vertex || lo.nodes[b.lower_node].vertex != b.vertex)
       problems.push_back("its nodes are not at its vertex");
     for (const std::string& s : problems)
-      r.findings.add(QaFinding::fail("bridge_heights", fmt::format("tile {}: bridge of {} node {} over {} node {} at ({:.3f}, {:.3f}): {}", tile,
-                                             up.name, b.upper_node, lo.name, b.lower_node, p.x, p.y, s)).on_tile(tile).on_network(up.name).at(p.x, p.y).with_value(b.deck_z - b.water_z));
+      r.findings.add(
+          QaFinding::fail("bridge_heights",
+                          fmt::format("tile {}: bridge of {} node {} over {} node {} at ({:.3f}, {:.3f}): {}",
+                                      tile, up.name, b.upper_node, lo.name, b.lower_node, p.x, p.y, s))
+              .on_tile(tile)
+              .on_network(up.name)
+              .at(p.x, p.y)
+              .with_value(b.deck_z - b.water_z));
   }
   std::sort(bridge_vertices.begin(), bridge_vertices.end());
 
@@ -219,18 +256,25 @@ void check_bridges(const TNModel& m, const std::string& tile, QaReport& r) {
       if (std::binary_search(bridge_vertices.begin(), bridge_vertices.end(), nd.vertex)) continue;
       ++hy.crossings_without_bridge;
       const Vec3& p = P[nd.vertex];
-      r.findings.add(QaFinding::fail("crossing_without_bridge", fmt::format("tile {}: {} {} node {} meets {} at ({:.3f}, {:.3f}) at water level "
-                                             "{:.3f} m without a bridge (add a bridge rule [{}, river])",
-                                             tile, to_string(net.cls), net.name, nd.id,
-                                             m.networks[it->second].name, p.x, p.y, p.z, to_string(net.cls))).on_tile(tile).on_level(static_cast<int>(m.levels.size()) - 1).on_network(net.name).at(p.x, p.y).with_value(p.z));
+      r.findings.add(
+          QaFinding::fail("crossing_without_bridge",
+                          fmt::format("tile {}: {} {} node {} meets {} at ({:.3f}, {:.3f}) at water level "
+                                      "{:.3f} m without a bridge (add a bridge rule [{}, river])",
+                                      tile, to_string(net.cls), net.name, nd.id, m.networks[it->second].name,
+                                      p.x, p.y, p.z, to_string(net.cls)))
+              .on_tile(tile)
+              .on_level(static_cast<int>(m.levels.size()) - 1)
+              .on_network(net.name)
+              .at(p.x, p.y)
+              .with_value(p.z));
     }
   }
 }
 
 }  // namespace
 
-void check_hydrology(const TNModel& m, const std::string& tile, const QaRules& rules, LakeLevelMap& lake_levels,
-                     QaReport& r) {
+void check_hydrology(const TNModel& m, const std::string& tile, const QaRules& rules,
+                     LakeLevelMap& lake_levels, QaReport& r) {
   r.hydrology.monotone_rule = rules.monotone;
   r.hydrology.flow = rules.flow;
   check_rivers(m, tile, rules, r);

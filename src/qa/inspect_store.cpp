@@ -1,12 +1,12 @@
 #include "qa/inspect_store.hpp"
 
-#include <cmath>
-#include <fstream>
-#include <optional>
-
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 #include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <optional>
 
 #include "core/checksum.hpp"
 #include "core/error.hpp"
@@ -125,7 +125,8 @@ QaReport inspect_store(const fs::path& store, std::size_t keep_per_check, const 
     r.levels[k].manifest_max_error = man.levels[k].max_error;
     r.levels[k].manifest_rmse = man.levels[k].rmse;
   }
-  for (const std::string& w : man.summary.value("warnings", std::vector<std::string>{})) add_warning(r.input, w);
+  for (const std::string& w : man.summary.value("warnings", std::vector<std::string>{}))
+    add_warning(r.input, w);
 
   std::optional<BorderMatch> borders;
   if (man.tiling) borders.emplace(*man.tiling, man.borders);
@@ -139,13 +140,17 @@ QaReport inspect_store(const fs::path& store, std::size_t keep_per_check, const 
     try {
       const std::string bytes = read_file(file);
       if (bytes.size() != t.bytes || crc32(bytes.data(), bytes.size()) != t.crc32)
-        r.findings.add(QaFinding::fail("tile_checksum", fmt::format("tile {}: {} has {} bytes and CRC {:08x}, the manifest records {} bytes "
-                                               "and CRC {:08x} (changed since it was written)",
-                                               name, t.file, bytes.size(), crc32(bytes.data(), bytes.size()), t.bytes,
-                                               t.crc32)).on_tile(name));
+        r.findings.add(
+            QaFinding::fail(
+                "tile_checksum",
+                fmt::format("tile {}: {} has {} bytes and CRC {:08x}, the manifest records {} bytes "
+                            "and CRC {:08x} (changed since it was written)",
+                            name, t.file, bytes.size(), crc32(bytes.data(), bytes.size()), t.bytes, t.crc32))
+                .on_tile(name));
       model = decode_tile(bytes, file.string());
     } catch (const std::exception& e) {
-      r.findings.add(QaFinding::fail("tile_readable", fmt::format("tile {}: {}", name, e.what())).on_tile(name));
+      r.findings.add(
+          QaFinding::fail("tile_readable", fmt::format("tile {}: {}", name, e.what())).on_tile(name));
       continue;
     }
     spdlog::debug("qa: tile {}: {} points, {} levels", name, model.points.size(), model.levels.size());
@@ -175,9 +180,14 @@ QaReport inspect_store(const fs::path& store, std::size_t keep_per_check, const 
     const double tol_max = 1e-6 * std::max(1.0, L.max_error);
     if (std::abs(L.max_error - L.manifest_max_error) > tol_max ||
         std::abs(L.rmse - L.manifest_rmse) > 1e-6 * std::max(1.0, L.rmse))
-      r.findings.add(QaFinding::warn("manifest_stale", fmt::format("level {}: manifest.json says max error {:.6g} m, RMSE {:.6g} m; measured "
-                                             "{:.6g} m, {:.6g} m",
-                                             L.level, L.manifest_max_error, L.manifest_rmse, L.max_error, L.rmse)).on_level(L.level).with_value(L.max_error));
+      r.findings.add(
+          QaFinding::warn(
+              "manifest_stale",
+              fmt::format("level {}: manifest.json says max error {:.6g} m, RMSE {:.6g} m; measured "
+                          "{:.6g} m, {:.6g} m",
+                          L.level, L.manifest_max_error, L.manifest_rmse, L.max_error, L.rmse))
+              .on_level(L.level)
+              .with_value(L.max_error));
   }
 
   // Hydrology: what construction found and corrected. A tiled store fixes rivers on
@@ -191,7 +201,8 @@ QaReport inspect_store(const fs::path& store, std::size_t keep_per_check, const 
   if (man.tiling) {
     hy.uphill_before += summary_count(man.summary, "river_violations");
     hy.corrections += summary_count(man.summary, "river_fixed");
-    hy.correction_max_change = std::max(hy.correction_max_change, summary_number(man.summary, "river_max_change"));
+    hy.correction_max_change =
+        std::max(hy.correction_max_change, summary_number(man.summary, "river_max_change"));
   }
   if (hy.uphill_after.size() < r.levels.size()) hy.uphill_after.resize(r.levels.size(), 0);
 
@@ -201,13 +212,20 @@ QaReport inspect_store(const fs::path& store, std::size_t keep_per_check, const 
   read_input_json(store / "qa" / "input.json", r);
   for (const QaSkipped& s : in.skipped)
     if (s.count)
-      r.findings.add(QaFinding::warn("samples_skipped", fmt::format("{} terrain sample(s) skipped: {}{}", s.count, s.reason,
-                                             s.first ? fmt::format(" (first at ({:.3f}, {:.3f}))", s.first->first,
-                                                                   s.first->second)
-                                                     : std::string())).at(s.first ? s.first->first : NAN, s.first ? s.first->second : NAN).with_value(static_cast<double>(s.count)));
+      r.findings.add(QaFinding::warn("samples_skipped",
+                                     fmt::format("{} terrain sample(s) skipped: {}{}", s.count, s.reason,
+                                                 s.first ? fmt::format(" (first at ({:.3f}, {:.3f}))",
+                                                                       s.first->first, s.first->second)
+                                                         : std::string()))
+                         .at(s.first ? s.first->first : NAN, s.first ? s.first->second : NAN)
+                         .with_value(static_cast<double>(s.count)));
   for (const QaSkippedFeature& f : in.features_skipped)
-    r.findings.add(QaFinding::warn("features_skipped", fmt::format("network {} (layer {}) feature {} skipped: {}", f.network, f.layer,
-                                           f.feature, f.reason)).on_network(f.network).on_feature(f.feature).at(f.x, f.y));
+    r.findings.add(
+        QaFinding::warn("features_skipped", fmt::format("network {} (layer {}) feature {} skipped: {}",
+                                                        f.network, f.layer, f.feature, f.reason))
+            .on_network(f.network)
+            .on_feature(f.feature)
+            .at(f.x, f.y));
 
   finish_status(r);
   r.seconds = timer.seconds();

@@ -16,7 +16,9 @@ LakeRegions find_lake_regions(const TNModel& m, std::size_t level) {
   out.region.assign(nt, kNone);
   if (!any_lake) return out;
   auto lake_vertex = [&](VertexId v) { return (P.flags(v) & kPointLake) != 0 || out.on_lake_link[v]; };
-  auto neutral = [&](VertexId v) { return (P.flags(v) & (kPointBorder | kPointNetwork)) != 0 && !lake_vertex(v); };
+  auto neutral = [&](VertexId v) {
+    return (P.flags(v) & (kPointBorder | kPointNetwork)) != 0 && !lake_vertex(v);
+  };
   std::vector<std::uint8_t> seen(nt, 0);
   std::vector<TriangleId> stack, tris;
   for (TriangleId seed = 0; seed < nt; ++seed) {
@@ -31,8 +33,10 @@ LakeRegions find_lake_regions(const TNModel& m, std::size_t level) {
       tris.push_back(t);
       for (int i = 0; i < 3; ++i) {
         const VertexId v = mesh.vertex(t, i);
-        if (lake_vertex(v)) has_lake_vertex = true;
-        else if (!neutral(v)) lake = false;
+        if (lake_vertex(v))
+          has_lake_vertex = true;
+        else if (!neutral(v))
+          lake = false;
         const HalfEdgeId h = 3 * t + i;
         if (mesh.flags(h) & kEdgeLake) continue;
         const HalfEdgeId tw = mesh.twin(h);

@@ -1,5 +1,6 @@
 #include "qa/level_canvas.hpp"
 
+#include <fmt/format.h>
 #include <gdal_priv.h>
 #include <gdal_utils.h>
 
@@ -8,8 +9,6 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
-
-#include <fmt/format.h>
 
 #include "core/error.hpp"
 #include "qa/lake_regions.hpp"
@@ -20,20 +19,29 @@ namespace {
 // Drawing priority of a class (higher is drawn over lower where lines meet).
 int priority(NetworkClass c) {
   switch (c) {
-    case NetworkClass::other: return 0;
-    case NetworkClass::coast: return 1;
-    case NetworkClass::lake: return 2;
-    case NetworkClass::river: return 3;
-    case NetworkClass::rail: return 4;
-    case NetworkClass::road: return 5;
+    case NetworkClass::other:
+      return 0;
+    case NetworkClass::coast:
+      return 1;
+    case NetworkClass::lake:
+      return 2;
+    case NetworkClass::river:
+      return 3;
+    case NetworkClass::rail:
+      return 4;
+    case NetworkClass::road:
+      return 5;
   }
   return 0;
 }
-constexpr std::array<NetworkClass, 6> kByPriority = {NetworkClass::other, NetworkClass::coast, NetworkClass::lake,
-                                                     NetworkClass::river, NetworkClass::rail,  NetworkClass::road};
+constexpr std::array<NetworkClass, 6> kByPriority = {NetworkClass::other, NetworkClass::coast,
+                                                     NetworkClass::lake,  NetworkClass::river,
+                                                     NetworkClass::rail,  NetworkClass::road};
 
 Rgb scale(Rgb c, double f) {
-  auto s = [&](std::uint8_t v) { return static_cast<std::uint8_t>(std::clamp(std::lround(v * f), 0L, 255L)); };
+  auto s = [&](std::uint8_t v) {
+    return static_cast<std::uint8_t>(std::clamp(std::lround(v * f), 0L, 255L));
+  };
   return {s(c.r), s(c.g), s(c.b)};
 }
 
@@ -49,7 +57,9 @@ Rgb tint(double t) {
   for (std::size_t i = 1; i < std::size(stops); ++i)
     if (t <= stops[i].t) {
       const double u = (t - stops[i - 1].t) / (stops[i].t - stops[i - 1].t);
-      auto mix = [&](std::uint8_t a, std::uint8_t b) { return static_cast<std::uint8_t>(std::lround(a + (b - a) * u)); };
+      auto mix = [&](std::uint8_t a, std::uint8_t b) {
+        return static_cast<std::uint8_t>(std::lround(a + (b - a) * u));
+      };
       return {mix(stops[i - 1].c.r, stops[i].c.r), mix(stops[i - 1].c.g, stops[i].c.g),
               mix(stops[i - 1].c.b, stops[i].c.b)};
     }
@@ -61,11 +71,16 @@ Rgb tint(double t) {
 Rgb network_colour(NetworkClass c) {
   switch (c) {
     case NetworkClass::river:
-    case NetworkClass::lake: return {20, 90, 220};
-    case NetworkClass::road: return {0, 0, 0};
-    case NetworkClass::rail: return {140, 0, 0};
-    case NetworkClass::coast: return {0, 200, 220};
-    case NetworkClass::other: return {150, 50, 170};
+    case NetworkClass::lake:
+      return {20, 90, 220};
+    case NetworkClass::road:
+      return {0, 0, 0};
+    case NetworkClass::rail:
+      return {140, 0, 0};
+    case NetworkClass::coast:
+      return {0, 200, 220};
+    case NetworkClass::other:
+      return {150, 50, 170};
   }
   return {150, 50, 170};
 }
@@ -98,7 +113,8 @@ void LevelCanvas::draw_segment(double ax, double ay, double bx, double by, std::
 
 void LevelCanvas::add_tile(const TNModel& model, std::size_t level) {
   if (level >= model.levels.size())
-    throw ConfigError(fmt::format("render: the tile has no level {} (it has 0..{})", level, model.levels.size() - 1));
+    throw ConfigError(
+        fmt::format("render: the tile has no level {} (it has 0..{})", level, model.levels.size() - 1));
   const Level& lv = model.levels[level];
   const Mesh& mesh = lv.mesh;
   const auto& P = model.points;
@@ -201,12 +217,13 @@ RgbImage LevelCanvas::finish(double z_factor) const {
     const char* argv[] = {"-of", "MEM", "-compute_edges", "-multidirectional", "-z", zs.c_str(), nullptr};
     GDALDEMProcessingOptions* opt = GDALDEMProcessingOptionsNew(const_cast<char**>(argv), nullptr);
     int usage_error = 0;
-    GDALDatasetH out = GDALDEMProcessing("", GDALDataset::ToHandle(src.get()), "hillshade", nullptr, opt, &usage_error);
+    GDALDatasetH out =
+        GDALDEMProcessing("", GDALDataset::ToHandle(src.get()), "hillshade", nullptr, opt, &usage_error);
     GDALDEMProcessingOptionsFree(opt);
     if (!out) throw RuntimeError(fmt::format("render: GDAL hillshade failed ({})", CPLGetLastErrorMsg()));
     GDALDatasetUniquePtr shaded(GDALDataset::FromHandle(out));
-    if (shaded->GetRasterBand(1)->RasterIO(GF_Read, 0, 0, w_, h_, shade.data(), w_, h_, GDT_Byte, 0, 0, nullptr) !=
-        CE_None)
+    if (shaded->GetRasterBand(1)->RasterIO(GF_Read, 0, 0, w_, h_, shade.data(), w_, h_, GDT_Byte, 0, 0,
+                                           nullptr) != CE_None)
       throw RuntimeError("render: cannot read the hillshade");
   }
   const double range = zmax > zmin ? zmax - zmin : 1;
@@ -215,12 +232,15 @@ RgbImage LevelCanvas::finish(double z_factor) const {
       const std::size_t p = static_cast<std::size_t>(j) * w_ + i;
       if (std::isnan(z_[p])) continue;
       const double s = shade[p] / 255.0;
-      if (lake_[p]) img.set(i, j, scale({150, 192, 238}, 0.88 + 0.12 * s));
-      else img.set(i, j, scale(tint((z_[p] - zmin) / range), 0.35 + 0.75 * s));
+      if (lake_[p])
+        img.set(i, j, scale({150, 192, 238}, 0.88 + 0.12 * s));
+      else
+        img.set(i, j, scale(tint((z_[p] - zmin) / range), 0.35 + 0.75 * s));
       if (wire_[p]) img.blend(i, j, {30, 30, 30}, 0.5);
     }
   for (std::size_t p = 0; p < n; ++p)
-    if (net_[p]) img.set(static_cast<int>(p % w_), static_cast<int>(p / w_), network_colour(kByPriority[net_[p] - 1]));
+    if (net_[p])
+      img.set(static_cast<int>(p % w_), static_cast<int>(p / w_), network_colour(kByPriority[net_[p] - 1]));
   const int r = std::max(3, 2 * line_width() + 2);
   for (const auto& [bx, by] : bridges_) {
     const int cx = static_cast<int>(std::floor(bx)), cy = static_cast<int>(std::floor(by));

@@ -21,8 +21,8 @@ struct RenderStyle {
   bool networks = true;
   bool bridges = true;
   bool wireframe = false;
-  int line_width = 0;    // network line width in pixels; 0 = from the image width
-  double z_factor = 0;   // hillshade vertical exaggeration; 0 = from the terrain's slopes
+  int line_width = 0;   // network line width in pixels; 0 = from the image width
+  double z_factor = 0;  // hillshade vertical exaggeration; 0 = from the terrain's slopes
 };
 
 // The class colours (also used by tests to find network pixels).
@@ -55,16 +55,16 @@ class LevelCanvas {
 
  private:
   int line_width() const;
-  void draw_segment(double ax, double ay, double bx, double by, std::uint8_t value, std::vector<std::uint8_t>& mask,
-                    int width, bool keep_max);
+  void draw_segment(double ax, double ay, double bx, double by, std::uint8_t value,
+                    std::vector<std::uint8_t>& mask, int width, bool keep_max);
 
   int w_, h_;
   double px_, x0_, y0_;  // pixel size; x of the left edge, y of the top edge
   RenderStyle style_;
-  std::vector<float> z_;            // NaN = no surface
-  std::vector<std::uint8_t> lake_;  // 1 = inside a lake
-  std::vector<std::uint8_t> wire_;  // 1 = a triangle edge
-  std::vector<std::uint8_t> net_;   // 0 = none, else 1 + drawing priority of the class
+  std::vector<float> z_;                            // NaN = no surface
+  std::vector<std::uint8_t> lake_;                  // 1 = inside a lake
+  std::vector<std::uint8_t> wire_;                  // 1 = a triangle edge
+  std::vector<std::uint8_t> net_;                   // 0 = none, else 1 + drawing priority of the class
   std::vector<std::pair<double, double>> bridges_;  // pixel coordinates
 };
 

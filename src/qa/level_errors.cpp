@@ -1,9 +1,9 @@
 // Per-level figures of one tile: counts, certificate, vertical errors against the
 // samples (every vertex of the finest level), histogram, mesh invariants.
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <fmt/format.h>
 
 #include "model/checks.hpp"
 #include "qa/tile_checks.hpp"
@@ -45,10 +45,17 @@ void check_level_errors(const TNModel& m, const std::string& tile, const QaRules
     for (const auto& c : lv.chains) L.link_vertices += c.vertices.size();
 
     for (const std::string& p : check_mesh(lv.mesh, m.points))
-      r.findings.add(QaFinding::fail("mesh_valid", fmt::format("tile {} level {}: {}", tile, k, p)).on_tile(tile).on_level(static_cast<int>(k)));
+      r.findings.add(QaFinding::fail("mesh_valid", fmt::format("tile {} level {}: {}", tile, k, p))
+                         .on_tile(tile)
+                         .on_level(static_cast<int>(k)));
     if (lv.tolerance > eps * (1 + 1e-12) + 1e-12)
-      r.findings.add(QaFinding::warn("certificate_raised", fmt::format("tile {} level {}: certified {:.6g} m, configured ε = {:.6g} m", tile, k,
-                                             lv.tolerance, eps)).on_tile(tile).on_level(static_cast<int>(k)).with_value(lv.tolerance));
+      r.findings.add(
+          QaFinding::warn("certificate_raised",
+                          fmt::format("tile {} level {}: certified {:.6g} m, configured ε = {:.6g} m", tile,
+                                      k, lv.tolerance, eps))
+              .on_tile(tile)
+              .on_level(static_cast<int>(k))
+              .with_value(lv.tolerance));
 
     // A vertex of the level has error 0 by definition; every other sample is located.
     std::vector<std::uint8_t> used(m.points.size(), 0);
@@ -68,7 +75,10 @@ void check_level_errors(const TNModel& m, const std::string& tile, const QaRules
       if (!used[i]) {
         if (!loc) loc.emplace(lv.mesh, m.points);
         const auto h = loc->height(samples[i].x, samples[i].y);
-        if (!h) { ++outside; continue; }
+        if (!h) {
+          ++outside;
+          continue;
+        }
         surface = *h;
         e = samples[i].z - surface;
         L.histogram.add(e);
@@ -94,12 +104,24 @@ void check_level_errors(const TNModel& m, const std::string& tile, const QaRules
     }
     L.rmse = L.samples ? std::sqrt(L.sum2 / static_cast<double>(L.samples)) : 0;
     if (over)
-      r.findings.add(QaFinding::fail("max_error", fmt::format("tile {} level {}: {} sample(s) farther than ε = {:.6g} m from the surface; "
-                                             "worst {:.6g} m at ({:.3f}, {:.3f}) (sample z {:.3f}, surface z {:.3f})",
-                                             tile, k, over, lv.tolerance, worst, samples[worst_i].x,
-                                             samples[worst_i].y, samples[worst_i].z, worst_surface)).on_tile(tile).on_level(static_cast<int>(k)).at(samples[worst_i].x, samples[worst_i].y).with_value(worst));
+      r.findings.add(
+          QaFinding::fail(
+              "max_error",
+              fmt::format("tile {} level {}: {} sample(s) farther than ε = {:.6g} m from the surface; "
+                          "worst {:.6g} m at ({:.3f}, {:.3f}) (sample z {:.3f}, surface z {:.3f})",
+                          tile, k, over, lv.tolerance, worst, samples[worst_i].x, samples[worst_i].y,
+                          samples[worst_i].z, worst_surface))
+              .on_tile(tile)
+              .on_level(static_cast<int>(k))
+              .at(samples[worst_i].x, samples[worst_i].y)
+              .with_value(worst));
     if (outside)
-      r.findings.add(QaFinding::warn("samples_outside", fmt::format("tile {} level {}: {} sample(s) outside the level's mesh", tile, k, outside)).on_tile(tile).on_level(static_cast<int>(k)).with_value(static_cast<double>(outside)));
+      r.findings.add(QaFinding::warn("samples_outside",
+                                     fmt::format("tile {} level {}: {} sample(s) outside the level's mesh",
+                                                 tile, k, outside))
+                         .on_tile(tile)
+                         .on_level(static_cast<int>(k))
+                         .with_value(static_cast<double>(outside)));
   }
 }
 

@@ -9,11 +9,11 @@
 // through one vertex with their directions alternating around it (A, B, A, B), where
 // neither network has a node. Links that touch or run along each other are not
 // crossings.
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
-
-#include <fmt/format.h>
 
 #include "model/predicates.hpp"
 #include "qa/tile_checks.hpp"
@@ -40,7 +40,11 @@ struct LevelLinks {
 
   void add(const char* check, std::uint32_t net, LinkId link, double x, double y, std::string msg) {
     const auto& n = m.networks[net];
-    r.findings.add(QaFinding::fail(check, std::move(msg)).on_tile(tile).on_level(level).on_link(n.name, link, link < n.links.size() ? n.links[link].feature : -1).at(x, y));
+    r.findings.add(QaFinding::fail(check, std::move(msg))
+                       .on_tile(tile)
+                       .on_level(level)
+                       .on_link(n.name, link, link < n.links.size() ? n.links[link].feature : -1)
+                       .at(x, y));
   }
   std::string name(std::uint32_t net, LinkId link) const {
     const auto& n = m.networks[net];
@@ -50,12 +54,17 @@ struct LevelLinks {
 };
 
 // Direction angle of the segment from v to w.
-double angle(const PointStore& P, VertexId v, VertexId w) { return std::atan2(P[w].y - P[v].y, P[w].x - P[v].x); }
+double angle(const PointStore& P, VertexId v, VertexId w) {
+  return std::atan2(P[w].y - P[v].y, P[w].x - P[v].x);
+}
 
 // Whether angle t lies strictly inside the counter-clockwise arc from a0 to a1.
 bool in_arc(double a0, double a1, double t) {
   const double two_pi = 2 * M_PI;
-  auto norm = [&](double v) { v = std::fmod(v - a0, two_pi); return v < 0 ? v + two_pi : v; };
+  auto norm = [&](double v) {
+    v = std::fmod(v - a0, two_pi);
+    return v < 0 ? v + two_pi : v;
+  };
   const double e = norm(a1), u = norm(t);
   return u > 0 && u < e;
 }
@@ -124,8 +133,9 @@ void check_link_topology(const TNModel& m, const std::string& tile, QaReport& r)
       const LinkChains* ch = n < lv.chains.size() ? &lv.chains[n] : nullptr;
       if (ch) ql.link_vertices += ch->vertices.size();
       for (LinkId l = 0; l < net.links.size(); ++l) {
-        const bool present = ch && l < ch->num_links() && ch->chain(l).size() >= 2 &&
-                             std::all_of(ch->chain(l).begin(), ch->chain(l).end(), [&](VertexId v) { return used[v]; });
+        const bool present =
+            ch && l < ch->num_links() && ch->chain(l).size() >= 2 &&
+            std::all_of(ch->chain(l).begin(), ch->chain(l).end(), [&](VertexId v) { return used[v]; });
         ql.links_present += present;
         if (!present && missing_links++ == 0) first_link = l;
       }
@@ -135,11 +145,19 @@ void check_link_topology(const TNModel& m, const std::string& tile, QaReport& r)
           x = P[net.nodes[first_node].vertex].x;
           y = P[net.nodes[first_node].vertex].y;
         }
-        r.findings.add(QaFinding::fail("link_counts", fmt::format("tile {} level {}: network {}: {} of {} nodes and {} of {} links are not "
-                                               "in the level (first: node {}, link {})",
-                                               tile, k, net.name, missing_nodes, net.nodes.size(), missing_links,
-                                               net.links.size(), first_node == kNone ? "-" : std::to_string(first_node),
-                                               first_link == kNone ? "-" : std::to_string(first_link))).on_tile(tile).on_level(static_cast<int>(k)).on_link(net.name, first_link == kNone ? -1 : static_cast<std::int64_t>(first_link), -1).at(x, y).with_value(static_cast<double>(missing_nodes + missing_links)));
+        r.findings.add(
+            QaFinding::fail(
+                "link_counts",
+                fmt::format("tile {} level {}: network {}: {} of {} nodes and {} of {} links are not "
+                            "in the level (first: node {}, link {})",
+                            tile, k, net.name, missing_nodes, net.nodes.size(), missing_links,
+                            net.links.size(), first_node == kNone ? "-" : std::to_string(first_node),
+                            first_link == kNone ? "-" : std::to_string(first_link)))
+                .on_tile(tile)
+                .on_level(static_cast<int>(k))
+                .on_link(net.name, first_link == kNone ? -1 : static_cast<std::int64_t>(first_link), -1)
+                .at(x, y)
+                .with_value(static_cast<double>(missing_nodes + missing_links)));
       }
       if (!ch) continue;
       for (LinkId l = 0; l < ch->num_links() && l < net.links.size(); ++l) {
@@ -150,8 +168,9 @@ void check_link_topology(const TNModel& m, const std::string& tile, QaReport& r)
         if (c.size() < 2) {
           bad = fmt::format("chain has {} vertex(es)", c.size());
         } else if (net.nodes.at(link.from).vertex != c.front() || net.nodes.at(link.to).vertex != c.back()) {
-          bad = fmt::format("chain runs {}..{}, its nodes {} and {} are at vertices {} and {}", c.front(), c.back(),
-                            link.from, link.to, net.nodes.at(link.from).vertex, net.nodes.at(link.to).vertex);
+          bad = fmt::format("chain runs {}..{}, its nodes {} and {} are at vertices {} and {}", c.front(),
+                            c.back(), link.from, link.to, net.nodes.at(link.from).vertex,
+                            net.nodes.at(link.to).vertex);
           bx = P[c.front()].x;
           by = P[c.front()].y;
         } else {
@@ -160,7 +179,8 @@ void check_link_topology(const TNModel& m, const std::string& tile, QaReport& r)
             if (s == 2) continue;
             bx = 0.5 * (P[c[i]].x + P[c[i + 1]].x);
             by = 0.5 * (P[c[i]].y + P[c[i + 1]].y);
-            bad = fmt::format("{}-{} is {}", c[i], c[i + 1], s == 0 ? "not a mesh edge" : "an unconstrained edge");
+            bad = fmt::format("{}-{} is {}", c[i], c[i + 1],
+                              s == 0 ? "not a mesh edge" : "an unconstrained edge");
             break;
           }
         }
@@ -170,7 +190,8 @@ void check_link_topology(const TNModel& m, const std::string& tile, QaReport& r)
                   fmt::format("tile {} level {}: {} is not an edge path: {}{}", tile, k, out.name(n, l), bad,
                               std::isnan(bx) ? "" : fmt::format(" at ({:.3f}, {:.3f})", bx, by)));
         }
-        for (std::size_t i = 0; i + 1 < c.size(); ++i) segs.push_back({c[i], c[i + 1], n, l, static_cast<std::uint32_t>(i)});
+        for (std::size_t i = 0; i + 1 < c.size(); ++i)
+          segs.push_back({c[i], c[i + 1], n, l, static_cast<std::uint32_t>(i)});
       }
     }
 
@@ -183,8 +204,8 @@ void check_link_topology(const TNModel& m, const std::string& tile, QaReport& r)
       if (s.net == t.net && s.link == t.link) {
         ++r.self_intersections[k];
         out.add("link_self_intersection", s.net, s.link, x, y,
-                fmt::format("tile {} level {}: {} {} itself at ({:.3f}, {:.3f})", tile, k, out.name(s.net, s.link),
-                            how, x, y));
+                fmt::format("tile {} level {}: {} {} itself at ({:.3f}, {:.3f})", tile, k,
+                            out.name(s.net, s.link), how, x, y));
       } else {
         ++r.crossings[k];
         out.add("link_crossing", s.net, s.link, x, y,
@@ -227,8 +248,10 @@ void check_link_topology(const TNModel& m, const std::string& tile, QaReport& r)
           for (int y = cy(b.min_y); y <= cy(b.max_y); ++y)
             for (int x = cx(b.min_x); x <= cx(b.max_x); ++x) {
               const std::size_t c = static_cast<std::size_t>(y) * nx + x;
-              if (pass == 0) ++start[c + 1];
-              else items[fill[c]++] = i;
+              if (pass == 0)
+                ++start[c + 1];
+              else
+                items[fill[c]++] = i;
             }
         }
       }
@@ -245,7 +268,9 @@ void check_link_topology(const TNModel& m, const std::string& tile, QaReport& r)
             const bool same_link = s.net == t.net && s.link == t.link;
             if (edge_key(s.a, s.b) == edge_key(t.a, t.b)) {
               // One edge used by two links is shared, not crossed; by one link twice, a revisit.
-              if (same_link) report_crossing(s, t, 0.5 * (P[s.a].x + P[s.b].x), 0.5 * (P[s.a].y + P[s.b].y), "runs twice along");
+              if (same_link)
+                report_crossing(s, t, 0.5 * (P[s.a].x + P[s.b].x), 0.5 * (P[s.a].y + P[s.b].y),
+                                "runs twice along");
               continue;
             }
             const bool share = s.a == t.a || s.a == t.b || s.b == t.a || s.b == t.b;
@@ -267,7 +292,8 @@ void check_link_topology(const TNModel& m, const std::string& tile, QaReport& r)
               x = p.x + tt * (q.x - p.x);
               y = p.y + tt * (q.y - p.y);
             }
-            report_crossing(s, t, x, y, orient2d(p, q, u) == 0 && orient2d(p, q, v) == 0 ? "overlaps" : "crosses");
+            report_crossing(s, t, x, y,
+                            orient2d(p, q, u) == 0 && orient2d(p, q, v) == 0 ? "overlaps" : "crosses");
           }
     }
 
@@ -302,7 +328,8 @@ void check_link_topology(const TNModel& m, const std::string& tile, QaReport& r)
             continue;
           }
           if (is_node(A.net, v) || is_node(B.net, v)) continue;
-          const bool a_end = A.pos == 0 || A.pos + 1 == ca.size(), b_end = B.pos == 0 || B.pos + 1 == cb.size();
+          const bool a_end = A.pos == 0 || A.pos + 1 == ca.size(),
+                     b_end = B.pos == 0 || B.pos + 1 == cb.size();
           if (a_end || b_end) continue;
           const VertexId a0 = ca[A.pos - 1], a1 = ca[A.pos + 1], b0 = cb[B.pos - 1], b1 = cb[B.pos + 1];
           if (a0 == b0 || a0 == b1 || a1 == b0 || a1 == b1) continue;  // they share an edge: touching
@@ -318,7 +345,8 @@ void check_link_topology(const TNModel& m, const std::string& tile, QaReport& r)
   for (QaNetwork& qn : r.networks) {
     qn.equal_across_levels = true;
     for (const QaNetworkLevel& l : qn.levels)
-      if (l.nodes_present != qn.levels.back().nodes_present || l.links_present != qn.levels.back().links_present)
+      if (l.nodes_present != qn.levels.back().nodes_present ||
+          l.links_present != qn.levels.back().links_present)
         qn.equal_across_levels = false;
   }
 }

@@ -1,9 +1,9 @@
 #include "qa/qa_report.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <stdexcept>
-
-#include <fmt/format.h>
 
 namespace tnm {
 
@@ -18,13 +18,15 @@ const std::vector<QaCheck> kQaChecks = {
     {"certificate_raised", "levels", "a tile certified a larger error than the configured tolerance"},
     {"manifest_stale", "levels", "manifest.json's max error or RMSE differs from the one measured here"},
     {"link_counts", "topology", "a network's nodes or links are not all present at every level"},
-    {"link_edge_path", "topology", "a link's chain is not a path of constrained mesh edges between its nodes"},
+    {"link_edge_path", "topology",
+     "a link's chain is not a path of constrained mesh edges between its nodes"},
     {"link_crossing", "topology", "two links cross (or overlap) where neither has a node"},
     {"link_self_intersection", "topology", "a link crosses, overlaps or revisits itself"},
     {"lake_flat", "hydrology", "a lake (shore or interior) is not at one level"},
     {"river_uphill", "hydrology", "a river runs uphill downstream after the monotone correction"},
     {"crossing_without_bridge", "hydrology", "a road or railway crosses a river at water level (no bridge)"},
-    {"bridge_heights", "hydrology", "a bridge's deck is below its water, or its heights disagree with the nodes"},
+    {"bridge_heights", "hydrology",
+     "a bridge's deck is below its water, or its heights disagree with the nodes"},
     {"border_match", "borders", "two tiles do not share a border's vertices exactly (a crack)"},
     {"border_file", "borders", "a tile's finest border vertices differ from the border file"},
     {"samples_skipped", "input", "terrain samples were skipped by the bad-data policy"},
@@ -73,8 +75,14 @@ std::optional<QaFinding> QaFindings::first_fail() const {
 
 void QaHistogram::add(double e) {
   if (counts.empty()) return;
-  if (e < lo) { ++below; return; }
-  if (e > hi) { ++above; return; }
+  if (e < lo) {
+    ++below;
+    return;
+  }
+  if (e > hi) {
+    ++above;
+    return;
+  }
   const double w = hi - lo;
   std::size_t b = w > 0 ? static_cast<std::size_t>((e - lo) / w * counts.size()) : counts.size() / 2;
   counts[std::min(b, counts.size() - 1)]++;
@@ -99,7 +107,8 @@ nlohmann::ordered_json number_or_null(double v) {
 }  // namespace
 
 nlohmann::ordered_json to_json(const QaFinding& f) {
-  nlohmann::ordered_json j = {{"check", f.check}, {"severity", to_string(f.severity)}, {"message", f.message}};
+  nlohmann::ordered_json j = {
+      {"check", f.check}, {"severity", to_string(f.severity)}, {"message", f.message}};
   if (!f.tile.empty()) j["tile"] = f.tile;
   if (f.level >= 0) j["level"] = f.level;
   if (!f.network.empty()) j["network"] = f.network;
@@ -127,23 +136,30 @@ nlohmann::ordered_json to_json(const QaReport& r) {
 
   json checks = json::array();
   for (const QaCheck& c : kQaChecks) {
-    const auto fails = r.findings.count(c.name, QaSeverity::fail), warns = r.findings.count(c.name, QaSeverity::warn);
+    const auto fails = r.findings.count(c.name, QaSeverity::fail),
+               warns = r.findings.count(c.name, QaSeverity::warn);
     checks.push_back({{"name", c.name},
                       {"section", c.section},
                       {"what", c.what},
                       {"fail", fails},
                       {"warn", warns},
-                      {"result", fails ? "fail" : warns ? "warn" : "pass"}});
+                      {"result", fails   ? "fail"
+                                 : warns ? "warn"
+                                         : "pass"}});
   }
   j["checks"] = checks;
 
   json levels = json::array();
   for (const QaLevel& l : r.levels) {
-    json h = {{"lo", l.histogram.lo},         {"hi", l.histogram.hi},       {"counts", l.histogram.counts},
-              {"below", l.histogram.below},   {"above", l.histogram.above}, {"png", l.histogram_png}};
+    json h = {{"lo", l.histogram.lo},       {"hi", l.histogram.hi},       {"counts", l.histogram.counts},
+              {"below", l.histogram.below}, {"above", l.histogram.above}, {"png", l.histogram_png}};
     json worst = nullptr;
     if (!std::isnan(l.worst_x))
-      worst = {{"x", l.worst_x}, {"y", l.worst_y}, {"z", l.worst_z}, {"surface_z", l.worst_surface}, {"tile", l.worst_tile}};
+      worst = {{"x", l.worst_x},
+               {"y", l.worst_y},
+               {"z", l.worst_z},
+               {"surface_z", l.worst_surface},
+               {"tile", l.worst_tile}};
     levels.push_back({{"level", l.level},
                       {"tolerance", l.tolerance},
                       {"certified", l.certified},
@@ -173,7 +189,8 @@ nlohmann::ordered_json to_json(const QaReport& r) {
                     {"nodes_present", l.nodes_present},
                     {"links_present", l.links_present},
                     {"link_vertices", l.link_vertices}});
-    nets.push_back({{"name", n.name}, {"class", n.cls}, {"equal_across_levels", n.equal_across_levels}, {"levels", lv}});
+    nets.push_back(
+        {{"name", n.name}, {"class", n.cls}, {"equal_across_levels", n.equal_across_levels}, {"levels", lv}});
   }
   j["topology"] = {{"networks", nets},
                    {"not_edge_paths", r.not_edge_paths},
@@ -194,16 +211,20 @@ nlohmann::ordered_json to_json(const QaReport& r) {
                        {"water_z", b.water_z},
                        {"clearance", b.deck_z - b.water_z}});
   j["hydrology"] = {
-      {"lakes", {{"links", hy.lake_links}, {"regions", hy.lake_regions}, {"not_flat", hy.lakes_not_flat},
-                 {"max_deviation", hy.lake_max_deviation}}},
-      {"rivers", {{"links", hy.river_links},
-                  {"monotone_rule", hy.monotone_rule},
-                  {"flow", hy.flow},
-                  {"uphill_before_correction", hy.uphill_before},
-                  {"uphill_after_correction", hy.uphill_after},
-                  {"uphill_links", hy.uphill_links},
-                  {"uphill_max_rise", hy.uphill_max_rise},
-                  {"corrections", {{"count", hy.corrections}, {"max_change", hy.correction_max_change}}}}},
+      {"lakes",
+       {{"links", hy.lake_links},
+        {"regions", hy.lake_regions},
+        {"not_flat", hy.lakes_not_flat},
+        {"max_deviation", hy.lake_max_deviation}}},
+      {"rivers",
+       {{"links", hy.river_links},
+        {"monotone_rule", hy.monotone_rule},
+        {"flow", hy.flow},
+        {"uphill_before_correction", hy.uphill_before},
+        {"uphill_after_correction", hy.uphill_after},
+        {"uphill_links", hy.uphill_links},
+        {"uphill_max_rise", hy.uphill_max_rise},
+        {"corrections", {{"count", hy.corrections}, {"max_change", hy.correction_max_change}}}}},
       {"bridges", {{"count", hy.bridges_total}, {"list", bridges}}},
       {"crossings_without_bridge", hy.crossings_without_bridge}};
 
@@ -211,9 +232,14 @@ nlohmann::ordered_json to_json(const QaReport& r) {
   for (const QaBorder& b : r.borders) {
     json lv = json::array();
     for (const QaBorderLevel& l : b.levels)
-      lv.push_back({{"level", l.level}, {"vertices_a", l.vertices_a}, {"vertices_b", l.vertices_b},
+      lv.push_back({{"level", l.level},
+                    {"vertices_a", l.vertices_a},
+                    {"vertices_b", l.vertices_b},
                     {"mismatches", l.mismatches}});
-    json e = {{"name", b.name}, {"tiles", b.tiles}, {"compared", b.compared}, {"levels", lv},
+    json e = {{"name", b.name},
+              {"tiles", b.tiles},
+              {"compared", b.compared},
+              {"levels", lv},
               {"file_mismatches", b.file_mismatches}};
     if (!b.note.empty()) e["note"] = b.note;
     borders.push_back(e);
@@ -257,7 +283,8 @@ nlohmann::ordered_json to_json(const QaReport& r) {
 
   json renders = json::array();
   for (const QaRender& rd : r.renders)
-    renders.push_back({{"file", rd.file}, {"caption", rd.caption}, {"width", rd.width}, {"height", rd.height}});
+    renders.push_back(
+        {{"file", rd.file}, {"caption", rd.caption}, {"width", rd.width}, {"height", rd.height}});
   j["renders"] = renders;
   j["seconds"] = r.seconds;
   j["peak_rss_bytes"] = r.peak_rss;

@@ -58,19 +58,41 @@ struct QaFinding {
   static QaFinding warn(std::string check, std::string message) {
     return make(std::move(check), QaSeverity::warn, std::move(message));
   }
-  QaFinding& on_tile(std::string t) { tile = std::move(t); return *this; }
-  QaFinding& on_level(int k) { level = k; return *this; }
-  QaFinding& on_network(std::string n) { network = std::move(n); return *this; }
-  QaFinding& on_feature(std::int64_t f) { feature = f; return *this; }
+  QaFinding& on_tile(std::string t) {
+    tile = std::move(t);
+    return *this;
+  }
+  QaFinding& on_level(int k) {
+    level = k;
+    return *this;
+  }
+  QaFinding& on_network(std::string n) {
+    network = std::move(n);
+    return *this;
+  }
+  QaFinding& on_feature(std::int64_t f) {
+    feature = f;
+    return *this;
+  }
   QaFinding& on_link(std::string n, std::int64_t l, std::int64_t f) {
     network = std::move(n);
     link = l;
     feature = f;
     return *this;
   }
-  QaFinding& on_border(std::string b) { border = std::move(b); return *this; }
-  QaFinding& at(double px, double py) { x = px; y = py; return *this; }
-  QaFinding& with_value(double v) { value = v; return *this; }
+  QaFinding& on_border(std::string b) {
+    border = std::move(b);
+    return *this;
+  }
+  QaFinding& at(double px, double py) {
+    x = px;
+    y = py;
+    return *this;
+  }
+  QaFinding& with_value(double v) {
+    value = v;
+    return *this;
+  }
 };
 
 // Findings, kept per check up to a cap (counts are always complete).
@@ -105,10 +127,10 @@ struct QaHistogram {
 
 struct QaLevel {
   int level = 0;
-  double tolerance = 0;       // ε_k as configured (config.yaml), else the manifest's
-  double certified = 0;       // max over tiles of the level's certificate (Level::tolerance)
-  double decimator_max = 0;   // max over tiles of Level::max_error (the decimator's bookkeeping)
-  double horizontal = 0;      // δ_k
+  double tolerance = 0;      // ε_k as configured (config.yaml), else the manifest's
+  double certified = 0;      // max over tiles of the level's certificate (Level::tolerance)
+  double decimator_max = 0;  // max over tiles of Level::max_error (the decimator's bookkeeping)
+  double horizontal = 0;     // δ_k
   std::uint64_t vertices = 0, triangles = 0, link_vertices = 0;  // sums over tiles
   std::uint64_t samples = 0;  // samples measured (every finest vertex of every tile)
   std::uint64_t outside = 0;  // samples outside the level's mesh (not measured)
@@ -118,15 +140,16 @@ struct QaLevel {
   double worst_surface = worst_x;
   std::string worst_tile;
   double manifest_max_error = 0, manifest_rmse = 0;  // what manifest.json says
-  QaHistogram histogram;      // samples that are not vertices of the level
-  std::string histogram_png;  // file name in the output directory ("" = not drawn)
-  double sum2 = 0;            // running sum of squared errors (for rmse)
+  QaHistogram histogram;                             // samples that are not vertices of the level
+  std::string histogram_png;                         // file name in the output directory ("" = not drawn)
+  double sum2 = 0;                                   // running sum of squared errors (for rmse)
 };
 
 struct QaNetworkLevel {
   int level = 0;
-  std::uint64_t nodes = 0, links = 0;                 // declared (the same ids at every level)
-  std::uint64_t nodes_present = 0, links_present = 0; // node vertex in the mesh / chain of >= 2 vertices in it
+  std::uint64_t nodes = 0, links = 0;  // declared (the same ids at every level)
+  std::uint64_t nodes_present = 0,
+                links_present = 0;  // node vertex in the mesh / chain of >= 2 vertices in it
   std::uint64_t link_vertices = 0;
 };
 
@@ -176,10 +199,10 @@ struct QaInput {
   std::uint64_t samples_read = 0;  // terrain samples read (tiles' construction reports)
   std::uint64_t samples_in_store = 0;
   std::uint64_t nodata = 0, duplicates = 0, snapped = 0, lake_set = 0, lake_dropped = 0;
-  std::vector<QaSkipped> skipped;  // from STORE/qa/input.json when present
+  std::vector<QaSkipped> skipped;         // from STORE/qa/input.json when present
   std::optional<std::uint64_t> outliers;  // known only from qa/input.json
   std::vector<QaSkippedFeature> features_skipped;
-  bool input_json = false;  // STORE/qa/input.json was read
+  bool input_json = false;            // STORE/qa/input.json was read
   std::vector<std::string> warnings;  // construction warnings (manifest + tiles), first 200
   std::uint64_t warnings_total = 0;
 };
@@ -188,20 +211,20 @@ struct QaHydrology {
   std::uint64_t lake_links = 0, lake_regions = 0, lakes_not_flat = 0;
   double lake_max_deviation = 0;
   std::uint64_t river_links = 0;
-  std::uint64_t uphill_before = 0;            // found by construction (before the correction)
-  std::vector<std::uint64_t> uphill_after;    // per level, steps found here in the store
-  std::uint64_t uphill_links = 0;             // river links with an uphill step (finest level)
+  std::uint64_t uphill_before = 0;          // found by construction (before the correction)
+  std::vector<std::uint64_t> uphill_after;  // per level, steps found here in the store
+  std::uint64_t uphill_links = 0;           // river links with an uphill step (finest level)
   double uphill_max_rise = 0;
-  std::uint64_t corrections = 0;              // vertices changed by the monotone fix
+  std::uint64_t corrections = 0;  // vertices changed by the monotone fix
   double correction_max_change = 0;
   std::string monotone_rule = "fix", flow = "auto";
-  std::vector<QaBridge> bridges;              // first 10000
+  std::vector<QaBridge> bridges;  // first 10000
   std::uint64_t bridges_total = 0;
   std::uint64_t crossings_without_bridge = 0;
 };
 
 struct QaRender {
-  std::string file;     // in the output directory
+  std::string file;  // in the output directory
   std::string caption;
   int width = 0, height = 0;
 };

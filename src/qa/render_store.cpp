@@ -1,9 +1,9 @@
 #include "qa/render_store.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <fmt/format.h>
 
 #include "core/error.hpp"
 #include "partition/tile_key.hpp"
@@ -76,8 +76,9 @@ RgbImage render_store(const fs::path& store, const RenderRequest& req) {
                                     m.levels.size() - 1));
   const Box2 aoi = req.aoi ? *req.aoi : store_extent(store, m);
   if (aoi.empty() || !(aoi.width() > 0) || !(aoi.height() > 0))
-    throw ConfigError(fmt::format("render: the area {},{},{},{} is empty (expected minx,miny,maxx,maxy with min < max)",
-                                  aoi.min_x, aoi.min_y, aoi.max_x, aoi.max_y));
+    throw ConfigError(
+        fmt::format("render: the area {},{},{},{} is empty (expected minx,miny,maxx,maxy with min < max)",
+                    aoi.min_x, aoi.min_y, aoi.max_x, aoi.max_y));
   const auto [w, h] = panel_size(aoi, req.width);
   std::vector<LevelCanvas> canvases;
   for (std::size_t i = 0; i < req.levels.size(); ++i) canvases.emplace_back(aoi, w, h, req.style);
@@ -98,7 +99,8 @@ RgbImage render_store(const fs::path& store, const RenderRequest& req) {
   const double zf = req.style.z_factor > 0 ? req.style.z_factor : canvases[0].suggested_z_factor();
   for (std::size_t i = 0; i < canvases.size(); ++i) {
     panels.push_back(canvases[i].finish(zf));
-    if (req.marker) draw_marker(panels.back(), canvases[i].to_col(req.marker->x), canvases[i].to_row(req.marker->y));
+    if (req.marker)
+      draw_marker(panels.back(), canvases[i].to_col(req.marker->x), canvases[i].to_row(req.marker->y));
     labels.push_back(req.labels ? level_label(m, req.levels[i]) : "");
   }
   return compose_panels(panels, labels);

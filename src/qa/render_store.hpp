@@ -19,8 +19,8 @@ struct RenderRequest {
   std::optional<Box2> aoi;          // area in the working CRS; default the store's extent
   int width = 1024;                 // pixels per panel; the height follows the area's aspect
   RenderStyle style;
-  bool labels = true;               // "LEVEL K  TOL E M" in each panel's corner
-  std::optional<Vec2> marker;       // a place to mark with a cross (e.g. the largest error)
+  bool labels = true;          // "LEVEL K  TOL E M" in each panel's corner
+  std::optional<Vec2> marker;  // a place to mark with a cross (e.g. the largest error)
 };
 
 // The store's extent: its tiling grid, or the union of its tiles' points (read once).

@@ -2,10 +2,10 @@
 // CSS; the images are the PNG files beside the page. The only script is each image's
 // onerror handler, which logs a missing picture to the console (the headless browser
 // test fails on any console message).
+#include <fmt/format.h>
+
 #include <cmath>
 #include <sstream>
-
-#include <fmt/format.h>
 
 #include "qa/run_qa.hpp"
 
@@ -17,11 +17,20 @@ std::string esc(const std::string& s) {
   o.reserve(s.size());
   for (char c : s) {
     switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
+      case '&':
+        o += "&amp;";
+        break;
+      case '<':
+        o += "&lt;";
+        break;
+      case '>':
+        o += "&gt;";
+        break;
+      case '"':
+        o += "&quot;";
+        break;
+      default:
+        o += c;
     }
   }
   return o;
@@ -83,11 +92,12 @@ std::string report_html(const QaReport& r) {
   const bool pass = r.status == "PASS";
   o << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
     << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
-    << "<title>tnm QA " << esc(r.job) << ": " << r.status << "</title>\n<style>" << kCss << "</style>\n</head>\n<body>\n";
+    << "<title>tnm QA " << esc(r.job) << ": " << r.status << "</title>\n<style>" << kCss
+    << "</style>\n</head>\n<body>\n";
   o << "<header class=\"status " << (pass ? "pass" : "fail") << "\"><h1>" << r.status << "</h1>";
   if (r.first_failure)
-    o << "<p>First failing check: <b>" << esc(r.first_failure->check) << "</b> — " << esc(r.first_failure->message)
-      << "</p>";
+    o << "<p>First failing check: <b>" << esc(r.first_failure->check) << "</b> — "
+      << esc(r.first_failure->message) << "</p>";
   else
     o << "<p>Every check passed" << (r.findings.kept().empty() ? "" : " (with warnings below)") << ".</p>";
   o << "</header>\n<main>\n";
@@ -96,7 +106,8 @@ std::string report_html(const QaReport& r) {
     << num(r.seconds, 2) << " s, peak memory " << num(r.peak_rss / 1048576.0, 1) << " MiB</p>\n";
 
   // Checks.
-  o << "<h2>Checks</h2>\n<table><tr><th class=\"l\">check</th><th class=\"l\">section</th><th class=\"l\">result</th>"
+  o << "<h2>Checks</h2>\n<table><tr><th class=\"l\">check</th><th class=\"l\">section</th><th "
+       "class=\"l\">result</th>"
        "<th>fail</th><th>warn</th><th class=\"l\">what a finding means</th></tr>\n";
   for (const QaCheck& c : kQaChecks) {
     const auto f = r.findings.count(c.name, QaSeverity::fail), w = r.findings.count(c.name, QaSeverity::warn);
@@ -118,25 +129,27 @@ std::string report_html(const QaReport& r) {
       << "<span><i class=\"sw\" style=\"background:rgb(230,0,30)\"></i>bridges (squares)</span>"
       << "<span><i class=\"sw\" style=\"background:rgb(255,0,200)\"></i>marked place (cross)</span></p>\n";
     for (const QaRender& rd : r.renders)
-      o << "<figure>" << img(rd.file, rd.width, rd.height, rd.caption, 1200) << "<figcaption>" << esc(rd.caption)
-        << "</figcaption></figure><br>\n";
+      o << "<figure>" << img(rd.file, rd.width, rd.height, rd.caption, 1200) << "<figcaption>"
+        << esc(rd.caption) << "</figcaption></figure><br>\n";
   }
 
   // Levels.
   o << "<h2>Levels</h2>\n<p>Errors are measured at every vertex of each tile's finest level (the samples the "
-       "certificate covers: terrain samples kept by construction and network vertices); a level's own vertices "
+       "certificate covers: terrain samples kept by construction and network vertices); a level's own "
+       "vertices "
        "have error 0 and are left out of its histogram.</p>\n";
-  o << "<table><tr><th>level</th><th>tolerance ε (m)</th><th>certified (m)</th><th>max error (m)</th><th>RMSE (m)"
+  o << "<table><tr><th>level</th><th>tolerance ε (m)</th><th>certified (m)</th><th>max error "
+       "(m)</th><th>RMSE (m)"
        "</th><th>manifest max / RMSE (m)</th><th>vertices</th><th>triangles</th><th>link vertices</th>"
        "<th>samples</th><th>outside</th><th class=\"l\">largest error at</th></tr>\n";
   for (auto it = r.levels.rbegin(); it != r.levels.rend(); ++it) {
     const QaLevel& L = *it;
     const bool bad = L.max_error > L.certified + 1e-6 * std::max(1.0, L.certified);
-    o << "<tr" << (bad ? " class=\"fail\"" : "") << "><td>" << L.level << "</td><td>" << num(L.tolerance) << "</td><td>"
-      << num(L.certified) << "</td><td>" << num(L.max_error) << "</td><td>" << num(L.rmse) << "</td><td>"
-      << num(L.manifest_max_error) << " / " << num(L.manifest_rmse) << "</td><td>" << L.vertices << "</td><td>"
-      << L.triangles << "</td><td>" << L.link_vertices << "</td><td>" << L.samples << "</td><td>" << L.outside
-      << "</td><td class=\"l\">"
+    o << "<tr" << (bad ? " class=\"fail\"" : "") << "><td>" << L.level << "</td><td>" << num(L.tolerance)
+      << "</td><td>" << num(L.certified) << "</td><td>" << num(L.max_error) << "</td><td>" << num(L.rmse)
+      << "</td><td>" << num(L.manifest_max_error) << " / " << num(L.manifest_rmse) << "</td><td>"
+      << L.vertices << "</td><td>" << L.triangles << "</td><td>" << L.link_vertices << "</td><td>"
+      << L.samples << "</td><td>" << L.outside << "</td><td class=\"l\">"
       << (std::isnan(L.worst_x) || L.max_error == 0
               ? std::string("–")
               : fmt::format("({:.1f}, {:.1f}) tile {}", L.worst_x, L.worst_y, esc(L.worst_tile)))
@@ -152,7 +165,8 @@ std::string report_html(const QaReport& r) {
 
   // Topology.
   o << "<h2>Topology</h2>\n<table><tr><th class=\"l\">network</th><th class=\"l\">class</th>";
-  for (auto it = r.levels.rbegin(); it != r.levels.rend(); ++it) o << "<th>level " << it->level << "<br>nodes / links</th>";
+  for (auto it = r.levels.rbegin(); it != r.levels.rend(); ++it)
+    o << "<th>level " << it->level << "<br>nodes / links</th>";
   o << "<th class=\"l\">equal across levels</th></tr>\n";
   for (const QaNetwork& n : r.networks) {
     o << "<tr" << (n.equal_across_levels ? "" : " class=\"fail\"") << "><td class=\"l\">" << esc(n.name)
@@ -186,37 +200,40 @@ std::string report_html(const QaReport& r) {
   // Hydrology.
   const QaHydrology& hy = r.hydrology;
   o << "<h2>Hydrology</h2>\n<table>"
-    << "<tr><td class=\"l\">lake links / interior regions checked</td><td>" << hy.lake_links << " / " << hy.lake_regions
-    << "</td></tr>"
-    << "<tr" << (hy.lakes_not_flat ? " class=\"fail\"" : "") << "><td class=\"l\">lakes not flat (max deviation)</td><td>"
-    << hy.lakes_not_flat << " (" << num(hy.lake_max_deviation) << " m)</td></tr>"
-    << "<tr><td class=\"l\">river links (rule <code>monotone: " << esc(hy.monotone_rule) << "</code>, flow <code>"
-    << esc(hy.flow) << "</code>)</td><td>" << hy.river_links << "</td></tr>"
-    << "<tr><td class=\"l\">uphill steps before correction (found by construction)</td><td>" << hy.uphill_before
-    << "</td></tr>"
+    << "<tr><td class=\"l\">lake links / interior regions checked</td><td>" << hy.lake_links << " / "
+    << hy.lake_regions << "</td></tr>"
+    << "<tr" << (hy.lakes_not_flat ? " class=\"fail\"" : "")
+    << "><td class=\"l\">lakes not flat (max deviation)</td><td>" << hy.lakes_not_flat << " ("
+    << num(hy.lake_max_deviation) << " m)</td></tr>"
+    << "<tr><td class=\"l\">river links (rule <code>monotone: " << esc(hy.monotone_rule)
+    << "</code>, flow <code>" << esc(hy.flow) << "</code>)</td><td>" << hy.river_links << "</td></tr>"
+    << "<tr><td class=\"l\">uphill steps before correction (found by construction)</td><td>"
+    << hy.uphill_before << "</td></tr>"
     << "<tr" << (hy.uphill_links ? " class=\"fail\"" : "")
-    << "><td class=\"l\">uphill after correction, finest level: links (largest rise)</td><td>" << hy.uphill_links << " ("
-    << num(hy.uphill_max_rise) << " m)</td></tr>"
-    << "<tr><td class=\"l\">corrections applied: vertices changed (largest change)</td><td>" << hy.corrections << " ("
-    << num(hy.correction_max_change) << " m)</td></tr>"
+    << "><td class=\"l\">uphill after correction, finest level: links (largest rise)</td><td>"
+    << hy.uphill_links << " (" << num(hy.uphill_max_rise) << " m)</td></tr>"
+    << "<tr><td class=\"l\">corrections applied: vertices changed (largest change)</td><td>" << hy.corrections
+    << " (" << num(hy.correction_max_change) << " m)</td></tr>"
     << "<tr><td class=\"l\">bridges</td><td>" << hy.bridges_total << "</td></tr>"
     << "<tr" << (hy.crossings_without_bridge ? " class=\"fail\"" : "")
     << "><td class=\"l\">roads/rail meeting rivers without a bridge</td><td>" << hy.crossings_without_bridge
     << "</td></tr></table>\n";
   if (!hy.bridges.empty()) {
-    o << "<h3>Bridges</h3>\n<table><tr><th class=\"l\">tile</th><th class=\"l\">over</th><th class=\"l\">under</th>"
+    o << "<h3>Bridges</h3>\n<table><tr><th class=\"l\">tile</th><th class=\"l\">over</th><th "
+         "class=\"l\">under</th>"
          "<th>x</th><th>y</th><th>deck z (m)</th><th>water z (m)</th><th>clearance (m)</th></tr>\n";
     std::size_t shown = 0;
     for (const QaBridge& b : hy.bridges) {
       if (++shown > 500) break;
       o << "<tr" << (b.deck_z < b.water_z ? " class=\"fail\"" : "") << "><td class=\"l\">" << esc(b.tile)
-        << "</td><td class=\"l\">" << esc(b.upper_network) << " node " << b.upper_node << "</td><td class=\"l\">"
-        << esc(b.lower_network) << " node " << b.lower_node << "</td><td>" << num(b.x, 1) << "</td><td>" << num(b.y, 1)
-        << "</td><td>" << num(b.deck_z) << "</td><td>" << num(b.water_z) << "</td><td>" << num(b.deck_z - b.water_z)
-        << "</td></tr>\n";
+        << "</td><td class=\"l\">" << esc(b.upper_network) << " node " << b.upper_node
+        << "</td><td class=\"l\">" << esc(b.lower_network) << " node " << b.lower_node << "</td><td>"
+        << num(b.x, 1) << "</td><td>" << num(b.y, 1) << "</td><td>" << num(b.deck_z) << "</td><td>"
+        << num(b.water_z) << "</td><td>" << num(b.deck_z - b.water_z) << "</td></tr>\n";
     }
     o << "</table>\n";
-    if (hy.bridges.size() > 500) o << "<p>First 500 of " << hy.bridges_total << " bridges; all are in report.json.</p>\n";
+    if (hy.bridges.size() > 500)
+      o << "<p>First 500 of " << hy.bridges_total << " bridges; all are in report.json.</p>\n";
   }
 
   // Borders.
@@ -238,7 +255,8 @@ std::string report_html(const QaReport& r) {
     for (const QaBorder& b : r.borders) {
       bool row_bad = b.file_mismatches > 0;
       for (const QaBorderLevel& l : b.levels) row_bad |= l.mismatches > 0;
-      o << "<tr" << (row_bad ? " class=\"fail\"" : "") << "><td class=\"l\">" << esc(b.name) << "</td><td class=\"l\">";
+      o << "<tr" << (row_bad ? " class=\"fail\"" : "") << "><td class=\"l\">" << esc(b.name)
+        << "</td><td class=\"l\">";
       for (std::size_t i = 0; i < b.tiles.size(); ++i) o << (i ? ", " : "") << esc(b.tiles[i]);
       o << "</td>";
       if (!b.compared) {
@@ -249,7 +267,8 @@ std::string report_html(const QaReport& r) {
             << it->vertices_a << ")</small></td>";
         for (std::size_t k = b.levels.size(); k < r.levels.size(); ++k) o << "<td>–</td>";
       }
-      o << "<td" << (b.file_mismatches ? " class=\"r-fail\"" : "") << ">" << b.file_mismatches << "</td></tr>\n";
+      o << "<td" << (b.file_mismatches ? " class=\"r-fail\"" : "") << ">" << b.file_mismatches
+        << "</td></tr>\n";
     }
     o << "</table>\n<p><small>Cells: mismatching vertices (vertices on the line).</small></p>\n";
   }
@@ -259,20 +278,22 @@ std::string report_html(const QaReport& r) {
   o << "<h2>Input</h2>\n<table>"
     << "<tr><td class=\"l\">raster cells over the domain</td><td>" << in.cells << "</td></tr>"
     << "<tr><td class=\"l\">terrain samples read</td><td>" << in.samples_read << "</td></tr>"
-    << "<tr><td class=\"l\">points in the store (samples kept + network vertices)</td><td>" << in.samples_in_store
-    << "</td></tr>"
+    << "<tr><td class=\"l\">points in the store (samples kept + network vertices)</td><td>"
+    << in.samples_in_store << "</td></tr>"
     << "<tr><td class=\"l\">nodata skipped</td><td>" << in.nodata << "</td></tr>"
     << "<tr><td class=\"l\">duplicates dropped</td><td>" << in.duplicates << "</td></tr>"
     << "<tr><td class=\"l\">dropped near networks (snap)</td><td>" << in.snapped << "</td></tr>"
     << "<tr><td class=\"l\">set to a lake level / dropped inside lakes</td><td>" << in.lake_set << " / "
     << in.lake_dropped << "</td></tr>"
-    << "<tr><td class=\"l\">outliers</td><td>" << (in.outliers ? std::to_string(*in.outliers) : "not recorded")
-    << "</td></tr></table>\n";
+    << "<tr><td class=\"l\">outliers</td><td>"
+    << (in.outliers ? std::to_string(*in.outliers) : "not recorded") << "</td></tr></table>\n";
   if (!in.input_json)
-    o << "<p><small>No <code>qa/input.json</code> in the store: skipped samples and features are not recorded "
+    o << "<p><small>No <code>qa/input.json</code> in the store: skipped samples and features are not "
+         "recorded "
          "beyond the counts above.</small></p>\n";
   if (!in.skipped.empty()) {
-    o << "<h3>Samples skipped</h3>\n<table><tr><th class=\"l\">reason</th><th>count</th><th>first at</th></tr>\n";
+    o << "<h3>Samples skipped</h3>\n<table><tr><th class=\"l\">reason</th><th>count</th><th>first "
+         "at</th></tr>\n";
     for (const QaSkipped& s : in.skipped)
       o << "<tr><td class=\"l\">" << esc(s.reason) << "</td><td>" << s.count << "</td><td>"
         << (s.first ? fmt::format("({:.1f}, {:.1f})", s.first->first, s.first->second) : std::string("–"))
@@ -280,7 +301,8 @@ std::string report_html(const QaReport& r) {
     o << "</table>\n";
   }
   if (!in.features_skipped.empty()) {
-    o << "<h3>Features skipped by the bad-data policy</h3>\n<table><tr><th class=\"l\">network</th><th class=\"l\">"
+    o << "<h3>Features skipped by the bad-data policy</h3>\n<table><tr><th class=\"l\">network</th><th "
+         "class=\"l\">"
          "layer</th><th>feature</th><th class=\"l\">reason</th><th>x</th><th>y</th></tr>\n";
     for (const QaSkippedFeature& f : in.features_skipped)
       o << "<tr><td class=\"l\">" << esc(f.network) << "</td><td class=\"l\">" << esc(f.layer) << "</td><td>"
@@ -300,7 +322,8 @@ std::string report_html(const QaReport& r) {
   if (kept.empty()) {
     o << "<p>None.</p>\n";
   } else {
-    o << "<table><tr><th class=\"l\">check</th><th class=\"l\">severity</th><th class=\"l\">tile</th><th>level</th>"
+    o << "<table><tr><th class=\"l\">check</th><th class=\"l\">severity</th><th "
+         "class=\"l\">tile</th><th>level</th>"
          "<th class=\"l\">network / link</th><th>x</th><th>y</th><th class=\"l\">finding</th></tr>\n";
     for (const QaFinding& f : kept) {
       const char* sev = to_string(f.severity);
@@ -308,13 +331,15 @@ std::string report_html(const QaReport& r) {
       if (f.link >= 0) where += fmt::format(" link {}", f.link);
       if (f.feature >= 0) where += fmt::format(" (feature {})", f.feature);
       if (!f.border.empty()) where += fmt::format("{}border {}", where.empty() ? "" : " ", esc(f.border));
-      o << "<tr class=\"" << sev << "\"><td class=\"l\"><code>" << esc(f.check) << "</code></td><td class=\"l\">" << sev
-        << "</td><td class=\"l\">" << esc(f.tile) << "</td><td>" << (f.level >= 0 ? std::to_string(f.level) : "")
-        << "</td><td class=\"l\">" << where << "</td><td>" << (f.has_xy() ? num(f.x, 1) : "") << "</td><td>"
-        << (f.has_xy() ? num(f.y, 1) : "") << "</td><td class=\"l\">" << esc(f.message) << "</td></tr>\n";
+      o << "<tr class=\"" << sev << "\"><td class=\"l\"><code>" << esc(f.check)
+        << "</code></td><td class=\"l\">" << sev << "</td><td class=\"l\">" << esc(f.tile) << "</td><td>"
+        << (f.level >= 0 ? std::to_string(f.level) : "") << "</td><td class=\"l\">" << where << "</td><td>"
+        << (f.has_xy() ? num(f.x, 1) : "") << "</td><td>" << (f.has_xy() ? num(f.y, 1) : "")
+        << "</td><td class=\"l\">" << esc(f.message) << "</td></tr>\n";
     }
     o << "</table>\n";
-    o << "<p><small>At most the first findings of each check are listed here and in report.json; the counts in the "
+    o << "<p><small>At most the first findings of each check are listed here and in report.json; the counts "
+         "in the "
          "checks table are complete.</small></p>\n";
   }
   o << "</main>\n</body>\n</html>\n";

@@ -111,8 +111,9 @@ int RgbImage::draw_text(int x, int y, const std::string& text, Rgb c, int scale)
     const char* g = it == f.end() ? f.at('?') : it->second;
     for (int r = 0; r < 7; ++r)
       for (int col = 0; col < 5; ++col)
-        if (g[r * 5 + col] == '#') fill_rect(cx + col * scale, y + r * scale, cx + col * scale + scale - 1,
-                                             y + r * scale + scale - 1, c);
+        if (g[r * 5 + col] == '#')
+          fill_rect(cx + col * scale, y + r * scale, cx + col * scale + scale - 1, y + r * scale + scale - 1,
+                    c);
     cx += 6 * scale;
   }
   return cx - x;
@@ -126,7 +127,8 @@ void RgbImage::paste(const RgbImage& src, int x, int y) {
 void write_png(const RgbImage& img, const std::filesystem::path& out) {
   static std::once_flag registered;
   std::call_once(registered, [] { GDALAllRegister(); });
-  if (img.width() <= 0 || img.height() <= 0) throw RuntimeError(out.string() + ": cannot write an empty image");
+  if (img.width() <= 0 || img.height() <= 0)
+    throw RuntimeError(out.string() + ": cannot write an empty image");
   GDALDriver* mem = GetGDALDriverManager()->GetDriverByName("MEM");
   GDALDriver* png = GetGDALDriverManager()->GetDriverByName("PNG");
   if (!mem || !png) throw RuntimeError(out.string() + ": GDAL has no MEM or PNG driver");
@@ -135,8 +137,8 @@ void write_png(const RgbImage& img, const std::filesystem::path& out) {
   // Pixel-interleaved buffer: band b starts at byte b, pixels 3 bytes apart.
   auto* data = const_cast<std::uint8_t*>(img.bytes().data());
   int bands[3] = {1, 2, 3};
-  if (ds->RasterIO(GF_Write, 0, 0, img.width(), img.height(), data, img.width(), img.height(), GDT_Byte, 3, bands, 3,
-                   static_cast<GSpacing>(img.width()) * 3, 1, nullptr) != CE_None)
+  if (ds->RasterIO(GF_Write, 0, 0, img.width(), img.height(), data, img.width(), img.height(), GDT_Byte, 3,
+                   bands, 3, static_cast<GSpacing>(img.width()) * 3, 1, nullptr) != CE_None)
     throw RuntimeError(out.string() + ": cannot fill the image");
   const std::filesystem::path tmp = out.string() + ".tmp." + std::to_string(::getpid()) + ".png";
   {

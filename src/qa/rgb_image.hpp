@@ -40,7 +40,9 @@ class RgbImage {
   // Text in a 5x7 font (upper case; unknown characters as '?'), each font pixel a
   // scale x scale block, top-left corner at (x, y). Returns the width drawn.
   int draw_text(int x, int y, const std::string& text, Rgb c, int scale = 1);
-  static int text_width(const std::string& text, int scale = 1) { return static_cast<int>(text.size()) * 6 * scale; }
+  static int text_width(const std::string& text, int scale = 1) {
+    return static_cast<int>(text.size()) * 6 * scale;
+  }
 
   // Pastes src with its top-left corner at (x, y).
   void paste(const RgbImage& src, int x, int y);

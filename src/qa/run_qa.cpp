@@ -1,10 +1,10 @@
 #include "qa/run_qa.hpp"
 
-#include <cmath>
-#include <optional>
-
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <optional>
 
 #include "core/timer.hpp"
 #include "qa/histogram_png.hpp"
@@ -53,7 +53,8 @@ QaReport run_qa(const QaOptions& opt) {
   for (QaLevel& L : r.levels) {
     if (L.histogram.counts.empty()) continue;
     L.histogram_png = fmt::format("hist_level_{}.png", L.level);
-    write_png(draw_histogram(L.histogram, fmt::format("LEVEL {} ERRORS (M)", L.level)), opt.out / L.histogram_png);
+    write_png(draw_histogram(L.histogram, fmt::format("LEVEL {} ERRORS (M)", L.level)),
+              opt.out / L.histogram_png);
   }
 
   if (!domain.empty()) {
@@ -89,12 +90,13 @@ QaReport run_qa(const QaOptions& opt) {
       req.marker = Vec2{L.worst_x, L.worst_y};
       const RgbImage img = render_store(opt.store, req);
       write_png(img, opt.out / "render_worst.png");
-      r.renders.push_back({"render_worst.png",
-                           fmt::format("The largest error: {:.3f} m at level {} in tile {} at ({:.1f}, {:.1f}) "
-                                       "(marked), the finest level on the left, level {} on the right, triangle "
-                                       "edges drawn.",
-                                       L.max_error, worst_level, L.worst_tile, L.worst_x, L.worst_y, worst_level),
-                           img.width(), img.height()});
+      r.renders.push_back(
+          {"render_worst.png",
+           fmt::format("The largest error: {:.3f} m at level {} in tile {} at ({:.1f}, {:.1f}) "
+                       "(marked), the finest level on the left, level {} on the right, triangle "
+                       "edges drawn.",
+                       L.max_error, worst_level, L.worst_tile, L.worst_x, L.worst_y, worst_level),
+           img.width(), img.height()});
     }
     std::optional<QaFinding> placed;
     for (const QaFinding& f : r.findings.kept())
@@ -113,11 +115,12 @@ QaReport run_qa(const QaOptions& opt) {
       req.marker = Vec2{f.x, f.y};
       const RgbImage img = render_store(opt.store, req);
       write_png(img, opt.out / "render_failure.png");
-      r.renders.push_back({"render_failure.png",
-                           fmt::format("The first failing check with a place, {}, at ({:.1f}, {:.1f}) (marked), level {} "
-                                       "with its triangle edges: {}",
-                                       f.check, f.x, f.y, k, f.message),
-                           img.width(), img.height()});
+      r.renders.push_back(
+          {"render_failure.png",
+           fmt::format("The first failing check with a place, {}, at ({:.1f}, {:.1f}) (marked), level {} "
+                       "with its triangle edges: {}",
+                       f.check, f.x, f.y, k, f.message),
+           img.width(), img.height()});
     }
   }
 

@@ -19,9 +19,9 @@ namespace tnm {
 
 struct QaOptions {
   std::filesystem::path store;
-  std::filesystem::path out;     // created if missing
-  bool renders = true;           // false: no render PNGs (histograms still drawn)
-  int render_width = 1200;       // pixels of the whole-domain renders
+  std::filesystem::path out;  // created if missing
+  bool renders = true;        // false: no render PNGs (histograms still drawn)
+  int render_width = 1200;    // pixels of the whole-domain renders
   std::size_t keep_per_check = 200;
 };
 

@@ -15,8 +15,8 @@ namespace tnm {
 
 // The rules of the job that decide what is a fault (from the store's config.yaml).
 struct QaRules {
-  std::string monotone = "fix";  // rules.rivers.monotone: off | report | fix
-  std::string flow = "auto";     // rules.rivers.flow: auto | digitized
+  std::string monotone = "fix";    // rules.rivers.monotone: off | report | fix
+  std::string flow = "auto";       // rules.rivers.flow: auto | digitized
   std::vector<double> tolerances;  // levels.tolerances, fine to coarse (empty: target percent)
 };
 
@@ -44,7 +44,7 @@ void check_link_topology(const TNModel& m, const std::string& tile, QaReport& r)
 // `lake_levels` carries each lake's level from tile to tile: (network, feature) ->
 // (level, tile).
 using LakeLevelMap = std::map<std::pair<std::string, std::int64_t>, std::pair<double, std::string>>;
-void check_hydrology(const TNModel& m, const std::string& tile, const QaRules& rules, LakeLevelMap& lake_levels,
-                     QaReport& r);
+void check_hydrology(const TNModel& m, const std::string& tile, const QaRules& rules,
+                     LakeLevelMap& lake_levels, QaReport& r);
 
 }  // namespace tnm

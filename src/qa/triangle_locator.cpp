@@ -31,8 +31,10 @@ TriangleLocator::TriangleLocator(const Mesh& mesh, const PointStore& points) : m
       for (int y = cell_y(tb.min_y); y <= cell_y(tb.max_y); ++y)
         for (int x = cell_x(tb.min_x); x <= cell_x(tb.max_x); ++x) {
           const std::size_t c = static_cast<std::size_t>(y) * nx_ + x;
-          if (pass == 0) ++start_[c + 1];
-          else items_[fill[c]++] = t;
+          if (pass == 0)
+            ++start_[c + 1];
+          else
+            items_[fill[c]++] = t;
         }
     }
   }
@@ -54,7 +56,8 @@ TriangleId TriangleLocator::locate(double x, double y) const {
   double best_min = -1e-9;
   for (std::uint32_t i = start_[c]; i < start_[c + 1]; ++i) {
     const TriangleId t = items_[i];
-    const Vec3 &a = points_[mesh_.vertex(t, 0)], &b = points_[mesh_.vertex(t, 1)], &d = points_[mesh_.vertex(t, 2)];
+    const Vec3 &a = points_[mesh_.vertex(t, 0)], &b = points_[mesh_.vertex(t, 1)],
+               &d = points_[mesh_.vertex(t, 2)];
     const double det = (b.x - a.x) * (d.y - a.y) - (d.x - a.x) * (b.y - a.y);
     if (det == 0) continue;
     const double l1 = ((x - a.x) * (d.y - a.y) - (d.x - a.x) * (y - a.y)) / det;
@@ -72,7 +75,8 @@ TriangleId TriangleLocator::locate(double x, double y) const {
 std::optional<double> TriangleLocator::height(double x, double y) const {
   const TriangleId t = locate(x, y);
   if (t == kNone) return std::nullopt;
-  const Vec3 &a = points_[mesh_.vertex(t, 0)], &b = points_[mesh_.vertex(t, 1)], &d = points_[mesh_.vertex(t, 2)];
+  const Vec3 &a = points_[mesh_.vertex(t, 0)], &b = points_[mesh_.vertex(t, 1)],
+             &d = points_[mesh_.vertex(t, 2)];
   const double det = (b.x - a.x) * (d.y - a.y) - (d.x - a.x) * (b.y - a.y);
   const double l1 = ((x - a.x) * (d.y - a.y) - (d.x - a.x) * (y - a.y)) / det;
   const double l2 = ((b.x - a.x) * (y - a.y) - (x - a.x) * (b.y - a.y)) / det;

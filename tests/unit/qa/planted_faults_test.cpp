@@ -7,9 +7,8 @@
 
 #include <cmath>
 #include <fstream>
-#include <regex>
-
 #include <nlohmann/json.hpp>
+#include <regex>
 
 #include "partition/tile_key.hpp"
 #include "qa/inspect_store.hpp"
@@ -74,7 +73,8 @@ TEST_F(QaPlantedFaults, CleanStorePasses) {
   // The checks looked at something: a bridge, a lake interior, rivers, a shared border.
   EXPECT_EQ(r.hydrology.bridges_total, 1u);
   ASSERT_EQ(r.hydrology.bridges.size(), 1u);
-  EXPECT_LT(dist(r.hydrology.bridges[0].x, r.hydrology.bridges[0].y, clean_->crossing.x, clean_->crossing.y), 1.0);
+  EXPECT_LT(dist(r.hydrology.bridges[0].x, r.hydrology.bridges[0].y, clean_->crossing.x, clean_->crossing.y),
+            1.0);
   EXPECT_GE(r.hydrology.bridges[0].deck_z, r.hydrology.bridges[0].water_z);
   EXPECT_GE(r.hydrology.lake_regions, 1u);
   EXPECT_GE(r.hydrology.river_links, 2u);
@@ -138,8 +138,9 @@ TEST_F(QaPlantedFaults, EachPlantedFaultIsNamedAtItsPlace) {
           m.points[c[i]].z -= 30;
           p.uphill_vertex = m.points[c[i]];
           p.uphill_link = l;
-          p.uphill_reach = std::max(dist(m.points[c[i]].x, m.points[c[i]].y, m.points[c[i - 1]].x, m.points[c[i - 1]].y),
-                                    dist(m.points[c[i]].x, m.points[c[i]].y, m.points[c[i + 1]].x, m.points[c[i + 1]].y));
+          p.uphill_reach =
+              std::max(dist(m.points[c[i]].x, m.points[c[i]].y, m.points[c[i - 1]].x, m.points[c[i - 1]].y),
+                       dist(m.points[c[i]].x, m.points[c[i]].y, m.points[c[i + 1]].x, m.points[c[i + 1]].y));
           done = true;
         }
     }
@@ -177,7 +178,8 @@ TEST_F(QaPlantedFaults, EachPlantedFaultIsNamedAtItsPlace) {
     // 3. A border vertex offset in this tile only (1 m up).
     for (VertexId v = 0; v < m.points.size(); ++v) {
       const auto f = m.points.flags(v);
-      if (m.points[v].x == border_x && (f & kPointBorder) && !(f & (kPointCorner | kPointNode | kPointNetwork))) {
+      if (m.points[v].x == border_x && (f & kPointBorder) &&
+          !(f & (kPointCorner | kPointNode | kPointNetwork))) {
         m.points[v].z += 1;
         p.border_vertex = m.points[v];
         break;
@@ -207,7 +209,8 @@ TEST_F(QaPlantedFaults, EachPlantedFaultIsNamedAtItsPlace) {
       const std::uint32_t b = rc.offsets[l], e = rc.offsets[l + 1];
       if (e - b < 4 || !plain(m, rc.vertices[b + 1]) || !plain(m, rc.vertices[b + 2])) continue;
       std::swap(rc.vertices[b + 1], rc.vertices[b + 2]);
-      for (std::uint32_t i = b; i < b + 4; ++i) p.self_box.expand(m.points[rc.vertices[i]].x, m.points[rc.vertices[i]].y);
+      for (std::uint32_t i = b; i < b + 4; ++i)
+        p.self_box.expand(m.points[rc.vertices[i]].x, m.points[rc.vertices[i]].y);
       p.self_link = l;
       done = true;
     }
@@ -337,7 +340,8 @@ TEST_F(QaPlantedFaults, EachPlantedFaultIsNamedAtItsPlace) {
   EXPECT_NE(html.find("<h1>FAIL</h1>"), std::string::npos);
   const std::regex src("src=\"([^\"]+)\"");
   std::size_t images = 0;
-  for (auto it = std::sregex_iterator(html.begin(), html.end(), src); it != std::sregex_iterator(); ++it, ++images)
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), src); it != std::sregex_iterator();
+       ++it, ++images)
     EXPECT_TRUE(fs::exists(out / (*it)[1].str())) << (*it)[1].str();
   EXPECT_GE(images, 7u);
   EXPECT_EQ(html.find("http://"), std::string::npos);

@@ -35,8 +35,8 @@ TNModel grid3() {
 }
 
 // Adds a network with one link per chain; nodes at every chain end (and at `extra`).
-void add_network(TNModel& m, const std::string& name, NetworkClass cls, const std::vector<std::vector<VertexId>>& chains,
-                 const std::vector<VertexId>& extra = {}) {
+void add_network(TNModel& m, const std::string& name, NetworkClass cls,
+                 const std::vector<std::vector<VertexId>>& chains, const std::vector<VertexId>& extra = {}) {
   CurveNetwork net;
   net.name = name;
   net.cls = cls;
@@ -51,7 +51,12 @@ void add_network(TNModel& m, const std::string& name, NetworkClass cls, const st
   LinkChains lc;
   for (const auto& c : chains) {
     const NodeId a = node_at(c.front()), b = node_at(c.back());
-    net.links.push_back({static_cast<LinkId>(net.links.size()), a, b, static_cast<std::int64_t>(100 + net.links.size()), 0, {}});
+    net.links.push_back({static_cast<LinkId>(net.links.size()),
+                         a,
+                         b,
+                         static_cast<std::int64_t>(100 + net.links.size()),
+                         0,
+                         {}});
     lc.add_chain(c);
     for (const VertexId v : c) m.points.add_flags(v, kPointNetwork);
   }
@@ -72,7 +77,7 @@ std::vector<QaFinding> topology(const TNModel& m) {
 TEST(QaTopology, CleanNetworksHaveNoFindings) {
   TNModel m = grid3();
   add_network(m, "rivers", NetworkClass::river, {{3, 4, 5}});
-  add_network(m, "roads", NetworkClass::road, {{1, 4, 7}}, {4});  // crosses at a node of the road
+  add_network(m, "roads", NetworkClass::road, {{1, 4, 7}}, {4});      // crosses at a node of the road
   add_network(m, "lakes", NetworkClass::lake, {{0, 1, 2, 5, 4, 0}});  // a closed ring sharing edges
   for (const QaFinding& f : topology(m)) ADD_FAILURE() << f.check << ": " << f.message;
   QaReport r;

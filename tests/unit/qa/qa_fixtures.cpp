@@ -1,14 +1,13 @@
 #include "qa_fixtures.hpp"
 
+#include <fmt/format.h>
 #include <gdal_priv.h>
 #include <unistd.h>
 
 #include <atomic>
-#include <cstdlib>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
-
-#include <fmt/format.h>
 
 #include "config/load_config.hpp"
 #include "core/checksum.hpp"
@@ -35,7 +34,8 @@ double height(double x, double y) {
 
 std::string wkt_line(const std::vector<Vec2>& pts) {
   std::string s = "LINESTRING (";
-  for (std::size_t i = 0; i < pts.size(); ++i) s += fmt::format("{}{:.3f} {:.3f}", i ? ", " : "", pts[i].x, pts[i].y);
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    s += fmt::format("{}{:.3f} {:.3f}", i ? ", " : "", pts[i].x, pts[i].y);
   return s + ")";
 }
 
@@ -72,8 +72,11 @@ SyntheticJob build_synthetic_job(const fs::path& dir, bool bridge_rule) {
     const double t = i / 6.0;
     job.road.push_back({kX0 + 300 + 90 * t + 12 * std::sin(6 * t), kY0 + 60 + 480 * t});
   }
-  job.lake = {{kX0 + 840, kY0 + 460}, {kX0 + 970, kY0 + 455}, {kX0 + 980, kY0 + 540},
-              {kX0 + 850, kY0 + 550}, {kX0 + 840, kY0 + 460}};
+  job.lake = {{kX0 + 840, kY0 + 460},
+              {kX0 + 970, kY0 + 455},
+              {kX0 + 980, kY0 + 540},
+              {kX0 + 850, kY0 + 550},
+              {kX0 + 840, kY0 + 460}};
   // The crossing of the road with the river (both polylines, first intersection).
   for (std::size_t i = 0; i + 1 < job.road.size(); ++i)
     for (std::size_t j = 0; j + 1 < job.river.size(); ++j) {

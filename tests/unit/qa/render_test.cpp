@@ -1,9 +1,8 @@
 // `tnm render` on the synthetic tiled store: the PNG has the requested size, is not
 // blank, shows the networks where they run, compares two levels at one scale, and is
 // the same bytes every time.
-#include <gtest/gtest.h>
-
 #include <gdal_priv.h>
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <fstream>
@@ -30,8 +29,8 @@ RgbImage read_png(const fs::path& file) {
   RgbImage img(ds->GetRasterXSize(), ds->GetRasterYSize());
   std::vector<std::uint8_t> band(static_cast<std::size_t>(img.width()) * img.height());
   for (int b = 0; b < 3; ++b) {
-    EXPECT_EQ(ds->GetRasterBand(b + 1)->RasterIO(GF_Read, 0, 0, img.width(), img.height(), band.data(), img.width(),
-                                                 img.height(), GDT_Byte, 0, 0, nullptr),
+    EXPECT_EQ(ds->GetRasterBand(b + 1)->RasterIO(GF_Read, 0, 0, img.width(), img.height(), band.data(),
+                                                 img.width(), img.height(), GDT_Byte, 0, 0, nullptr),
               CE_None);
     for (int y = 0; y < img.height(); ++y)
       for (int x = 0; x < img.width(); ++x) {
@@ -63,7 +62,8 @@ std::pair<double, double> pixel_stats(const RgbImage& img) {
 bool colour_near(const RgbImage& img, double col, double row, Rgb c, int r = 1) {
   for (int dy = -r; dy <= r; ++dy)
     for (int dx = -r; dx <= r; ++dx)
-      if (img.get(static_cast<int>(std::floor(col)) + dx, static_cast<int>(std::floor(row)) + dy) == c) return true;
+      if (img.get(static_cast<int>(std::floor(col)) + dx, static_cast<int>(std::floor(row)) + dy) == c)
+        return true;
   return false;
 }
 
@@ -130,15 +130,19 @@ TEST_F(QaRender, PngHasTheSizeAndShowsTerrainAndNetworks) {
   EXPECT_GE(road_tested, 4);
   EXPECT_EQ(road_hits, road_tested);
   // The bridge marker at the crossing, and a lake fill at the lake's centre.
-  EXPECT_TRUE(colour_near(img, frame.to_col(job_->crossing.x), frame.to_row(job_->crossing.y), kBridgeColour, 8));
-  const Rgb lake_centre = img.get(static_cast<int>(frame.to_col(500910)), static_cast<int>(frame.to_row(5000505)));
-  EXPECT_GT(lake_centre.b, lake_centre.r + 40) << int(lake_centre.r) << "," << int(lake_centre.g) << "," << int(lake_centre.b);
+  EXPECT_TRUE(
+      colour_near(img, frame.to_col(job_->crossing.x), frame.to_row(job_->crossing.y), kBridgeColour, 8));
+  const Rgb lake_centre =
+      img.get(static_cast<int>(frame.to_col(500910)), static_cast<int>(frame.to_row(5000505)));
+  EXPECT_GT(lake_centre.b, lake_centre.r + 40)
+      << int(lake_centre.r) << "," << int(lake_centre.g) << "," << int(lake_centre.b);
 
   // The terrain only: no network colour at those places.
   req.style.networks = req.style.bridges = false;
   const RgbImage bare = render_store(job_->store, req);
   int bare_hits = 0;
-  for (const Vec2& p : job_->river) bare_hits += colour_near(bare, frame.to_col(p.x), frame.to_row(p.y), water, 0);
+  for (const Vec2& p : job_->river)
+    bare_hits += colour_near(bare, frame.to_col(p.x), frame.to_row(p.y), water, 0);
   EXPECT_EQ(bare_hits, 0);
 }
 
