@@ -71,12 +71,20 @@ void check_rivers(const TNModel& m, const std::string& tile, const QaRules& rule
         ++hy.uphill_links;
         hy.uphill_max_rise = std::max(hy.uphill_max_rise, rise);
         const Vec3& p = P[seq[at]];
+        // Construction leaves a rise between two fixed heights (lake levels, bridge
+        // water) and warns; say so, since the fix is then in the data, not the run.
+        auto fixed = [&](VertexId v) {
+          return (P.flags(v) & kPointLake) != 0 ||
+                 std::any_of(m.bridges.begin(), m.bridges.end(), [&](const Bridge& b) { return b.vertex == v; });
+        };
+        const bool pinned = fixed(seq[at - 1]) && fixed(seq[at]);
         r.findings.add(
             QaFinding::make(
                 "river_uphill", sev,
                 fmt::format("tile {}: river {} link {} (feature {}) runs uphill downstream: {} step(s), "
-                            "the largest +{:.3f} m to {:.3f} m at ({:.3f}, {:.3f})",
-                            tile, net.name, l, net.links[l].feature, steps, rise, p.z, p.x, p.y))
+                            "the largest +{:.3f} m to {:.3f} m at ({:.3f}, {:.3f}){}",
+                            tile, net.name, l, net.links[l].feature, steps, rise, p.z, p.x, p.y,
+                            pinned ? " between two fixed heights (lake or bridge water levels)" : ""))
                 .on_tile(tile)
                 .on_level(static_cast<int>(k))
                 .on_link(net.name, l, net.links[l].feature)
