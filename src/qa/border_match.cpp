@@ -166,7 +166,8 @@ void BorderMatch::finish(const std::filesystem::path& store, QaReport& r) const 
               qb.levels.push_back({static_cast<int>(k), side == 0 ? e->side[side].levels[k].size() : 0,
                                    side == 1 ? e->side[side].levels[k].size() : 0, 0});
     }
-    // Each side's finest level against the border file.
+    // Each side's vertices on the line against the border file: at level k exactly the
+    // file's points whose min_level <= k (its keep-set, TILING.md pass 4).
     if (e && (e->has[0] || e->has[1])) {
       BorderData bd;
       std::string error;
@@ -179,26 +180,39 @@ void BorderMatch::finish(const std::filesystem::path& store, QaReport& r) const 
         r.findings.add(
             QaFinding::fail("border_file", fmt::format("border {}: {}", mb.name, error)).on_border(mb.name));
       } else {
-        std::vector<Vec3> pts = bd.points;
-        std::sort(pts.begin(), pts.end(),
-                  [&](const Vec3& a, const Vec3& b) { return along_less(vert, a, b); });
         for (int side = 0; side < 2; ++side) {
           if (!e->has[side] || e->side[side].levels.empty()) continue;
           const Side& sd = e->side[side];
-          const Diff d = compare(vert, sd.levels.back(), pts, sd.tile, "the border file");
-          qb.file_mismatches += d.count;
-          if (d.count)
+          std::uint64_t total = 0;
+          std::optional<Diff> first;
+          std::size_t first_level = 0;
+          for (std::size_t k = 0; k < sd.levels.size(); ++k) {
+            std::vector<Vec3> keep;
+            for (std::size_t i = 0; i < bd.points.size(); ++i)
+              if (bd.min_level[i] <= k) keep.push_back(bd.points[i]);
+            std::sort(keep.begin(), keep.end(),
+                      [&](const Vec3& a, const Vec3& b) { return along_less(vert, a, b); });
+            const Diff d = compare(vert, sd.levels[k], keep, sd.tile, "the border file");
+            total += d.count;
+            if (d.count && !first) {
+              first = d;
+              first_level = k;
+            }
+          }
+          qb.file_mismatches += total;
+          if (first)
             r.findings.add(
                 QaFinding::fail(
                     "border_file",
-                    fmt::format("border {}: tile {}'s finest level and {} differ in {} vertex(es); "
-                                "first at ({:.3f}, {:.3f}): {}",
-                                mb.name, sd.tile, mb.file, d.count, d.first->x, d.first->y, d.first_what))
+                    fmt::format("border {}: tile {} and {} (its keep-set per level) differ in {} "
+                                "vertex(es) over all levels; first at level {} at ({:.3f}, {:.3f}): {}",
+                                mb.name, sd.tile, mb.file, total, first_level, first->first->x,
+                                first->first->y, first->first_what))
                     .on_tile(sd.tile)
-                    .on_level(static_cast<int>(sd.levels.size() - 1))
+                    .on_level(static_cast<int>(first_level))
                     .on_border(mb.name)
-                    .at(d.first->x, d.first->y)
-                    .with_value(static_cast<double>(d.count)));
+                    .at(first->first->x, first->first->y)
+                    .with_value(static_cast<double>(total)));
         }
       }
     }

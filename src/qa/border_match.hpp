@@ -4,8 +4,9 @@
 // at a time; of each only the vertices on its four border lines are kept (sorted along
 // the line, per level), so memory grows with the borders' length, never with the tiles.
 // finish() then compares the two sides of each border vertex for vertex (x, y and z
-// bit-identical, as export/merge_level.hpp welds them) and each side's finest level with
-// the border file (borders/<name>.tnb).
+// bit-identical, as export/merge_level.hpp welds them) and each side, level by level,
+// with the border file (borders/<name>.tnb): level k holds exactly its points with
+// min_level <= k.
 #include <filesystem>
 #include <map>
 #include <string>

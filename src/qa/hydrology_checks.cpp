@@ -75,7 +75,8 @@ void check_rivers(const TNModel& m, const std::string& tile, const QaRules& rule
         // water) and warns; say so, since the fix is then in the data, not the run.
         auto fixed = [&](VertexId v) {
           return (P.flags(v) & kPointLake) != 0 ||
-                 std::any_of(m.bridges.begin(), m.bridges.end(), [&](const Bridge& b) { return b.vertex == v; });
+                 std::any_of(m.bridges.begin(), m.bridges.end(),
+                             [&](const Bridge& b) { return b.vertex == v; });
         };
         const bool pinned = fixed(seq[at - 1]) && fixed(seq[at]);
         r.findings.add(

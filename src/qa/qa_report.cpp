@@ -28,7 +28,8 @@ const std::vector<QaCheck> kQaChecks = {
     {"bridge_heights", "hydrology",
      "a bridge's deck is below its water, or its heights disagree with the nodes"},
     {"border_match", "borders", "two tiles do not share a border's vertices exactly (a crack)"},
-    {"border_file", "borders", "a tile's finest border vertices differ from the border file"},
+    {"border_file", "borders",
+     "a tile's vertices on a border differ from the border file's keep-set of the level"},
     {"samples_skipped", "input", "terrain samples were skipped by the bad-data policy"},
     {"features_skipped", "input", "network features were skipped by the bad-data policy"},
 };

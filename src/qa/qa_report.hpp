@@ -179,7 +179,7 @@ struct QaBorder {
   bool compared = false;           // two tiles: compared vertex for vertex
   std::string note;                // why not compared
   std::vector<QaBorderLevel> levels;
-  std::uint64_t file_mismatches = 0;  // finest-level vertices that differ from the border file
+  std::uint64_t file_mismatches = 0;  // vertices (all levels, both tiles) that differ from the border file
 };
 
 struct QaSkipped {

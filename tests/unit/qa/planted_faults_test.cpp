@@ -119,6 +119,7 @@ TEST_F(QaPlantedFaults, EachPlantedFaultIsNamedAtItsPlace) {
   struct Planted {
     Vec3 uphill_vertex{}, spike{}, border_vertex{}, moved_from{}, moved_to{};
     double uphill_reach = 0;
+    std::size_t border_levels = 0;
     LinkId uphill_link = 0, self_link = 0;
     Box2 self_box;
   } p;
@@ -182,6 +183,9 @@ TEST_F(QaPlantedFaults, EachPlantedFaultIsNamedAtItsPlace) {
           !(f & (kPointCorner | kPointNode | kPointNetwork))) {
         m.points[v].z += 1;
         p.border_vertex = m.points[v];
+        for (const Level& lv : m.levels)  // the levels whose keep-set holds it
+          p.border_levels +=
+              std::find(lv.mesh.origins().begin(), lv.mesh.origins().end(), v) != lv.mesh.origins().end();
         break;
       }
     }
@@ -289,7 +293,8 @@ TEST_F(QaPlantedFaults, EachPlantedFaultIsNamedAtItsPlace) {
   // The border vertex: one mismatch at every level, at that vertex.
   {
     const auto fs = of_check(r, "border_match");
-    ASSERT_EQ(fs.size(), 4u);
+    ASSERT_GE(p.border_levels, 1u);
+    ASSERT_EQ(fs.size(), p.border_levels);
     for (const QaFinding& f : fs) {
       EXPECT_EQ(f.border, "V_1_0");
       EXPECT_DOUBLE_EQ(f.x, p.border_vertex.x);
@@ -299,9 +304,13 @@ TEST_F(QaPlantedFaults, EachPlantedFaultIsNamedAtItsPlace) {
     std::size_t bad = 0;
     for (const QaBorder& b : r.borders)
       for (const QaBorderLevel& l : b.levels) bad += l.mismatches;
-    EXPECT_EQ(bad, 4u);
-    ASSERT_EQ(of_check(r, "border_file").size(), 1u);
-    EXPECT_EQ(of_check(r, "border_file")[0].tile, "0_0");
+    EXPECT_EQ(bad, p.border_levels);
+    // Tile 0_0 no longer matches the border file at those levels either; tile 1_0 does.
+    const auto bf = of_check(r, "border_file");
+    ASSERT_EQ(bf.size(), 1u);
+    EXPECT_EQ(bf[0].tile, "0_0");
+    EXPECT_EQ(bf[0].value, static_cast<double>(p.border_levels));
+    EXPECT_DOUBLE_EQ(bf[0].x, p.border_vertex.x);
   }
   // No checksum findings: rewrite_tile kept the manifest consistent.
   EXPECT_EQ(r.findings.count("tile_checksum"), 0u);
