@@ -9,7 +9,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
   libtinygltf-dev
-  chromium  # the 3D Tiles test loads the tileset in CesiumJS in headless Chromium
+  chromium  # headless: the 3D Tiles test (CesiumJS) and the QA report test (check_qa_html.sh)
 )
 # node and npm (the glTF validator and the CesiumJS test, tests/browser): Debian's
 # packages unless a node with npm is already installed (e.g. from another source,

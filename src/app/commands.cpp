@@ -1,4 +1,6 @@
 #include "app/commands.hpp"
+#include "app/cmd_qa.hpp"
+#include "app/cmd_render.hpp"
 
 #include "app/progress.hpp"
 
@@ -258,6 +260,8 @@ void register_commands(CLI::App& app) {
   exp->add_flag("--local", args.local, "glb: coordinates in the working CRS instead of ECEF");
   exp->add_option("--networks", args.networks, "comma-separated network names (default: all)");
   exp->add_option("-o,--output", args.output, "output file (directory for tiles3d)")->required();
+  register_qa(app);
+  register_render(app);
 }
 
 int run_selected_command(CLI::App& app) {
@@ -268,6 +272,8 @@ int run_selected_command(CLI::App& app) {
   if (name == "plan") return cmd_plan();
   if (name == "info") return cmd_info();
   if (name == "export") return cmd_export();
+  if (name == "qa") return run_qa();
+  if (name == "render") return run_render();
   throw ConfigError("unknown command " + name);
 }
 

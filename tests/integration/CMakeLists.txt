@@ -93,3 +93,11 @@ set_tests_properties(cli.export3d_store PROPERTIES FIXTURES_SETUP export3d_store
 set_tests_properties(cli.export3d_glb cli.export3d_cesium PROPERTIES FIXTURES_REQUIRED "export3d_store;npm_modules")
 # The browser test reuses the glb test's tileset; it renders with SwiftShader on the CPU.
 set_tests_properties(cli.export3d_cesium PROPERTIES DEPENDS cli.export3d_glb RUN_SERIAL TRUE)
+
+# `tnm qa` and `tnm render` on the demo (PASS, exit codes, PNG sizes and pixel statistics),
+# then report.html in headless Chromium (no console errors, screenshot not blank).
+add_test(NAME cli.qa_checks COMMAND bash ${HERE}/check_qa.sh $<TARGET_FILE:tnm> ${CMAKE_CURRENT_BINARY_DIR}/qa
+         ${TNM_SHARED_DATA} ${PROJECT_SOURCE_DIR}/configs)
+set_tests_properties(cli.qa_checks PROPERTIES LABELS integration FIXTURES_SETUP qa_report)
+add_test(NAME cli.qa_html COMMAND bash ${HERE}/check_qa_html.sh ${CMAKE_CURRENT_BINARY_DIR}/qa)
+set_tests_properties(cli.qa_html PROPERTIES LABELS integration FIXTURES_REQUIRED qa_report)
