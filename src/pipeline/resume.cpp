@@ -53,6 +53,7 @@ nlohmann::json to_json(const TileRecord& r) {
   }
   nlohmann::json j = entry_json(r.entry);
   j["rounds"] = rounds;
+  j["content_hash"] = r.content_hash;
   return j;
 }
 
@@ -65,6 +66,7 @@ std::optional<TileRecord> tile_record_from_json(const nlohmann::json& j) {
     r.entry.crc32 = j.at("crc32").get<std::uint32_t>();
     r.entry.bytes = j.at("bytes").get<std::uint64_t>();
     r.entry.input_hash = j.at("input_hash").get<std::string>();
+    r.content_hash = j.at("content_hash").get<std::string>();
     for (const auto& e : j.at("rounds")) {
       TileEvaluation ev;
       ev.input_hash = e.at("input_hash").get<std::string>();
@@ -88,7 +90,7 @@ ResumeState::ResumeState(fs::path store, bool resume) : store_(std::move(store))
   if (fs::exists(store_ / "manifest.json", ec)) {
     try {
       for (const ManifestTile& t : read_manifest(store_).tiles)
-        records_[{t.col, t.row}] = TileRecord{t, {TileEvaluation{t.input_hash, {}}}};
+        records_[{t.col, t.row}] = TileRecord{t, {TileEvaluation{t.input_hash, {}}}, ""};
     } catch (const Error& e) {
       spdlog::warn("--resume: {}; rebuilding every tile", e.what());
     }
@@ -106,17 +108,31 @@ ResumeState::ResumeState(fs::path store, bool resume) : store_(std::move(store))
   }
 }
 
-std::optional<ManifestTile> ResumeState::reusable(const TileKey& key, const std::string& input_hash) const {
+std::string content_hash(const std::string& bytes) {
+  Hash64 h;
+  h.add(bytes);
+  return h.hex();
+}
+
+std::optional<ManifestTile> ResumeState::reusable(const TileKey& key, const std::string& input_hash,
+                                                  std::string* hash) const {
   const auto it = records_.find(key);
   if (it == records_.end() || input_hash.empty() || it->second.entry.input_hash != input_hash) return std::nullopt;
-  const ManifestTile& e = it->second.entry;
-  if (e.file.empty()) return e;  // a tile without data: nothing to check
+  const TileRecord& r = it->second;
+  const ManifestTile& e = r.entry;
+  if (e.file.empty()) {  // a tile without data: nothing to check
+    if (hash) hash->clear();
+    return e;
+  }
   std::error_code ec;
   const fs::path path = store_ / e.file;
   if (fs::file_size(path, ec) != e.bytes || ec) return std::nullopt;
   try {
     const std::string bytes = read_file(path);
     if (bytes.size() != e.bytes || crc32(bytes.data(), bytes.size()) != e.crc32) return std::nullopt;
+    const std::string h = content_hash(bytes);
+    if (!r.content_hash.empty() && h != r.content_hash) return std::nullopt;
+    if (hash) *hash = h;
   } catch (const Error&) {
     return std::nullopt;
   }

@@ -14,6 +14,8 @@
 //  - one whose hash matches an earlier evaluation only takes its vetoes (the file is
 //    built at the end if that evaluation turns out to be the tile's last);
 //  - anything else builds the tile.
+// Before a build the record is rewritten without a file entry, and after the tile file
+// with it, so a kill in between never leaves a record that vouches for another file.
 // manifest.json's entries (the last finished run: final evaluations, no vetoes) back
 // up missing records. A record is a hint; the checks decide, so a stale or foreign
 // record costs a rebuild, never a wrong tile.
@@ -43,7 +45,14 @@ struct TileEvaluation {
 struct TileRecord {
   ManifestTile entry;                  // the tile file as written (file "" = no data)
   std::vector<TileEvaluation> rounds;  // this run's evaluations of the tile, in round order
+  // Hash64 of the file's bytes. The CRC-32 alone cannot tell two valid tiles of the
+  // same size apart (every section ends with its own CRC, so the whole file's CRC
+  // depends on the lengths only, store/README.md), so records compare this instead.
+  std::string content_hash;
 };
+
+// The content hash of a tile file's bytes (TileRecord::content_hash).
+std::string content_hash(const std::string& bytes);
 
 nlohmann::json to_json(const TileRecord& r);
 std::optional<TileRecord> tile_record_from_json(const nlohmann::json& j);
@@ -54,8 +63,11 @@ class ResumeState {
   // ignored (logged at debug level).
   ResumeState(std::filesystem::path store, bool resume);
 
-  // The file entry of the tile if its file holds the build for input_hash.
-  std::optional<ManifestTile> reusable(const TileKey& key, const std::string& input_hash) const;
+  // The file entry of the tile if its file holds the build for input_hash (its content
+  // hash, or for a manifest entry its CRC-32, and size match); *hash = the file's
+  // content hash.
+  std::optional<ManifestTile> reusable(const TileKey& key, const std::string& input_hash,
+                                       std::string* hash = nullptr) const;
   // The vetoes an earlier evaluation with this input hash produced, if one is known.
   std::optional<BorderVetoes> known_vetoes(const TileKey& key, const std::string& input_hash) const;
 

@@ -347,6 +347,7 @@ struct TileResult {
   // vetoes known from an earlier evaluation (the file is built at the end if needed).
   enum class Status { built, reused, vetoes_known, failed } status = Status::built;
   std::string input_hash;
+  std::string content_hash;       // of the tile file (resume.hpp TileRecord)
   ExitCode error_code = ExitCode::ok;  // failed: the error's class and message
   std::string error;
   InputReport qa;                 // the bad samples this tile owns (first round only)
@@ -447,6 +448,7 @@ TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const TileKey& 
   const fs::path rel = fs::path("tiles") / (key.name() + ".tnt");
   write_file_atomic(store / rel, bytes);
   res.entry = {key.col, key.row, rel.string(), crc32(bytes.data(), bytes.size()), bytes.size(), ""};
+  res.content_hash = content_hash(bytes);
   res.seconds = t.seconds();
   return res;
 }
@@ -526,7 +528,9 @@ TileResult evaluate_tile(const RoundContext& c, const TileKey& k, bool first_rou
     const auto& nets = c.cut.tiles.at(k);
     const std::string hash = tile_input_hash(c.config_hash, c.plan, k, own, nets, bs);
     const auto known = c.resume.known_vetoes(k, hash);
-    if (const auto prev = known ? c.resume.reusable(k, hash) : std::nullopt) {
+    std::string file_hash;
+    if (const auto prev = known ? c.resume.reusable(k, hash, &file_hash) : std::nullopt) {
+      r.content_hash = file_hash;
       r.entry = *prev;
       r.status = TileResult::Status::reused;
       r.samples = own.points.size();
@@ -538,20 +542,26 @@ TileResult evaluate_tile(const RoundContext& c, const TileKey& k, bool first_rou
       r.vetoes = veto_indices(c, *known);
       spdlog::debug("input hash {} seen before: its {} veto(es) reused, built if it stays", hash, known->size());
     } else {
+      // The record: this run's evaluations so far, then what earlier runs knew; first
+      // without a file entry (the file is about to change), then with the new one.
+      const auto rounds = [&](const TileEvaluation* now) {
+        std::vector<TileEvaluation> out;
+        if (const auto it = c.history.find(k); it != c.history.end()) out = it->second;
+        if (now) out.push_back(*now);
+        if (const TileRecord* old = c.resume.find(k))
+          for (const TileEvaluation& e : old->rounds)
+            if (std::none_of(out.begin(), out.end(),
+                             [&](const TileEvaluation& x) { return x.input_hash == e.input_hash; }))
+              out.push_back(e);
+        return out;
+      };
+      c.resume.record(k, TileRecord{ManifestTile{k.col, k.row, "", 0, 0, ""}, rounds(nullptr), ""});
       r = build_tile(c.cfg, c.plan, k, std::move(own), nets, bs, ids, c.store);
       r.entry.col = k.col;
       r.entry.row = k.row;
       r.entry.input_hash = hash;
-      // The record: this run's evaluations so far, then what earlier runs knew.
-      TileRecord rec{r.entry, {}};
-      if (const auto it = c.history.find(k); it != c.history.end()) rec.rounds = it->second;
-      rec.rounds.push_back({hash, veto_names(c, r.vetoes)});
-      if (const TileRecord* old = c.resume.find(k))
-        for (const TileEvaluation& e : old->rounds)
-          if (std::none_of(rec.rounds.begin(), rec.rounds.end(),
-                           [&](const TileEvaluation& x) { return x.input_hash == e.input_hash; }))
-            rec.rounds.push_back(e);
-      c.resume.record(k, rec);
+      const TileEvaluation now{hash, veto_names(c, r.vetoes)};
+      c.resume.record(k, TileRecord{r.entry, rounds(&now), r.content_hash});
       spdlog::info("{} samples, {:.2f} s{}{}", r.samples, t.seconds(), r.entry.file.empty() ? " (no data)" : "",
                    r.vetoes.empty() ? "" : fmt::format(", {} border vetoes", r.vetoes.size()));
     }
@@ -840,7 +850,7 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   // Each tile's record: its file and exactly this run's evaluations, as a fresh run
   // writes it; and the border files with their final keep-sets.
   for (const TileKey& k : keys) {
-    const TileRecord rec{last.at(k).entry, history.at(k)};
+    const TileRecord rec{last.at(k).entry, history.at(k), last.at(k).content_hash};
     const TileRecord* old = records.find(k);  // as loaded: a tile built now rewrote its record
     if (!resume || built.count(k) || !old || to_json(*old) != to_json(rec) ||
         !fs::exists(tile_record_path(store, k)))

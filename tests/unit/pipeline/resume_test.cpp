@@ -8,6 +8,7 @@
 #include "core/error.hpp"
 #include "pipeline/resume.hpp"
 #include "store/tile_file.hpp"
+#include "unit/store/tiny_model.hpp"
 
 namespace tnm {
 namespace {
@@ -27,7 +28,7 @@ struct Store {
   }
 };
 
-TileRecord final_only(const ManifestTile& e) { return {e, {{e.input_hash, {}}}}; }
+TileRecord final_only(const ManifestTile& e) { return {e, {{e.input_hash, {}}}, ""}; }
 
 TEST(ResumeState, ReusesOnlyAnIntactFileWithTheSameInputHash) {
   Store s;
@@ -55,7 +56,7 @@ TEST(ResumeState, ReusesOnlyAnIntactFileWithTheSameInputHash) {
 TEST(ResumeState, EarlierEvaluationsGiveTheirVetoes) {
   Store s;
   const ManifestTile second = s.tile(2, 1, "round 2 build", "h_round2");
-  const TileRecord rec{second, {{"h_round1", {{"V_2_1", 7}, {"H_2_1", 3}}}, {"h_round2", {}}}};
+  const TileRecord rec{second, {{"h_round1", {{"V_2_1", 7}, {"H_2_1", 3}}}, {"h_round2", {}}}, ""};
   ResumeState(s.dir, true).record({2, 1}, rec);
   const ResumeState r(s.dir, true);
   ASSERT_TRUE(r.known_vetoes({2, 1}, "h_round1"));
@@ -98,6 +99,25 @@ TEST(ResumeState, ManifestEntriesBackUpMissingRecords) {
   std::ofstream(s.dir / "tiles" / "9_9.json") << "{not json";
   EXPECT_TRUE(ResumeState(s.dir, true).reusable({0, 0}, "h0b"));
   EXPECT_EQ(tile_record_path(s.dir, {3, 3}), s.dir / "tiles" / "3_3.json");
+}
+
+// Two valid tiles of the same size have the same whole-file CRC-32 (each section ends
+// with its own CRC, so the file is a chain of CRC codewords): a record compares the
+// content hash, so a tile rewritten with other heights is never taken for the old one.
+TEST(ResumeState, ContentHashTellsSameSizeTilesApart) {
+  Store s;
+  TNModel m = test::tiny_model();
+  const std::string a = encode_tile(m);
+  m.points.points()[3].z += 0.5;
+  const std::string b = encode_tile(m);
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_NE(a, b);
+  EXPECT_EQ(crc32(a.data(), a.size()), crc32(b.data(), b.size()));  // the blind spot
+  const ManifestTile e = s.tile(0, 0, a, "h");
+  ResumeState(s.dir, true).record({0, 0}, TileRecord{e, {{"h", {}}}, content_hash(a)});
+  EXPECT_TRUE(ResumeState(s.dir, true).reusable({0, 0}, "h"));
+  write_file_atomic(s.dir / e.file, b);
+  EXPECT_FALSE(ResumeState(s.dir, true).reusable({0, 0}, "h"));
 }
 
 TEST(ResumeState, StaleTemporariesOfDeadProcessesAreRemoved) {
