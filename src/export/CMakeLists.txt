@@ -1,7 +1,10 @@
-# Exports of one level to files users open: PLY, OBJ, GeoPackage, from one model or
-# several tiles merged (tile files read through the store). GDAL only here (PRIVATE).
+# Exports of one level to files users open: PLY, OBJ, GeoPackage, LandXML, GeoTIFF,
+# GeoJSON, network graphs, from one model or several tiles merged (tile files read
+# through the store), optionally cut to an AOI and reprojected. GDAL only here (PRIVATE).
 tnm_module(export
   SOURCES level_surface.cpp output_file.cpp network_selection.cpp export_tiles.cpp merge_level.cpp
           check_watertight.cpp export_ply.cpp export_obj.cpp export_gpkg.cpp
+          aoi.cpp clip_level.cpp level_extract.cpp reproject.cpp export_landxml.cpp export_geotiff.cpp
+          export_geojson.cpp network_graph.cpp store_tiles.cpp
   PUBLIC_DEPS tnm_model
   PRIVATE_DEPS tnm_store GDAL::GDAL)

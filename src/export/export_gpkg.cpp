@@ -21,6 +21,8 @@
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "export/exporters.hpp"
+#include "export/extract_writers.hpp"
+#include "export/level_extract.hpp"
 #include "export/level_surface.hpp"
 #include "export/merge_level.hpp"
 #include "export/network_selection.hpp"
@@ -172,7 +174,7 @@ void write_terrain(GpkgWriter& w, OGRLayer* layer, const LevelSurface& s) {
 // Column names of a network layer: the fixed ones, then the input fields, renamed with
 // a suffix where they would clash (SQLite compares column names case-insensitively,
 // and "fid"/"geom" are the GeoPackage's own columns).
-std::vector<std::string> network_column_names(const CurveNetwork& net, bool tiled) {
+std::vector<std::string> network_column_names(const ExtractNetwork& net, bool tiled) {
   std::set<std::string> used = {"fid", "geom", "link_id", "from_node", "to_node", "feature", "part"};
   if (tiled) used.insert("tile");
   std::vector<std::string> out;
@@ -221,7 +223,6 @@ bool set_attribute(OGRFeature& f, int field, Field::Type type, const std::string
   return false;
 }
 
-double node_z(const TNModel& m, const Node& n) { return n.has_own_z ? n.own_z : m.points[n.vertex].z; }
 
 // A tiled export puts a "tile" column (the tile's name) before the fixed ones; `tile`
 // is null for a single-model export. Columns of the other fields shift by one.
@@ -231,7 +232,7 @@ Columns with_tile_column(bool tiled, Columns c) {
   return c;
 }
 
-OGRLayer* create_network_layer(GpkgWriter& w, const CurveNetwork& net, bool tiled) {
+OGRLayer* create_network_layer(GpkgWriter& w, const ExtractNetwork& net, bool tiled) {
   Columns fields = with_tile_column(tiled, {{"link_id", OFTInteger},
                                             {"from_node", OFTInteger},
                                             {"to_node", OFTInteger},
@@ -247,18 +248,15 @@ OGRLayer* create_network_layer(GpkgWriter& w, const CurveNetwork& net, bool tile
   return w.create_layer(net.name, wkbLineString25D, fields);
 }
 
-// Writes network n's links at `level`; counts per field the values that are not
-// numbers of the field's type into `bad` (warned about once, by warn_bad).
-void write_links(GpkgWriter& w, OGRLayer* layer, const TNModel& m, std::size_t level, std::size_t n,
-                 const std::string* tile, std::vector<std::size_t>& bad) {
-  const CurveNetwork& net = m.networks[n];
-  const LinkChains& chains = m.levels[level].chains[n];
-  const int base = tile ? 1 : 0;
+// Writes a network's links; counts per field the values that are not numbers of the
+// field's type into `bad` (warned about once, by warn_bad).
+void write_links(GpkgWriter& w, OGRLayer* layer, const LevelExtract& x, const ExtractNetwork& net,
+                 std::vector<std::size_t>& bad) {
+  const int base = x.tiled ? 1 : 0;
   OGRFeature f(layer->GetLayerDefn());
-  if (tile) f.SetField(0, tile->c_str());
-  bad.resize(net.fields.size(), 0);
-  for (std::size_t l = 0; l < net.links.size(); ++l) {
-    const Link& link = net.links[l];
+  bad.assign(net.fields.size(), 0);
+  for (const ExtractLink& link : net.links) {
+    if (x.tiled) f.SetField(0, x.tiles.at(link.tile).c_str());
     set_id(f, base + 0, link.id);
     set_id(f, base + 1, link.from);
     set_id(f, base + 2, link.to);
@@ -271,21 +269,13 @@ void write_links(GpkgWriter& w, OGRLayer* layer, const TNModel& m, std::size_t l
       else if (!set_attribute(f, field, net.fields[i].type, link.values[i]))
         ++bad[i];
     }
-    const auto chain = chains.chain(static_cast<LinkId>(l));
-    if (chain.size() >= 2) {
+    if (link.points.size() >= 2) {
       auto line = std::make_unique<OGRLineString>();
-      line->setNumPoints(static_cast<int>(chain.size()));
-      for (std::size_t i = 0; i < chain.size(); ++i) {
-        const Vec3& p = m.points[chain[i]];
+      line->setNumPoints(static_cast<int>(link.points.size()));
+      for (std::size_t i = 0; i < link.points.size(); ++i) {
+        const Vec3& p = link.points[i];
         line->setPoint(static_cast<int>(i), p.x, p.y, p.z);
       }
-      // A chain ends at its nodes; a node with its own z (a bridge deck) lifts the line.
-      const auto end_z = [&](NodeId node, int i) {
-        if (node != kNone && node < net.nodes.size() && net.nodes[node].has_own_z)
-          line->setZ(i, net.nodes[node].own_z);
-      };
-      end_z(link.from, 0);
-      end_z(link.to, static_cast<int>(chain.size()) - 1);
       f.SetGeometryDirectly(line.release());
     } else {
       f.SetGeometryDirectly(nullptr);
@@ -294,7 +284,7 @@ void write_links(GpkgWriter& w, OGRLayer* layer, const TNModel& m, std::size_t l
   }
 }
 
-void warn_bad(const CurveNetwork& net, const std::vector<std::size_t>& bad) {
+void warn_bad(const ExtractNetwork& net, const std::vector<std::size_t>& bad) {
   for (std::size_t i = 0; i < bad.size() && i < net.fields.size(); ++i)
     if (bad[i])
       spdlog::warn("export gpkg: network {} field {}: {} values are not {} numbers, written as NULL",
@@ -309,28 +299,30 @@ OGRLayer* create_nodes_layer(GpkgWriter& w, bool tiled) {
           tiled, {{"network", OFTString}, {"node_id", OFTInteger}, {"kind", OFTString}, {"own_z", OFTReal}}));
 }
 
-void write_nodes(GpkgWriter& w, OGRLayer* layer, const TNModel& m, const std::vector<std::size_t>& nets,
-                 const std::string* tile) {
-  const int base = tile ? 1 : 0;
+void write_nodes(GpkgWriter& w, OGRLayer* layer, const LevelExtract& x) {
+  const int base = x.tiled ? 1 : 0;
   OGRFeature f(layer->GetLayerDefn());
-  if (tile) f.SetField(0, tile->c_str());
-  for (std::size_t n : nets) {
-    const CurveNetwork& net = m.networks[n];
-    f.SetField(base + 0, net.name.c_str());
-    for (const Node& node : net.nodes) {
-      set_id(f, base + 1, node.id);
-      f.SetField(base + 2, to_string(node.kind));
-      if (node.has_own_z)
-        f.SetField(base + 3, node.own_z);
-      else
-        f.SetFieldNull(base + 3);
-      if (node.vertex != kNone) {
-        const Vec3& p = m.points[node.vertex];
-        f.SetGeometryDirectly(new OGRPoint(p.x, p.y, node_z(m, node)));
-      } else {
-        f.SetGeometryDirectly(nullptr);
+  // Tile by tile (the order of a one-pass export), each tile's networks in order.
+  std::vector<std::size_t> at(x.networks.size(), 0);
+  for (std::uint32_t tile = 0; tile < std::max<std::size_t>(x.tiles.size(), 1); ++tile) {
+    if (x.tiled) f.SetField(0, x.tiles.at(tile).c_str());
+    for (std::size_t n = 0; n < x.networks.size(); ++n) {
+      const ExtractNetwork& net = x.networks[n];
+      f.SetField(base + 0, net.name.c_str());
+      for (; at[n] < net.nodes.size() && net.nodes[at[n]].tile == tile; ++at[n]) {
+        const ExtractNode& node = net.nodes[at[n]];
+        set_id(f, base + 1, node.id);
+        f.SetField(base + 2, to_string(node.kind));
+        if (node.has_own_z)
+          f.SetField(base + 3, node.own_z);
+        else
+          f.SetFieldNull(base + 3);
+        if (node.has_position)
+          f.SetGeometryDirectly(new OGRPoint(node.position.x, node.position.y, node.z()));
+        else
+          f.SetGeometryDirectly(nullptr);
+        w.insert(layer, f);
       }
-      w.insert(layer, f);
     }
   }
 }
@@ -345,20 +337,17 @@ OGRLayer* create_bridges_layer(GpkgWriter& w, bool tiled) {
                                                  {"water_z", OFTReal}}));
 }
 
-void write_bridges(GpkgWriter& w, OGRLayer* layer, const TNModel& m, const std::vector<std::size_t>& nets,
-                   const std::string* tile) {
-  const int base = tile ? 1 : 0;
-  const auto selected = [&](std::uint32_t n) { return std::find(nets.begin(), nets.end(), n) != nets.end(); };
-  const auto set_network = [&](OGRFeature& f, int field, std::uint32_t n) {
-    if (n < m.networks.size())
-      f.SetField(field, m.networks[n].name.c_str());
+void write_bridges(GpkgWriter& w, OGRLayer* layer, const LevelExtract& x) {
+  const int base = x.tiled ? 1 : 0;
+  const auto set_network = [&](OGRFeature& f, int field, const std::optional<std::string>& n) {
+    if (n)
+      f.SetField(field, n->c_str());
     else
       f.SetFieldNull(field);
   };
   OGRFeature f(layer->GetLayerDefn());
-  if (tile) f.SetField(0, tile->c_str());
-  for (const Bridge& b : m.bridges) {
-    if (!selected(b.upper_network) && !selected(b.lower_network)) continue;
+  for (const ExtractBridge& b : x.bridges) {
+    if (x.tiled) f.SetField(0, x.tiles.at(b.tile).c_str());
     set_network(f, base + 0, b.upper_network);
     set_id(f, base + 1, b.upper_node);
     set_network(f, base + 2, b.lower_network);
@@ -366,45 +355,20 @@ void write_bridges(GpkgWriter& w, OGRLayer* layer, const TNModel& m, const std::
     f.SetField(base + 4, b.deck_z);
     f.SetField(base + 5, b.water_z);
     // The point is the deck: the bridge vertex's position at the upper network's z.
-    if (b.vertex != kNone) {
-      const Vec3& p = m.points[b.vertex];
-      f.SetGeometryDirectly(new OGRPoint(p.x, p.y, b.deck_z));
-    } else {
+    if (b.has_position)
+      f.SetGeometryDirectly(new OGRPoint(b.xy.x, b.xy.y, b.deck_z));
+    else
       f.SetGeometryDirectly(nullptr);
-    }
     w.insert(layer, f);
   }
 }
 
-void check_chain_sets(const TNModel& model, std::size_t level, const std::string& where) {
-  if (model.levels[level].chains.size() != model.networks.size())
-    throw RuntimeError("export: " + where + "level " + std::to_string(level) + " has " +
-                       std::to_string(model.levels[level].chains.size()) + " chain sets for " +
-                       std::to_string(model.networks.size()) + " networks");
-}
-
-// "" if the two tiles have the same networks (names, classes, fields, in order), else
-// what differs.
-std::string network_schema_difference(const TNModel& a, const TNModel& b) {
-  if (a.networks.size() != b.networks.size())
-    return std::to_string(b.networks.size()) + " networks instead of " + std::to_string(a.networks.size());
-  for (std::size_t n = 0; n < a.networks.size(); ++n) {
-    const CurveNetwork &x = a.networks[n], &y = b.networks[n];
-    if (x.name != y.name)
-      return "network " + std::to_string(n) + " is '" + y.name + "' instead of '" + x.name + "'";
-    if (x.cls != y.cls)
-      return "network " + x.name + " has class " + to_string(y.cls) + " instead of " + to_string(x.cls);
-    if (x.fields != y.fields) return "network " + x.name + " has other attribute fields";
-  }
-  return {};
-}
-
 // Layer names are SQLite table names: unique case-insensitively, and not the fixed
 // layers' or the GeoPackage's own ("gpkg_*", "rtree_*").
-void check_layer_names(const TNModel& m, const std::vector<std::size_t>& nets) {
+void check_layer_names(const std::vector<ExtractNetwork>& nets) {
   std::set<std::string> used = {"terrain", "nodes", "bridges"};
-  for (std::size_t n : nets) {
-    const std::string& name = m.networks[n].name;
+  for (const ExtractNetwork& net : nets) {
+    const std::string& name = net.name;
     const std::string l = lower(name);
     if (name.empty() || l.rfind("gpkg_", 0) == 0 || l.rfind("rtree_", 0) == 0 || l.rfind("sqlite_", 0) == 0 ||
         !used.insert(l).second)
@@ -417,82 +381,45 @@ void check_layer_names(const TNModel& m, const std::vector<std::size_t>& nets) {
 
 }  // namespace
 
-void export_gpkg(const TNModel& model, const ExportOptions& opt, const std::filesystem::path& out) {
-  check_export_level(model, opt.level);
-  const std::vector<std::size_t> nets = select_networks(model, opt.networks);
-  check_layer_names(model, nets);
-  check_chain_sets(model, opt.level, "");
-  const LevelSurface surface = level_surface(model, opt.level);
-
+void write_gpkg(const LevelExtract& x, const std::filesystem::path& out) {
+  check_layer_names(x.networks);
   GdalHandlerScope handler;
-  GpkgWriter w(out, model.crs_wkt);
-  write_terrain(w, create_terrain_layer(w), surface);
-  for (std::size_t n : nets) {
-    OGRLayer* layer = create_network_layer(w, model.networks[n], false);
+  GpkgWriter w(out, x.crs_wkt);
+  OGRLayer* terrain = create_terrain_layer(w);
+  std::vector<OGRLayer*> layers;
+  for (const ExtractNetwork& net : x.networks) layers.push_back(create_network_layer(w, net, x.tiled));
+  OGRLayer* nodes = create_nodes_layer(w, x.tiled);
+  OGRLayer* bridges = create_bridges_layer(w, x.tiled);
+  write_terrain(w, terrain, x.surface);
+  for (std::size_t n = 0; n < x.networks.size(); ++n) {
     std::vector<std::size_t> bad;
-    w.begin(model.networks[n].name);
-    write_links(w, layer, model, opt.level, n, nullptr, bad);
-    w.end(model.networks[n].name);
-    warn_bad(model.networks[n], bad);
+    w.begin(x.networks[n].name);
+    write_links(w, layers[n], x, x.networks[n], bad);
+    w.end(x.networks[n].name);
+    warn_bad(x.networks[n], bad);
   }
-  OGRLayer* nodes = create_nodes_layer(w, false);
   w.begin("nodes");
-  write_nodes(w, nodes, model, nets, nullptr);
+  write_nodes(w, nodes, x);
   w.end("nodes");
-  OGRLayer* bridges = create_bridges_layer(w, false);
   w.begin("bridges");
-  write_bridges(w, bridges, model, nets, nullptr);
+  write_bridges(w, bridges, x);
   w.end("bridges");
   w.commit();
 }
 
-// One pass over the tiles, so each tile is read once: its links, nodes and bridges are
-// written in one transaction while its surface is welded into the merged level, whose
-// triangles are written last (the layers themselves are all created from the first
-// tile's schema).
+void export_gpkg(const TNModel& model, const ExportOptions& opt, const std::filesystem::path& out) {
+  check_export_level(model, opt.level);
+  ExtractOptions eo;
+  eo.level = opt.level;
+  eo.networks = opt.networks;
+  write_gpkg(extract_level(model, eo), out);
+}
+
 void export_gpkg(const ExportTiles& tiles, const ExportOptions& opt, const std::filesystem::path& out) {
-  if (tiles.size() == 0) throw ConfigError("export: no tiles to export");
-  GdalHandlerScope handler;
-  std::optional<GpkgWriter> w;
-  OGRLayer* terrain = nullptr;
-  OGRLayer* nodes = nullptr;
-  OGRLayer* bridges = nullptr;
-  std::vector<OGRLayer*> network_layers;
-  std::vector<std::vector<std::size_t>> bad;
-  std::vector<std::size_t> nets;
-  TNModel schema;  // the first tile's networks without nodes and links, for the checks
-  SurfaceWelder welder(opt.level);
-  for (std::size_t i = 0; i < tiles.size(); ++i) {
-    const std::string& name = tiles.names[i];
-    tiles.visit(i, [&](const TNModel& m) {
-      welder.add(m, name);  // checks the level and the CRS
-      check_chain_sets(m, opt.level, "tile " + name + ": ");
-      if (i == 0) {
-        nets = select_networks(m, opt.networks);
-        check_layer_names(m, nets);
-        for (const CurveNetwork& net : m.networks)
-          schema.networks.push_back({net.name, net.cls, net.fields, {}, {}});
-        w.emplace(out, m.crs_wkt);
-        terrain = create_terrain_layer(*w);
-        for (std::size_t n : nets) network_layers.push_back(create_network_layer(*w, m.networks[n], true));
-        bad.resize(nets.size());
-        nodes = create_nodes_layer(*w, true);
-        bridges = create_bridges_layer(*w, true);
-      } else if (const std::string diff = network_schema_difference(schema, m); !diff.empty()) {
-        throw RuntimeError("export: tile " + name + ": its networks differ from tile " + tiles.names[0] +
-                           "'s (" + diff + ")");
-      }
-      w->begin("tile " + name);
-      for (std::size_t k = 0; k < nets.size(); ++k)
-        write_links(*w, network_layers[k], m, opt.level, nets[k], &name, bad[k]);
-      write_nodes(*w, nodes, m, nets, &name);
-      write_bridges(*w, bridges, m, nets, &name);
-      w->end("tile " + name);
-    });
-  }
-  write_terrain(*w, terrain, welder.surface());
-  for (std::size_t k = 0; k < nets.size(); ++k) warn_bad(schema.networks[nets[k]], bad[k]);
-  w->commit();
+  ExtractOptions eo;
+  eo.level = opt.level;
+  eo.networks = opt.networks;
+  write_gpkg(extract_level(tiles, eo), out);
 }
 
 void export_gpkg(const std::vector<std::filesystem::path>& tile_files, const ExportOptions& opt,

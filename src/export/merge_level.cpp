@@ -99,6 +99,19 @@ void SurfaceWelder::add(const TNModel& tile, const std::string& name) {
   ++tiles_;
 }
 
+void SurfaceWelder::add(const LevelSurface& piece) {
+  scratch_.resize(piece.vertices.size());
+  for (std::size_t v = 0; v < piece.vertices.size(); ++v) scratch_[v] = find_or_add(piece.vertices[v]);
+  for (const auto& t : piece.triangles) {
+    for (std::uint32_t v : t)
+      if (v >= piece.vertices.size())
+        throw RuntimeError("export: a surface piece uses vertex " + std::to_string(v) + " of " +
+                           std::to_string(piece.vertices.size()));
+    s_.triangles.push_back({scratch_[t[0]], scratch_[t[1]], scratch_[t[2]]});
+  }
+  ++tiles_;
+}
+
 LevelSurface merge_level(const std::vector<const TNModel*>& tiles, std::size_t level) {
   return merge_level(tiles_from_models(tiles), level);
 }

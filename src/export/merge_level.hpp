@@ -29,6 +29,9 @@ class SurfaceWelder {
   // CRS differs from the first tile's, its mesh uses a vertex it does not have, or the
   // merged surface would exceed 2^32 - 2 vertices.
   void add(const TNModel& tile, const std::string& name);
+  // A surface piece (e.g. a tile's level clipped to an AOI, export/clip_level.hpp): its
+  // vertices welded in order, its triangles appended. The caller checks the CRS.
+  void add(const LevelSurface& piece);
 
   std::size_t tiles() const { return tiles_; }
   std::size_t welded() const { return welded_; }  // tile vertices that reused a merged one

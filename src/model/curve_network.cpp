@@ -42,6 +42,7 @@ const char* to_string(NodeKind k) {
     case NodeKind::crossing: return "crossing";
     case NodeKind::bridge: return "bridge";
     case NodeKind::border: return "border";
+    case NodeKind::aoi: return "aoi";
   }
   return "end";
 }

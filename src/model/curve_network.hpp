@@ -27,6 +27,7 @@ enum class NodeKind : std::uint8_t {
   crossing,  // where links of two networks cross without a bridge rule
   bridge,    // a crossing with a bridge rule: the upper network keeps its own z
   border,    // where a link leaves the tile or domain
+  aoi,       // where an export's area of interest cuts a link (exports only, never in a tile)
 };
 const char* to_string(NodeKind k);
 
