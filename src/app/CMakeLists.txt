@@ -1,3 +1,3 @@
-add_executable(tnm main.cpp commands.cpp)
+add_executable(tnm main.cpp commands.cpp export_area.cpp)
 target_include_directories(tnm PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(tnm PRIVATE tnm_pipeline CLI11::CLI11 tnm_compile_options)

@@ -1,4 +1,5 @@
 #include "app/commands.hpp"
+#include "app/export_area.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -39,6 +40,7 @@ struct Args {
   std::string networks;
   std::string shard = "1/1";
   bool finalize = false;
+  ExportAreaArgs area;  // --aoi, --crs, --resolution, --network-graph (app/export_area.hpp)
 };
 Args args;
 
@@ -162,6 +164,8 @@ std::vector<std::string> split_list(const std::string& s) {
 }
 
 int cmd_export() {
+  if (export_area_handles(args.format, args.area))
+    return run_export_area(args.store, args.level, args.tolerance, args.format, args.output, args.networks, args.area);
   const Manifest m = read_manifest(args.store);
   if (m.levels.empty()) throw RuntimeError(args.store + ": the manifest lists no levels");
   const int nlev = static_cast<int>(m.levels.size());
@@ -224,9 +228,10 @@ void register_commands(CLI::App& app) {
   exp->add_option("store", args.store, "store directory")->required();
   exp->add_option("--level", args.level, "level (0 = coarsest)");
   exp->add_option("--tolerance", args.tolerance, "coarsest level with certified ε ≤ this (m)");
-  exp->add_option("--format", args.format, "ply, obj or gpkg")->required();
+  exp->add_option("--format", args.format, "ply, obj, gpkg, landxml, geotiff or geojson (graphml with --network-graph)")->required();
   exp->add_option("--networks", args.networks, "comma-separated network names (default: all)");
   exp->add_option("-o,--output", args.output, "output file")->required();
+  add_export_area_options(*exp, args.area);
 }
 
 int run_selected_command(CLI::App& app) {

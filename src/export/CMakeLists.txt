@@ -5,6 +5,6 @@ tnm_module(export
   SOURCES level_surface.cpp output_file.cpp network_selection.cpp export_tiles.cpp merge_level.cpp
           check_watertight.cpp export_ply.cpp export_obj.cpp export_gpkg.cpp
           aoi.cpp clip_level.cpp level_extract.cpp reproject.cpp export_landxml.cpp export_geotiff.cpp
-          export_geojson.cpp network_graph.cpp store_tiles.cpp
+          export_geojson.cpp network_graph.cpp store_tiles.cpp store_export.cpp
   PUBLIC_DEPS tnm_model
-  PRIVATE_DEPS tnm_store GDAL::GDAL)
+  PRIVATE_DEPS tnm_store tnm_io GDAL::GDAL)

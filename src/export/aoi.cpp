@@ -201,7 +201,7 @@ Aoi Aoi::box(const Box2& b) {
     throw ConfigError("--aoi: the box must have finite min < max in x and y");
   Aoi a;
   a.parts_ = {{{b.min_x, b.min_y}, {b.max_x, b.min_y}, {b.max_x, b.max_y}, {b.min_x, b.max_y}}};
-  a.pieces_.push_back({a.parts_[0], b});
+  a.pieces_.push_back({a.parts_[0], b, {1, 1, 1, 1}});
   a.bounds_ = b;
   a.is_box_ = true;
   a.build_index();
@@ -225,16 +225,19 @@ Aoi Aoi::polygon(std::vector<std::vector<Vec2>> parts, const std::string& what) 
   for (const auto& ring : a.parts_) {
     for (const Vec2& p : ring) a.bounds_.expand(p.x, p.y);
     if (strictly_convex(ring)) {
-      AoiPiece piece{ring, {}};
+      AoiPiece piece{ring, {}, std::vector<std::uint8_t>(ring.size(), 1)};
       for (const Vec2& p : ring) piece.bounds.expand(p.x, p.y);
       a.pieces_.push_back(std::move(piece));
       continue;
     }
     for (const auto& idx : convex_pieces(ring, what)) {
       AoiPiece piece;
-      for (int i : idx) {
+      const int n = static_cast<int>(ring.size());
+      for (std::size_t k = 0; k < idx.size(); ++k) {
+        const int i = idx[k], j = idx[(k + 1) % idx.size()];
         piece.ring.push_back(ring[i]);
         piece.bounds.expand(ring[i].x, ring[i].y);
+        piece.outline.push_back((i + 1) % n == j);
       }
       a.pieces_.push_back(std::move(piece));
     }

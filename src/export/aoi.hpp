@@ -19,6 +19,9 @@ namespace tnm {
 struct AoiPiece {
   std::vector<Vec2> ring;  // strictly convex, counter-clockwise, no repeated closing point
   Box2 bounds;
+  // outline[k]: edge ring[k] -> ring[k + 1] lies on the polygon's outline (else it is a
+  // diagonal between two pieces, inside the polygon).
+  std::vector<std::uint8_t> outline;
 };
 
 class Aoi {

@@ -66,6 +66,10 @@ struct CP {
   Vec3 p;
   int line = -1;
   int corner = -1;
+  // False for a point made where a mesh edge crosses a diagonal between two pieces: it
+  // only joins the pieces and is dropped from the merged result (on both sides of the
+  // edge, by the same rule), so diagonals leave no trace.
+  bool keep = true;
 };
 // What the polygon edge leaving a point lies on: a triangle edge (corners a -> b) or a
 // piece edge line (a).
@@ -83,7 +87,8 @@ int side(const CP& c, int k, const std::vector<Vec2>& P) {
 class Clipper {
  public:
   // The convex polygon triangle T ∩ piece P (possibly empty) into poly_.
-  void clip(const Vec3* T, const std::vector<Vec2>& P) {
+  void clip(const Vec3* T, const AoiPiece& piece) {
+    const std::vector<Vec2>& P = piece.ring;
     const int m = static_cast<int>(P.size());
     pts_.assign({CP{T[0]}, CP{T[1]}, CP{T[2]}});
     sup_.assign({Sup{true, 0, 1}, Sup{true, 1, 2}, Sup{true, 2, 0}});
@@ -108,10 +113,10 @@ class Clipper {
             emit(pts_[i], Sup{false, k, 0});
           } else {
             emit(pts_[i], sup_[i]);
-            emit(crossing(T, P, pts_[i], pts_[j], sup_[i], k), Sup{false, k, 0});
+            emit(crossing(T, piece, pts_[i], pts_[j], sup_[i], k), Sup{false, k, 0});
           }
         } else if (sn > 0) {
-          emit(crossing(T, P, pts_[i], pts_[j], sup_[i], k), sup_[i]);
+          emit(crossing(T, piece, pts_[i], pts_[j], sup_[i], k), sup_[i]);
         }
       }
       dedupe();
@@ -122,35 +127,6 @@ class Clipper {
   }
 
   const std::vector<CP>& polygon() const { return pts_; }
-
-  // Ear triangulation of the (weakly convex) polygon: index triples into polygon();
-  // only ears of positive area (exact) with no other polygon point in or on them.
-  void triangulate(std::vector<std::array<int, 3>>& tris) {
-    tris.clear();
-    ring_.resize(pts_.size());
-    for (std::size_t i = 0; i < ring_.size(); ++i) ring_[i] = static_cast<int>(i);
-    while (ring_.size() >= 3) {
-      bool cut = false;
-      const std::size_t n = ring_.size();
-      for (std::size_t i = 0; i < n && !cut; ++i) {
-        const int a = ring_[(i + n - 1) % n], b = ring_[i], c = ring_[(i + 1) % n];
-        const Vec2 pa = pts_[a].p.xy(), pb = pts_[b].p.xy(), pc = pts_[c].p.xy();
-        if (orient2d(pa, pb, pc) <= 0) continue;
-        bool empty = true;
-        for (std::size_t j = 0; j < n && empty; ++j) {
-          const int o = ring_[j];
-          if (o == a || o == b || o == c) continue;
-          const Vec2 q = pts_[o].p.xy();
-          empty = !(orient2d(pa, pb, q) >= 0 && orient2d(pb, pc, q) >= 0 && orient2d(pc, pa, q) >= 0);
-        }
-        if (!empty) continue;
-        tris.push_back({a, b, c});
-        ring_.erase(ring_.begin() + static_cast<std::ptrdiff_t>(i));
-        cut = true;
-      }
-      if (!cut) break;  // what is left has no area
-    }
-  }
 
  private:
   void emit(const CP& c, const Sup& s) {
@@ -184,12 +160,20 @@ class Clipper {
   static void merge_into(CP& keep, const CP& other) {
     if (keep.corner < 0) keep.corner = other.corner;
     if (keep.line < 0) keep.line = other.line;
+    keep.keep = keep.keep || other.keep;
   }
 
-  static CP crossing(const Vec3* T, const std::vector<Vec2>& P, const CP& c, const CP& n, const Sup& s, int k) {
+  static CP crossing(const Vec3* T, const AoiPiece& piece, const CP& c, const CP& n, const Sup& s, int k) {
+    const std::vector<Vec2>& P = piece.ring;
     const int m = static_cast<int>(P.size());
     const Vec2 p = P[k], q = P[(k + 1) % m];
-    if (s.mesh) return CP{edge_line_crossing(T[s.a], T[s.b], p, q), k, -1};
+    if (s.mesh) {
+      CP x{edge_line_crossing(T[s.a], T[s.b], p, q), k, -1};
+      if (same_xy(x.p, p)) x.corner = k;
+      if (same_xy(x.p, q)) x.corner = (k + 1) % m;
+      x.keep = piece.outline[k] || x.corner >= 0;
+      return x;
+    }
     // Along piece line l: consecutive lines meet at a piece corner (exact).
     const int l = s.a;
     if (l == (k + m - 1) % m) return CP{point_in_triangle(T, P[k]), -1, k};
@@ -206,6 +190,112 @@ class Clipper {
   std::vector<CP> pts_, out_;
   std::vector<Sup> sup_, osup_;
   std::vector<int> sides_, ring_;
+};
+
+// Ear triangulation of a simple polygon (CCW): index triples into poly; only ears of
+// positive area (exact) with no other polygon point in or on them. What is left when no
+// such ear exists has no area.
+void ear_triangulate(const std::vector<CP>& poly, std::vector<int>& ring, std::vector<std::array<int, 3>>& tris) {
+  tris.clear();
+  ring.resize(poly.size());
+  for (std::size_t i = 0; i < ring.size(); ++i) ring[i] = static_cast<int>(i);
+  while (ring.size() >= 3) {
+    bool cut = false;
+    const std::size_t n = ring.size();
+    for (std::size_t i = 0; i < n && !cut; ++i) {
+      const int a = ring[(i + n - 1) % n], b = ring[i], c = ring[(i + 1) % n];
+      const Vec2 pa = poly[a].p.xy(), pb = poly[b].p.xy(), pc = poly[c].p.xy();
+      if (orient2d(pa, pb, pc) <= 0) continue;
+      bool empty = true;
+      for (std::size_t j = 0; j < n && empty; ++j) {
+        const int o = ring[j];
+        if (o == a || o == b || o == c) continue;
+        const Vec2 q = poly[o].p.xy();
+        if (q == pa || q == pb || q == pc) continue;  // a pinch point repeats a corner
+        empty = !(orient2d(pa, pb, q) >= 0 && orient2d(pb, pc, q) >= 0 && orient2d(pc, pa, q) >= 0);
+      }
+      if (!empty) continue;
+      tris.push_back({a, b, c});
+      ring.erase(ring.begin() + static_cast<std::ptrdiff_t>(i));
+      cut = true;
+    }
+    if (!cut) break;
+  }
+}
+
+bool has_area(const std::vector<CP>& poly) {
+  const std::size_t n = poly.size();
+  for (std::size_t i = 0; i < n; ++i)
+    if (orient2d(poly[(i + n - 1) % n].p.xy(), poly[i].p.xy(), poly[(i + 1) % n].p.xy()) > 0) return true;
+  return false;
+}
+
+// Triangle T ∩ AOI as closed loops (CCW): the union of T ∩ piece over the candidate
+// pieces, their shared diagonal segments cancelled and the points that only joined
+// pieces dropped. False if the edges do not close into loops (then the caller
+// triangulates piece by piece).
+class RegionBuilder {
+ public:
+  bool build(const Vec3* T, const std::vector<std::uint32_t>& cand, const Aoi& aoi, Clipper& clipper) {
+    edges_.clear();
+    loops.clear();
+    for (std::uint32_t c : cand) {
+      clipper.clip(T, aoi.pieces()[c]);
+      const auto& poly = clipper.polygon();
+      if (poly.size() < 3 || !has_area(poly)) continue;
+      for (std::size_t i = 0; i < poly.size(); ++i) edges_.push_back({poly[i], poly[(i + 1) % poly.size()], false, false});
+    }
+    // A diagonal segment inside T is an edge of both pieces' polygons, once each way.
+    for (std::size_t i = 0; i < edges_.size(); ++i) {
+      if (edges_[i].dead) continue;
+      for (std::size_t j = i + 1; j < edges_.size(); ++j)
+        if (!edges_[j].dead && same_xy(edges_[i].a.p, edges_[j].b.p) && same_xy(edges_[i].b.p, edges_[j].a.p)) {
+          edges_[i].dead = edges_[j].dead = true;
+          break;
+        }
+    }
+    for (std::size_t s = 0; s < edges_.size(); ++s) {
+      if (edges_[s].dead || edges_[s].used) continue;
+      std::vector<CP> loop;
+      std::size_t cur = s;
+      edges_[cur].used = true;
+      loop.push_back(edges_[cur].a);
+      while (!same_xy(edges_[cur].b.p, edges_[s].a.p)) {
+        std::size_t best = kNone;
+        double best_turn = -10;
+        const Vec3 &u = edges_[cur].a.p, &v = edges_[cur].b.p;
+        for (std::size_t e = 0; e < edges_.size(); ++e) {
+          if (edges_[e].dead || edges_[e].used || !same_xy(edges_[e].a.p, v)) continue;
+          // At a pinch point take the sharpest left turn: loops stay simple.
+          const Vec3& w = edges_[e].b.p;
+          const double turn = std::atan2((v.x - u.x) * (w.y - v.y) - (v.y - u.y) * (w.x - v.x),
+                                         (v.x - u.x) * (w.x - v.x) + (v.y - u.y) * (w.y - v.y));
+          if (turn > best_turn) {
+            best_turn = turn;
+            best = e;
+          }
+        }
+        if (best == kNone) return false;
+        cur = best;
+        edges_[cur].used = true;
+        loop.push_back(edges_[cur].a);
+      }
+      std::vector<CP> kept;
+      for (const CP& c : loop)
+        if (c.keep) kept.push_back(c);
+      if (kept.size() >= 3) loops.push_back(std::move(kept));
+    }
+    return true;
+  }
+
+  std::vector<std::vector<CP>> loops;
+
+ private:
+  struct DEdge {
+    CP a, b;
+    bool dead, used;
+  };
+  std::vector<DEdge> edges_;
 };
 
 std::uint64_t mix(std::uint64_t h) {
@@ -286,7 +376,9 @@ ClippedSurface clip_surface(const LevelSurface& s, const Aoi& aoi, ClipMode mode
   std::unordered_map<Vec3, std::uint32_t, BitsHash, BitsEqual> created_id;
   std::vector<std::uint32_t> cand;
   std::vector<std::array<int, 3>> tris;
+  std::vector<int> ring;
   Clipper clipper;
+  RegionBuilder region;
   for (std::size_t t = 0; t < s.triangles.size(); ++t) {
     const auto& tri = s.triangles[t];
     const Vec3 T[3] = {s.vertices[tri[0]], s.vertices[tri[1]], s.vertices[tri[2]]};
@@ -308,10 +400,39 @@ ClippedSurface clip_surface(const LevelSurface& s, const Aoi& aoi, ClipMode mode
       out.fate[t] = 1;
       continue;
     }
+    const auto ref = [&](const Vec3& p) -> std::uint32_t {
+      for (int k = 0; k < 3; ++k)
+        if (same_xy(T[k], p)) return tri[k];
+      const auto [it, fresh] = created_id.try_emplace(p, static_cast<std::uint32_t>(created.size()));
+      if (fresh) created.push_back(p);
+      return static_cast<std::uint32_t>(nv) + it->second;
+    };
+    if (region.build(T, cand, aoi, clipper)) {
+      if (region.loops.empty()) continue;
+      const auto& L = region.loops;
+      const bool is_t = L.size() == 1 && L[0].size() == 3 && [&] {
+        for (const CP& c : L[0])
+          if (!same_xy(c.p, T[0]) && !same_xy(c.p, T[1]) && !same_xy(c.p, T[2])) return false;
+        return true;
+      }();
+      if (is_t || mode == ClipMode::whole_triangles) {
+        refs.push_back(tri);
+        out.fate[t] = 1;
+        continue;
+      }
+      for (const auto& loop : L) {
+        ear_triangulate(loop, ring, tris);
+        for (const auto& e : tris) refs.push_back({ref(loop[e[0]].p), ref(loop[e[1]].p), ref(loop[e[2]].p)});
+        if (!tris.empty()) out.fate[t] = 2;
+      }
+      continue;
+    }
+    // Fallback (edges that do not close, from rounding in a near-degenerate case):
+    // each piece's part on its own.
     for (std::uint32_t c : cand) {
-      clipper.clip(T, aoi.pieces()[c].ring);
+      clipper.clip(T, aoi.pieces()[c]);
       if (clipper.polygon().empty()) continue;
-      clipper.triangulate(tris);
+      ear_triangulate(clipper.polygon(), ring, tris);
       if (tris.empty()) continue;
       if (mode == ClipMode::whole_triangles) {
         refs.push_back(tri);
@@ -319,15 +440,7 @@ ClippedSurface clip_surface(const LevelSurface& s, const Aoi& aoi, ClipMode mode
         break;
       }
       const auto& poly = clipper.polygon();
-      const auto ref = [&](int i) -> std::uint32_t {
-        const Vec3& p = poly[i].p;
-        for (int k = 0; k < 3; ++k)
-          if (same_xy(T[k], p)) return tri[k];
-        const auto [it, fresh] = created_id.try_emplace(p, static_cast<std::uint32_t>(created.size()));
-        if (fresh) created.push_back(p);
-        return static_cast<std::uint32_t>(nv) + it->second;
-      };
-      for (const auto& e : tris) refs.push_back({ref(e[0]), ref(e[1]), ref(e[2])});
+      for (const auto& e : tris) refs.push_back({ref(poly[e[0]].p), ref(poly[e[1]].p), ref(poly[e[2]].p)});
       out.fate[t] = 2;
     }
   }
@@ -358,14 +471,22 @@ std::vector<ClippedPolyline> clip_polyline(std::span<const Vec3> points, const A
   if (points.size() < 2) return out;
   struct Interval {
     double t0, t1;
-    Vec3 a, b;
+    CP a, b;
   };
   std::vector<Interval> iv;
   std::vector<std::uint32_t> cand;
   ClippedPolyline cur;
+  bool last_keep = true;  // whether cur's last point stays (false: it only joins two pieces)
   const auto close = [&] {
     if (cur.points.size() >= 2) out.push_back(std::move(cur));
     cur = ClippedPolyline{};
+  };
+  const auto append = [&](const CP& c) {
+    // A point where the line crosses a diagonal inside the AOI is not a vertex of the
+    // clipped mesh (clip_surface drops it), so the line drops it too.
+    if (!cur.points.empty() && !last_keep && cur.points.size() >= 2) cur.points.pop_back();
+    cur.points.push_back(c.p);
+    last_keep = c.keep;
   };
   for (std::size_t i = 0; i + 1 < points.size(); ++i) {
     const Vec3 u = points[i], v = points[i + 1];
@@ -375,39 +496,53 @@ std::vector<ClippedPolyline> clip_polyline(std::span<const Vec3> points, const A
     const double dx = v.x - u.x, dy = v.y - u.y;
     const auto param = [&](const Vec3& p) { return (p.x - u.x) * dx + (p.y - u.y) * dy; };
     for (std::uint32_t c : cand) {
-      const auto& P = aoi.pieces()[c].ring;
+      const AoiPiece& piece = aoi.pieces()[c];
+      const auto& P = piece.ring;
       const int m = static_cast<int>(P.size());
       CP s{u}, e{v};
       bool empty = false;
+      const auto cross = [&](int k) {
+        CP x{edge_line_crossing(u, v, P[k], P[(k + 1) % m]), k, -1};
+        if (same_xy(x.p, P[k])) x.corner = k;
+        if (same_xy(x.p, P[(k + 1) % m])) x.corner = (k + 1) % m;
+        x.keep = piece.outline[k] || x.corner >= 0 || same_xy(x.p, u) || same_xy(x.p, v);
+        return x;
+      };
       for (int k = 0; k < m && !empty; ++k) {
         const int ss = side(s, k, P), se = side(e, k, P);
         if (ss < 0 && se < 0) {
           empty = true;
         } else if (ss < 0) {
-          s = se == 0 ? e : CP{edge_line_crossing(u, v, P[k], P[(k + 1) % m]), k, -1};
+          s = se == 0 ? e : cross(k);
         } else if (se < 0) {
-          e = ss == 0 ? s : CP{edge_line_crossing(u, v, P[k], P[(k + 1) % m]), k, -1};
+          e = ss == 0 ? s : cross(k);
         }
       }
       if (empty || same_xy(s.p, e.p)) continue;
-      iv.push_back({param(s.p), param(e.p), s.p, e.p});
+      iv.push_back({param(s.p), param(e.p), s, e});
     }
     std::sort(iv.begin(), iv.end(), [](const Interval& x, const Interval& y) { return x.t0 < y.t0; });
     bool on_this_edge = false;  // cur's last point comes from an interval of this edge
     for (const Interval& x : iv) {
-      if (!cur.points.empty() && same_xy(cur.points.back(), x.a)) {
-        cur.points.push_back(x.b);
+      if (!cur.points.empty() && same_xy(cur.points.back(), x.a.p)) {
+        if (!x.a.keep) last_keep = false;
+        append(x.b);
       } else if (on_this_edge && x.t0 <= param(cur.points.back())) {
         // A segment along a diagonal lies in both pieces: the intervals overlap.
-        if (x.t1 > param(cur.points.back())) cur.points.push_back(x.b);
+        if (x.t1 > param(cur.points.back())) append(x.b);
       } else {
         close();
-        cur.from_start = i == 0 && same_xy(x.a, u);
-        cur.points = {x.a, x.b};
+        cur.from_start = i == 0 && same_xy(x.a.p, u);
+        cur.points = {x.a.p};
+        last_keep = true;  // a part's first point always stays
+        append(x.b);
       }
       on_this_edge = true;
     }
-    if (!cur.points.empty() && !same_xy(cur.points.back(), v)) close();
+    if (!cur.points.empty() && !same_xy(cur.points.back(), v)) {
+      last_keep = true;
+      close();
+    }
   }
   if (!cur.points.empty()) {
     cur.to_end = same_xy(cur.points.back(), points.back());

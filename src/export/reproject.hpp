@@ -9,12 +9,7 @@
 
 namespace tnm {
 
-// The WKT of a CRS given as "EPSG:n", WKT, PROJ string or anything OGR's
-// SetFromUserInput takes; ConfigError naming `what` if GDAL does not know it.
-std::string crs_to_wkt(const std::string& crs, const std::string& what = "--crs");
-
-// Whether two CRS definitions (WKT) describe the same CRS (OGR IsSame).
-bool same_crs(const std::string& wkt_a, const std::string& wkt_b);
+// (CRS text -> WKT and CRS comparison: io/crs.hpp resolve_crs, same_crs.)
 
 // "EPSG:n" when OGR identifies the CRS with an EPSG code, else "".
 std::string epsg_code_of(const std::string& wkt);
@@ -26,7 +21,7 @@ void append_geojson_crs(std::string& json, const std::string& wkt);
 // Transforms x.surface, the links' points, the nodes' positions and the bridges' x, y
 // from x.crs_wkt to `target_wkt` (a no-op when they are the same CRS) and sets
 // x.crs_wkt. Axis order is x = easting / longitude, y = northing / latitude.
-// RuntimeError if the extract has no CRS or a point cannot be transformed.
+// RuntimeError if the extract has no CRS, InputError if a point cannot be transformed.
 void reproject(LevelExtract& x, const std::string& target_wkt);
 
 }  // namespace tnm
