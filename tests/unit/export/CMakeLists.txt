@@ -1,6 +1,7 @@
 # GDAL is linked here only to read the exported files back (and the real DEM);
-# tnm_store to write tile files for the multi-tile exports.
+# tnm_store to write tile files for the multi-tile exports; tnm_io for CRS in tests.
 tnm_unit_test(export
   SOURCES level_surface_test.cpp merge_level_test.cpp check_watertight_test.cpp export_ply_test.cpp
-          export_obj_test.cpp export_gpkg_test.cpp clip_level_test.cpp
-  DEPS tnm_export tnm_store GDAL::GDAL)
+          export_obj_test.cpp export_gpkg_test.cpp clip_level_test.cpp level_extract_test.cpp
+          extract_writers_test.cpp network_graph_test.cpp aoi_test.cpp
+  DEPS tnm_export tnm_store tnm_io GDAL::GDAL nlohmann_json::nlohmann_json)
