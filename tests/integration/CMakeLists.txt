@@ -51,3 +51,13 @@ set_tests_properties(cli.demo_checks PROPERTIES FIXTURES_REQUIRED cli_inputs LAB
 # tolerance, byte-identical output for 1 and 2 threads and for shards + finalize.
 add_test(NAME cli.tiled_checks COMMAND bash ${HERE}/check_tiled.sh $<TARGET_FILE:tnm> ${CMAKE_CURRENT_BINARY_DIR}/tiled)
 set_tests_properties(cli.tiled_checks PROPERTIES LABELS integration RUN_SERIAL TRUE)
+
+# Exports of the demo store (5 x 2 tiles): AOI clips watertight, exact and on the
+# surface, per-tile vertex counts, every format read back by GDAL's tools or Python,
+# --crs, network graph counts, bad requests.
+add_test(NAME cli.export_checks COMMAND bash ${HERE}/check_exports.sh $<TARGET_FILE:tnm> ${WORK})
+set_tests_properties(cli.export_checks PROPERTIES FIXTURES_REQUIRED cli_inputs LABELS integration)
+tnm_cli_case(good_export_landxml 0 "exported level 3" export out/good --level 3 --format landxml -o good.xml)
+tnm_cli_case(good_export_geotiff_needs_resolution 2 "--resolution" export out/good --level 3 --format geotiff -o good.tif)
+set_tests_properties(cli.good_export_landxml cli.good_export_geotiff_needs_resolution PROPERTIES
+                     FIXTURES_REQUIRED "cli_inputs;good_store")
