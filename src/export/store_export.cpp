@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "core/error.hpp"
+#include "core/log.hpp"
 #include "export/extract_writers.hpp"
 #include "export/level_extract.hpp"
 #include "export/network_graph.hpp"
@@ -27,6 +28,29 @@ std::string list(const std::vector<std::string>& v) {
 bool is_store_export_format(const std::string& format, bool network_graph) {
   const auto& v = network_graph ? kGraphFormats : kLevelFormats;
   return std::find(v.begin(), v.end(), format) != v.end();
+}
+
+std::string store_export_extension(const std::string& format) {
+  if (format == "landxml") return "xml";
+  if (format == "geotiff") return "tif";
+  return format;
+}
+
+bool export_store_output(const std::filesystem::path& store, const std::string& format, std::size_t level,
+                         const std::filesystem::path& out) {
+  if (format == "geotiff") {
+    spdlog::warn("outputs: geotiff needs a pixel size, which outputs: cannot give yet; skipped (run `tnm export {} "
+                 "--level {} --format geotiff --resolution R -o {}`)",
+                 store.string(), level, out.string());
+    return false;
+  }
+  StoreExport r;
+  r.store = store;
+  r.level = level;
+  r.format = format;
+  r.out = out;
+  export_store(r);
+  return true;
 }
 
 StoreExportReport export_store(const StoreExport& r) {

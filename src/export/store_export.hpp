@@ -40,6 +40,17 @@ struct StoreExportReport {
 // The formats export_store writes (network_graph false / true).
 bool is_store_export_format(const std::string& format, bool network_graph = false);
 
+// A job's `outputs:` entry of one of the formats only export_store writes (landxml,
+// geojson, geotiff): the store's level `level` to `out`; true when written. geotiff
+// needs a resolution, which the config does not have: it is skipped (false) with a
+// warning naming the `tnm export ... --resolution R` command to run.
+bool export_store_output(const std::filesystem::path& store, const std::string& format, std::size_t level,
+                         const std::filesystem::path& out);
+
+// File extension of a format's default output name ("xml" for landxml, "tif" for
+// geotiff, the format itself otherwise).
+std::string store_export_extension(const std::string& format);
+
 // ConfigError for an unknown format, a missing --resolution for geotiff, an AOI that
 // meets no tile or leaves no surface (for a mesh format); otherwise as extract_level and
 // the writers.

@@ -12,6 +12,7 @@
 #include "core/timer.hpp"
 #include "decimate/build_levels.hpp"
 #include "export/exporters.hpp"
+#include "export/store_export.hpp"
 #include "geo/utm.hpp"
 #include "io/crs.hpp"
 #include "io/readers.hpp"
@@ -72,7 +73,7 @@ std::string config_hash(const JobConfig& cfg) {
 }
 
 std::string export_extension(const std::string& format) {
-  return format == "gpkg" ? "gpkg" : format == "ply" ? "ply" : format == "obj" ? "obj" : format;
+  return store_export_extension(format);
 }
 
 }  // namespace
@@ -200,7 +201,9 @@ RunSummary run_job(const JobConfig& cfg, const RunOptions& opt) {
     if (out.format == "ply") export_ply(model, eo, path);
     else if (out.format == "obj") export_obj(model, eo, path);
     else if (out.format == "gpkg") export_gpkg(model, eo, path);
-    else {
+    else if (out.format == "landxml" || out.format == "geojson" || out.format == "geotiff") {
+      if (!export_store_output(cfg.job.output, out.format, eo.level, path)) continue;
+    } else {
       spdlog::warn("outputs: format '{}' is not implemented yet; skipped", out.format);
       continue;
     }

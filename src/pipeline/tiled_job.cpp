@@ -22,6 +22,7 @@
 #include "core/timer.hpp"
 #include "decimate/build_levels.hpp"
 #include "export/exporters.hpp"
+#include "export/store_export.hpp"
 #include "io/readers.hpp"
 #include "model/checks.hpp"
 #include "partition/border_profile.hpp"
@@ -502,13 +503,15 @@ void write_outputs(const JobConfig& cfg, RunSummary* sum) {
     ExportOptions eo;
     eo.level = static_cast<std::size_t>(out.level.value_or(0));
     const fs::path path = out.path.empty()
-                              ? cfg.job.output / "exports" / fmt::format("level{}.{}", eo.level, out.format)
+                              ? cfg.job.output / "exports" / fmt::format("level{}.{}", eo.level, store_export_extension(out.format))
                               : out.path;
     fs::create_directories(path.parent_path());
     if (out.format == "ply") export_ply(tiles, eo, path);
     else if (out.format == "obj") export_obj(tiles, eo, path);
     else if (out.format == "gpkg") export_gpkg(tiles, eo, path);
-    else {
+    else if (out.format == "landxml" || out.format == "geojson" || out.format == "geotiff") {
+      if (!export_store_output(cfg.job.output, out.format, eo.level, path)) continue;
+    } else {
       spdlog::warn("outputs: format '{}' is not implemented yet; skipped", out.format);
       continue;
     }
