@@ -28,13 +28,15 @@ std::vector<std::string> split_names(const std::string& s) {
 }
 
 // --level / --tolerance against the manifest's levels (0 = coarsest).
-int resolve_level(const Manifest& m, std::optional<int> level, std::optional<double> tolerance, bool default_finest) {
+int resolve_level(const Manifest& m, std::optional<int> level, std::optional<double> tolerance,
+                  bool default_finest) {
   const int nlev = static_cast<int>(m.levels.size());
   if (nlev == 0) throw RuntimeError("export: the manifest lists no levels");
   if (level && tolerance) throw ConfigError("export: give --level or --tolerance, not both");
   if (level) {
     if (*level < 0 || *level >= nlev)
-      throw ConfigError(fmt::format("--level: {} is out of range (expected 0..{}; 0 is the coarsest)", *level, nlev - 1));
+      throw ConfigError(
+          fmt::format("--level: {} is out of range (expected 0..{}; 0 is the coarsest)", *level, nlev - 1));
     return *level;
   }
   if (tolerance) {
@@ -51,7 +53,8 @@ int resolve_level(const Manifest& m, std::optional<int> level, std::optional<dou
 void add_export_area_options(CLI::App& exp, ExportAreaArgs& a) {
   exp.add_option("--aoi", a.aoi, "area of interest minx,miny,maxx,maxy in the store's CRS");
   exp.add_option("--aoi-file", a.aoi_file, "area of interest: the polygons of a vector file (any CRS)");
-  exp.add_flag("--whole-triangles", a.whole_triangles, "keep whole every triangle that meets the AOI (no clip)");
+  exp.add_flag("--whole-triangles", a.whole_triangles,
+               "keep whole every triangle that meets the AOI (no clip)");
   exp.add_option("--crs", a.crs, "reproject the output (EPSG:n, WKT or PROJ); z unchanged");
   exp.add_option("--resolution", a.resolution, "geotiff pixel size in the output CRS's units");
   exp.add_flag("--network-graph", a.network_graph, "the networks' topology (geojson or graphml)");
@@ -91,10 +94,12 @@ int run_export_area(const std::string& store, std::optional<int> level, std::opt
     if (format == "gpkg" || format == "landxml" || format == "geojson")
       what += fmt::format("{}{} link parts, {} nodes", what.empty() ? "" : ", ", rep.link_parts, rep.nodes);
   }
-  std::cout << fmt::format("exported level {} (ε = {} m) to {}: {}; {}; read {} of {} tiles{}; CRS {}; {:.2f} s, peak memory {:.1f} MiB\n",
-                           r.level, rep.tolerance, output, format, what, rep.tiles_read, rep.tiles_total,
-                           r.aoi ? (a.whole_triangles ? " (AOI, whole triangles)" : " (AOI, clipped)") : "",
-                           rep.crs, timer.seconds(), peak_rss_bytes() / 1048576.0);
+  std::cout << fmt::format(
+      "exported level {} (ε = {} m) to {}: {}; {}; read {} of {} tiles{}; CRS {}; {:.2f} s, peak memory "
+      "{:.1f} MiB\n",
+      r.level, rep.tolerance, output, format, what, rep.tiles_read, rep.tiles_total,
+      r.aoi ? (a.whole_triangles ? " (AOI, whole triangles)" : " (AOI, clipped)") : "", rep.crs,
+      timer.seconds(), peak_rss_bytes() / 1048576.0);
   return 0;
 }
 

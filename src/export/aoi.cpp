@@ -115,8 +115,7 @@ std::vector<std::array<int, 3>> ear_clip(const std::vector<Vec2>& r, const std::
       misses = 0;
     } else {
       i = next[i];
-      if (++misses > left)
-        throw InputError(what + ": cannot triangulate a ring (is it a simple polygon?)");
+      if (++misses > left) throw InputError(what + ": cannot triangulate a ring (is it a simple polygon?)");
     }
   }
   if (orient2d(r[prev[i]], r[i], r[next[i]]) > 0) tris.push_back({prev[i], i, next[i]});
@@ -168,7 +167,8 @@ std::vector<std::vector<int>> convex_pieces(const std::vector<Vec2>& r, const st
       merged.push_back(P[k]);
       if (k == pu) break;
     }
-    for (int k = (qu + 1) % nq; k != qv; k = (k + 1) % nq) merged.push_back(Q[k]);  // after u .. before v along Q
+    for (int k = (qu + 1) % nq; k != qv; k = (k + 1) % nq)
+      merged.push_back(Q[k]);  // after u .. before v along Q
     P = std::move(merged);
     Q.clear();
     alias[q] = p;
@@ -196,8 +196,8 @@ void register_gdal() {
 }  // namespace
 
 Aoi Aoi::box(const Box2& b) {
-  if (!std::isfinite(b.min_x) || !std::isfinite(b.min_y) || !std::isfinite(b.max_x) || !std::isfinite(b.max_y) ||
-      !(b.min_x < b.max_x) || !(b.min_y < b.max_y))
+  if (!std::isfinite(b.min_x) || !std::isfinite(b.min_y) || !std::isfinite(b.max_x) ||
+      !std::isfinite(b.max_y) || !(b.min_x < b.max_x) || !(b.min_y < b.max_y))
     throw ConfigError("--aoi: the box must have finite min < max in x and y");
   Aoi a;
   a.parts_ = {{{b.min_x, b.min_y}, {b.max_x, b.min_y}, {b.max_x, b.max_y}, {b.min_x, b.max_y}}};
@@ -219,8 +219,7 @@ Aoi Aoi::polygon(std::vector<std::vector<Vec2>> parts, const std::string& what) 
     CPLPushErrorHandler(CPLQuietErrorHandler);
     const bool valid = a.parts_.size() == 1 ? mp.getGeometryRef(0)->IsValid() : mp.IsValid();
     CPLPopErrorHandler();
-    if (!valid)
-      throw InputError(what + ": not a valid polygon (a ring intersects itself, or parts overlap)");
+    if (!valid) throw InputError(what + ": not a valid polygon (a ring intersects itself, or parts overlap)");
   }
   for (const auto& ring : a.parts_) {
     for (const Vec2& p : ring) a.bounds_.expand(p.x, p.y);
@@ -268,10 +267,14 @@ void Aoi::build_index() {
   cell_h_ = bounds_.height() / rows_;
   const auto cells_of = [&](const Box2& b, int& c0, int& c1, int& r0, int& r1) {
     const auto col = [&](double x) {
-      return cell_w_ > 0 ? std::clamp(static_cast<int>(std::floor((x - bounds_.min_x) / cell_w_)), 0, cols_ - 1) : 0;
+      return cell_w_ > 0
+                 ? std::clamp(static_cast<int>(std::floor((x - bounds_.min_x) / cell_w_)), 0, cols_ - 1)
+                 : 0;
     };
     const auto row = [&](double y) {
-      return cell_h_ > 0 ? std::clamp(static_cast<int>(std::floor((y - bounds_.min_y) / cell_h_)), 0, rows_ - 1) : 0;
+      return cell_h_ > 0
+                 ? std::clamp(static_cast<int>(std::floor((y - bounds_.min_y) / cell_h_)), 0, rows_ - 1)
+                 : 0;
     };
     c0 = col(b.min_x);
     c1 = col(b.max_x);
@@ -305,10 +308,12 @@ void Aoi::pieces_meeting(const Box2& b, std::vector<std::uint32_t>& out) const {
     return;
   }
   const auto col = [&](double x) {
-    return cell_w_ > 0 ? std::clamp(static_cast<int>(std::floor((x - bounds_.min_x) / cell_w_)), 0, cols_ - 1) : 0;
+    return cell_w_ > 0 ? std::clamp(static_cast<int>(std::floor((x - bounds_.min_x) / cell_w_)), 0, cols_ - 1)
+                       : 0;
   };
   const auto row = [&](double y) {
-    return cell_h_ > 0 ? std::clamp(static_cast<int>(std::floor((y - bounds_.min_y) / cell_h_)), 0, rows_ - 1) : 0;
+    return cell_h_ > 0 ? std::clamp(static_cast<int>(std::floor((y - bounds_.min_y) / cell_h_)), 0, rows_ - 1)
+                       : 0;
   };
   for (int r = row(b.min_y); r <= row(b.max_y); ++r)
     for (int c = col(b.min_x); c <= col(b.max_x); ++c) {
@@ -358,7 +363,8 @@ Aoi read_aoi_file(const std::filesystem::path& file, const std::string& target_c
   GDALDatasetUniquePtr ds(GDALDataset::Open(file.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY));
   if (!ds) throw InputError(what + ": cannot open as a vector file (" + CPLGetLastErrorMsg() + ")");
   OGRSpatialReference target;
-  const bool has_target = !target_crs_wkt.empty() && target.importFromWkt(target_crs_wkt.c_str()) == OGRERR_NONE;
+  const bool has_target =
+      !target_crs_wkt.empty() && target.importFromWkt(target_crs_wkt.c_str()) == OGRERR_NONE;
   target.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
   std::unique_ptr<OGRGeometry> all;
   std::size_t polygons = 0;
@@ -372,7 +378,8 @@ Aoi read_aoi_file(const std::filesystem::path& file, const std::string& target_c
       src.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
       ct.reset(OGRCreateCoordinateTransformation(&src, &target));
       if (!ct)
-        throw InputError(what + ": layer " + layer->GetName() + ": no transformation from its CRS to the store's");
+        throw InputError(what + ": layer " + layer->GetName() +
+                         ": no transformation from its CRS to the store's");
     }
     layer->ResetReading();
     for (auto& f : *layer) {

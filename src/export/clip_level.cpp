@@ -195,7 +195,8 @@ class Clipper {
 // Ear triangulation of a simple polygon (CCW): index triples into poly; only ears of
 // positive area (exact) with no other polygon point in or on them. What is left when no
 // such ear exists has no area.
-void ear_triangulate(const std::vector<CP>& poly, std::vector<int>& ring, std::vector<std::array<int, 3>>& tris) {
+void ear_triangulate(const std::vector<CP>& poly, std::vector<int>& ring,
+                     std::vector<std::array<int, 3>>& tris) {
   tris.clear();
   ring.resize(poly.size());
   for (std::size_t i = 0; i < ring.size(); ++i) ring[i] = static_cast<int>(i);
@@ -243,13 +244,15 @@ class RegionBuilder {
       clipper.clip(T, aoi.pieces()[c]);
       const auto& poly = clipper.polygon();
       if (poly.size() < 3 || !has_area(poly)) continue;
-      for (std::size_t i = 0; i < poly.size(); ++i) edges_.push_back({poly[i], poly[(i + 1) % poly.size()], false, false});
+      for (std::size_t i = 0; i < poly.size(); ++i)
+        edges_.push_back({poly[i], poly[(i + 1) % poly.size()], false, false});
     }
     // A diagonal segment inside T is an edge of both pieces' polygons, once each way.
     for (std::size_t i = 0; i < edges_.size(); ++i) {
       if (edges_[i].dead) continue;
       for (std::size_t j = i + 1; j < edges_.size(); ++j)
-        if (!edges_[j].dead && same_xy(edges_[i].a.p, edges_[j].b.p) && same_xy(edges_[i].b.p, edges_[j].a.p)) {
+        if (!edges_[j].dead && same_xy(edges_[i].a.p, edges_[j].b.p) &&
+            same_xy(edges_[i].b.p, edges_[j].a.p)) {
           edges_[i].dead = edges_[j].dead = true;
           break;
         }
@@ -389,7 +392,8 @@ ClippedSurface clip_surface(const LevelSurface& s, const Aoi& aoi, ClipMode mode
     for (std::uint32_t c : cand) {
       const auto& P = aoi.pieces()[c].ring;
       if (mode == ClipMode::whole_triangles) {
-        whole = strictly_inside(P, T[0].xy()) || strictly_inside(P, T[1].xy()) || strictly_inside(P, T[2].xy());
+        whole =
+            strictly_inside(P, T[0].xy()) || strictly_inside(P, T[1].xy()) || strictly_inside(P, T[2].xy());
       } else {
         whole = inside_or_on(P, T[0].xy()) && inside_or_on(P, T[1].xy()) && inside_or_on(P, T[2].xy());
       }

@@ -46,9 +46,9 @@ ClippedSurface clip_surface(const LevelSurface& s, const Aoi& aoi, ClipMode mode
 
 // One piece of a polyline clipped to the AOI (exact mode).
 struct ClippedPolyline {
-  std::vector<Vec3> points;   // at least 2, consecutive points distinct
-  bool from_start = false;    // begins at the input's first point
-  bool to_end = false;        // ends at the input's last point
+  std::vector<Vec3> points;  // at least 2, consecutive points distinct
+  bool from_start = false;   // begins at the input's first point
+  bool to_end = false;       // ends at the input's last point
 };
 
 // The parts of a polyline (a link chain: consecutive points are mesh edges of the

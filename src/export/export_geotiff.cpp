@@ -32,13 +32,12 @@ struct Edge {
   double sign;
   double at(double x, double y) const { return sign * ((b.x - a.x) * (y - a.y) - (b.y - a.y) * (x - a.x)); }
 };
-Edge make_edge(const Vec3& p, const Vec3& q) {
-  return lex_less(p, q) ? Edge{p, q, 1.0} : Edge{q, p, -1.0};
-}
+Edge make_edge(const Vec3& p, const Vec3& q) { return lex_less(p, q) ? Edge{p, q, 1.0} : Edge{q, p, -1.0}; }
 
 class GeoTiffFile {
  public:
-  GeoTiffFile(const std::filesystem::path& out, int width, int height, const double gt[6], const std::string& wkt)
+  GeoTiffFile(const std::filesystem::path& out, int width, int height, const double gt[6],
+              const std::string& wkt)
       : out_(out), tmp_(out.string() + ".tmp." + std::to_string(::getpid()) + ".tif") {
     static std::once_flag once;
     std::call_once(once, [] { GDALAllRegister(); });
@@ -75,7 +74,8 @@ class GeoTiffFile {
     if (!committed_) std::remove(tmp_.c_str());
   }
   void write_rows(int row0, int rows, int width, float* data) {
-    if (band_->RasterIO(GF_Write, 0, row0, width, rows, data, width, rows, GDT_Float32, 0, 0, nullptr) != CE_None)
+    if (band_->RasterIO(GF_Write, 0, row0, width, rows, data, width, rows, GDT_Float32, 0, 0, nullptr) !=
+        CE_None)
       fail("cannot write rows " + std::to_string(row0) + ".." + std::to_string(row0 + rows - 1));
   }
   void commit() {
@@ -125,6 +125,10 @@ void write_geotiff(const LevelExtract& x, const GeoTiffOptions& opt, const std::
     throw ConfigError("export geotiff: " + std::to_string(wd) + " x " + std::to_string(hd) +
                       " pixels is too large; use a coarser --resolution");
   const int width = static_cast<int>(wd), height = static_cast<int>(hd);
+  if (width < 4 || height < 4)
+    spdlog::warn("export {}: the raster is only {} x {} pixels; --resolution is in the output CRS's units "
+                 "(degrees for a geographic CRS)",
+                 out.string(), width, height);
   const double gt[6] = {gx0, R, 0, gy1, 0, -R};
   GeoTiffFile file(out, width, height, gt, x.crs_wkt);
 

@@ -223,7 +223,6 @@ bool set_attribute(OGRFeature& f, int field, Field::Type type, const std::string
   return false;
 }
 
-
 // A tiled export puts a "tile" column (the tile's name) before the fixed ones; `tile`
 // is null for a single-model export. Columns of the other fields shift by one.
 using Columns = std::vector<std::pair<std::string, OGRFieldType>>;

@@ -86,8 +86,9 @@ void write_landxml(const LevelExtract& x, const std::filesystem::path& out) {
         name.append(" ").append(std::to_string(l.id));
         append_xml_escaped(b, name);
         b += "\" desc=\"";
-        append_xml_escaped(b, std::string(to_string(net.cls)) + " link " + std::to_string(l.id) + " from node " +
-                                  std::to_string(l.from) + " to node " + std::to_string(l.to));
+        append_xml_escaped(b, std::string(to_string(net.cls)) + " link " + std::to_string(l.id) +
+                                  " from node " + std::to_string(l.from) + " to node " +
+                                  std::to_string(l.to));
         b += "\"><PntList3D>";
         for (std::size_t i = 0; i < l.points.size(); ++i) {
           if (i) b += ' ';

@@ -28,7 +28,8 @@ std::string network_schema_difference(const std::vector<ExtractNetwork>& a, cons
   for (std::size_t n = 0; n < a.size(); ++n) {
     const ExtractNetwork& x = a[n];
     const CurveNetwork& y = b.networks[n];
-    if (x.name != y.name) return "network " + std::to_string(n) + " is '" + y.name + "' instead of '" + x.name + "'";
+    if (x.name != y.name)
+      return "network " + std::to_string(n) + " is '" + y.name + "' instead of '" + x.name + "'";
     if (x.cls != y.cls)
       return "network " + x.name + " has class " + to_string(y.cls) + " instead of " + to_string(x.cls);
     if (x.fields != y.fields) return "network " + x.name + " has other attribute fields";
@@ -37,7 +38,9 @@ std::string network_schema_difference(const std::vector<ExtractNetwork>& a, cons
 }
 
 struct PairHash {
-  std::size_t operator()(std::uint64_t v) const { return std::hash<std::uint64_t>()(v * 0x9E3779B97F4A7C15ull); }
+  std::size_t operator()(std::uint64_t v) const {
+    return std::hash<std::uint64_t>()(v * 0x9E3779B97F4A7C15ull);
+  }
 };
 std::uint64_t edge_key(VertexId a, VertexId b) {
   if (a > b) std::swap(a, b);
@@ -131,7 +134,8 @@ class TileExtractor {
           std::size_t j = i + 1;
           while (j + 1 < chain.size() && kept_edge_.count(edge_key(chain[j], chain[j + 1]))) ++j;
           ExtractLink e = base;
-          e.points.assign(pts.begin() + static_cast<std::ptrdiff_t>(i), pts.begin() + static_cast<std::ptrdiff_t>(j + 1));
+          e.points.assign(pts.begin() + static_cast<std::ptrdiff_t>(i),
+                          pts.begin() + static_cast<std::ptrdiff_t>(j + 1));
           const bool from_start = i == 0, to_end = j + 1 == chain.size();
           if (!from_start) e.from = aoi_node(e.points.front());
           if (!to_end) e.to = aoi_node(e.points.back());
@@ -145,7 +149,9 @@ class TileExtractor {
   }
 
   void bridges(const std::vector<std::size_t>& nets, std::vector<ExtractBridge>& out) const {
-    const auto selected = [&](std::uint32_t n) { return std::find(nets.begin(), nets.end(), n) != nets.end(); };
+    const auto selected = [&](std::uint32_t n) {
+      return std::find(nets.begin(), nets.end(), n) != nets.end();
+    };
     const auto name = [&](std::uint32_t n) -> std::optional<std::string> {
       if (n < m_.networks.size()) return m_.networks[n].name;
       return std::nullopt;
@@ -181,7 +187,8 @@ class TileExtractor {
   }
 
   NodeId aoi_node(const Vec3& p) {
-    const std::array<std::uint64_t, 2> key = {std::bit_cast<std::uint64_t>(p.x), std::bit_cast<std::uint64_t>(p.y)};
+    const std::array<std::uint64_t, 2> key = {std::bit_cast<std::uint64_t>(p.x),
+                                              std::bit_cast<std::uint64_t>(p.y)};
     const auto [it, fresh] = aoi_nodes_.try_emplace(key, next_aoi_id_);
     if (fresh) {
       ExtractNode e;
@@ -222,13 +229,15 @@ LevelExtract extract_level(const ExportTiles& tiles, const ExtractOptions& opt) 
       if (opt.level >= m.levels.size())
         throw ConfigError("export: tile " + name + ": level " + std::to_string(opt.level) +
                           " does not exist (the tile has " + std::to_string(m.levels.size()) + " levels" +
-                          (m.levels.empty() ? std::string() : ", 0.." + std::to_string(m.levels.size() - 1)) + ")");
+                          (m.levels.empty() ? std::string() : ", 0.." + std::to_string(m.levels.size() - 1)) +
+                          ")");
       check_chain_sets(m, opt.level, "tile " + name + ": ");
       const std::vector<std::size_t> sel = select_networks(m, opt.networks);
       if (i == 0) {
         x.crs_wkt = m.crs_wkt;
         nets = sel;
-        for (const CurveNetwork& net : m.networks) x.networks.push_back({net.name, net.cls, net.fields, {}, {}});
+        for (const CurveNetwork& net : m.networks)
+          x.networks.push_back({net.name, net.cls, net.fields, {}, {}});
       } else {
         if (m.crs_wkt != x.crs_wkt)
           throw RuntimeError("export: tile " + name + " has a different CRS than tile " + tiles.names[0] +

@@ -75,10 +75,10 @@ struct ExtractBridge {
 struct LevelExtract {
   std::string crs_wkt;  // of every coordinate below
   std::size_t level = 0;
-  double tolerance = 0;            // certified ε of the level (max over the tiles)
-  bool tiled = false;              // from a store's tiles: writers add a "tile" column
-  std::vector<std::string> tiles;  // tile names ("C_R"), indexed by the `tile` fields
-  LevelSurface surface;            // merged (welded on exact coordinates)
+  double tolerance = 0;                  // certified ε of the level (max over the tiles)
+  bool tiled = false;                    // from a store's tiles: writers add a "tile" column
+  std::vector<std::string> tiles;        // tile names ("C_R"), indexed by the `tile` fields
+  LevelSurface surface;                  // merged (welded on exact coordinates)
   std::vector<ExtractNetwork> networks;  // the selected networks, in model order
   std::vector<ExtractBridge> bridges;    // bridges touching a selected network
   std::size_t welded = 0;                // tile vertices that reused a merged one

@@ -22,8 +22,9 @@ double horizontal_length(const std::vector<Vec3>& p) {
   return len;
 }
 
-std::string tiles_of(const NetworkGraph&, const LevelExtract& x, const std::vector<std::vector<std::uint32_t>>& members,
-                     std::size_t n, std::uint32_t network) {
+std::string tiles_of(const NetworkGraph&, const LevelExtract& x,
+                     const std::vector<std::vector<std::uint32_t>>& members, std::size_t n,
+                     std::uint32_t network) {
   std::string s;
   for (std::uint32_t k : members[n]) {
     const ExtractNode& node = x.networks[network].nodes[k];
@@ -43,7 +44,8 @@ std::vector<std::vector<std::uint32_t>> node_members(const NetworkGraph& g, cons
     const GraphNode& gn = g.nodes[i];
     const ExtractNode& rep = x.networks[gn.network].nodes[gn.node];
     if (rep.has_position)
-      at[{gn.network, std::bit_cast<std::uint64_t>(rep.position.x), std::bit_cast<std::uint64_t>(rep.position.y)}] = i;
+      at[{gn.network, std::bit_cast<std::uint64_t>(rep.position.x),
+          std::bit_cast<std::uint64_t>(rep.position.y)}] = i;
     else
       m[i].push_back(gn.node);
   }
@@ -51,8 +53,8 @@ std::vector<std::vector<std::uint32_t>> node_members(const NetworkGraph& g, cons
     for (std::uint32_t k = 0; k < x.networks[n].nodes.size(); ++k) {
       const ExtractNode& node = x.networks[n].nodes[k];
       if (!node.has_position) continue;
-      const auto it =
-          at.find({n, std::bit_cast<std::uint64_t>(node.position.x), std::bit_cast<std::uint64_t>(node.position.y)});
+      const auto it = at.find(
+          {n, std::bit_cast<std::uint64_t>(node.position.x), std::bit_cast<std::uint64_t>(node.position.y)});
       if (it != at.end()) m[it->second].push_back(k);
     }
   return m;
@@ -76,7 +78,8 @@ NetworkGraph build_network_graph(const LevelExtract& x) {
       const ExtractNode& node = net.nodes[k];
       std::uint32_t id;
       if (node.has_position) {
-        const std::pair key{std::bit_cast<std::uint64_t>(node.position.x), std::bit_cast<std::uint64_t>(node.position.y)};
+        const std::pair key{std::bit_cast<std::uint64_t>(node.position.x),
+                            std::bit_cast<std::uint64_t>(node.position.y)};
         const auto [it, fresh] = by_position.try_emplace(key, static_cast<std::uint32_t>(g.nodes.size()));
         id = it->second;
         if (fresh) {
@@ -100,8 +103,9 @@ NetworkGraph build_network_graph(const LevelExtract& x) {
       const auto find = [&](NodeId id) -> std::uint32_t {
         const auto it = by_tile_node.find(tile_node_key(link.tile, id));
         if (it == by_tile_node.end())
-          throw RuntimeError("export graph: network " + net.name + (x.tiled ? " tile " + x.tiles.at(link.tile) : "") +
-                             ": link " + std::to_string(link.id) + " refers to node " + std::to_string(id) +
+          throw RuntimeError("export graph: network " + net.name +
+                             (x.tiled ? " tile " + x.tiles.at(link.tile) : "") + ": link " +
+                             std::to_string(link.id) + " refers to node " + std::to_string(id) +
                              ", which the export does not have");
         return it->second;
       };
@@ -152,22 +156,30 @@ void write_graphml(const NetworkGraph& g, const LevelExtract& x, const std::file
        "xsi:schemaLocation=\"http://graphml.graphdrawing.org/xmlns "
        "http://graphml.graphdrawing.org/xmlns/1.0/graphml.xsd\">\n";
   b += "  <desc>tnm network graph, level " + std::to_string(x.level) + "; CRS: ";
-  append_xml_escaped(b, epsg_code_of(x.crs_wkt).empty() ? std::string("see crs key") : epsg_code_of(x.crs_wkt));
+  append_xml_escaped(b,
+                     epsg_code_of(x.crs_wkt).empty() ? std::string("see crs key") : epsg_code_of(x.crs_wkt));
   b += "</desc>\n";
   const char* keys[][4] = {
-      {"n_network", "node", "network", "string"}, {"n_kind", "node", "kind", "string"},
-      {"n_x", "node", "x", "double"},             {"n_y", "node", "y", "double"},
-      {"n_z", "node", "z", "double"},             {"n_tiles", "node", "tiles", "string"},
-      {"e_network", "edge", "network", "string"}, {"e_tile", "edge", "tile", "string"},
-      {"e_link_id", "edge", "link_id", "long"},   {"e_from_node", "edge", "from_node", "long"},
-      {"e_to_node", "edge", "to_node", "long"},   {"e_length", "edge", "length", "double"},
-      {"e_flow", "edge", "flow", "string"},       {"e_upstream", "edge", "upstream", "string"},
+      {"n_network", "node", "network", "string"},
+      {"n_kind", "node", "kind", "string"},
+      {"n_x", "node", "x", "double"},
+      {"n_y", "node", "y", "double"},
+      {"n_z", "node", "z", "double"},
+      {"n_tiles", "node", "tiles", "string"},
+      {"e_network", "edge", "network", "string"},
+      {"e_tile", "edge", "tile", "string"},
+      {"e_link_id", "edge", "link_id", "long"},
+      {"e_from_node", "edge", "from_node", "long"},
+      {"e_to_node", "edge", "to_node", "long"},
+      {"e_length", "edge", "length", "double"},
+      {"e_flow", "edge", "flow", "string"},
+      {"e_upstream", "edge", "upstream", "string"},
       {"e_downstream", "edge", "downstream", "string"},
       {"g_crs", "graph", "crs", "string"},
   };
   for (const auto& k : keys)
-    b += std::string("  <key id=\"") + k[0] + "\" for=\"" + k[1] + "\" attr.name=\"" + k[2] + "\" attr.type=\"" +
-         k[3] + "\"/>\n";
+    b += std::string("  <key id=\"") + k[0] + "\" for=\"" + k[1] + "\" attr.name=\"" + k[2] +
+         "\" attr.type=\"" + k[3] + "\"/>\n";
   b += "  <graph id=\"tnm\" edgedefault=\"directed\">\n";
   b += "    <data key=\"g_crs\">";
   append_xml_escaped(b, x.crs_wkt);
@@ -195,8 +207,8 @@ void write_graphml(const NetworkGraph& g, const LevelExtract& x, const std::file
   for (std::size_t i = 0; i < g.edges.size(); ++i) {
     const GraphEdge& e = g.edges[i];
     const ExtractLink& l = x.networks[e.network].links[e.link];
-    b += "    <edge id=\"e" + std::to_string(i) + "\" source=\"n" + std::to_string(e.source) + "\" target=\"n" +
-         std::to_string(e.target) + "\"" + (e.directed ? "" : " directed=\"false\"") + ">";
+    b += "    <edge id=\"e" + std::to_string(i) + "\" source=\"n" + std::to_string(e.source) +
+         "\" target=\"n" + std::to_string(e.target) + "\"" + (e.directed ? "" : " directed=\"false\"") + ">";
     data("e_network", x.networks[e.network].name);
     if (x.tiled) data("e_tile", x.tiles.at(l.tile));
     data("e_link_id", std::to_string(l.id));
@@ -252,7 +264,8 @@ void write_graph_geojson(const NetworkGraph& g, const LevelExtract& x, const std
     const GraphNode& n = g.nodes[i];
     const ExtractNode& rep = x.networks[n.network].nodes[n.node];
     if (i) b += ",\n";
-    b += "{\"type\":\"Feature\",\"id\":\"n" + std::to_string(i) + "\",\"properties\":{\"element\":\"node\",\"network\":";
+    b += "{\"type\":\"Feature\",\"id\":\"n" + std::to_string(i) +
+         "\",\"properties\":{\"element\":\"node\",\"network\":";
     append_json_string(b, x.networks[n.network].name);
     b += ",\"kind\":";
     append_json_string(b, to_string(n.kind));
@@ -273,7 +286,8 @@ void write_graph_geojson(const NetworkGraph& g, const LevelExtract& x, const std
     const GraphEdge& e = g.edges[i];
     const ExtractLink& l = x.networks[e.network].links[e.link];
     if (i || !g.nodes.empty()) b += ",\n";
-    b += "{\"type\":\"Feature\",\"id\":\"e" + std::to_string(i) + "\",\"properties\":{\"element\":\"edge\",\"network\":";
+    b += "{\"type\":\"Feature\",\"id\":\"e" + std::to_string(i) +
+         "\",\"properties\":{\"element\":\"edge\",\"network\":";
     append_json_string(b, x.networks[e.network].name);
     b += ",\"source\":\"n" + std::to_string(e.source) + "\",\"target\":\"n" + std::to_string(e.target) + "\"";
     if (x.tiled) {

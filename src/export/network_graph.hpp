@@ -27,16 +27,16 @@ struct GraphNode {
   std::uint32_t network = 0;  // index into LevelExtract::networks
   std::uint32_t node = 0;     // representative: index into that network's nodes
   NodeKind kind = NodeKind::end;
-  std::uint32_t copies = 1;   // tile nodes merged into this one
+  std::uint32_t copies = 1;  // tile nodes merged into this one
 };
 
 struct GraphEdge {
   std::uint32_t network = 0;
-  std::uint32_t link = 0;  // index into that network's links
-  std::uint32_t source = 0, target = 0;  // graph node indices
-  bool directed = false;                 // rivers
-  bool reversed = false;                 // source is the link's to-node (it flows to -> from)
-  double length = 0;                     // horizontal length of the link, in the CRS's units
+  std::uint32_t link = 0;                           // index into that network's links
+  std::uint32_t source = 0, target = 0;             // graph node indices
+  bool directed = false;                            // rivers
+  bool reversed = false;                            // source is the link's to-node (it flows to -> from)
+  double length = 0;                                // horizontal length of the link, in the CRS's units
   std::vector<std::uint32_t> upstream, downstream;  // edge indices (rivers)
 };
 

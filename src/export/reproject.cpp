@@ -42,7 +42,8 @@ std::string epsg_code_of(const std::string& wkt) {
 void append_geojson_crs(std::string& json, const std::string& wkt) {
   const std::string epsg = epsg_code_of(wkt);
   if (epsg.empty() || epsg == "EPSG:4326") return;
-  json += ",\"crs\":{\"type\":\"name\",\"properties\":{\"name\":\"urn:ogc:def:crs:EPSG::" + epsg.substr(5) + "\"}}";
+  json += ",\"crs\":{\"type\":\"name\",\"properties\":{\"name\":\"urn:ogc:def:crs:EPSG::" + epsg.substr(5) +
+          "\"}}";
 }
 
 void reproject(LevelExtract& x, const std::string& target_wkt) {
@@ -53,8 +54,16 @@ void reproject(LevelExtract& x, const std::string& target_wkt) {
   }
   const Transform t(x.crs_wkt, target_wkt, "export");
   auto& vs = x.surface.vertices;
-  transform_points(t, vs.size(), [&](std::size_t i, double& a, double& b) { a = vs[i].x; b = vs[i].y; },
-                   [&](std::size_t i, double a, double b) { vs[i].x = a; vs[i].y = b; });
+  transform_points(
+      t, vs.size(),
+      [&](std::size_t i, double& a, double& b) {
+        a = vs[i].x;
+        b = vs[i].y;
+      },
+      [&](std::size_t i, double a, double b) {
+        vs[i].x = a;
+        vs[i].y = b;
+      });
   // Link points, node positions and bridges in one sequence each (few calls into PROJ).
   std::vector<Vec3*> pts;
   for (auto& net : x.networks) {
@@ -63,13 +72,28 @@ void reproject(LevelExtract& x, const std::string& target_wkt) {
     for (auto& node : net.nodes)
       if (node.has_position) pts.push_back(&node.position);
   }
-  transform_points(t, pts.size(), [&](std::size_t i, double& a, double& b) { a = pts[i]->x; b = pts[i]->y; },
-                   [&](std::size_t i, double a, double b) { pts[i]->x = a; pts[i]->y = b; });
+  transform_points(
+      t, pts.size(),
+      [&](std::size_t i, double& a, double& b) {
+        a = pts[i]->x;
+        b = pts[i]->y;
+      },
+      [&](std::size_t i, double a, double b) {
+        pts[i]->x = a;
+        pts[i]->y = b;
+      });
   std::vector<Vec2*> br;
   for (auto& b : x.bridges)
     if (b.has_position) br.push_back(&b.xy);
-  transform_points(t, br.size(), [&](std::size_t i, double& a, double& b) { a = br[i]->x; b = br[i]->y; },
-                   [&](std::size_t i, double a, double b) { *br[i] = {a, b}; });
+  transform_points(
+      t, br.size(),
+      [&](std::size_t i, double& a, double& b) {
+        a = br[i]->x;
+        b = br[i]->y;
+      },
+      [&](std::size_t i, double a, double b) {
+        *br[i] = {a, b};
+      });
   x.crs_wkt = target_wkt;
 }
 

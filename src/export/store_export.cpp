@@ -39,9 +39,10 @@ std::string store_export_extension(const std::string& format) {
 bool export_store_output(const std::filesystem::path& store, const std::string& format, std::size_t level,
                          const std::filesystem::path& out) {
   if (format == "geotiff") {
-    spdlog::warn("outputs: geotiff needs a pixel size, which outputs: cannot give yet; skipped (run `tnm export {} "
-                 "--level {} --format geotiff --resolution R -o {}`)",
-                 store.string(), level, out.string());
+    spdlog::warn(
+        "outputs: geotiff needs a pixel size, which outputs: cannot give yet; skipped (run `tnm export {} "
+        "--level {} --format geotiff --resolution R -o {}`)",
+        store.string(), level, out.string());
     return false;
   }
   StoreExport r;
@@ -71,7 +72,8 @@ StoreExportReport export_store(const StoreExport& r) {
   rep.tiles_total = st.total;
   rep.tiles_read = st.tiles.size();
   if (st.tiles.size() == 0)
-    throw ConfigError(r.aoi ? "--aoi: the area of interest meets no tile of the store" : "export: the store has no tiles");
+    throw ConfigError(r.aoi ? "--aoi: the area of interest meets no tile of the store"
+                            : "export: the store has no tiles");
   ExtractOptions eo;
   eo.level = r.level;
   eo.networks = r.networks;

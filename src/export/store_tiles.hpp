@@ -11,9 +11,9 @@
 namespace tnm {
 
 struct StoreTiles {
-  ExportTiles tiles;        // read one at a time from <store>/tiles/C_R.tnt when visited
-  std::size_t total = 0;    // tiles in the store
-  std::string crs_wkt;      // the store's working CRS (manifest)
+  ExportTiles tiles;      // read one at a time from <store>/tiles/C_R.tnt when visited
+  std::size_t total = 0;  // tiles in the store
+  std::string crs_wkt;    // the store's working CRS (manifest)
 };
 
 // Tile (col, row)'s box is [x0 + col*size_x, next line] x [y0 + row*size_y, next line],

@@ -33,6 +33,25 @@ grep -q "Pixel Size = (2000.000000000000000,-2000.000000000000000)" $E/gdal.txt
 grep -q "Type=Float32" $E/gdal.txt
 grep -q "NoData Value=-9999" $E/gdal.txt
 grep -q "COMPRESSION=DEFLATE" $E/gdal.txt
+gdalinfo -json $E/full.tif > $E/gdal.json
+python3 - $E/gdal.json $E/full.ply <<'PY'
+import json, math, struct, sys
+g = json.load(open(sys.argv[1]))
+with open(sys.argv[2], "rb") as f:
+    head = b""
+    while not head.endswith(b"end_header\n"):
+        head += f.read(1)
+    nv = int(head.decode().split("element vertex ")[1].split()[0])
+    data = f.read(24 * nv)
+xs = [struct.unpack_from("<d", data, 24 * i)[0] for i in range(nv)]
+ys = [struct.unpack_from("<d", data, 24 * i + 8)[0] for i in range(nv)]
+R = 2000.0
+x0, y1 = math.floor(min(xs) / R) * R, math.ceil(max(ys) / R) * R
+w, h = round((math.ceil(max(xs) / R) * R - x0) / R), round((y1 - math.floor(min(ys) / R) * R) / R)
+assert g["geoTransform"] == [x0, R, 0.0, y1, 0.0, -R], (g["geoTransform"], x0, y1)
+assert g["size"] == [w, h], (g["size"], w, h)
+print("geotiff ok: %d x %d px from (%.0f, %.0f)" % (w, h, x0, y1))
+PY
 "$TNM" export $S --level $FINEST --format geojson -o $E/full.geojson | tee -a $E/log.txt
 ogrinfo -so -al $E/full.geojson | grep -q 'ID\["EPSG",4326\]'   # RFC 7946: WGS 84 by default
 python3 -c "

@@ -37,9 +37,13 @@ TEST(Aoi, CleansRingsAndRefusesInvalidPolygons) {
   EXPECT_EQ(a.parts()[0].size(), 4u);
   EXPECT_TRUE(a.is_box());
   EXPECT_GT(test::ring_area(a.parts()[0]), 0);  // counter-clockwise
-  EXPECT_THAT(test::error_of<InputError>([] { Aoi::polygon({{{0, 0}, {1, 1}, {2, 2}}}); }),
+  EXPECT_THAT(test::error_of<InputError>([] {
+                Aoi::polygon({{{0, 0}, {1, 1}, {2, 2}}});
+              }),
               HasSubstr("fewer than 3"));
-  EXPECT_THAT(test::error_of<InputError>([] { Aoi::polygon({{{0, 0}, {10, 10}, {10, 0}, {0, 10}}}); }),
+  EXPECT_THAT(test::error_of<InputError>([] {
+                Aoi::polygon({{{0, 0}, {10, 10}, {10, 0}, {0, 10}}});
+              }),
               HasSubstr("not a valid polygon"));
   EXPECT_THAT(test::error_of<InputError>([] {
                 Aoi::polygon({{{0, 0}, {10, 0}, {10, 10}, {0, 10}}, {{5, 5}, {15, 5}, {15, 15}, {5, 15}}});
@@ -69,7 +73,8 @@ TEST(Aoi, ConvexPiecesTileRandomPolygonsExactly) {
     double sum = 0;
     for (const AoiPiece& p : a->pieces()) {
       const std::size_t n = p.ring.size();
-      for (std::size_t i = 0; i < n; ++i) EXPECT_GT(orient2d(p.ring[i], p.ring[(i + 1) % n], p.ring[(i + 2) % n]), 0);
+      for (std::size_t i = 0; i < n; ++i)
+        EXPECT_GT(orient2d(p.ring[i], p.ring[(i + 1) % n], p.ring[(i + 2) % n]), 0);
       sum += test::ring_area(p.ring);
       EXPECT_EQ(p.outline.size(), n);
     }
@@ -100,7 +105,7 @@ TEST_F(AoiFile, ReadsAndUnionsPolygonsReprojectedToTheStoreCrs) {
     {"type":"Feature","properties":{},"geometry":{"type":"LineString","coordinates":[[15,47],[16,48]]}}]})";
   const std::string utm = resolve_crs("EPSG:32633", "test");
   const Aoi a = read_aoi_file(path, utm);
-  ASSERT_EQ(a.parts().size(), 1u);  // unioned
+  ASSERT_EQ(a.parts().size(), 1u);   // unioned
   EXPECT_GT(a.pieces().size(), 1u);  // an L-ish octagon: not convex
   const Transform tr(resolve_crs("EPSG:4326", "test"), utm, "test");
   const Vec2 c = tr.apply({15.002, 47.002}, "test");
@@ -114,7 +119,8 @@ TEST_F(AoiFile, ReadsAndUnionsPolygonsReprojectedToTheStoreCrs) {
               HasSubstr("lines.geojson: no polygon"));
   std::ofstream(dir_ / "hole.geojson")
       << R"({"type":"FeatureCollection","features":[{"type":"Feature","properties":{},"geometry":{"type":"Polygon","coordinates":[[[15,47],[15.1,47],[15.1,47.1],[15,47.1],[15,47]],[[15.02,47.02],[15.02,47.05],[15.05,47.05],[15.05,47.02],[15.02,47.02]]]}}]})";
-  EXPECT_THAT(test::error_of<InputError>([&] { read_aoi_file(dir_ / "hole.geojson", utm); }), HasSubstr("holes"));
+  EXPECT_THAT(test::error_of<InputError>([&] { read_aoi_file(dir_ / "hole.geojson", utm); }),
+              HasSubstr("holes"));
   EXPECT_THAT(test::error_of<InputError>([&] { read_aoi_file(dir_ / "missing.gpkg", utm); }),
               HasSubstr("missing.gpkg"));
 }

@@ -7,8 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <bit>
-#include <iomanip>
 #include <cstdlib>
+#include <iomanip>
 #include <optional>
 #include <set>
 
@@ -52,10 +52,15 @@ TEST(EdgeLineCrossing, IsTheSameWhicheverWayTheEdgeAndLineRun) {
     const auto side = [&](const Vec3& v) { return (q.x - p.x) * (v.y - p.y) - (q.y - p.y) * (v.x - p.x); };
     if (side(a) * side(b) >= 0) continue;
     const Vec3 x = edge_line_crossing(a, b, p, q);
-    for (const Vec3& y : {edge_line_crossing(b, a, p, q), edge_line_crossing(a, b, q, p), edge_line_crossing(b, a, q, p)})
+    for (const Vec3& y :
+         {edge_line_crossing(b, a, p, q), edge_line_crossing(a, b, q, p), edge_line_crossing(b, a, q, p)})
       ASSERT_TRUE(same_bits(x, y)) << i;
-    if (i % 3 == 1) EXPECT_EQ(x.x, p.x);
-    if (i % 3 == 2) EXPECT_EQ(x.y, p.y);
+    if (i % 3 == 1) {
+      EXPECT_EQ(x.x, p.x);
+    }
+    if (i % 3 == 2) {
+      EXPECT_EQ(x.y, p.y);
+    }
     // On the segment, and z linear along it.
     EXPECT_LE(std::sqrt(distance2_point_segment(x.xy(), a.xy(), b.xy())), 1e-8);
     const double t = std::hypot(x.x - a.x, x.y - a.y) / std::hypot(b.x - a.x, b.y - a.y);
@@ -93,16 +98,19 @@ LevelExtract clipped(const std::vector<TNModel>& tiles, std::size_t level, const
 double pick(test::Rng& rng, double lo, double hi) {
   const double u = rng.uniform(lo - 0.15 * (hi - lo), hi + 0.15 * (hi - lo));
   switch (rng.next() % 3) {
-    case 0: return std::round(u / test::kGridStep) * test::kGridStep;
-    case 1: return u;
-    default: return (std::floor(u / test::kGridStep) + 0.5) * test::kGridStep;
+    case 0:
+      return std::round(u / test::kGridStep) * test::kGridStep;
+    case 1:
+      return u;
+    default:
+      return (std::floor(u / test::kGridStep) + 0.5) * test::kGridStep;
   }
 }
 
 // All the checks of one clipped level against the unclipped one.
 // Returns how many finest vertices were checked against the clipped surface.
-std::size_t check_clip(const std::vector<TNModel>& tiles, std::size_t level, const Aoi& aoi, double expected_area,
-                       const std::string& what) {
+std::size_t check_clip(const std::vector<TNModel>& tiles, std::size_t level, const Aoi& aoi,
+                       double expected_area, const std::string& what) {
   SCOPED_TRACE(what + ", level " + std::to_string(level));
   const Box2 dom = test::grid_domain(kTiles, kCells);
   const LevelExtract x = clipped(tiles, level, aoi);
@@ -126,14 +134,14 @@ std::size_t check_clip(const std::vector<TNModel>& tiles, std::size_t level, con
   EXPECT_EQ(cracks, 0u) << "boundary edges inside the AOI";
   // No two vertices at one place (the weld is exact).
   std::vector<Vec3> sorted = s.vertices;
-  std::sort(sorted.begin(), sorted.end(), [](const Vec3& a, const Vec3& b) {
-    return a.x != b.x ? a.x < b.x : a.y < b.y;
-  });
+  std::sort(sorted.begin(), sorted.end(),
+            [](const Vec3& a, const Vec3& b) { return a.x != b.x ? a.x < b.x : a.y < b.y; });
   for (std::size_t i = 1; i < sorted.size(); ++i)
     EXPECT_FALSE(sorted[i].x == sorted[i - 1].x && sorted[i].y == sorted[i - 1].y) << "duplicate vertex";
 
   // Area of AOI ∩ domain, every triangle CCW.
-  for (const auto& t : s.triangles) EXPECT_GT(test::tri_area(s.vertices[t[0]], s.vertices[t[1]], s.vertices[t[2]]), 0);
+  for (const auto& t : s.triangles)
+    EXPECT_GT(test::tri_area(s.vertices[t[0]], s.vertices[t[1]], s.vertices[t[2]]), 0);
   EXPECT_NEAR(test::surface_area(s), expected_area, 1e-9 * std::max(1.0, expected_area));
 
   // Every vertex inside the AOI (or on its outline), and on the unclipped surface.
@@ -144,7 +152,9 @@ std::size_t check_clip(const std::vector<TNModel>& tiles, std::size_t level, con
     EXPECT_TRUE(in) << "vertex outside the AOI: " << v.x << " " << v.y;
     const auto z = on_full.z(v.xy(), 1e-7);
     EXPECT_TRUE(z.has_value()) << v.x << " " << v.y;
-    if (z) EXPECT_NEAR(v.z, *z, 1e-7);
+    if (z) {
+      EXPECT_NEAR(v.z, *z, 1e-7);
+    }
   }
 
   // The finest level's vertices inside the AOI: the clipped surface there is the
@@ -165,11 +175,11 @@ std::size_t check_clip(const std::vector<TNModel>& tiles, std::size_t level, con
     bool on_outline = false;
     for (const auto& part : aoi.parts()) on_outline = on_outline || test::ring_distance(v.xy(), part) <= kTol;
     if (!zc && on_outline) continue;
-    EXPECT_TRUE(zc.has_value()) << "finest vertex in the AOI but not on the clipped surface: " << std::setprecision(17)
-                                << v.x - test::kGridX0 << " " << v.y - test::kGridY0 << " ring distance "
-                                << test::ring_distance(v.xy(), aoi.parts()[0]) << " pieces "
-                                << aoi.pieces().size() << " located with slack 1e-6: "
-                                << on_clip.z(v.xy(), 1e-6).has_value();
+    EXPECT_TRUE(zc.has_value()) << "finest vertex in the AOI but not on the clipped surface: "
+                                << std::setprecision(17) << v.x - test::kGridX0 << " " << v.y - test::kGridY0
+                                << " ring distance " << test::ring_distance(v.xy(), aoi.parts()[0])
+                                << " pieces " << aoi.pieces().size()
+                                << " located with slack 1e-6: " << on_clip.z(v.xy(), 1e-6).has_value();
     if (!zc) continue;
     EXPECT_NEAR(*zc, *on_full.z(v.xy(), 1e-9), 1e-7);
     EXPECT_LE(std::abs(v.z - *zc), eps + 1e-7);
@@ -195,7 +205,8 @@ TEST(ClipLevel, RandomBoxesOnThreeTilesAreWatertightExactAndOnTheSurface) {
     if (y0 > y1) std::swap(y0, y1);
     const Box2 b{x0, y0, x1, y1};
     if (!(x1 - x0 > 1 && y1 - y0 > 1) || !b.intersects(dom)) continue;
-    const Box2 in{std::max(x0, dom.min_x), std::max(y0, dom.min_y), std::min(x1, dom.max_x), std::min(y1, dom.max_y)};
+    const Box2 in{std::max(x0, dom.min_x), std::max(y0, dom.min_y), std::min(x1, dom.max_x),
+                  std::min(y1, dom.max_y)};
     if (in.empty() || in.width() <= 0 || in.height() <= 0) continue;
     const Aoi aoi = Aoi::box(b);
     for (std::size_t level : {0u, 1u})
@@ -257,7 +268,7 @@ TEST(ClipLevel, TwoDisjointPartsAndAHandMadeLShape) {
   const auto tiles = make_tiles();
   const double X = test::kGridX0, Y = test::kGridY0;
   // An L whose corners are posts and whose edges run along grid lines and tile borders.
-  const std::vector<Vec2> L = {{X + 100, Y + 20}, {X + 330, Y + 20}, {X + 330, Y + 70},
+  const std::vector<Vec2> L = {{X + 100, Y + 20}, {X + 330, Y + 20},  {X + 330, Y + 70},
                                {X + 160, Y + 70}, {X + 160, Y + 150}, {X + 100, Y + 150}};
   const std::vector<Vec2> tri = {{X + 400, Y + 10}, {X + 470, Y + 15.5}, {X + 420, Y + 140.25}};
   const Aoi aoi = Aoi::polygon({L, tri});
@@ -328,13 +339,15 @@ TEST(ClipLevel, WholeTrianglesKeepsEveryTriangleThatMeetsTheAoi) {
         all.insert({a.x, a.y, b.x, b.y, c.x, c.y});
       }
       for (const auto& t : whole.surface.triangles) {
-        const Vec3 &a = whole.surface.vertices[t[0]], &b = whole.surface.vertices[t[1]], &c = whole.surface.vertices[t[2]];
+        const Vec3 &a = whole.surface.vertices[t[0]], &b = whole.surface.vertices[t[1]],
+                   &c = whole.surface.vertices[t[2]];
         EXPECT_TRUE(all.count({a.x, a.y, b.x, b.y, c.x, c.y}));
       }
       // ... that covers the exact clip: every clipped piece lies in a kept triangle.
       const test::Locator on_whole(whole.surface);
       for (const auto& t : exact.surface.triangles) {
-        const Vec3 &a = exact.surface.vertices[t[0]], &b = exact.surface.vertices[t[1]], &c = exact.surface.vertices[t[2]];
+        const Vec3 &a = exact.surface.vertices[t[0]], &b = exact.surface.vertices[t[1]],
+                   &c = exact.surface.vertices[t[2]];
         EXPECT_TRUE(on_whole.z({(a.x + b.x + c.x) / 3, (a.y + b.y + c.y) / 3}).has_value());
       }
       EXPECT_GE(test::surface_area(whole.surface), test::surface_area(exact.surface) * (1 - 1e-12));

@@ -43,8 +43,12 @@ inline std::vector<Vec2> clip_ring_to_box(std::vector<Vec2> poly, const Box2& b)
     }
     poly = std::move(out);
   };
-  const auto at_x = [](Vec2 p, Vec2 q, double x) { return Vec2{x, p.y + (x - p.x) / (q.x - p.x) * (q.y - p.y)}; };
-  const auto at_y = [](Vec2 p, Vec2 q, double y) { return Vec2{p.x + (y - p.y) / (q.y - p.y) * (q.x - p.x), y}; };
+  const auto at_x = [](Vec2 p, Vec2 q, double x) {
+    return Vec2{x, p.y + (x - p.x) / (q.x - p.x) * (q.y - p.y)};
+  };
+  const auto at_y = [](Vec2 p, Vec2 q, double y) {
+    return Vec2{p.x + (y - p.y) / (q.y - p.y) * (q.x - p.x), y};
+  };
   clip([&](Vec2 p) { return p.x >= b.min_x; }, [&](Vec2 p, Vec2 q) { return at_x(p, q, b.min_x); });
   clip([&](Vec2 p) { return p.x <= b.max_x; }, [&](Vec2 p, Vec2 q) { return at_x(p, q, b.max_x); });
   clip([&](Vec2 p) { return p.y >= b.min_y; }, [&](Vec2 p, Vec2 q) { return at_y(p, q, b.min_y); });
@@ -56,7 +60,8 @@ inline double segment_distance(Vec2 p, Vec2 a, Vec2 b) { return std::sqrt(distan
 
 inline double ring_distance(Vec2 p, const std::vector<Vec2>& r) {
   double d = INFINITY;
-  for (std::size_t i = 0; i < r.size(); ++i) d = std::min(d, segment_distance(p, r[i], r[(i + 1) % r.size()]));
+  for (std::size_t i = 0; i < r.size(); ++i)
+    d = std::min(d, segment_distance(p, r[i], r[(i + 1) % r.size()]));
   return d;
 }
 
@@ -99,10 +104,12 @@ class Locator {
 
  private:
   int col(double x) const {
-    return std::clamp(static_cast<int>((x - box_.min_x) / std::max(box_.width(), 1e-300) * side_), 0, side_ - 1);
+    return std::clamp(static_cast<int>((x - box_.min_x) / std::max(box_.width(), 1e-300) * side_), 0,
+                      side_ - 1);
   }
   int row(double y) const {
-    return std::clamp(static_cast<int>((y - box_.min_y) / std::max(box_.height(), 1e-300) * side_), 0, side_ - 1);
+    return std::clamp(static_cast<int>((y - box_.min_y) / std::max(box_.height(), 1e-300) * side_), 0,
+                      side_ - 1);
   }
   const LevelSurface& s_;
   int side_;

@@ -127,8 +127,12 @@ TEST_F(ExtractWriters, GeoTiffInterpolatesEachTriangleExactlyWithNodataOutside) 
   const auto t = utm_tiles();
   // A star-shaped AOI so the raster has nodata inside its bounds, clipped at level 0.
   const double X = test::kGridX0, Y = test::kGridY0;
-  const Aoi aoi = Aoi::polygon({{{X + 20, Y + 10}, {X + 300, Y + 30}, {X + 170, Y + 70}, {X + 290, Y + 150},
-                                 {X + 30, Y + 140}, {X + 100, Y + 75}}});
+  const Aoi aoi = Aoi::polygon({{{X + 20, Y + 10},
+                                 {X + 300, Y + 30},
+                                 {X + 170, Y + 70},
+                                 {X + 290, Y + 150},
+                                 {X + 30, Y + 140},
+                                 {X + 100, Y + 75}}});
   const LevelExtract x = extract_of(t, 0, &aoi);
   const auto out = dir_ / "l0.tif";
   const double R = 0.5;  // 560 x 280 px: tiled, two strips of 256 rows
@@ -178,7 +182,8 @@ TEST_F(ExtractWriters, GeoTiffInterpolatesEachTriangleExactlyWithNodataOutside) 
     }
   EXPECT_GT(inside, 30000u);
   EXPECT_GT(outside, 30000u);
-  EXPECT_THAT(test::error_of<ConfigError>([&] { write_geotiff(x, {0}, dir_ / "x.tif"); }), HasSubstr("resolution"));
+  EXPECT_THAT(test::error_of<ConfigError>([&] { write_geotiff(x, {0}, dir_ / "x.tif"); }),
+              HasSubstr("resolution"));
 }
 
 TEST_F(ExtractWriters, GeoJsonHasLinksAndNodesWithTheirProperties) {
@@ -251,11 +256,13 @@ TEST_F(ExtractWriters, ReprojectionMovesEveryPointOnceAndKeepsTheMeshWatertight)
   // The GeoPackage's layers are in the target CRS; the PLY reads back bit for bit.
   write_gpkg(x, dir_ / "w.gpkg");
   GDALAllRegister();
-  Ds ds(static_cast<GDALDataset*>(GDALOpenEx((dir_ / "w.gpkg").c_str(), GDAL_OF_VECTOR, nullptr, nullptr, nullptr)));
+  Ds ds(static_cast<GDALDataset*>(
+      GDALOpenEx((dir_ / "w.gpkg").c_str(), GDAL_OF_VECTOR, nullptr, nullptr, nullptr)));
   ASSERT_TRUE(ds);
   for (int i = 0; i < ds->GetLayerCount(); ++i) {
     ASSERT_TRUE(ds->GetLayer(i)->GetSpatialRef());
-    EXPECT_STREQ(ds->GetLayer(i)->GetSpatialRef()->GetAuthorityCode(nullptr), "4326") << ds->GetLayer(i)->GetName();
+    EXPECT_STREQ(ds->GetLayer(i)->GetSpatialRef()->GetAuthorityCode(nullptr), "4326")
+        << ds->GetLayer(i)->GetName();
   }
   write_ply(x.surface, dir_ / "w.ply");
   const test::Ply ply = test::read_ply(dir_ / "w.ply");
@@ -265,7 +272,8 @@ TEST_F(ExtractWriters, ReprojectionMovesEveryPointOnceAndKeepsTheMeshWatertight)
 
 TEST_F(ExtractWriters, ClippedPlyReadsBackTheSameVertices) {
   const auto t = utm_tiles();
-  const Aoi aoi = Aoi::box({test::kGridX0 + 33.3, test::kGridY0 + 12.1, test::kGridX0 + 251.7, test::kGridY0 + 140.9});
+  const Aoi aoi =
+      Aoi::box({test::kGridX0 + 33.3, test::kGridY0 + 12.1, test::kGridX0 + 251.7, test::kGridY0 + 140.9});
   const LevelExtract x = extract_of(t, 1, &aoi);
   write_ply(x.surface, dir_ / "c.ply");
   const test::Ply ply = test::read_ply(dir_ / "c.ply");

@@ -68,8 +68,8 @@ inline TNModel grid_tile(int t, int n) {
   coarse.mesh.build_twins();
   coarse.tolerance = 5;
   m.levels = {coarse, fine};
-  m.points.set_level_sizes({static_cast<std::uint32_t>((n / 2 + 1) * (n / 2 + 1)),
-                            static_cast<std::uint32_t>((n + 1) * (n + 1))});
+  m.points.set_level_sizes(
+      {static_cast<std::uint32_t>((n / 2 + 1) * (n / 2 + 1)), static_cast<std::uint32_t>((n + 1) * (n + 1))});
   return m;
 }
 

@@ -48,10 +48,13 @@ void expect_links_on_surface(const LevelExtract& x) {
         const auto it = at.find({l.points[i].x, l.points[i].y});
         ASSERT_NE(it, at.end()) << n.name << " link " << l.id << " point " << i << " is not a surface vertex";
         // (An end may carry a deck's own z.)
-        if (i > 0 && i + 1 < l.points.size()) EXPECT_EQ(l.points[i].z, x.surface.vertices[it->second].z);
+        if (i > 0 && i + 1 < l.points.size()) {
+          EXPECT_EQ(l.points[i].z, x.surface.vertices[it->second].z);
+        }
         if (i > 0) {
           const auto prev = at.at({l.points[i - 1].x, l.points[i - 1].y});
-          EXPECT_TRUE(edges.count(std::minmax(prev, it->second))) << n.name << " link " << l.id << " edge " << i;
+          EXPECT_TRUE(edges.count(std::minmax(prev, it->second)))
+              << n.name << " link " << l.id << " edge " << i;
         }
       }
     }
@@ -117,8 +120,14 @@ TEST(LevelExtract, ABoxCutsLinksExactlyWhereTheSurfaceIsCut) {
 TEST(LevelExtract, ANonConvexAoiCutsALinkIntoParts) {
   const auto t = test::network_tiles();
   // A U opening to the north: the river (y = Y + 10) crosses both arms, not the gap.
-  const Aoi aoi = Aoi::polygon({{{X + 2, Y + 2}, {X + 38, Y + 2}, {X + 38, Y + 18}, {X + 28, Y + 18},
-                                 {X + 28, Y + 6}, {X + 12, Y + 6}, {X + 12, Y + 18}, {X + 2, Y + 18}}});
+  const Aoi aoi = Aoi::polygon({{{X + 2, Y + 2},
+                                 {X + 38, Y + 2},
+                                 {X + 38, Y + 18},
+                                 {X + 28, Y + 18},
+                                 {X + 28, Y + 6},
+                                 {X + 12, Y + 6},
+                                 {X + 12, Y + 18},
+                                 {X + 2, Y + 18}}});
   const LevelExtract x = extract(t, &aoi, ClipMode::exact, {"rivers"});
   const ExtractNetwork& rivers = net(x, "rivers");
   // Tile 0: X+2..X+12 (its border end lies in the gap); tile 1: link 0 from X+28 to the

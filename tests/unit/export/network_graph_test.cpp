@@ -75,7 +75,9 @@ TEST(NetworkGraph, BorderNodesMergeAndRiversRunDownstream) {
   EXPECT_TRUE(g.edges[e2].upstream.empty());
   EXPECT_NEAR(g.edges[e0].length, 20.0, 1e-9);
   for (const auto& e : g.edges)
-    if (e.network == 1) EXPECT_FALSE(e.directed);
+    if (e.network == 1) {
+      EXPECT_FALSE(e.directed);
+    }
 }
 
 class GraphFiles : public test::ExportDir {};
@@ -96,8 +98,8 @@ TEST_F(GraphFiles, GraphMlAndGeoJsonHoldEveryNodeAndEdge) {
   for (const CPLXMLNode* c = gm->psChild; c; c = c->psNext)
     if (c->eType == CXT_Element && std::string(c->pszValue) == "key")
       keys.insert(attr(c, "for") + ":" + attr(c, "attr.name"));
-  for (const char* k : {"node:network", "node:kind", "node:x", "node:y", "node:z", "edge:link_id", "edge:length",
-                        "edge:flow", "edge:upstream", "edge:downstream"})
+  for (const char* k : {"node:network", "node:kind", "node:x", "node:y", "node:z", "edge:link_id",
+                        "edge:length", "edge:flow", "edge:upstream", "edge:downstream"})
     EXPECT_TRUE(keys.count(k)) << k;
   const CPLXMLNode* graph = CPLGetXMLNode(gm, "graph");
   ASSERT_TRUE(graph);
@@ -128,7 +130,9 @@ TEST_F(GraphFiles, GraphMlAndGeoJsonHoldEveryNodeAndEdge) {
     if (f["properties"]["element"] == "node") ++points;
     if (f["properties"]["element"] == "edge") {
       ++lines;
-      if (f["properties"]["network"] == "rivers") EXPECT_TRUE(f["properties"]["upstream"].is_array());
+      if (f["properties"]["network"] == "rivers") {
+        EXPECT_TRUE(f["properties"]["upstream"].is_array());
+      }
     }
   }
   EXPECT_EQ(points, g.nodes.size());
