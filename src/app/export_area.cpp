@@ -61,12 +61,17 @@ void add_export_area_options(CLI::App& exp, ExportAreaArgs& a) {
 }
 
 bool export_area_handles(const std::string& format, const ExportAreaArgs& a) {
+  const bool area = !a.aoi.empty() || !a.aoi_file.empty() || !a.crs.empty() || a.whole_triangles;
+  if (format == "tiles3d" && !a.network_graph && (area || a.resolution > 0))
+    throw ConfigError("--format tiles3d writes every level whole in ECEF: drop --aoi, --aoi-file, "
+                      "--whole-triangles, --crs and --resolution");
+  if (format == "glb") return area || a.network_graph;
   return a.network_graph || is_store_export_format(format);
 }
 
 int run_export_area(const std::string& store, std::optional<int> level, std::optional<double> tolerance,
                     const std::string& format, const std::string& output, const std::string& networks,
-                    const ExportAreaArgs& a) {
+                    const ExportAreaArgs& a, bool local) {
   Timer timer;
   const Manifest m = read_manifest(store);
   StoreExport r;
@@ -84,6 +89,7 @@ int run_export_area(const std::string& store, std::optional<int> level, std::opt
   r.crs = a.crs;
   r.resolution = a.resolution;
   r.network_graph = a.network_graph;
+  r.local = local;
   const StoreExportReport rep = export_store(r);
   std::string what;
   if (a.network_graph) {

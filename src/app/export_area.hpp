@@ -19,7 +19,9 @@ struct ExportAreaArgs {
 // Adds --aoi, --aoi-file, --whole-triangles, --crs, --resolution, --network-graph.
 void add_export_area_options(CLI::App& exp, ExportAreaArgs& a);
 
-// Whether run_export_area handles this export (its formats, or --network-graph).
+// Whether run_export_area handles this export: its formats, --network-graph, and glb
+// when an AOI or --crs is given (glb without them stays with commands.cpp). ConfigError
+// for tiles3d with any of these options (a tileset is every level, whole, in ECEF).
 bool export_area_handles(const std::string& format, const ExportAreaArgs& a);
 
 // Runs the export and prints one summary line ("exported level K ..."), with time and
@@ -27,6 +29,6 @@ bool export_area_handles(const std::string& format, const ExportAreaArgs& a);
 // defaults to the finest level when neither is given.
 int run_export_area(const std::string& store, std::optional<int> level, std::optional<double> tolerance,
                     const std::string& format, const std::string& output, const std::string& networks,
-                    const ExportAreaArgs& a);
+                    const ExportAreaArgs& a, bool local = false);
 
 }  // namespace tnm

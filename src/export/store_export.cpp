@@ -1,6 +1,7 @@
 #include "export/store_export.hpp"
 
 #include <algorithm>
+#include <map>
 
 #include "core/error.hpp"
 #include "core/log.hpp"
@@ -9,18 +10,60 @@
 #include "export/network_graph.hpp"
 #include "export/reproject.hpp"
 #include "export/store_tiles.hpp"
+#include "export/write_glb.hpp"
 #include "io/crs.hpp"
 
 namespace tnm {
 namespace {
 
-const std::vector<std::string> kLevelFormats = {"ply", "obj", "gpkg", "landxml", "geotiff", "geojson"};
+const std::vector<std::string> kLevelFormats = {"ply", "obj", "gpkg", "glb", "landxml", "geotiff", "geojson"};
 const std::vector<std::string> kGraphFormats = {"geojson", "graphml"};
 
 std::string list(const std::vector<std::string>& v) {
   std::string s;
   for (std::size_t i = 0; i < v.size(); ++i) s += (i ? (i + 1 == v.size() ? " or " : ", ") : "") + v[i];
   return s;
+}
+
+// The glb writer's network lines from the extract's link parts. An end lifted to a
+// node's own z (a bridge deck) is put back on the surface: glb lines lie exactly on
+// the terrain's vertices (export/write_glb.hpp).
+std::vector<NetworkLines> glb_lines(const LevelExtract& x) {
+  std::vector<NetworkLines> out;
+  for (const ExtractNetwork& net : x.networks) {
+    std::map<std::pair<std::uint32_t, NodeId>, double> ground;
+    for (const ExtractNode& n : net.nodes)
+      if (n.has_position && n.has_own_z) ground[{n.tile, n.id}] = n.position.z;
+    NetworkLines lines;
+    lines.name = net.name;
+    lines.cls = net.cls;
+    std::vector<Vec3> pts;
+    for (const ExtractLink& l : net.links) {
+      if (l.points.size() < 2) continue;
+      pts = l.points;
+      if (const auto it = ground.find({l.tile, l.from}); it != ground.end()) pts.front().z = it->second;
+      if (const auto it = ground.find({l.tile, l.to}); it != ground.end()) pts.back().z = it->second;
+      lines.add_polyline(pts);
+    }
+    out.push_back(std::move(lines));
+  }
+  return out;
+}
+
+void write_glb_extract(LevelExtract& x, bool local, const std::filesystem::path& out) {
+  const std::string what = out.string();
+  const GltfFrame frame = local ? GltfFrame::local() : GltfFrame::ecef(x.crs_wkt, what);
+  GlbMeta meta;
+  meta.tolerance = x.tolerance;
+  if (!x.crs_wkt.empty()) {
+    try {
+      meta.crs_name = crs_name(x.crs_wkt);
+    } catch (const Error&) {
+      meta.crs_name = "unknown";  // only a label in asset.extras
+    }
+  }
+  std::vector<NetworkLines> lines = glb_lines(x);
+  write_glb(glb_content(std::move(x.surface), std::move(lines), frame, what), meta, out);
 }
 
 }  // namespace
@@ -109,8 +152,11 @@ StoreExportReport export_store(const StoreExport& r) {
       write_graph_geojson(g, x, r.out);
     return rep;
   }
+  if (r.local && r.format != "glb") throw ConfigError("--local applies to --format glb only");
   if (r.format == "ply")
     write_ply(x.surface, r.out);
+  else if (r.format == "glb")
+    write_glb_extract(x, r.local, r.out);
   else if (r.format == "obj")
     write_obj(x.surface, r.out);
   else if (r.format == "gpkg")

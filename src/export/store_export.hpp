@@ -15,7 +15,7 @@ namespace tnm {
 struct StoreExport {
   std::filesystem::path store;
   std::size_t level = 0;
-  // ply | obj | gpkg | landxml | geotiff | geojson; with network_graph: geojson | graphml.
+  // ply | obj | gpkg | glb | landxml | geotiff | geojson; with network_graph: geojson | graphml.
   std::string format;
   std::filesystem::path out;
   std::vector<std::string> networks;  // empty: all
@@ -26,6 +26,7 @@ struct StoreExport {
   std::string crs;
   double resolution = 0;       // geotiff pixel size in target CRS units (required)
   bool network_graph = false;  // the networks' topology instead of the level
+  bool local = false;          // glb: frame coordinates in the (target) CRS instead of ECEF
 };
 
 struct StoreExportReport {

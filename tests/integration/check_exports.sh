@@ -102,6 +102,24 @@ ogr2ogr -f GPKG $E/aoi.gpkg $E/aoi.geojson
 "$TNM" export $S --level 2 --format ply --aoi-file $E/aoi.gpkg -o $E/l2-file.ply | tee -a $E/log.txt
 python3 "$HERE/check_watertight.py" $E/l2-file.ply 0 0 0 0 $S > /dev/null
 
+# glb of an AOI (the 3D helper's writer fed by the clipped extract): a valid glb container
+# whose terrain has the clipped vertex count.
+"$TNM" export $S --level 1 --format glb --aoi $AOI -o $E/l1-aoi.glb | tee -a $E/log.txt
+python3 - $E/l1-aoi.glb $E/l1-aoi.ply <<'PY'
+import json, struct, sys
+b = open(sys.argv[1], "rb").read()
+magic, version, length = struct.unpack_from("<4sII", b, 0)
+assert magic == b"glTF" and version == 2 and length == len(b), (magic, version, length)
+n, kind = struct.unpack_from("<I4s", b, 12)
+assert kind == b"JSON"
+g = json.loads(b[20:20 + n])
+mesh = next(m for m in g["meshes"] if m["name"] == "terrain")
+count = g["accessors"][mesh["primitives"][0]["attributes"]["POSITION"]]["count"]
+head = open(sys.argv[2], "rb").read(400).decode("latin1")
+assert count == int(head.split("element vertex ")[1].split()[0]), count
+print("glb ok: %d terrain vertices, meshes %s" % (count, [m["name"] for m in g["meshes"]]))
+PY
+
 # --crs: the output is in the target CRS.
 "$TNM" export $S --level 1 --format gpkg --aoi $AOI --crs EPSG:4326 -o $E/l1-4326.gpkg | tee -a $E/log.txt
 ogrinfo -so $E/l1-4326.gpkg terrain | grep -q 'ID\["EPSG",4326\]\]$'
@@ -127,6 +145,7 @@ set +e
 "$TNM" export $S --level 1 --format ply --aoi 0,0,1,1 -o $E/x.ply 2>&1 | grep -q "meets no tile"; r3=${PIPESTATUS[0]}
 "$TNM" export $S --level 1 --format ply --crs EPSG:999999 -o $E/x.ply 2>&1 | grep -q -- "--crs"; r4=${PIPESTATUS[0]}
 "$TNM" export $S --network-graph --format ply -o $E/x.ply 2>&1 | grep -q -- "--network-graph"; r5=${PIPESTATUS[0]}
+"$TNM" export $S --format tiles3d --aoi $AOI -o $E/t3 2>&1 | grep -q -- "tiles3d"; r6=${PIPESTATUS[0]}
 set -e
-[ "$r1 $r2 $r3 $r4 $r5" = "2 2 2 2 2" ] || { echo "FAIL: bad requests exit $r1 $r2 $r3 $r4 $r5, expected 2"; exit 1; }
+[ "$r1 $r2 $r3 $r4 $r5 $r6" = "2 2 2 2 2 2" ] || { echo "FAIL: bad requests exit $r1 $r2 $r3 $r4 $r5 $r6, expected 2"; exit 1; }
 echo "export checks passed"
