@@ -1,6 +1,7 @@
 #include "app/commands.hpp"
 #include "app/cmd_qa.hpp"
 #include "app/cmd_render.hpp"
+#include "app/export_area.hpp"
 
 #include "app/progress.hpp"
 
@@ -45,6 +46,7 @@ struct Args {
   bool finalize = false;
   bool resume = false;
   bool local = false;
+  ExportAreaArgs area;  // --aoi, --crs, --resolution, --network-graph (app/export_area.hpp)
 };
 Args args;
 
@@ -186,6 +188,9 @@ int cmd_export_tiles3d(const Manifest& m) {
 }
 
 int cmd_export() {
+  if (export_area_handles(args.format, args.area))
+    return run_export_area(args.store, args.level, args.tolerance, args.format, args.output, args.networks, args.area,
+                           args.local);
   const Manifest m = read_manifest(args.store);
   if (m.levels.empty()) throw RuntimeError(args.store + ": the manifest lists no levels");
   if (args.format == "tiles3d") return cmd_export_tiles3d(m);
@@ -254,12 +259,14 @@ void register_commands(CLI::App& app) {
   exp->add_option("--level", args.level, "level (0 = coarsest)");
   exp->add_option("--tolerance", args.tolerance, "coarsest level with certified ε ≤ this (m)");
   exp->add_option("--format", args.format,
-                  "ply, obj, gpkg, glb (glTF binary, ECEF) or tiles3d (3D Tiles 1.1 of every level: -o is a "
-                  "directory; an existing one is replaced only if empty or holding a tileset.json)")
+                  "ply, obj, gpkg, glb (glTF binary, ECEF), landxml, geotiff, geojson (graphml with "
+                  "--network-graph) or tiles3d (3D Tiles 1.1 of every level: -o is a directory; an existing "
+                  "one is replaced only if empty or holding a tileset.json)")
       ->required();
   exp->add_flag("--local", args.local, "glb: coordinates in the working CRS instead of ECEF");
   exp->add_option("--networks", args.networks, "comma-separated network names (default: all)");
   exp->add_option("-o,--output", args.output, "output file (directory for tiles3d)")->required();
+  add_export_area_options(*exp, args.area);
   register_qa(app);
   register_render(app);
 }

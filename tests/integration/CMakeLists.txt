@@ -101,3 +101,12 @@ add_test(NAME cli.qa_checks COMMAND bash ${HERE}/check_qa.sh $<TARGET_FILE:tnm> 
 set_tests_properties(cli.qa_checks PROPERTIES LABELS integration FIXTURES_SETUP qa_report)
 add_test(NAME cli.qa_html COMMAND bash ${HERE}/check_qa_html.sh ${CMAKE_CURRENT_BINARY_DIR}/qa)
 set_tests_properties(cli.qa_html PROPERTIES LABELS integration FIXTURES_REQUIRED qa_report)
+# Exports of the demo store (5 x 2 tiles): AOI clips watertight, exact and on the
+# surface, per-tile vertex counts, every format read back by GDAL's tools or Python,
+# --crs, network graph counts, bad requests.
+add_test(NAME cli.export_checks COMMAND bash ${HERE}/check_exports.sh $<TARGET_FILE:tnm> ${WORK})
+set_tests_properties(cli.export_checks PROPERTIES FIXTURES_REQUIRED cli_inputs LABELS integration)
+tnm_cli_case(good_export_landxml 0 "exported level 3" export out/good --level 3 --format landxml -o good.xml)
+tnm_cli_case(good_export_geotiff_needs_resolution 2 "--resolution" export out/good --level 3 --format geotiff -o good.tif)
+set_tests_properties(cli.good_export_landxml cli.good_export_geotiff_needs_resolution PROPERTIES
+                     FIXTURES_REQUIRED "cli_inputs;good_store")

@@ -7,7 +7,9 @@ namespace {
 
 JobConfig base() {
   JobConfig c;
-  c.terrain.push_back({"/data/dem.tif"});
+  TerrainInput t;
+  t.path = "/data/dem.tif";
+  c.terrain.push_back(t);
   c.levels.tolerances = {0.5, 2};
   return c;
 }
@@ -21,7 +23,10 @@ TEST(InputHash, ConfigHashCoversTheSectionsThatShapeTiles) {
   c.job.output = "/elsewhere";
   c.job.threads = 16;
   c.job.memory_limit = 1 << 30;
-  c.outputs.push_back({"ply", 0, "/x.ply"});
+  OutputSpec out;
+  out.format = "ply";
+  out.path = "/x.ply";
+  c.outputs.push_back(out);
   EXPECT_EQ(tile_config_hash(c), h);
   const auto differs = [&](auto edit) {
     JobConfig d = base();
@@ -37,13 +42,22 @@ TEST(InputHash, ConfigHashCoversTheSectionsThatShapeTiles) {
   EXPECT_TRUE(differs([](JobConfig& d) { d.tiling.halo = 5; }));
   EXPECT_TRUE(differs([](JobConfig& d) { d.crs = "EPSG:25833"; }));
   EXPECT_TRUE(differs([](JobConfig& d) { d.terrain[0].band = 2; }));
-  EXPECT_TRUE(differs([](JobConfig& d) { d.networks.push_back({"r", "/data/r.gpkg"}); }));
+  EXPECT_TRUE(differs([](JobConfig& d) {
+    NetworkInput n;
+    n.name = "r";
+    n.path = "/data/r.gpkg";
+    d.networks.push_back(n);
+  }));
 }
 
 TEST(InputHash, NetworkPiecesCountToTheBit) {
   NetworkData n;
   n.input.name = "roads";
-  n.layer.features.push_back({7, {{{{0, 0, 1}, {1, 0, 2}}}}, {"a"}});
+  Feature f;
+  f.fid = 7;
+  f.parts.push_back({{{0, 0, 1}, {1, 0, 2}}});
+  f.values = {"a"};
+  n.layer.features.push_back(f);
   const auto hash = [](const std::vector<NetworkData>& v) {
     Hash64 h = start_input_hash("tile", "cfg", "wkt");
     hash_networks(h, v);
