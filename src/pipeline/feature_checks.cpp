@@ -1,10 +1,10 @@
 #include "pipeline/feature_checks.hpp"
 
-#include <algorithm>
-#include <cmath>
-
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
 
 #include "core/error.hpp"
 
@@ -39,8 +39,9 @@ void check_network_features(NetworkData& net, const RulesSection& rules, std::ve
       for (const FeaturePart& p : f.parts)
         for (const Vec3& q : p.points)
           if (std::isfinite(q.z) && !(q.z >= rules.outlier_min_z && q.z <= rules.outlier_max_z)) {
-            bad(f, fmt::format("height {} at ({}, {}) is outside rules.outliers [{}, {}]", q.z, q.x, q.y,
-                               rules.outlier_min_z, rules.outlier_max_z),
+            bad(f,
+                fmt::format("height {} at ({}, {}) is outside rules.outliers [{}, {}]", q.z, q.x, q.y,
+                            rules.outlier_min_z, rules.outlier_max_z),
                 q.xy());
             return true;
           }
@@ -50,8 +51,10 @@ void check_network_features(NetworkData& net, const RulesSection& rules, std::ve
         if (p.clipped_start || p.clipped_end || p.points.empty()) return false;
         const double len = length_of(p);
         if (len >= rules.snap) return false;
-        bad(f, fmt::format("{} of length {} m at ({}, {}) is shorter than rules.snap ({} m)",
-                           p.closed ? "closed link" : "link", len, p.points.front().x, p.points.front().y, rules.snap),
+        bad(f,
+            fmt::format("{} of length {} m at ({}, {}) is shorter than rules.snap ({} m)",
+                        p.closed ? "closed link" : "link", len, p.points.front().x, p.points.front().y,
+                        rules.snap),
             p.points.front().xy());
         return true;
       });
@@ -63,7 +66,8 @@ std::vector<SkippedFeatureItem> skipped_features(const std::vector<NetworkData>&
   std::vector<SkippedFeatureItem> out;
   for (const NetworkData& n : nets) {
     std::vector<SkippedFeature> s = n.layer.skipped;
-    std::stable_sort(s.begin(), s.end(), [](const SkippedFeature& a, const SkippedFeature& b) { return a.fid < b.fid; });
+    std::stable_sort(s.begin(), s.end(),
+                     [](const SkippedFeature& a, const SkippedFeature& b) { return a.fid < b.fid; });
     for (const SkippedFeature& f : s) {
       SkippedFeatureItem e;
       e.network = n.input.name;

@@ -65,8 +65,9 @@ void InputReport::merge_samples(const InputReport& other) {
   }
   // Groups in the order of their first sample, so that merging shards in any order
   // gives the same list.
-  std::stable_sort(samples_skipped.begin(), samples_skipped.end(),
-                   [](const SkippedSampleGroup& a, const SkippedSampleGroup& b) { return tile_before(a.tile, b.tile); });
+  std::stable_sort(
+      samples_skipped.begin(), samples_skipped.end(),
+      [](const SkippedSampleGroup& a, const SkippedSampleGroup& b) { return tile_before(a.tile, b.tile); });
 }
 
 std::uint64_t InputReport::skipped_count() const {
@@ -107,7 +108,8 @@ InputReport input_report_from_json(const json& j) {
     }
     for (const json& f : j.value("features", json::array()))
       r.features.push_back({f.at("network").get<std::string>(), f.at("layer").get<std::string>(),
-                            f.at("feature").get<std::int64_t>(), f.at("reason").get<std::string>(), xy_from(f)});
+                            f.at("feature").get<std::int64_t>(), f.at("reason").get<std::string>(),
+                            xy_from(f)});
   } catch (const json::exception& e) {
     throw RuntimeError(std::string("qa input report: ") + e.what());
   }

@@ -12,11 +12,10 @@
 // reading order), features in network, fid order, so the file is deterministic.
 #include <cstdint>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "core/geometry.hpp"
 #include "partition/tile_key.hpp"
@@ -24,18 +23,18 @@
 namespace tnm {
 
 struct SkippedSampleGroup {
-  std::string input;              // terrain input path
-  std::string reason;             // "invalid height (NaN or infinite)", ...
+  std::string input;   // terrain input path
+  std::string reason;  // "invalid height (NaN or infinite)", ...
   std::uint64_t count = 0;
-  std::optional<Vec2> first;      // position of the first one (none: it has no position)
-  std::optional<TileKey> tile;    // the tile that owns the first one
+  std::optional<Vec2> first;    // position of the first one (none: it has no position)
+  std::optional<TileKey> tile;  // the tile that owns the first one
 };
 
 struct SkippedFeatureItem {
   std::string network, layer;
-  std::int64_t feature = -1;      // OGR fid
+  std::int64_t feature = -1;  // OGR fid
   std::string reason;
-  std::optional<Vec2> at;         // where the fault is (working CRS), if known
+  std::optional<Vec2> at;  // where the fault is (working CRS), if known
 };
 
 struct InputReport {

@@ -1,12 +1,11 @@
 #include "pipeline/resume.hpp"
 
+#include <fmt/format.h>
 #include <signal.h>
+#include <spdlog/spdlog.h>
 
 #include <cerrno>
 #include <cstring>
-
-#include <fmt/format.h>
-#include <spdlog/spdlog.h>
 
 #include "core/checksum.hpp"
 #include "core/error.hpp"
@@ -17,8 +16,8 @@ namespace fs = std::filesystem;
 namespace {
 
 nlohmann::json entry_json(const ManifestTile& e) {
-  return {{"col", e.col}, {"row", e.row}, {"file", e.file}, {"crc32", e.crc32},
-          {"bytes", e.bytes}, {"input_hash", e.input_hash}};
+  return {{"col", e.col},     {"row", e.row},     {"file", e.file},
+          {"crc32", e.crc32}, {"bytes", e.bytes}, {"input_hash", e.input_hash}};
 }
 
 std::string comm_of(const std::string& pid) {
@@ -70,7 +69,8 @@ std::optional<TileRecord> tile_record_from_json(const nlohmann::json& j) {
     for (const auto& e : j.at("rounds")) {
       TileEvaluation ev;
       ev.input_hash = e.at("input_hash").get<std::string>();
-      for (const auto& v : e.at("vetoes")) ev.vetoes.push_back({v.at(0).get<std::string>(), v.at(1).get<std::size_t>()});
+      for (const auto& v : e.at("vetoes"))
+        ev.vetoes.push_back({v.at(0).get<std::string>(), v.at(1).get<std::size_t>()});
       r.rounds.push_back(std::move(ev));
     }
     return r;
@@ -117,7 +117,8 @@ std::string content_hash(const std::string& bytes) {
 std::optional<ManifestTile> ResumeState::reusable(const TileKey& key, const std::string& input_hash,
                                                   std::string* hash) const {
   const auto it = records_.find(key);
-  if (it == records_.end() || input_hash.empty() || it->second.entry.input_hash != input_hash) return std::nullopt;
+  if (it == records_.end() || input_hash.empty() || it->second.entry.input_hash != input_hash)
+    return std::nullopt;
   const TileRecord& r = it->second;
   const ManifestTile& e = r.entry;
   if (e.file.empty()) {  // a tile without data: nothing to check
@@ -139,7 +140,8 @@ std::optional<ManifestTile> ResumeState::reusable(const TileKey& key, const std:
   return e;
 }
 
-std::optional<BorderVetoes> ResumeState::known_vetoes(const TileKey& key, const std::string& input_hash) const {
+std::optional<BorderVetoes> ResumeState::known_vetoes(const TileKey& key,
+                                                      const std::string& input_hash) const {
   const auto it = records_.find(key);
   if (it == records_.end() || input_hash.empty()) return std::nullopt;
   for (const TileEvaluation& e : it->second.rounds)

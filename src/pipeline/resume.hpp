@@ -21,12 +21,11 @@
 // record costs a rebuild, never a wrong tile.
 #include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "partition/tile_key.hpp"
 #include "store/manifest.hpp"

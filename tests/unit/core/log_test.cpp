@@ -1,12 +1,11 @@
-#include <gtest/gtest.h>
+#include "core/log.hpp"
 
+#include <gtest/gtest.h>
 #include <spdlog/pattern_formatter.h>
 #include <spdlog/sinks/ostream_sink.h>
 
 #include <sstream>
 #include <thread>
-
-#include "core/log.hpp"
 
 namespace tnm {
 namespace {

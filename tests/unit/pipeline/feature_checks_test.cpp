@@ -1,8 +1,9 @@
+#include "pipeline/feature_checks.hpp"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "core/error.hpp"
-#include "pipeline/feature_checks.hpp"
 
 namespace tnm {
 namespace {
@@ -66,7 +67,8 @@ TEST(FeatureChecks, HeightsFromTheDataOutsideTheOutlierRange) {
   ASSERT_EQ(n.layer.features.size(), 2u);
   ASSERT_EQ(n.layer.skipped.size(), 1u);
   EXPECT_EQ(n.layer.skipped[0].fid, 1);
-  EXPECT_THAT(n.layer.skipped[0].reason, HasSubstr("height -32768 at (10, 0) is outside rules.outliers [-11000, 9000]"));
+  EXPECT_THAT(n.layer.skipped[0].reason,
+              HasSubstr("height -32768 at (10, 0) is outside rules.outliers [-11000, 9000]"));
   // Sampled heights are not the data's: not checked here. Nor with outliers: off.
   NetworkData s = roads(ZSource::sample);
   s.layer.features[0].parts[0].points[1].z = -32768;

@@ -1,6 +1,6 @@
-#include <gtest/gtest.h>
-
 #include "pipeline/input_hash.hpp"
+
+#include <gtest/gtest.h>
 
 namespace tnm {
 namespace {

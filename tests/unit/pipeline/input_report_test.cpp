@@ -1,8 +1,9 @@
+#include "pipeline/input_report.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 
-#include "pipeline/input_report.hpp"
 #include "store/tile_file.hpp"
 
 namespace tnm {

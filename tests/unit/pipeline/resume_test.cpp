@@ -1,3 +1,5 @@
+#include "pipeline/resume.hpp"
+
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -6,7 +8,6 @@
 
 #include "core/checksum.hpp"
 #include "core/error.hpp"
-#include "pipeline/resume.hpp"
 #include "store/tile_file.hpp"
 #include "unit/store/tiny_model.hpp"
 
@@ -39,8 +40,8 @@ TEST(ResumeState, ReusesOnlyAnIntactFileWithTheSameInputHash) {
   const ResumeState r(s.dir, true);
   ASSERT_TRUE(r.reusable({0, 0}, "h0"));
   EXPECT_EQ(r.reusable({0, 0}, "h0")->crc32, a.crc32);
-  EXPECT_FALSE(r.reusable({0, 0}, "other"));     // inputs changed
-  EXPECT_FALSE(r.reusable({2, 0}, "h0"));        // never built
+  EXPECT_FALSE(r.reusable({0, 0}, "other"));      // inputs changed
+  EXPECT_FALSE(r.reusable({2, 0}, "h0"));         // never built
   write_file_atomic(s.dir / b.file, "tile 0ne");  // same size, other bytes
   EXPECT_FALSE(r.reusable({1, 0}, "h1"));
   fs::remove(s.dir / a.file);
@@ -140,7 +141,8 @@ TEST(EnsureDirectory, NamesThePathWhenAComponentIsAFile) {
     ensure_directory(s.dir / "blocker" / "store" / "tiles");
     FAIL() << "no error";
   } catch (const RuntimeError& e) {
-    EXPECT_NE(std::string(e.what()).find("blocker/store/tiles: cannot create the directory"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("blocker/store/tiles: cannot create the directory"),
+              std::string::npos)
         << e.what();
   }
   EXPECT_NO_THROW(ensure_directory(s.dir / "a" / "b"));
