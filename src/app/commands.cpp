@@ -72,7 +72,7 @@ void print_run_summary(const RunSummary& s, double seconds) {
   std::cout << fmt::format("\n  total         {:.2f} s, {:.0f} cells/s, peak memory {:.1f} MiB\n", seconds,
                            seconds > 0 ? s.cells / seconds : 0.0, peak_rss_bytes() / 1048576.0);
   if (s.border_vetoes)
-    std::cout << fmt::format("  borders       {} vetoed removals kept, {} extra tile round(s)\n", s.border_vetoes,
+    std::cout << fmt::format("  border vetoes {} removals kept, {} extra tile round(s)\n", s.border_vetoes,
                              s.border_rounds);
   for (const auto& e : s.exports) std::cout << fmt::format("  export        {}\n", e.string());
   if (!s.warnings.empty()) {
