@@ -5,6 +5,8 @@
 #include <string>
 #include <string_view>
 
+#include <nlohmann/json.hpp>
+
 namespace tnm {
 
 // The shortest decimal text that reads back as the same double ("1e+300", "0.1",
@@ -56,39 +58,10 @@ inline std::string xml_escaped(std::string_view s) {
   return out;
 }
 
-// A JSON string literal (with the quotes); bytes >= 0x80 pass through (UTF-8).
+// A JSON string literal (with the quotes), escaped by nlohmann-json; invalid UTF-8 is
+// replaced (U+FFFD) rather than thrown, so a stray byte in an attribute cannot fail an export.
 inline void append_json_string(std::string& out, std::string_view s) {
-  out += '"';
-  for (char c : s) {
-    const auto u = static_cast<unsigned char>(c);
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      default:
-        if (u < 0x20) {
-          static const char* hex = "0123456789abcdef";
-          out += "\\u00";
-          out += hex[u >> 4];
-          out += hex[u & 15];
-        } else {
-          out += c;
-        }
-    }
-  }
-  out += '"';
+  out += nlohmann::json(std::string(s)).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 }  // namespace tnm
