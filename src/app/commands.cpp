@@ -159,18 +159,6 @@ int cmd_info() {
   return 0;
 }
 
-std::vector<std::string> split_list(const std::string& s) {
-  std::vector<std::string> out;
-  std::string cur;
-  for (char c : s) {
-    if (c == ',') { if (!cur.empty()) out.push_back(cur); cur.clear(); }
-    else cur += c;
-  }
-  if (!cur.empty()) out.push_back(cur);
-  return out;
-}
-
-// All levels of every tile as a 3D Tiles tileset; geometricError = the manifest's ε_k.
 int cmd_export_tiles3d(const Manifest& m) {
   if (args.level || args.tolerance) throw ConfigError("--format tiles3d writes every level: drop --level/--tolerance");
   if (args.local) throw ConfigError("--format tiles3d is always in ECEF: drop --local");
@@ -179,7 +167,7 @@ int cmd_export_tiles3d(const Manifest& m) {
   std::vector<double> errors;
   for (const auto& l : m.levels) errors.push_back(l.tolerance);
   ExportOptions eo;
-  eo.networks = split_list(args.networks);
+  eo.networks = split_names(args.networks);
   const Timer t;
   const Tiles3dStats s = export_tiles3d(tiles, eo, errors, args.output);
   std::cout << fmt::format("exported {} tiles x {} levels ({} glb, {:.1f} MB) to {} in {:.1f} s\n", s.tiles, s.levels,
@@ -194,37 +182,22 @@ int cmd_export() {
   const Manifest m = read_manifest(args.store);
   if (m.levels.empty()) throw RuntimeError(args.store + ": the manifest lists no levels");
   if (args.format == "tiles3d") return cmd_export_tiles3d(m);
+  // What is left for here: a whole-store glb (AOI, CRS and the other formats went to
+  // run_export_area), every tile streamed and welded on exact coordinates.
   if (args.local && args.format != "glb") throw ConfigError("--local applies to --format glb only");
-  const int nlev = static_cast<int>(m.levels.size());
-  int level = 0;
-  if (args.level && args.tolerance) throw ConfigError("export: give --level or --tolerance, not both");
-  if (args.level) {
-    level = *args.level;
-    if (level < 0 || level >= nlev)
-      throw ConfigError(fmt::format("--level: {} is out of range (expected 0..{}; 0 is the coarsest)", level, nlev - 1));
-  } else if (args.tolerance) {
-    // The coarsest level whose certified tolerance is within the request.
-    level = -1;
-    for (int k = 0; k < nlev; ++k)
-      if (m.levels[k].tolerance <= *args.tolerance) { level = k; break; }
-    if (level < 0) throw ConfigError(fmt::format("--tolerance: no level has ε ≤ {}", *args.tolerance));
-  } else {
-    throw ConfigError("export: --level K or --tolerance E is required");
-  }
-  // Every tile of the store, streamed one at a time and welded on exact coordinates.
+  if (args.format != "glb")
+    throw ConfigError(fmt::format("--format: '{}' is not supported (expected ply, obj, gpkg, glb, landxml, geotiff, "
+                                  "geojson or tiles3d)",
+                                  args.format));
+  const int level = resolve_level(m, args.level, args.tolerance, false);
   std::vector<fs::path> tiles;
   for (const auto& t : m.tiles) tiles.push_back(fs::path(args.store) / t.file);
   ExportOptions eo;
   eo.level = static_cast<std::size_t>(level);
-  eo.networks = split_list(args.networks);
+  eo.networks = split_names(args.networks);
   const fs::path out = args.output;
   if (out.has_parent_path()) fs::create_directories(out.parent_path());
-  if (args.format == "ply") export_ply(tiles, eo, out);
-  else if (args.format == "obj") export_obj(tiles, eo, out);
-  else if (args.format == "gpkg") export_gpkg(tiles, eo, out);
-  else if (args.format == "glb") export_glb(tiles, eo, out, args.local ? GltfFrame::Kind::local : GltfFrame::Kind::ecef);
-  else
-    throw ConfigError(fmt::format("--format: '{}' is not supported (expected ply, obj, gpkg, glb or tiles3d)", args.format));
+  export_glb(tiles, eo, out, args.local ? GltfFrame::Kind::local : GltfFrame::Kind::ecef);
   std::cout << fmt::format("exported level {} (ε = {} m) to {}\n", level, m.levels[level].tolerance, out.string());
   return 0;
 }

@@ -10,7 +10,6 @@
 #include "store/manifest.hpp"
 
 namespace tnm {
-namespace {
 
 std::vector<std::string> split_names(const std::string& s) {
   std::vector<std::string> out;
@@ -27,7 +26,6 @@ std::vector<std::string> split_names(const std::string& s) {
   return out;
 }
 
-// --level / --tolerance against the manifest's levels (0 = coarsest).
 int resolve_level(const Manifest& m, std::optional<int> level, std::optional<double> tolerance,
                   bool default_finest) {
   const int nlev = static_cast<int>(m.levels.size());
@@ -47,6 +45,8 @@ int resolve_level(const Manifest& m, std::optional<int> level, std::optional<dou
   if (default_finest) return nlev - 1;
   throw ConfigError("export: --level K or --tolerance E is required");
 }
+
+namespace {
 
 }  // namespace
 

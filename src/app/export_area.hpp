@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace tnm {
 
@@ -15,6 +16,16 @@ struct ExportAreaArgs {
   double resolution = 0;  // --resolution (geotiff)
   bool network_graph = false;
 };
+
+// "a,b,,c" -> {"a", "b", "c"} (the --networks list).
+std::vector<std::string> split_names(const std::string& s);
+
+struct Manifest;
+// --level / --tolerance against the manifest's levels (0 = coarsest): the level asked
+// for, or the coarsest whose certified ε <= tolerance. ConfigError when out of range,
+// both or neither given (neither: the finest level if default_finest).
+int resolve_level(const Manifest& m, std::optional<int> level, std::optional<double> tolerance,
+                  bool default_finest);
 
 // Adds --aoi, --aoi-file, --whole-triangles, --crs, --resolution, --network-graph.
 void add_export_area_options(CLI::App& exp, ExportAreaArgs& a);

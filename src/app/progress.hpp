@@ -14,7 +14,9 @@ class ProgressDisplay {
   // mode: "auto", "plain" or "none".
   explicit ProgressDisplay(const std::string& mode);
   ~ProgressDisplay();
-  Progress progress() { return mode_ == Mode::none ? Progress{} : Progress{&ProgressDisplay::callback, this}; }
+  Progress progress() {
+    return mode_ == Mode::none ? Progress{} : Progress{&ProgressDisplay::callback, this};
+  }
 
  private:
   enum class Mode { none, plain, bar };

@@ -11,7 +11,9 @@ struct Progress {
   ProgressFunc fn = nullptr;
   void* data = nullptr;
   // True to go on (also when no function is set).
-  bool operator()(double complete, const char* message) const { return !fn || fn(complete, message, data) != 0; }
+  bool operator()(double complete, const char* message) const {
+    return !fn || fn(complete, message, data) != 0;
+  }
 };
 
 }  // namespace tnm

@@ -276,15 +276,20 @@ std::uint32_t Decimator::locate(const Vec3& v, const Vec3& p, std::uint32_t k0) 
   return kNone;
 }
 
+Decimator::Plane Decimator::plane_through(const Vec3& o, const Vec3& b, const Vec3& c) {
+  const double d1x = b.x - o.x, d1y = b.y - o.y, d1z = b.z - o.z;
+  const double d2x = c.x - o.x, d2y = c.y - o.y, d2z = c.z - o.z;
+  const double det = d1x * d2y - d2x * d1y;
+  return Plane{(d1z * d2y - d2z * d1y) / det, (d1x * d2z - d2x * d1z) / det};
+}
+
+double Decimator::plane_error(const Vec3& o, const Plane& pl, double x, double y, double z) {
+  return std::abs(z - (o.z + pl.a * (x - o.x) + pl.b * (y - o.y)));
+}
+
 double Decimator::error_in_wedge(const Vec3& v, std::uint32_t k, const Vec3& p) const {
   const Vec3* f = rxyz2_.data() + fan_off_;
-  const Vec3& a = f[k];
-  const Vec3& b = f[k + 1];
-  const double d1x = a.x - v.x, d1y = a.y - v.y, d1z = a.z - v.z;
-  const double d2x = b.x - v.x, d2y = b.y - v.y, d2z = b.z - v.z;
-  const double det = d1x * d2y - d2x * d1y;
-  const double ca = (d1z * d2y - d2z * d1y) / det, cb = (d1x * d2z - d2x * d1z) / det;
-  return std::abs(p.z - (v.z + ca * (p.x - v.x) + cb * (p.y - v.y)));
+  return plane_error(v, plane_through(v, f[k], f[k + 1]), p.x, p.y, p.z);
 }
 
 // Wedge to start the search for a sample of star triangle i when collapsing into ring_[j].
@@ -766,7 +771,7 @@ bool Decimator::edge_exists(VertexId a, VertexId b) const {
 // ears holding them; nothing changes unless all of them stay within eps.
 bool Decimator::remove_by_ears(VertexId u) {
   const std::uint32_t d = ring_n_;
-  const std::uint32_t nt = d - 1;  // star triangles (u, ring_[i], ring_[i+1])
+  const std::uint32_t nt = d - 1;                         // star triangles (u, ring_[i], ring_[i+1])
   if (edge_exists(ring_[0], ring_[d - 1])) return false;  // the closing edge would be doubled
   ear_pool_.clear();
   ear_pool_.push_back({{xyz_[u].x, xyz_[u].y, xyz_[u].z}, 0, 0});
@@ -782,16 +787,13 @@ bool Decimator::remove_by_ears(VertexId u) {
   // Max error over the pool's samples inside (closed) triangle a b c; -1 if above limit.
   auto ear_error = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c, double limit) {
     const Vec3 &A = P(a), &B = P(b), &C = P(c);
-    const double d1x = B.x - A.x, d1y = B.y - A.y, d1z = B.z - A.z;
-    const double d2x = C.x - A.x, d2y = C.y - A.y, d2z = C.z - A.z;
-    const double det = d1x * d2y - d2x * d1y;
-    const double ca = (d1z * d2y - d2z * d1y) / det, cb = (d1x * d2z - d2x * d1z) / det;
+    const Plane pl = plane_through(A, B, C);
     double worst = 0;
     for (const Assign& s : ear_pool_) {
       const Vec3 X{s.p.x, s.p.y, s.p.z};
       if (orient2d_filtered(A, B, X) < 0 || orient2d_filtered(B, C, X) < 0 || orient2d_filtered(C, A, X) < 0)
         continue;
-      const double e = std::abs(X.z - (A.z + ca * (X.x - A.x) + cb * (X.y - A.y)));
+      const double e = plane_error(A, pl, X.x, X.y, X.z);
       if (!(e <= limit)) return -1.0;
       worst = std::max(worst, e);
     }
@@ -828,7 +830,8 @@ bool Decimator::remove_by_ears(VertexId u) {
     std::size_t w = 0;
     for (std::size_t i = 0; i < ear_pool_.size(); ++i) {
       const Vec3 X{ear_pool_[i].p.x, ear_pool_[i].p.y, ear_pool_[i].p.z};
-      if (orient2d_filtered(A, B, X) >= 0 && orient2d_filtered(B, C, X) >= 0 && orient2d_filtered(C, A, X) >= 0)
+      if (orient2d_filtered(A, B, X) >= 0 && orient2d_filtered(B, C, X) >= 0 &&
+          orient2d_filtered(C, A, X) >= 0)
         ear_keep_.push_back({ear_pool_[i].p, k, 0});
       else
         ear_pool_[w++] = ear_pool_[i];
@@ -844,23 +847,20 @@ bool Decimator::remove_by_ears(VertexId u) {
     ear_tris_.push_back({a, b, c});
     for (const Assign& s : ear_pool_) ear_keep_.push_back({s.p, k, 0});
   }
-  // Errors for the sample store (worst first per triangle).
-  for (Assign& s : ear_keep_) {
-    const auto& t = ear_tris_[s.k];
-    const Vec3 &A = P(t[0]), &B = P(t[1]), &C = P(t[2]);
-    const double d1x = B.x - A.x, d1y = B.y - A.y, d1z = B.z - A.z;
-    const double d2x = C.x - A.x, d2y = C.y - A.y, d2z = C.z - A.z;
-    const double det = d1x * d2y - d2x * d1y;
-    const double ca = (d1z * d2y - d2z * d1y) / det, cb = (d1x * d2z - d2x * d1z) / det;
-    s.e = std::abs(s.p.z - (A.z + ca * (s.p.x - A.x) + cb * (s.p.y - A.y)));
-  }
+  // Errors for the sample store (worst first per triangle), one plane per ear.
+  ear_planes_.clear();
+  for (const auto& t : ear_tris_) ear_planes_.push_back(plane_through(P(t[0]), P(t[1]), P(t[2])));
+  for (Assign& s : ear_keep_) s.e = plane_error(P(ear_tris_[s.k][0]), ear_planes_[s.k], s.p.x, s.p.y, s.p.z);
 
   // Rewire: the d - 2 ears take the first d - 2 star slots, the last slot dies. Outer
   // polygon edges ring_[i] -> ring_[i+1] keep their outside twins and flags; the closing
   // edge ring_[d-1] -> ring_[0] is on the outline with the flags of u's two outline edges.
-  std::vector<HalfEdgeId> outer_twin(nt);
-  std::vector<std::uint8_t> outer_flag(nt);
-  std::vector<TriangleId> slot(nt);
+  auto& outer_twin = ear_outer_twin_;
+  auto& outer_flag = ear_outer_flag_;
+  auto& slot = ear_slot_;
+  outer_twin.resize(nt);
+  outer_flag.resize(nt);
+  slot.resize(nt);
   for (std::uint32_t i = 0; i < nt; ++i) {
     const HalfEdgeId e = next(ring_he_[i]);
     outer_twin[i] = twn_[e];
@@ -869,7 +869,8 @@ bool Decimator::remove_by_ears(VertexId u) {
   }
   const std::uint8_t closing_flag =
       static_cast<std::uint8_t>((flg_[ring_he_[0]] | flg_[prev(ring_he_[nt - 1])]) & ~kEdgeConstrained);
-  std::vector<std::pair<std::uint64_t, HalfEdgeId>> diagonals;
+  auto& diagonals = ear_diagonals_;
+  diagonals.clear();
   for (std::uint32_t k = 0; k < ear_tris_.size(); ++k) {
     const TriangleId t = slot[k];
     const auto& tri = ear_tris_[k];
@@ -1004,13 +1005,7 @@ bool Decimator::try_flip(HalfEdgeId h) {
   if (incircle_filtered(P, Q, R, S) <= 0) return false;
   if (orient2d_filtered(S, Q, R) <= 0 || orient2d_filtered(R, P, S) <= 0) return false;
   if (!well_shaped(S, Q, R) || !well_shaped(R, P, S)) return false;
-  auto plane = [](const Vec3& o, const Vec3& b, const Vec3& c) {
-    const double d1x = b.x - o.x, d1y = b.y - o.y, d1z = b.z - o.z;
-    const double d2x = c.x - o.x, d2y = c.y - o.y, d2z = c.z - o.z;
-    const double det = d1x * d2y - d2x * d1y;
-    return Plane{(d1z * d2y - d2z * d1y) / det, (d1x * d2z - d2x * d1z) / det};
-  };
-  const Plane pa = plane(S, Q, R), pb = plane(R, P, S);
+  const Plane pa = plane_through(S, Q, R), pb = plane_through(R, P, S);
   const TriangleId ta = h / 3, tb = g / 3;
   flip_side_.clear();
   for (const TriangleId t : {ta, tb})
@@ -1059,14 +1054,11 @@ double Decimator::max_sample_error() const {
   double worst = 0;
   for (TriangleId t = 0; t < dead_.size(); ++t) {
     if (dead_[t] || scnt_[t] == 0) continue;
-    const Vec3 &o = xyz_[org_[3 * t]], &b = xyz_[org_[3 * t + 1]], &c = xyz_[org_[3 * t + 2]];
-    const double d1x = b.x - o.x, d1y = b.y - o.y, d1z = b.z - o.z;
-    const double d2x = c.x - o.x, d2y = c.y - o.y, d2z = c.z - o.z;
-    const double det = d1x * d2y - d2x * d1y;
-    const double ca = (d1z * d2y - d2z * d1y) / det, cb = (d1x * d2z - d2x * d1z) / det;
+    const Vec3& o = xyz_[org_[3 * t]];
+    const Plane pl = plane_through(o, xyz_[org_[3 * t + 1]], xyz_[org_[3 * t + 2]]);
     for (std::uint32_t si = 0; si < scnt_[t]; ++si) {
       const Pos& p = sbuf_[sbeg_[t] + si];
-      worst = std::max(worst, std::abs(p.z - (o.z + ca * (p.x - o.x) + cb * (p.y - o.y))));
+      worst = std::max(worst, plane_error(o, pl, p.x, p.y, p.z));
     }
   }
   return worst;

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "core/geometry.hpp"
@@ -94,6 +95,9 @@ class Decimator {
   double exact_cost(VertexId u, std::uint32_t j, double limit, std::vector<Assign>& out);
   bool pop_and_collapse(VertexId u);
   bool force_remove(VertexId u);
+  // The plane of triangle (o, b, c) as slopes about o, and |z - plane(x, y)|.
+  static Plane plane_through(const Vec3& o, const Vec3& b, const Vec3& c);
+  static double plane_error(const Vec3& o, const Plane& pl, double x, double y, double z);
   bool remove_by_ears(VertexId u);
   bool edge_exists(VertexId a, VertexId b) const;
   void collapse(VertexId u, std::uint32_t j, const std::vector<Assign>& assign);
@@ -180,6 +184,11 @@ class Decimator {
   std::vector<std::uint32_t> ear_poly_;
   std::vector<std::array<std::uint32_t, 3>> ear_tris_;
   std::vector<Assign> ear_pool_, ear_keep_;
+  std::vector<Plane> ear_planes_;
+  std::vector<HalfEdgeId> ear_outer_twin_;
+  std::vector<std::uint8_t> ear_outer_flag_;
+  std::vector<TriangleId> ear_slot_;
+  std::vector<std::pair<std::uint64_t, HalfEdgeId>> ear_diagonals_;
 };
 
 }  // namespace tnm

@@ -698,6 +698,9 @@ void throw_if_failed(const std::vector<TileResult>& results, RunSummary& sum) {
                           failed, results.size(), first->key.name(), first->error, built, reused, failed));
 }
 
+// manifest.json and the outputs from the shards' tiles (no shard vetoed anything).
+RunSummary finalize_from_parts(const JobConfig& cfg, const JobPlan& plan, const ShardParts& parts);
+
 }  // namespace
 
 RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledOptions& opt) {
@@ -707,7 +710,8 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   // the shards' tiles, exactly as in one whole run.
   bool resume = opt.resume;
   if (opt.finalize_only) {
-    if (read_shard_parts(cfg.job.output).vetoes.empty()) return finalize_shards(cfg, plan);
+    const ShardParts parts = read_shard_parts(cfg.job.output);
+    if (parts.vetoes.empty()) return finalize_from_parts(cfg, plan, parts);
     resume = true;
   }
   const bool whole = opt.shard.count == 1;
@@ -1062,18 +1066,22 @@ void write_outputs(const JobConfig& cfg, RunSummary* sum) {
   }
 }
 
-RunSummary finalize_shards(const JobConfig& cfg, const JobPlan& plan) {
-  const fs::path store = cfg.job.output;
+namespace {
+
+RunSummary finalize_from_parts(const JobConfig& cfg, const JobPlan& plan, const ShardParts& parts) {
   RunSummary sum;
-  sum.store = store;
+  sum.store = cfg.job.output;
   sum.crs_name = plan.crs_name;
-  ShardParts parts = read_shard_parts(store);
-  const std::vector<ManifestTile>& entries = parts.entries;
-  const nlohmann::json& prepass = parts.prepass;
-  finalize_store(cfg, plan, entries, prepass, parts.qa, &sum);
-  sum.warnings = prepass.value("warnings", std::vector<std::string>{});
+  finalize_store(cfg, plan, parts.entries, parts.prepass, parts.qa, &sum);
+  sum.warnings = parts.prepass.value("warnings", std::vector<std::string>{});
   write_outputs(cfg, &sum);
   return sum;
+}
+
+}  // namespace
+
+RunSummary finalize_shards(const JobConfig& cfg, const JobPlan& plan) {
+  return finalize_from_parts(cfg, plan, read_shard_parts(cfg.job.output));
 }
 
 }  // namespace tnm

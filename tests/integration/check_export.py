@@ -27,29 +27,11 @@
 import csv
 import json
 import math
-import struct
 import sys
 import xml.etree.ElementTree as ET
 from collections import Counter, defaultdict
 
-
-def read_ply(path):
-    with open(path, "rb") as f:
-        header = []
-        while True:
-            line = f.readline().decode("ascii").strip()
-            header.append(line)
-            if line == "end_header":
-                break
-        nv = next(int(l.split()[2]) for l in header if l.startswith("element vertex"))
-        nf = next(int(l.split()[2]) for l in header if l.startswith("element face"))
-        data = f.read(24 * nv)
-        verts = [struct.unpack_from("<3d", data, 24 * i) for i in range(nv)]
-        faces = []
-        for _ in range(nf):
-            (n,) = struct.unpack("<B", f.read(1))
-            faces.append(struct.unpack("<%dI" % n, f.read(4 * n)))
-    return verts, faces
+from check_watertight import read_ply  # binary PLY from tnm export: (vertices, faces)
 
 
 def fail(msg):
