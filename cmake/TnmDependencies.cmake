@@ -16,6 +16,8 @@ tnm_require(nlohmann_json "nlohmann-json3-dev" CONFIG QUIET)
 tnm_require(CLI11 "libcli11-dev" CONFIG QUIET)
 tnm_require(spdlog "libspdlog-dev" CONFIG QUIET)
 tnm_require(fmt "libfmt-dev" CONFIG QUIET)
+# zlib: CRC-32 of store files and sections (its sliced implementation, ~10x a byte table).
+tnm_require(ZLIB "zlib1g-dev" QUIET)
 
 # CGAL 5.5 is header-only; it needs GMP/MPFR and Boost headers for exact kernels.
 set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)

@@ -1,3 +1,4 @@
 tnm_module(core
   SOURCES log.cpp timer.cpp checksum.cpp
-  PUBLIC_DEPS spdlog::spdlog fmt::fmt)
+  PUBLIC_DEPS spdlog::spdlog fmt::fmt
+  PRIVATE_DEPS ZLIB::ZLIB)
