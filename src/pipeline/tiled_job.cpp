@@ -1,19 +1,20 @@
 #include "pipeline/tiled_job.hpp"
 
-#include <algorithm>
-#include <atomic>
-#include <cmath>
-#include <functional>
-#include <map>
-#include <mutex>
-#include <set>
-#include <unordered_map>
-
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_pipeline.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <set>
+#include <unordered_map>
 
 #include "config/config_to_yaml.hpp"
 #include "construct/build_finest_level.hpp"
@@ -21,6 +22,7 @@
 #include "construct/tile_support.hpp"
 #include "core/checksum.hpp"
 #include "core/error.hpp"
+#include "core/log.hpp"
 #include "core/timer.hpp"
 #include "decimate/build_levels.hpp"
 #include "export/exporters.hpp"
@@ -29,7 +31,6 @@
 #include "model/checks.hpp"
 #include "partition/border_profile.hpp"
 #include "partition/cut_polyline.hpp"
-#include "core/log.hpp"
 #include "pipeline/feature_checks.hpp"
 #include "pipeline/input_hash.hpp"
 #include "pipeline/input_report.hpp"
@@ -42,7 +43,9 @@ namespace tnm {
 namespace fs = std::filesystem;
 namespace {
 
-bool is_outlier(const RulesSection& r, double z) { return r.outliers && !(z >= r.outlier_min_z && z <= r.outlier_max_z); }
+bool is_outlier(const RulesSection& r, double z) {
+  return r.outliers && !(z >= r.outlier_min_z && z <= r.outlier_max_z);
+}
 
 std::string outlier_reason(const RulesSection& r) {
   return fmt::format("height outside rules.outliers [{}, {}]", r.outlier_min_z, r.outlier_max_z);
@@ -64,7 +67,8 @@ std::vector<Vec3> window_samples(const JobConfig& cfg, const JobPlan& plan, cons
   std::vector<Vec3> out;
   const bool fail = cfg.rules.on_bad_sample == "fail";
   for (const auto& t : cfg.terrain) {
-    TerrainSamples s = read_terrain_window(t, cfg.file.parent_path(), plan.wkt, window, cfg.rules.on_bad_sample);
+    TerrainSamples s =
+        read_terrain_window(t, cfg.file.parent_path(), plan.wkt, window, cfg.rules.on_bad_sample);
     const std::string input = t.path.string();
     const auto owned = [&](Vec2 p) { return plan.scheme.tile_of(p.x, p.y) == qa->tile; };
     if (qa) {
@@ -89,9 +93,10 @@ std::vector<Vec3> window_samples(const JobConfig& cfg, const JobPlan& plan, cons
       if (mine) ++qa->report->samples_read;
       if (is_outlier(cfg.rules, p.z)) {
         if (fail)
-          throw InputError(fmt::format("{}: height {} at ({}, {}) is outside rules.outliers [{}, {}] "
-                                       "(on_bad_sample: fail)",
-                                       input, p.z, p.x, p.y, cfg.rules.outlier_min_z, cfg.rules.outlier_max_z));
+          throw InputError(
+              fmt::format("{}: height {} at ({}, {}) is outside rules.outliers [{}, {}] "
+                          "(on_bad_sample: fail)",
+                          input, p.z, p.x, p.y, cfg.rules.outlier_min_z, cfg.rules.outlier_max_z));
         if (mine) qa->report->skip_sample(input, outlier_reason(cfg.rules), p.xy(), qa->tile);
         continue;
       }
@@ -130,9 +135,10 @@ HeightSampler make_sampler(const JobConfig& cfg, const JobPlan& plan) {
       const auto samples = window_samples(cfg, plan, win.inflated(margin(cfg, plan)));
       if (samples.size() < 3) {
         const Vec2 p = q[idx.front()];
-        throw InputError(fmt::format("{}: no valid sample within {} m of ({}, {}), where a network height is to "
-                                     "be sampled (is the terrain nodata there?)",
-                                     terrain_names(cfg), margin(cfg, plan), p.x, p.y));
+        throw InputError(
+            fmt::format("{}: no valid sample within {} m of ({}, {}), where a network height is to "
+                        "be sampled (is the terrain nodata there?)",
+                        terrain_names(cfg), margin(cfg, plan), p.x, p.y));
       }
       std::vector<Vec2> qq;
       for (std::size_t i : idx) qq.push_back(q[i]);
@@ -220,7 +226,8 @@ CutNetworks cut_networks(const std::vector<NetworkData>& nets, const TilingSchem
 
 // The corner vertex at a grid corner inside the data: z interpolated from the samples
 // around it (lake level inside a lake). Returns nullopt outside the data.
-std::optional<Vec3> corner_vertex(const JobConfig& cfg, const JobPlan& plan, const LakeLevels& lakes, Vec2 c) {
+std::optional<Vec3> corner_vertex(const JobConfig& cfg, const JobPlan& plan, const LakeLevels& lakes,
+                                  Vec2 c) {
   // Inside or on the data outline only (a corner on the domain edge is usually a post).
   bool inside = false, on_outline = false;
   const auto& o = plan.outline;
@@ -245,12 +252,13 @@ std::optional<Vec3> corner_vertex(const JobConfig& cfg, const JobPlan& plan, con
 // Everything a border is built from, read before it is built so that --resume can
 // compare its hash with the border file's (input_hash.hpp says what the hash covers).
 struct BorderInputs {
-  std::vector<Vec3> samples;           // the strip's samples, lake interiors at their level
-  std::optional<Vec3> ends[2];         // the corner vertices at its two ends
+  std::vector<Vec3> samples;    // the strip's samples, lake interiors at their level
+  std::optional<Vec3> ends[2];  // the corner vertices at its two ends
   std::string hash;
 };
 
-BorderInputs border_inputs(const JobConfig& cfg, const JobPlan& plan, const LakeLevels& lakes, const BorderKey& key,
+BorderInputs border_inputs(const JobConfig& cfg, const JobPlan& plan, const LakeLevels& lakes,
+                           const BorderKey& key,
                            const std::map<std::pair<int, int>, std::optional<Vec3>>& corners,
                            const std::vector<BorderPoint>& net_points, const std::string& config_hash) {
   BorderInputs in;
@@ -285,8 +293,8 @@ BorderInputs border_inputs(const JobConfig& cfg, const JobPlan& plan, const Lake
   return in;
 }
 
-BorderData build_border(const JobConfig& cfg, const JobPlan& plan, const BorderKey& key, const BorderInputs& in,
-                        const std::vector<BorderPoint>& net_points) {
+BorderData build_border(const JobConfig& cfg, const JobPlan& plan, const BorderKey& key,
+                        const BorderInputs& in, const std::vector<BorderPoint>& net_points) {
   const auto [a, b] = border_segment(plan.scheme, key);
   const bool vertical = key.axis == BorderAxis::vertical;
   const std::vector<Vec3>& samples = in.samples;
@@ -331,14 +339,14 @@ BorderData build_border(const JobConfig& cfg, const JobPlan& plan, const BorderK
   }
   out.min_level = decimate_profile(s, z, locked, cfg.levels.tolerances);
   if (!out.points.empty())
-    spdlog::debug("border {}: {} points, from ({}, {}) to ({}, {})", out.name, out.points.size(), out.points.front().x,
-                  out.points.front().y, out.points.back().x, out.points.back().y);
+    spdlog::debug("border {}: {} points, from ({}, {}) to ({}, {})", out.name, out.points.size(),
+                  out.points.front().x, out.points.front().y, out.points.back().x, out.points.back().y);
   return out;
 }
 
 struct TileResult {
   TileKey key;
-  ManifestTile entry;             // file empty: the tile holds no data and has no file
+  ManifestTile entry;  // file empty: the tile holds no data and has no file
   std::size_t samples = 0;
   double seconds = 0;
   // Border points (border index in plan.borders, point index) whose scheduled removal
@@ -348,16 +356,16 @@ struct TileResult {
   // vetoes known from an earlier evaluation (the file is built at the end if needed).
   enum class Status { built, reused, vetoes_known, failed } status = Status::built;
   std::string input_hash;
-  std::string content_hash;       // of the tile file (resume.hpp TileRecord)
+  std::string content_hash;            // of the tile file (resume.hpp TileRecord)
   ExitCode error_code = ExitCode::ok;  // failed: the error's class and message
   std::string error;
-  InputReport qa;                 // the bad samples this tile owns (first round only)
+  InputReport qa;  // the bad samples this tile owns (first round only)
 };
 
 // The tile's own terrain samples: those strictly inside its rectangle (the ones on a
 // grid line are border points), lake interiors at their level (or dropped).
-TerrainSamples tile_samples(const JobConfig& cfg, const JobPlan& plan, const LakeLevels& lakes, const TileKey& key,
-                            const SampleQa* qa) {
+TerrainSamples tile_samples(const JobConfig& cfg, const JobPlan& plan, const LakeLevels& lakes,
+                            const TileKey& key, const SampleQa* qa) {
   const Box2 box = plan.scheme.tile_box(key);
   TerrainSamples terrain;
   const double eps = snap_eps(plan);
@@ -425,7 +433,8 @@ TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const TileKey& 
   res.key = key;
   res.samples = terrain.points.size();
   if (terrain.points.size() < 3) return res;  // a tile without data: nothing to write
-  terrain.domain = {{box.min_x, box.min_y}, {box.max_x, box.min_y}, {box.max_x, box.max_y}, {box.min_x, box.max_y}};
+  terrain.domain = {
+      {box.min_x, box.min_y}, {box.max_x, box.min_y}, {box.max_x, box.max_y}, {box.min_x, box.max_y}};
   TNModel model = build_finest_level(terrain, nets, cfg.rules, plan.wkt);
   terrain = TerrainSamples{};
   // min_level m (coarsest level keeping the point, 0 = coarsest) is removed in level
@@ -441,10 +450,21 @@ TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const TileKey& 
   }
   std::vector<Vec3> vetoed;
   build_levels(model, cfg.levels, remove_at, &vetoed);
+  std::set<std::pair<double, double>> vetoed_xy;
   for (const Vec3& p : vetoed) {
     const BorderRef& r = seen.at({p.x, p.y});
     res.vetoes.push_back({r.border, r.index});
+    vetoed_xy.insert({p.x, p.y});
   }
+  // A vetoed point was kept at every level, as the next round's keep-sets say: its flag
+  // says so too, so that this file is byte for byte what the next round would build
+  // from those keep-sets (the tile then keeps this build, see adoptable_tiles).
+  if (!vetoed_xy.empty())
+    for (std::size_t v = 0; v < model.points.size(); ++v) {
+      const Vec3& p = model.points.points()[v];
+      if ((model.points.flags(static_cast<VertexId>(v)) & kPointBorder) && vetoed_xy.count({p.x, p.y}))
+        model.points.add_flags(static_cast<VertexId>(v), kPointLocked);
+    }
   const std::string bytes = encode_tile(model);
   const fs::path rel = fs::path("tiles") / (key.name() + ".tnt");
   write_file_atomic(store / rel, bytes);
@@ -512,7 +532,8 @@ std::vector<std::pair<std::size_t, std::size_t>> veto_indices(const RoundContext
 // One tile of a round: its inputs read and hashed; then (resume.hpp) its file reused,
 // or its vetoes taken from an earlier evaluation (build_anyway = false), or built,
 // written and recorded. Errors fail this tile only.
-TileResult evaluate_tile(const RoundContext& c, const TileKey& k, bool first_round, bool build_anyway) {
+TileResult evaluate_tile(const RoundContext& c, const TileKey& k, bool first_round, bool build_anyway,
+                         const TileResult* adopt) {
   const LogScope scope("tile " + k.name());
   TileResult r;
   try {
@@ -537,11 +558,23 @@ TileResult evaluate_tile(const RoundContext& c, const TileKey& k, bool first_rou
       r.samples = own.points.size();
       r.vetoes = veto_indices(c, *known);
       spdlog::info("unchanged (input hash {}), kept {}", hash, prev->file.empty() ? "(no data)" : prev->file);
+    } else if (adopt) {
+      // Only this tile's own vetoes changed its borders: building again from the new
+      // keep-sets gives its last file, byte for byte, and no veto (adoptable_tiles).
+      r = *adopt;
+      r.vetoes.clear();
+      r.entry.input_hash = hash;
+      std::vector<TileEvaluation> rounds;
+      if (const auto it = c.history.find(k); it != c.history.end()) rounds = it->second;
+      rounds.push_back({hash, {}});
+      c.resume.record(k, TileRecord{r.entry, rounds, r.content_hash});
+      spdlog::info("keeps its build: the border changes are its own vetoes");
     } else if (known && !build_anyway) {
       r.status = TileResult::Status::vetoes_known;
       r.samples = own.points.size();
       r.vetoes = veto_indices(c, *known);
-      spdlog::debug("input hash {} seen before: its {} veto(es) reused, built if it stays", hash, known->size());
+      spdlog::debug("input hash {} seen before: its {} veto(es) reused, built if it stays", hash,
+                    known->size());
     } else {
       // The record: this run's evaluations so far, then what earlier runs knew; first
       // without a file entry (the file is about to change), then with the new one.
@@ -563,7 +596,8 @@ TileResult evaluate_tile(const RoundContext& c, const TileKey& k, bool first_rou
       r.entry.input_hash = hash;
       const TileEvaluation now{hash, veto_names(c, r.vetoes)};
       c.resume.record(k, TileRecord{r.entry, rounds(&now), r.content_hash});
-      spdlog::info("{} samples, {:.2f} s{}{}", r.samples, t.seconds(), r.entry.file.empty() ? " (no data)" : "",
+      spdlog::info("{} samples, {:.2f} s{}{}", r.samples, t.seconds(),
+                   r.entry.file.empty() ? " (no data)" : "",
                    r.vetoes.empty() ? "" : fmt::format(", {} border vetoes", r.vetoes.size()));
     }
     r.input_hash = hash;
@@ -586,8 +620,10 @@ TileResult evaluate_tile(const RoundContext& c, const TileKey& k, bool first_rou
 
 // Tiles through a bounded pipeline: at most threads + 1 tiles in memory. The sink is
 // serial and in order, so results come in the order of `keys` whatever finishes first.
-std::vector<TileResult> evaluate_tiles(const RoundContext& c, const std::vector<TileKey>& keys, bool first_round,
-                                       bool build_anyway, const std::function<void(const TileResult&)>& done) {
+std::vector<TileResult> evaluate_tiles(const RoundContext& c, const std::vector<TileKey>& keys,
+                                       bool first_round, bool build_anyway,
+                                       const std::function<void(const TileResult&)>& done,
+                                       const std::map<TileKey, const TileResult*>& adopt = {}) {
   std::vector<TileResult> results;
   std::size_t next = 0;
   tbb::parallel_pipeline(
@@ -600,9 +636,13 @@ std::vector<TileResult> evaluate_tiles(const RoundContext& c, const std::vector<
                                             }
                                             return next++;
                                           }) &
-          tbb::make_filter<std::size_t, TileResult>(
-              tbb::filter_mode::parallel,
-              [&](std::size_t i) { return evaluate_tile(c, keys[i], first_round, build_anyway); }) &
+          tbb::make_filter<std::size_t, TileResult>(tbb::filter_mode::parallel,
+                                                    [&](std::size_t i) {
+                                                      const auto it = adopt.find(keys[i]);
+                                                      return evaluate_tile(
+                                                          c, keys[i], first_round, build_anyway,
+                                                          it == adopt.end() ? nullptr : it->second);
+                                                    }) &
           tbb::make_filter<TileResult, void>(tbb::filter_mode::serial_in_order, [&](TileResult r) {
             done(r);
             results.push_back(std::move(r));
@@ -615,18 +655,51 @@ std::vector<TileResult> evaluate_tiles(const RoundContext& c, const std::vector<
 // tiles that share a changed border, in canonical order (row-major from the south-
 // west), for the next round.
 std::vector<TileKey> apply_vetoes(const JobPlan& plan, std::vector<BorderData>& borders,
-                                  const std::vector<std::pair<std::size_t, std::size_t>>& vetoes) {
+                                  const std::vector<std::pair<std::size_t, std::size_t>>& vetoes,
+                                  std::set<std::pair<std::size_t, std::size_t>>* changed_points) {
   std::set<std::size_t> changed;
   for (const auto& [b, i] : vetoes)
     if (b < borders.size() && i < borders[b].min_level.size() && borders[b].min_level[i] != 0) {
       borders[b].min_level[i] = 0;
       changed.insert(b);
+      changed_points->insert({b, i});
     }
   std::set<std::pair<int, int>> tiles;  // (row, col)
   for (const std::size_t b : changed)
     for (const TileKey& t : border_tiles(plan.scheme, plan.borders[b])) tiles.insert({t.row, t.col});
   std::vector<TileKey> out;
   for (const auto& [r, c] : tiles) out.push_back({c, r});
+  return out;
+}
+
+// The tiles of the next round whose last build stays valid: every point that changed
+// on their borders is one they vetoed themselves in the round just done (built or
+// reused, so that file is the build of that round). Such a tile tried the removal,
+// failed, changed nothing and kept the point locked at every coarser level, which is
+// exactly what the new keep-set (the point kept at every level) asks: its build from
+// the new keep-sets is the same file and vetoes nothing. TNM_TEST_NO_ADOPT=1 builds
+// them again instead (the test that both give the same store).
+std::map<TileKey, const TileResult*> adoptable_tiles(
+    const std::vector<TileKey>& todo, const std::map<TileKey, TileResult>& last,
+    const std::set<std::pair<std::size_t, std::size_t>>& changed,
+    const std::map<BorderKey, std::size_t>& border_index) {
+  std::map<TileKey, const TileResult*> out;
+  if (const char* e = std::getenv("TNM_TEST_NO_ADOPT"); e && std::string(e) == "1") return out;
+  for (const TileKey& k : todo) {
+    const auto it = last.find(k);
+    if (it == last.end() || it->second.entry.file.empty() ||
+        (it->second.status != TileResult::Status::built && it->second.status != TileResult::Status::reused))
+      continue;
+    const std::set<std::pair<std::size_t, std::size_t>> own(it->second.vetoes.begin(),
+                                                            it->second.vetoes.end());
+    bool ok = true;
+    for (const BorderKey& b : tile_borders(k)) {
+      const std::size_t bi = border_index.at(b);
+      for (auto p = changed.lower_bound({bi, 0}); ok && p != changed.end() && p->first == bi; ++p)
+        ok = own.count(*p) != 0;
+    }
+    if (ok) out[k] = &it->second;
+  }
   return out;
 }
 
@@ -644,15 +717,18 @@ ShardParts read_shard_parts(const fs::path& store) {
   int n = 0;
   for (const auto& f : fs::directory_iterator(store)) {
     int i = 0, c = 0;
-    if (std::sscanf(f.path().filename().string().c_str(), "manifest.shard-%d-of-%d.json", &i, &c) == 2) n = std::max(n, c);
+    if (std::sscanf(f.path().filename().string().c_str(), "manifest.shard-%d-of-%d.json", &i, &c) == 2)
+      n = std::max(n, c);
   }
-  if (n == 0) throw RuntimeError(store.string() + ": no shard manifests (manifest.shard-I-of-N.json) to finalize");
+  if (n == 0)
+    throw RuntimeError(store.string() + ": no shard manifests (manifest.shard-I-of-N.json) to finalize");
   ShardParts out;
   for (int i = 1; i <= n; ++i) {
     const fs::path f = store / fmt::format("manifest.shard-{}-of-{}.json", i, n);
     if (!fs::exists(f))
-      throw RuntimeError(fmt::format("{}: shard {}/{} has not finished (no {}); run it, then --finalize again",
-                                     store.string(), i, n, f.filename().string()));
+      throw RuntimeError(
+          fmt::format("{}: shard {}/{} has not finished (no {}); run it, then --finalize again",
+                      store.string(), i, n, f.filename().string()));
     const Manifest part = read_manifest_file(f);
     if (i == 1) out.prepass = part.summary;
     const InputReport part_qa = input_report_from_json(part.summary.value("qa_input", nlohmann::json()));
@@ -692,10 +768,11 @@ void throw_if_failed(const std::vector<TileResult>& results, RunSummary& sum) {
   }
   if (!first) return;
   sum.tiles_failed = failed;
-  throw Error(first->error_code,
-              fmt::format("{} of {} tile(s) failed (first: tile {}: {}); tiles {} built, {} unchanged, {} failed; "
-                          "the ones done are kept: fix the cause and run again with --resume",
-                          failed, results.size(), first->key.name(), first->error, built, reused, failed));
+  throw Error(
+      first->error_code,
+      fmt::format("{} of {} tile(s) failed (first: tile {}: {}); tiles {} built, {} unchanged, {} failed; "
+                  "the ones done are kept: fix the cause and run again with --resume",
+                  failed, results.size(), first->key.name(), first->error, built, reused, failed));
 }
 
 // manifest.json and the outputs from the shards' tiles (no shard vetoed anything).
@@ -719,7 +796,8 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   sum.store = cfg.job.output;
   sum.crs_name = plan.crs_name;
   sum.warnings = plan.warnings;
-  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(opt.threads));
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism,
+                              static_cast<std::size_t>(opt.threads));
   const fs::path store = cfg.job.output;
   const std::string config_hash = tile_config_hash(cfg);
   Timer t;
@@ -753,7 +831,8 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   // A killed run's temporary files (never read) go; with shards, other processes may
   // be writing theirs on another machine, so only a whole run cleans up.
   if (whole)
-    if (const std::size_t n = remove_stale_temporaries(store)) spdlog::info("removed {} stale temporary file(s)", n);
+    if (const std::size_t n = remove_stale_temporaries(store))
+      spdlog::info("removed {} stale temporary file(s)", n);
 
   // Corners, then borders (each a pure function of its own data), in parallel. The
   // border files are written after the tile rounds, with their final keep-sets.
@@ -775,13 +854,16 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
     const LogScope scope("border " + plan.borders[i].name());
     const auto it = cut.border_points.find(plan.borders[i]);
     const auto& net_points = it == cut.border_points.end() ? kNoPoints : it->second;
-    const BorderInputs in = border_inputs(cfg, plan, lakes, plan.borders[i], corners, net_points, config_hash);
+    const BorderInputs in =
+        border_inputs(cfg, plan, lakes, plan.borders[i], corners, net_points, config_hash);
     borders[i] = build_border(cfg, plan, plan.borders[i], in, net_points);
-    border_unchanged[i] = resume && same_border_inputs(store / "borders" / (borders[i].name + ".tnb"), in.hash);
+    border_unchanged[i] =
+        resume && same_border_inputs(store / "borders" / (borders[i].name + ".tnb"), in.hash);
   });
   std::map<BorderKey, std::size_t> border_index;
   for (std::size_t i = 0; i < plan.borders.size(); ++i) border_index[plan.borders[i]] = i;
-  sum.borders_reused = static_cast<std::size_t>(std::count(border_unchanged.begin(), border_unchanged.end(), 1));
+  sum.borders_reused =
+      static_cast<std::size_t>(std::count(border_unchanged.begin(), border_unchanged.end(), 1));
   sum.borders_built = plan.borders.size() - sum.borders_reused;
   stage("borders");
 
@@ -801,8 +883,8 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   std::map<TileKey, TileResult> last;  // each tile's latest evaluation
   std::set<TileKey> built;             // tiles built at least once by this run
   std::vector<std::pair<std::size_t, std::size_t>> vetoes, first_vetoes;
-  const RoundContext ctx{cfg,    plan,  lakes,   cut,        borders, border_index, config_hash,
-                         store,  records, history, first_tile, opt.threads};
+  const RoundContext ctx{cfg,         plan,  lakes,   cut,     borders,    border_index,
+                         config_hash, store, records, history, first_tile, opt.threads};
   // Progress: tiles done out of tiles to evaluate (a round of vetoes adds its tiles).
   std::size_t tiles_total = 0, tiles_done = 0, cells_done = 0;
   Timer tiles_timer;
@@ -810,7 +892,8 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
     ++tiles_done;
     cells_done += r.samples;
     const double secs = std::max(tiles_timer.seconds(), 1e-9);
-    const std::string msg = fmt::format("tiles {}/{}, {:.3g} cells/s", tiles_done, tiles_total, cells_done / secs);
+    const std::string msg =
+        fmt::format("tiles {}/{}, {:.3g} cells/s", tiles_done, tiles_total, cells_done / secs);
     opt.progress(static_cast<double>(tiles_done) / std::max<std::size_t>(tiles_total, 1), msg.c_str());
   };
   auto take = [&](std::vector<TileResult> results, bool first_round) {
@@ -825,18 +908,24 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
     }
   };
   std::vector<TileKey> todo = keys;
+  std::map<TileKey, const TileResult*> adopt;
+  std::map<TileKey, TileResult> previous;  // the round before's results, for adopt
   for (bool first_round = true; !todo.empty(); first_round = false) {
     vetoes.clear();
     tiles_total += todo.size();
-    take(evaluate_tiles(ctx, todo, first_round, false, tile_done), first_round);
+    take(evaluate_tiles(ctx, todo, first_round, false, tile_done, adopt), first_round);
     if (first_round) first_vetoes = vetoes;
     if (vetoes.empty() || !whole) break;
     todo.clear();
-    for (const TileKey& k : apply_vetoes(plan, borders, vetoes))
+    std::set<std::pair<std::size_t, std::size_t>> changed;
+    for (const TileKey& k : apply_vetoes(plan, borders, vetoes, &changed))
       if (planned.count(k)) todo.push_back(k);
+    previous = last;
+    adopt = adoptable_tiles(todo, previous, changed, border_index);
     sum.border_vetoes += vetoes.size();
     ++sum.border_rounds;
-    spdlog::info("border vetoes: {} points kept, {} tiles to evaluate again", vetoes.size(), todo.size());
+    spdlog::info("border vetoes: {} points kept, {} tiles to evaluate again ({} keep their build)",
+                 vetoes.size(), todo.size(), adopt.size());
   }
   // A tile whose last evaluation only took the vetoes an earlier run recorded is built
   // now (deterministically: the same file and vetoes). The history keeps one entry.
@@ -878,9 +967,12 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   std::vector<ManifestTile> entries;
   for (const TileKey& k : keys) {
     const TileResult& r = last.at(k);
-    if (r.entry.file.empty()) ++sum.tiles_empty;
-    else if (built.count(k)) ++sum.tiles_built;
-    else ++sum.tiles_reused;
+    if (r.entry.file.empty())
+      ++sum.tiles_empty;
+    else if (built.count(k))
+      ++sum.tiles_built;
+    else
+      ++sum.tiles_reused;
     if (!r.entry.file.empty()) entries.push_back(r.entry);
   }
   if (whole && entries.empty())
@@ -906,7 +998,8 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
     part.tiles = entries;
     part.summary = prepass;
     part.summary["qa_input"] = to_json(qa);
-    write_manifest_file(store / fmt::format("manifest.shard-{}-of-{}.json", opt.shard.index, opt.shard.count), part);
+    write_manifest_file(store / fmt::format("manifest.shard-{}-of-{}.json", opt.shard.index, opt.shard.count),
+                        part);
     stage("shard");
     return sum;
   }
@@ -946,8 +1039,9 @@ void remove_unlisted_files(const fs::path& store, const JobPlan& plan, const Man
 void finalize_store(const JobConfig& cfg, const JobPlan& plan, std::vector<ManifestTile> entries,
                     const nlohmann::json& prepass, const InputReport& qa, RunSummary* sum) {
   const fs::path store = cfg.job.output;
-  std::sort(entries.begin(), entries.end(),
-            [](const ManifestTile& a, const ManifestTile& b) { return std::pair{a.row, a.col} < std::pair{b.row, b.col}; });
+  std::sort(entries.begin(), entries.end(), [](const ManifestTile& a, const ManifestTile& b) {
+    return std::pair{a.row, a.col} < std::pair{b.row, b.col};
+  });
   Manifest man;
   man.tnm_version = kTnmVersion;
   man.job_name = cfg.job.name;
@@ -1027,7 +1121,8 @@ void finalize_store(const JobConfig& cfg, const JobPlan& plan, std::vector<Manif
     sum->bridges = bridges;
     sum->levels.clear();
     for (const auto& m : man.levels)
-      sum->levels.push_back({m.level, m.tolerance, m.max_error, m.rmse, m.vertices, m.triangles, m.link_vertices});
+      sum->levels.push_back(
+          {m.level, m.tolerance, m.max_error, m.rmse, m.vertices, m.triangles, m.link_vertices});
   }
 }
 
@@ -1046,16 +1141,22 @@ void write_outputs(const JobConfig& cfg, RunSummary* sum) {
   for (const auto& out : cfg.outputs) {
     ExportOptions eo;
     eo.level = static_cast<std::size_t>(out.level.value_or(0));
-    fs::path path = out.path.empty() ? cfg.job.output / "exports" /
-                                           fmt::format("level{}.{}", eo.level, store_export_extension(out.format))
-                                     : out.path;
+    fs::path path = out.path.empty()
+                        ? cfg.job.output / "exports" /
+                              fmt::format("level{}.{}", eo.level, store_export_extension(out.format))
+                        : out.path;
     if (out.format == "tiles3d" && out.path.empty()) path = cfg.job.output / "exports" / "tiles3d";
     fs::create_directories(path.parent_path());
-    if (out.format == "ply") export_ply(tiles, eo, path);
-    else if (out.format == "obj") export_obj(tiles, eo, path);
-    else if (out.format == "gpkg") export_gpkg(tiles, eo, path);
-    else if (out.format == "glb") export_glb(tiles, eo, path);
-    else if (out.format == "tiles3d") export_tiles3d(tiles, eo, level_errors(m), path);
+    if (out.format == "ply")
+      export_ply(tiles, eo, path);
+    else if (out.format == "obj")
+      export_obj(tiles, eo, path);
+    else if (out.format == "gpkg")
+      export_gpkg(tiles, eo, path);
+    else if (out.format == "glb")
+      export_glb(tiles, eo, path);
+    else if (out.format == "tiles3d")
+      export_tiles3d(tiles, eo, level_errors(m), path);
     else if (out.format == "landxml" || out.format == "geojson" || out.format == "geotiff") {
       if (!export_store_output(cfg.job.output, out.format, eo.level, path)) continue;
     } else {

@@ -4,7 +4,8 @@
 # one through a grid corner, and a lake across a border. Checks, for 2x2 and 4x3 tiles:
 # every level merges watertight; max error <= tolerance; byte-identical tiles and
 # manifest for --threads 1 and 2 and for shards 1/2 + 2/2 + --finalize (vetoed border
-# removals included); border keep-sets applied (fewer border vertices at level 0).
+# removals included) and for tiles that keep their build after their own vetoes vs built
+# again; border keep-sets applied (fewer border vertices at level 0).
 set -euo pipefail
 TNM=$1; WORK=$2; HERE=$(cd "$(dirname "$0")" && pwd)
 rm -rf "$WORK"; mkdir -p "$WORK"; cd "$WORK"
@@ -65,6 +66,10 @@ for t in 600 300; do
   grep -q "progress 100%  tiles [0-9]*/[0-9]*, .* cells/s" progress.txt   # GDAL-style 0..1 progress, tiles and cells/s
   cat run2.txt
   diff -r out/t$t.threads1 out/t$t            # byte-identical for 1 and 2 threads
+  sed -n 's/.*(\([0-9]*\) keep their build).*/\1/p' quiet.txt >> adopted.txt
+  rm -rf out/t$t
+  TNM_TEST_NO_ADOPT=1 "$TNM" run t$t.yaml --threads 2 --progress none > /dev/null 2>&1
+  diff -r out/t$t.threads1 out/t$t            # a tile keeping its build == building it again
   rm -rf out/t$t
   "$TNM" run t$t.yaml --shard 2/2 > /dev/null
   "$TNM" run t$t.yaml --shard 1/2 > /dev/null
@@ -81,4 +86,6 @@ for t in 600 300; do
   done
   python3 "$HERE/check_border_keepsets.py" out/t$t exp/t$t-l3.ply exp/t$t-l0.ply
 done
+# Some tile vetoed only points of its own (their build was kept, not repeated).
+awk '{s += $1} END {if (s == 0) {print "no tile kept its build after its own vetoes"; exit 1}}' adopted.txt
 echo "tiled checks passed"
