@@ -6,6 +6,8 @@
 #include <cmath>
 #include <ctime>
 
+#include <sys/resource.h>
+
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
@@ -21,6 +23,7 @@
 #include "construct/topology.hpp"
 #include "construct/work_points.hpp"
 #include "core/error.hpp"
+#include "core/huge_pages.hpp"
 #include "core/timer.hpp"
 
 namespace tnm {
@@ -49,14 +52,24 @@ void validate_terrain(const TerrainSamples& terrain) {
 // Terrain samples first (flagged: point_flags, 0 read as kPointTerrain; without
 // point_flags kPointTerrain and the raster grid's corners kPointCorner), then the
 // network vertices (flags set when the triangulation gives them a vertex of their own).
-WorkPoints initial_points(const TerrainSamples& terrain, const NetworkParts& net) {
+// With `own` (terrain.points, given up by the caller) its storage is reused.
+WorkPoints initial_points(const TerrainSamples& terrain, std::vector<Vec3>* own, const NetworkParts& net) {
   WorkPoints w;
   const std::size_t T = terrain.points.size();
   w.first_network = static_cast<std::uint32_t>(T);
   w.first_steiner = static_cast<std::uint32_t>(T + net.size());
-  w.xyz.reserve(T + net.size());
-  w.xyz.insert(w.xyz.end(), terrain.points.begin(), terrain.points.end());
+  // Room for the Steiner vertices the CDT appends, so that they do not reallocate (and
+  // copy) every point.
+  const std::size_t room = T + 2 * net.size() + 1024;
+  if (own && own->capacity() >= room) {
+    w.xyz = std::move(*own);
+  } else {
+    reserve_huge(w.xyz, room);
+    w.xyz.insert(w.xyz.end(), terrain.points.begin(), terrain.points.end());
+    if (own) std::vector<Vec3>().swap(*own);
+  }
   w.xyz.insert(w.xyz.end(), net.xyz.begin(), net.xyz.end());
+  reserve_huge(w.flags, room);
   w.flags.assign(T, kPointTerrain);
   w.caller_fixed = !terrain.point_flags.empty();
   if (w.caller_fixed)
@@ -73,18 +86,26 @@ WorkPoints initial_points(const TerrainSamples& terrain, const NetworkParts& net
   return w;
 }
 
-}  // namespace
-
-TNModel build_finest_level(const TerrainSamples& terrain, const std::vector<NetworkData>& networks,
-                           const RulesSection& rules, const std::string& crs_wkt) {
+// own: terrain.points when the caller gives them up (read before step 2, then moved).
+TNModel build(const TerrainSamples& terrain, std::vector<Vec3>* own, const std::vector<NetworkData>& networks,
+              const RulesSection& rules, const std::string& crs_wkt) {
   Timer total, step;
   std::clock_t cpu = std::clock();
+  // Page faults per step: on a VM a fresh page costs more than the work done in it.
+  auto faults = [] {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return static_cast<long>(u.ru_minflt + u.ru_majflt);
+  };
+  long faulted = faults();
   auto lap = [&](const char* what) {
     const std::clock_t now = std::clock();
-    spdlog::debug("construct: {} {:.3f} s ({:.3f} s cpu)", what, step.seconds(),
-                  static_cast<double>(now - cpu) / CLOCKS_PER_SEC);
+    const long f = faults();
+    spdlog::debug("construct: {} {:.3f} s ({:.3f} s cpu, {} page faults)", what, step.seconds(),
+                  static_cast<double>(now - cpu) / CLOCKS_PER_SEC, f - faulted);
     step.reset();
     cpu = now;
+    faulted = f;
   };
   ConstructionReport report;
   report.samples_read = terrain.points.size();
@@ -100,13 +121,13 @@ TNModel build_finest_level(const TerrainSamples& terrain, const std::vector<Netw
   lap("network heights");
 
   // 2. Snap, 3. lakes: which terrain samples stay, and at what height.
-  WorkPoints points = initial_points(terrain, net);
+  WorkPoints points = initial_points(terrain, own, net);
   report.samples_snapped = snap_samples(points, net, rules.snap);
   apply_lakes_to_samples(points, lake_index, lakes, rules.lakes_drop_interior, &report);
   lap("snap and lakes");
 
   // 4. The constrained Delaunay triangulation.
-  const CdtResult cdt = build_cdt(points, net, terrain.grid_cols > 0 ? &terrain : nullptr);
+  CdtResult cdt = build_cdt(points, net, terrain.grid_cols > 0 ? &terrain : nullptr);
   report.samples_duplicate += cdt.duplicates;
   lap("cdt");
 
@@ -118,12 +139,25 @@ TNModel build_finest_level(const TerrainSamples& terrain, const std::vector<Netw
   lap("topology and rivers");
 
   // 7. The finest level.
-  TNModel model = to_model(points, cdt, std::move(topo), crs_wkt, std::move(report));
+  const std::uint64_t intersections = cdt.intersections, snapped = cdt.intersections_snapped;
+  TNModel model = to_model(std::move(points), std::move(cdt), std::move(topo), crs_wkt, std::move(report));
   lap("model");
   spdlog::debug("construct: {} points, {} triangles, {} intersections ({} snapped) in {:.3f} s",
-                model.points.size(), model.finest().mesh.num_triangles(), cdt.intersections,
-                cdt.intersections_snapped, total.seconds());
+                model.points.size(), model.finest().mesh.num_triangles(), intersections, snapped,
+                total.seconds());
   return model;
+}
+
+}  // namespace
+
+TNModel build_finest_level(const TerrainSamples& terrain, const std::vector<NetworkData>& networks,
+                           const RulesSection& rules, const std::string& crs_wkt) {
+  return build(terrain, nullptr, networks, rules, crs_wkt);
+}
+
+TNModel build_finest_level(TerrainSamples&& terrain, const std::vector<NetworkData>& networks,
+                           const RulesSection& rules, const std::string& crs_wkt) {
+  return build(terrain, &terrain.points, networks, rules, crs_wkt);
 }
 
 }  // namespace tnm

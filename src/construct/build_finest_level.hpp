@@ -24,5 +24,8 @@ struct NetworkData {
 // Throws InputError for data that cannot be triangulated (e.g. fewer than 3 samples).
 TNModel build_finest_level(const TerrainSamples& terrain, const std::vector<NetworkData>& networks,
                            const RulesSection& rules, const std::string& crs_wkt);
+// The same, taking over terrain.points' storage (left empty) instead of copying it.
+TNModel build_finest_level(TerrainSamples&& terrain, const std::vector<NetworkData>& networks,
+                           const RulesSection& rules, const std::string& crs_wkt);
 
 }  // namespace tnm

@@ -37,6 +37,7 @@
 
 #include "construct/point_grid.hpp"
 #include "core/error.hpp"
+#include "core/huge_pages.hpp"
 #include "core/ids.hpp"
 #include "core/timer.hpp"
 #include "model/point_store.hpp"
@@ -424,7 +425,7 @@ std::optional<CdtResult> build_cdt_raster(WorkPoints& points, const NetworkParts
   std::vector<Face_handle> stack;
   std::size_t faces_out = 0;
   const auto plain_cells = static_cast<std::size_t>(std::count(complex.begin(), complex.end(), 0));
-  out.triangles.reserve(2 * plain_cells + cdt.number_of_faces());
+  reserve_huge(out.triangles, 2 * plain_cells + cdt.number_of_faces());
   auto take = [&](Face_handle f) {
     if (cdt.is_infinite(f) || f->info().visited) return;
     f->info().visited = true;
@@ -522,7 +523,7 @@ CdtResult build_cdt_full(WorkPoints& points, const NetworkParts& net) {
   const std::vector<Vertex_handle> handle = insert_network_vertices(cdt, points, net, hint, out);
   require_2d(cdt, n, net.size());
   insert_and_read_constraints(cdt, points, net, handle, out);
-  out.triangles.reserve(cdt.number_of_faces());
+  reserve_huge(out.triangles, cdt.number_of_faces());
   for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f)
     out.triangles.push_back({f->vertex(0)->info().id, f->vertex(1)->info().id, f->vertex(2)->info().id});
   return out;

@@ -6,68 +6,121 @@
 #include <fmt/format.h>
 
 #include "core/error.hpp"
+#include "core/huge_pages.hpp"
 
 namespace tnm {
 namespace {
 
-// Half-edges grouped by origin vertex (compressed rows), built in linear time.
-struct HalfEdgesByOrigin {
-  std::vector<std::uint32_t> start;  // vertex v's half-edges: order[start[v], start[v+1])
+// The "up" half-edges (origin < dest) grouped by origin (compressed rows), built in
+// linear time. Every edge with two half-edges has exactly one up half-edge, so this
+// index finds every twin at half the memory of indexing all half-edges; the few
+// boundary half-edges that run down (origin > dest) are kept aside in `lonely`.
+struct EdgeIndex {
+  std::vector<std::uint32_t> start;  // vertex u's up half-edges: order[start[u], start[u+1])
   std::vector<HalfEdgeId> order;
+  struct Lonely {
+    std::uint64_t key;  // (dest << 32) | origin: the edge's (min, max)
+    HalfEdgeId h;
+    bool operator<(const Lonely& o) const { return key != o.key ? key < o.key : h < o.h; }
+  };
+  std::vector<Lonely> lonely;  // down half-edges without an up twin, sorted
 
-  explicit HalfEdgesByOrigin(const Mesh& mesh, std::size_t vertices) : start(vertices + 1, 0) {
+  // Reuses `buffer` (any contents, any size) for the row offsets.
+  EdgeIndex(const Mesh& mesh, std::size_t vertices, std::vector<std::uint32_t>&& buffer) : start(std::move(buffer)) {
     const std::size_t nh = mesh.num_half_edges();
-    for (HalfEdgeId h = 0; h < nh; ++h) ++start[mesh.origin(h) + 1];
-    for (std::size_t v = 1; v <= vertices; ++v) start[v] += start[v - 1];
-    order.resize(nh);
-    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-    for (HalfEdgeId h = 0; h < nh; ++h) order[fill[mesh.origin(h)]++] = h;
+    start.assign(vertices + 1, 0);
+    std::size_t up = 0;
+    for (HalfEdgeId h = 0; h < nh; ++h)
+      if (mesh.origin(h) < mesh.dest(h)) ++start[mesh.origin(h)], ++up;
+    for (std::size_t v = 1; v < vertices; ++v) start[v] += start[v - 1];
+    reserve_huge(order, up);
+    order.resize(up);
+    // Filled backwards from each row's end: rows in ascending half-edge order, and no
+    // second offset array.
+    for (HalfEdgeId h = static_cast<HalfEdgeId>(nh); h-- > 0;)
+      if (mesh.origin(h) < mesh.dest(h)) order[--start[mesh.origin(h)]] = h;
+    start[vertices] = static_cast<std::uint32_t>(up);
   }
-  // The half-edge a->b, or kNone.
-  HalfEdgeId find(const Mesh& mesh, VertexId a, VertexId b) const {
-    for (std::uint32_t k = start[a]; k < start[a + 1]; ++k)
-      if (mesh.dest(order[k]) == b) return order[k];
+  // The up half-edge u->v (u < v), or kNone.
+  HalfEdgeId find_up(const Mesh& mesh, VertexId u, VertexId v) const {
+    for (std::uint32_t k = start[u]; k < start[u + 1]; ++k)
+      if (mesh.dest(order[k]) == v) return order[k];
     return kNone;
+  }
+  // The down half-edge of edge (u, v), u < v, that has no twin, or kNone.
+  HalfEdgeId find_lonely(VertexId u, VertexId v) const {
+    const std::uint64_t key = (static_cast<std::uint64_t>(u) << 32) | v;
+    const auto it = std::lower_bound(lonely.begin(), lonely.end(), Lonely{key, 0});
+    return it != lonely.end() && it->key == key ? it->h : kNone;
+  }
+  // A half-edge of edge (a, b): a->b if the mesh has it, else b->a, else kNone.
+  HalfEdgeId find(const Mesh& mesh, VertexId a, VertexId b) const {
+    const VertexId u = std::min(a, b), v = std::max(a, b);
+    const HalfEdgeId t = find_up(mesh, u, v);
+    if (t == kNone) return find_lonely(u, v);
+    if (a < b || mesh.twin(t) == kNone) return t;
+    return mesh.twin(t);
   }
 };
 
+[[noreturn]] void non_manifold(VertexId a, VertexId b) {
+  throw RuntimeError(fmt::format("mesh: edge {}-{} is non-manifold (used twice in one direction)", std::min(a, b),
+                                 std::max(a, b)));
+}
+
 // The same twins as Mesh::build_twins (an edge's two half-edges, opposite ways), in
-// O(n) from the per-vertex fans instead of an O(n log n) sort over all half-edges:
-// on a million-post tile the sort cost as much as the whole raster triangulation.
-// Throws RuntimeError for an edge used twice in one direction (a non-manifold mesh).
-void assign_twins(Mesh& mesh, const HalfEdgesByOrigin& by_origin) {
+// O(n) instead of an O(n log n) sort over all half-edges: on a million-post tile the
+// sort cost as much as the whole raster triangulation. Twins are unique when no edge
+// is used twice in one direction; that is checked (RuntimeError otherwise).
+void assign_twins(Mesh& mesh, EdgeIndex& index) {
   auto& twin = mesh.twin_array();
-  std::fill(twin.begin(), twin.end(), kNone);
-  const std::size_t vertices = by_origin.start.size() - 1;
-  for (VertexId a = 0; a < vertices; ++a)
-    for (std::uint32_t k = by_origin.start[a]; k < by_origin.start[a + 1]; ++k) {
-      const HalfEdgeId h = by_origin.order[k];
-      const VertexId b = mesh.dest(h);
-      for (std::uint32_t j = k + 1; j < by_origin.start[a + 1]; ++j)
-        if (mesh.dest(by_origin.order[j]) == b)
-          throw RuntimeError(fmt::format("mesh: edge {}-{} is non-manifold (used twice in one direction)",
-                                         std::min(a, b), std::max(a, b)));
-      if (twin[h] != kNone) continue;
-      const HalfEdgeId t = by_origin.find(mesh, b, a);
-      if (t != kNone) {
-        twin[h] = t;
-        twin[t] = h;
-      }
+  const std::size_t vertices = index.start.size() - 1;
+  for (VertexId u = 0; u < vertices; ++u)
+    for (std::uint32_t k = index.start[u]; k < index.start[u + 1]; ++k)
+      for (std::uint32_t j = k + 1; j < index.start[u + 1]; ++j)
+        if (mesh.dest(index.order[j]) == mesh.dest(index.order[k])) non_manifold(u, mesh.dest(index.order[k]));
+  const std::size_t nh = mesh.num_half_edges();
+  for (HalfEdgeId h = 0; h < nh; ++h) {
+    const VertexId a = mesh.origin(h), b = mesh.dest(h);
+    if (a < b) continue;
+    const HalfEdgeId t = index.find_up(mesh, b, a);
+    if (t == kNone) {
+      index.lonely.push_back({(static_cast<std::uint64_t>(b) << 32) | a, h});
+      continue;
     }
+    if (twin[t] != kNone) non_manifold(a, b);
+    twin[h] = t;
+    twin[t] = h;
+  }
+  std::sort(index.lonely.begin(), index.lonely.end());
+  for (std::size_t i = 1; i < index.lonely.size(); ++i)
+    if (index.lonely[i].key == index.lonely[i - 1].key)
+      non_manifold(static_cast<VertexId>(index.lonely[i].key >> 32),
+                   static_cast<VertexId>(index.lonely[i].key & 0xFFFFFFFFu));
 }
 
 }  // namespace
 
-TNModel to_model(const WorkPoints& points, const CdtResult& cdt, Topology&& topo, const std::string& crs_wkt,
+TNModel to_model(WorkPoints&& points, CdtResult&& cdt, Topology&& topo, const std::string& crs_wkt,
                  ConstructionReport&& report) {
   TNModel model;
   model.crs_wkt = crs_wkt;
-  std::vector<VertexId> final_of(points.xyz.size(), kNone);
+  // Final ids: the kept points in pre-id order, compacted in place and handed over.
+  const std::size_t n = points.xyz.size();
+  std::vector<VertexId> final_of;
+  reserve_huge(final_of, n);
+  final_of.assign(n, kNone);
   std::size_t count = 0;
-  for (std::size_t i = 0; i < points.xyz.size(); ++i) count += points.flags[i] != 0;
-  model.points.reserve(count);
-  for (std::size_t i = 0; i < points.xyz.size(); ++i)
-    if (points.flags[i] != 0) final_of[i] = model.points.add(points.xyz[i], points.flags[i]);
+  for (std::size_t i = 0; i < n; ++i)
+    if (points.flags[i] != 0) {
+      final_of[i] = static_cast<VertexId>(count);
+      points.xyz[count] = points.xyz[i];
+      points.flags[count] = points.flags[i];
+      ++count;
+    }
+  points.xyz.resize(count);
+  points.flags.resize(count);
+  model.points.assign(std::move(points.xyz), std::move(points.flags));
 
   // Canonical triangles: rotated to their smallest id, then ordered by (a, b, c) with a
   // counting sort on a (linear) and a short sort within each bucket, written straight
@@ -83,20 +136,23 @@ TNModel to_model(const WorkPoints& points, const CdtResult& cdt, Topology&& topo
     const int m = v[0] < v[1] ? (v[0] < v[2] ? 0 : 2) : (v[1] < v[2] ? 1 : 2);
     return std::array<VertexId, 3>{v[m], v[(m + 1) % 3], v[(m + 2) % 3]};
   };
-  std::vector<std::uint32_t> start(count + 1, 0);
-  for (std::size_t t = 0; t < nt; ++t) ++start[canonical(t)[0] + 1];
-  for (std::size_t i = 1; i <= count; ++i) start[i] += start[i - 1];
+  std::vector<std::uint32_t> start;
+  reserve_huge(start, count + 1);
+  start.assign(count + 1, 0);
+  for (std::size_t t = 0; t < nt; ++t) ++start[canonical(t)[0]];
+  for (std::size_t i = 1; i < count; ++i) start[i] += start[i - 1];
   Level level;
   Mesh& mesh = level.mesh;
   auto& origin = mesh.origin_array();
+  reserve_huge(origin, 3 * nt);
   origin.resize(3 * nt);
-  {
-    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-    for (std::size_t t = 0; t < nt; ++t) {
-      const auto v = canonical(t);
-      std::copy(v.begin(), v.end(), origin.begin() + 3 * fill[v[0]]++);
-    }
+  // Filled backwards from each bucket's end, so a bucket holds its triangles in input
+  // order without a second offset array.
+  for (std::size_t t = nt; t-- > 0;) {
+    const auto v = canonical(t);
+    std::copy(v.begin(), v.end(), origin.begin() + 3 * --start[v[0]]);
   }
+  start[count] = static_cast<std::uint32_t>(nt);
   // Within a bucket (a vertex's few triangles) an insertion sort on (b, c).
   for (std::size_t v = 0; v < count; ++v)
     for (std::uint32_t i = start[v] + 1; i < start[v + 1]; ++i)
@@ -107,25 +163,35 @@ TNModel to_model(const WorkPoints& points, const CdtResult& cdt, Topology&& topo
         std::swap(p[1], q[1]);
         std::swap(p[2], q[2]);
       }
-  std::vector<std::uint32_t>().swap(start);
-  mesh.twin_array().assign(3 * nt, kNone);
-  mesh.flag_array().assign(3 * nt, 0);
-  const HalfEdgesByOrigin by_origin(mesh, count);
-  assign_twins(mesh, by_origin);
+  std::vector<std::array<std::uint32_t, 3>>().swap(cdt.triangles);
 
-  // Networks: chains, nodes and bridges in final ids; link edges flagged.
+  // Networks in final ids.
+  for (std::size_t nw = 0; nw < topo.networks.size(); ++nw) {
+    for (Node& node : topo.networks[nw].nodes) node.vertex = final_of[node.vertex];
+    for (VertexId& v : topo.chains[nw].vertices) v = final_of[v];
+  }
+  for (Bridge& b : topo.bridges) b.vertex = final_of[b.vertex];
+  std::vector<VertexId>().swap(final_of);
+
+  auto& twin = mesh.twin_array();
+  reserve_huge(twin, 3 * nt);
+  twin.assign(3 * nt, kNone);
+  auto& flags = mesh.flag_array();
+  reserve_huge(flags, 3 * nt);
+  flags.assign(3 * nt, 0);
+  EdgeIndex index(mesh, count, std::move(start));
+  assign_twins(mesh, index);
+
+  // Link edges flagged on both half-edges.
   level.chains.resize(topo.networks.size());
-  for (std::size_t n = 0; n < topo.networks.size(); ++n) {
-    CurveNetwork& cn = topo.networks[n];
-    for (Node& node : cn.nodes) node.vertex = final_of[node.vertex];
-    LinkChains& lc = topo.chains[n];
-    for (VertexId& v : lc.vertices) v = final_of[v];
+  for (std::size_t nw = 0; nw < topo.networks.size(); ++nw) {
+    const CurveNetwork& cn = topo.networks[nw];
+    LinkChains& lc = topo.chains[nw];
     const std::uint8_t flag = kEdgeConstrained | edge_flag(cn.cls);
     for (LinkId l = 0; l < lc.num_links(); ++l) {
       const auto c = lc.chain(l);
       for (std::size_t i = 0; i + 1 < c.size(); ++i) {
-        HalfEdgeId h = by_origin.find(mesh, c[i], c[i + 1]);
-        if (h == kNone) h = by_origin.find(mesh, c[i + 1], c[i]);
+        const HalfEdgeId h = index.find(mesh, c[i], c[i + 1]);
         if (h == kNone)
           throw RuntimeError(fmt::format("construct: network {} link {}: edge {}-{} is not in the mesh", cn.name, l,
                                          c[i], c[i + 1]));
@@ -133,9 +199,8 @@ TNModel to_model(const WorkPoints& points, const CdtResult& cdt, Topology&& topo
         if (mesh.twin(h) != kNone) mesh.add_flags(mesh.twin(h), flag);
       }
     }
-    level.chains[n] = std::move(lc);
+    level.chains[nw] = std::move(lc);
   }
-  for (Bridge& b : topo.bridges) b.vertex = final_of[b.vertex];
   level.tolerance = 0;
   model.networks = std::move(topo.networks);
   model.bridges = std::move(topo.bridges);

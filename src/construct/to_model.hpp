@@ -17,7 +17,8 @@ namespace tnm {
 // here, see to_model.cpp); every link edge flagged
 // kEdgeConstrained | edge_flag(class) on both half-edges. One level, tolerance 0.
 // Throws RuntimeError if a link edge is missing from the mesh (an internal error).
-TNModel to_model(const WorkPoints& points, const CdtResult& cdt, Topology&& topo, const std::string& crs_wkt,
+// points and cdt are consumed (the kept points become the model's, in place).
+TNModel to_model(WorkPoints&& points, CdtResult&& cdt, Topology&& topo, const std::string& crs_wkt,
                  ConstructionReport&& report);
 
 }  // namespace tnm

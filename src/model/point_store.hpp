@@ -34,6 +34,11 @@ class PointStore {
     return static_cast<VertexId>(xyz_.size() - 1);
   }
   void reserve(std::size_t n) { xyz_.reserve(n); flags_.reserve(n); }
+  // Takes over whole arrays (equal sizes): add() for each point, without the copy.
+  void assign(std::vector<Vec3> xyz, std::vector<std::uint8_t> flags) {
+    xyz_ = std::move(xyz);
+    flags_ = std::move(flags);
+  }
 
   const Vec3& operator[](VertexId v) const { return xyz_[v]; }
   Vec3& operator[](VertexId v) { return xyz_[v]; }
