@@ -396,7 +396,7 @@ CaseResult run_case(const std::string& name, const JobConfig& cfg, std::size_t c
 
   g_laps->laps.clear();
   spdlog::set_level(spdlog::level::debug);
-  TNModel model = build_finest_level(terrain, nets, cfg.rules, wkt);
+  TNModel model = build_finest_level(std::move(terrain), nets, cfg.rules, wkt);  // as build_tile does
   spdlog::set_level(spdlog::level::warn);
   terrain.points.clear();
   terrain.points.shrink_to_fit();

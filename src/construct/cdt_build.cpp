@@ -130,7 +130,7 @@ using Face_handle = CdtPlus::Face_handle;
 // Inserts the terrain samples `which` in spatial (Hilbert) order, each located from
 // the previous one. An exact duplicate keeps the lowest index; the other gets flags 0.
 void insert_samples(CdtPlus& cdt, WorkPoints& points, const std::vector<std::uint32_t>& which, Face_handle& hint,
-                    CdtResult& out, std::vector<Vertex_handle>* handle_of_sample) {
+                    CdtResult& out, std::vector<std::pair<std::uint32_t, Vertex_handle>>* handle_of_sample) {
   using Entry = std::pair<Point, std::uint32_t>;
   std::vector<Entry> pts;
   pts.reserve(which.size());
@@ -140,7 +140,7 @@ void insert_samples(CdtPlus& cdt, WorkPoints& points, const std::vector<std::uin
   for (const auto& [p, i] : pts) {
     const Vertex_handle v = cdt.insert(p, hint);
     hint = v->face();
-    if (handle_of_sample) (*handle_of_sample)[i] = v;
+    if (handle_of_sample) handle_of_sample->emplace_back(i, v);
     std::uint32_t& id = v->info().id;
     if (id == kNone) {
       id = i;
@@ -273,9 +273,8 @@ std::optional<CdtResult> build_cdt_raster(WorkPoints& points, const NetworkParts
 
   // Plain cells: four kept posts, strictly convex with the grid's orientation (the
   // raster's row order makes it either; a cell turned the other way is a fold), not on
-  // the outer ring. quad holds each plain cell's corners counter-clockwise.
+  // the outer ring (quad() below: a plain cell's corners counter-clockwise).
   std::vector<std::uint8_t> complex(static_cast<std::size_t>(ccols) * crows, 1);
-  std::vector<std::array<std::uint32_t, 4>> quad(complex.size());
   std::vector<std::int8_t> turn(complex.size(), 0);
   double extent = 0;  // largest cell bounding box side
   for (int r = 0; r < crows; ++r)
@@ -294,17 +293,23 @@ std::optional<CdtResult> build_cdt_raster(WorkPoints& points, const NetworkParts
       if (o == CGAL::COLLINEAR || CGAL::orientation(p0, p2, p3) != o || CGAL::orientation(p0, p1, p3) != o ||
           CGAL::orientation(p1, p2, p3) != o)
         continue;
-      const std::size_t cell = static_cast<std::size_t>(r) * ccols + c;
-      quad[cell] = o == CGAL::LEFT_TURN ? q : std::array<std::uint32_t, 4>{q[0], q[3], q[2], q[1]};
-      turn[cell] = o == CGAL::LEFT_TURN ? 1 : -1;
+      turn[static_cast<std::size_t>(r) * ccols + c] = o == CGAL::LEFT_TURN ? 1 : -1;
     }
+  std::int8_t grid_turn = 1;
   {
     std::int64_t balance = 0;
     for (const std::int8_t t : turn) balance += t;
-    const std::int8_t grid_turn = balance >= 0 ? 1 : -1;
+    grid_turn = balance >= 0 ? 1 : -1;
     for (std::size_t cell = 0; cell < complex.size(); ++cell) complex[cell] = turn[cell] != grid_turn;
   }
   std::vector<std::int8_t>().swap(turn);
+  // A plain cell's corners counter-clockwise: all plain cells turn the grid's way.
+  auto quad = [&](std::size_t cell) {
+    const int c = static_cast<int>(cell % ccols), r = static_cast<int>(cell / ccols);
+    const std::array<std::uint32_t, 4> q{any_post(c, r), any_post(c + 1, r), any_post(c + 1, r + 1),
+                                         any_post(c, r + 1)};
+    return grid_turn > 0 ? q : std::array<std::uint32_t, 4>{q[0], q[3], q[2], q[1]};
+  };
   mark(0);
   // Cells a network segment may touch: every cell whose box meets a piece of the
   // segment has all its corners within the piece's box grown by the largest cell side.
@@ -368,10 +373,18 @@ std::optional<CdtResult> build_cdt_raster(WorkPoints& points, const NetworkParts
   CdtResult out;
   CdtPlus cdt;
   Face_handle hint;
-  std::vector<Vertex_handle> handle_of_sample(T);
+  std::vector<std::pair<std::uint32_t, Vertex_handle>> handle_of_sample;  // sorted by sample
+  handle_of_sample.reserve(corners.size());
   const std::size_t n_corners = corners.size();
   insert_samples(cdt, points, corners, hint, out, &handle_of_sample);
   std::vector<std::uint32_t>().swap(corners);
+  std::sort(handle_of_sample.begin(), handle_of_sample.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  auto handle_of = [&](std::uint32_t i) {
+    const auto it = std::lower_bound(handle_of_sample.begin(), handle_of_sample.end(), i,
+                                     [](const auto& e, std::uint32_t k) { return e.first < k; });
+    return it != handle_of_sample.end() && it->first == i ? it->second : Vertex_handle();
+  };
   const std::vector<Vertex_handle> handle = insert_network_vertices(cdt, points, net, hint, out);
   require_2d(cdt, n_corners, net.size());
   // Complex/plain edges, each with the plain cell's centre to tell the sides apart.
@@ -385,7 +398,7 @@ std::optional<CdtResult> build_cdt_raster(WorkPoints& points, const NetworkParts
     for (int c = 1; c < ccols - 1; ++c) {
       const std::size_t cell = static_cast<std::size_t>(r) * ccols + c;
       if (complex[cell]) continue;
-      const auto& q = quad[cell];
+      const auto q = quad(cell);
       const Point centre = CGAL::centroid(pt(q[0]), pt(q[1]), pt(q[2]), pt(q[3]));
       // Edge (c,r)-(c+1,r) borders row r-1, and so on round the cell.
       const std::array<std::pair<int, int>, 4> nb{std::pair{c, r - 1}, {c + 1, r}, {c, r + 1}, {c - 1, r}};
@@ -395,7 +408,7 @@ std::optional<CdtResult> build_cdt_raster(WorkPoints& points, const NetworkParts
       for (int e = 0; e < 4; ++e) {
         if (!complex[static_cast<std::size_t>(nb[e].second) * ccols + nb[e].first]) continue;
         // Both ends are corners of the complex neighbour, so they are in the CDT.
-        const Vertex_handle a = handle_of_sample[edges[e].first], b = handle_of_sample[edges[e].second];
+        const Vertex_handle a = handle_of(edges[e].first), b = handle_of(edges[e].second);
         if (a == Vertex_handle() || b == Vertex_handle()) return std::nullopt;
         walls.push_back({a, b, centre});
         const std::uint32_t ia = a->info().id, ib = b->info().id;
@@ -460,7 +473,7 @@ std::optional<CdtResult> build_cdt_raster(WorkPoints& points, const NetworkParts
     std::vector<std::uint8_t> seen(T, 0);
     for (std::size_t cell = 0; cell < complex.size(); ++cell) {
       if (complex[cell]) continue;
-      const auto& q = quad[cell];
+      const auto q = quad(cell);
       for (const std::uint32_t i : q) {
         if (points.flags[i] == 0) return std::nullopt;  // dropped as a duplicate meanwhile
         if (!used[i] && !seen[i]) ++plain_vertices;

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include "core/huge_pages.hpp"
+
 namespace tnm {
 
 PointGrid::PointGrid(std::span<const Vec3> points, double cell) {
@@ -19,16 +21,18 @@ PointGrid::PointGrid(std::span<const Vec3> points, double cell) {
   nx_ = static_cast<int>(std::floor(w / cell_)) + 1;
   ny_ = static_cast<int>(std::floor(h / cell_)) + 1;
   const std::size_t cells = static_cast<std::size_t>(nx_) * ny_;
+  // Counting sort by cell, filled backwards from each cell's end so that a cell lists
+  // its points in ascending order; cells are recomputed rather than stored (fresh
+  // memory costs more than the arithmetic).
+  auto cell_of = [&](const Vec3& p) { return static_cast<std::size_t>(cy(p.y)) * nx_ + cx(p.x); };
+  reserve_huge(start_, cells + 1);
   start_.assign(cells + 1, 0);
-  std::vector<std::uint32_t> cell_of(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    cell_of[i] = static_cast<std::uint32_t>(static_cast<std::size_t>(cy(points[i].y)) * nx_ + cx(points[i].x));
-    ++start_[cell_of[i] + 1];
-  }
-  for (std::size_t c = 1; c <= cells; ++c) start_[c] += start_[c - 1];
+  for (const Vec3& p : points) ++start_[cell_of(p)];
+  for (std::size_t c = 1; c < cells; ++c) start_[c] += start_[c - 1];
+  reserve_huge(items_, points.size());
   items_.resize(points.size());
-  std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
-  for (std::size_t i = 0; i < points.size(); ++i) items_[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
+  for (std::size_t i = points.size(); i-- > 0;) items_[--start_[cell_of(points[i])]] = static_cast<std::uint32_t>(i);
+  start_[cells] = static_cast<std::uint32_t>(points.size());
 }
 
 Box2 PointGrid::cells_region(int x0, int x1, int y0, int y1) const {

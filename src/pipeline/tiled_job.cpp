@@ -435,7 +435,7 @@ TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const TileKey& 
   if (terrain.points.size() < 3) return res;  // a tile without data: nothing to write
   terrain.domain = {
       {box.min_x, box.min_y}, {box.max_x, box.min_y}, {box.max_x, box.max_y}, {box.min_x, box.max_y}};
-  TNModel model = build_finest_level(terrain, nets, cfg.rules, plan.wkt);
+  TNModel model = build_finest_level(std::move(terrain), nets, cfg.rules, plan.wkt);
   terrain = TerrainSamples{};
   // min_level m (coarsest level keeping the point, 0 = coarsest) is removed in level
   // m - 1, which is built step (levels - m) counted from the finest.

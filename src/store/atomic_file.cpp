@@ -13,6 +13,7 @@
 #include <cstring>
 
 #include "core/error.hpp"
+#include "core/huge_pages.hpp"
 #include "store/tile_file.hpp"
 
 namespace tnm {
@@ -92,19 +93,32 @@ std::string read_file(const std::filesystem::path& path) {
     ::close(fd);
     fail(EISDIR);
   }
+  // Read straight into the string (one copy, not two), sized by fstat; a file that
+  // changed size meanwhile is read to its end all the same.
   std::string out;
-  out.reserve(static_cast<std::size_t>(st.st_size > 0 ? st.st_size : 0));
-  char buf[1 << 16];
-  for (;;) {
-    const ssize_t n = ::read(fd, buf, sizeof buf);
-    if (n < 0) {
+  const auto expected = static_cast<std::size_t>(st.st_size > 0 ? st.st_size : 0);
+  reserve_huge(out, expected);
+  out.resize(expected);
+  std::size_t got = 0;
+  auto read_some = [&](char* into, std::size_t n) -> std::size_t {
+    for (;;) {
+      const ssize_t r = ::read(fd, into, n);
+      if (r >= 0) return static_cast<std::size_t>(r);
       if (errno == EINTR) continue;
       const int err = errno;
       ::close(fd);
       fail(err);
     }
+  };
+  while (got < expected) {
+    const std::size_t n = read_some(out.data() + got, expected - got);
     if (n == 0) break;
-    out.append(buf, static_cast<std::size_t>(n));
+    got += n;
+  }
+  out.resize(got);
+  if (got == expected) {
+    char buf[1 << 16];
+    while (const std::size_t n = read_some(buf, sizeof buf)) out.append(buf, n);
   }
   ::close(fd);
   return out;

@@ -10,6 +10,8 @@
 #include <string_view>
 #include <vector>
 
+#include "core/huge_pages.hpp"
+
 namespace tnm::store_detail {
 
 inline constexpr bool kHostLittleEndian = std::endian::native == std::endian::little;
@@ -43,7 +45,7 @@ class ByteWriter {
   }
   std::size_t size() const { return buf_.size(); }
   const char* data() const { return buf_.data(); }
-  void reserve(std::size_t n) { buf_.reserve(n); }
+  void reserve(std::size_t n) { reserve_huge(buf_, n); }  // a tile is tens of MB: 2 MiB pages
   std::string take() { return std::move(buf_); }
 
  private:

@@ -188,6 +188,27 @@ void encode_report(ByteWriter& w, const ConstructionReport& r) {
   for (const std::string& s : r.warnings) w.str(s);
 }
 
+// At least the encoded size (framing included), so that the buffer is allocated once:
+// growing it past a too small estimate copied the whole tile into twice the memory.
+std::size_t encoded_size_bound(const TNModel& m) {
+  std::size_t n = 4096 + m.crs_wkt.size() + m.points.size() * (3 * 8 + 1) + m.points.level_sizes().size() * 4;
+  for (const CurveNetwork& net : m.networks) {
+    n += 64 + net.name.size() + net.nodes.size() * kNodeBytes;
+    for (const Field& f : net.fields) n += kMinField + f.name.size();
+    for (const Link& l : net.links) {
+      n += kMinLink;
+      for (const std::string& v : l.values) n += 8 + v.size();
+    }
+  }
+  for (const Level& lv : m.levels) {
+    n += kMinLevel + lv.mesh.num_half_edges() * (4 + 4 + 1);
+    for (const LinkChains& c : lv.chains) n += kMinChains + 4 * (c.offsets.size() + c.vertices.size());
+  }
+  n += m.bridges.size() * kBridgeBytes;
+  for (const std::string& w : m.report.warnings) n += 8 + w.size();
+  return n;
+}
+
 // ---- decoding ---------------------------------------------------------------------
 
 struct Head {
@@ -297,9 +318,7 @@ void decode_report(ByteReader& r, ConstructionReport& rep) {
 
 std::string encode_tile(const TNModel& m) {
   if (auto problem = structural_problem(m)) throw RuntimeError("encode_tile: invalid model: " + *problem);
-  std::size_t estimate = 4096 + m.points.size() * 25;
-  for (const Level& lv : m.levels) estimate += lv.mesh.num_half_edges() * 9;
-  store_detail::FramedWriter w(kTileKind, estimate);
+  store_detail::FramedWriter w(kTileKind, encoded_size_bound(m));
   w.section("HEAD", [&](ByteWriter& s) { encode_head(s, m); });
   w.section("PNTS", [&](ByteWriter& s) { encode_points(s, m.points); });
   w.section("NETW", [&](ByteWriter& s) { encode_networks(s, m.networks); });
