@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "core/huge_pages.hpp"
 #include "model/predicates.hpp"
 
 namespace tnm {
@@ -159,26 +160,28 @@ VerticalError measure_vertical_error(const Mesh& mesh, const PointStore& points,
   const double cw = std::max(box.width(), 1e-9) / nx, chh = std::max(box.height(), 1e-9) / ny;
   auto cx = [&](double x) { return std::clamp(static_cast<int>((x - box.min_x) / cw), 0, nx - 1); };
   auto cy = [&](double y) { return std::clamp(static_cast<int>((y - box.min_y) / chh), 0, ny - 1); };
-  std::vector<std::uint32_t> start(static_cast<std::size_t>(nx) * ny + 1, 0);
+  // Triangles by the cells their boxes overlap (compressed rows), each cell's list in
+  // ascending triangle order: counted, then filled backwards from each cell's end
+  // (no second offset array; the arrays in 2 MiB pages, for a million triangles).
+  const std::size_t ncells = static_cast<std::size_t>(nx) * ny;
+  std::vector<std::uint32_t> start;
+  reserve_huge(start, ncells + 1);
+  start.assign(ncells + 1, 0);
   std::vector<TriangleId> items;
-  for (int pass = 0; pass < 2; ++pass) {
-    std::vector<std::uint32_t> fill;
-    if (pass == 1) {
-      for (std::size_t i = 1; i < start.size(); ++i) start[i] += start[i - 1];
-      items.resize(start.back());
-      fill.assign(start.begin(), start.end() - 1);
-    }
-    for (TriangleId t = 0; t < nt; ++t) {
-      Box2 tb;
-      for (int i = 0; i < 3; ++i) tb.expand(points[mesh.vertex(t, i)].x, points[mesh.vertex(t, i)].y);
-      for (int y = cy(tb.min_y); y <= cy(tb.max_y); ++y)
-        for (int x = cx(tb.min_x); x <= cx(tb.max_x); ++x) {
-          const std::size_t c = static_cast<std::size_t>(y) * nx + x;
-          if (pass == 0) ++start[c + 1];
-          else items[fill[c]++] = t;
-        }
-    }
-  }
+  auto for_cells = [&](TriangleId t, auto&& f) {
+    Box2 tb;
+    for (int i = 0; i < 3; ++i) tb.expand(points[mesh.vertex(t, i)].x, points[mesh.vertex(t, i)].y);
+    for (int y = cy(tb.min_y); y <= cy(tb.max_y); ++y)
+      for (int x = cx(tb.min_x); x <= cx(tb.max_x); ++x) f(static_cast<std::size_t>(y) * nx + x);
+  };
+  for (TriangleId t = 0; t < nt; ++t) for_cells(t, [&](std::size_t c) { ++start[c]; });
+  for (std::size_t i = 1; i < ncells; ++i) start[i] += start[i - 1];
+  const std::uint32_t total = start[ncells - 1];
+  reserve_huge(items, total);
+  items.resize(total);
+  for (TriangleId t = static_cast<TriangleId>(nt); t-- > 0;)
+    for_cells(t, [&](std::size_t c) { items[--start[c]] = t; });
+  start[ncells] = total;
   double sum2 = 0;
   for (std::size_t s = 0; s < samples.size(); ++s) {
     const Vec3 p = samples[s];

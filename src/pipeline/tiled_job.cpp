@@ -22,6 +22,7 @@
 #include "construct/tile_support.hpp"
 #include "core/checksum.hpp"
 #include "core/error.hpp"
+#include "core/huge_pages.hpp"
 #include "core/log.hpp"
 #include "core/timer.hpp"
 #include "decimate/build_levels.hpp"
@@ -87,7 +88,7 @@ std::vector<Vec3> window_samples(const JobConfig& cfg, const JobPlan& plan, cons
                                 s.unlocated_skipped);
       }
     }
-    out.reserve(out.size() + s.points.size());
+    reserve_huge(out, out.size() + s.points.size());
     for (const Vec3& p : s.points) {
       const bool mine = qa && owned(p.xy());
       if (mine) ++qa->report->samples_read;
@@ -369,7 +370,12 @@ TerrainSamples tile_samples(const JobConfig& cfg, const JobPlan& plan, const Lak
   const Box2 box = plan.scheme.tile_box(key);
   TerrainSamples terrain;
   const double eps = snap_eps(plan);
-  for (const Vec3& p : window_samples(cfg, plan, box, qa))
+  const std::vector<Vec3> window = window_samples(cfg, plan, box, qa);
+  // Room for the border points build_tile appends and the network vertices that
+  // construction adds, so that neither copies the samples again.
+  reserve_huge(terrain.points, window.size() + window.size() / 16 + 4096);
+  reserve_huge(terrain.point_flags, window.size() + window.size() / 16 + 4096);
+  for (const Vec3& p : window)
     if (p.x > box.min_x + eps && p.x < box.max_x - eps && p.y > box.min_y + eps && p.y < box.max_y - eps) {
       // Lakes are cut into open pieces at tile borders, so construction cannot see
       // them as rings here: their interior samples are set (or dropped) against the

@@ -95,6 +95,7 @@ class ByteReader {
   template <class T>
   void array(std::vector<T>& out) {
     const std::uint64_t n = count(sizeof(T));
+    reserve_huge(out, n);
     out.resize(n);
     if constexpr (kHostLittleEndian) {
       if (n) std::memcpy(out.data(), data_.data() + pos_, n * sizeof(T));
