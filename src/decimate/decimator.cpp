@@ -101,8 +101,8 @@ Decimator::Decimator(const Mesh& finest, std::span<const Vec3> points, std::span
   // At most n samples live and garbage is compacted once it exceeds them, so 2n slots
   // always suffice; the buffers are never reallocated and only touched where used.
   scapacity_ = 2 * n + 1024;
-  sbuf_.reset(new Pos[scapacity_]);
-  sspare_.reset(new Pos[scapacity_]);
+  sbuf_.reset(new VertexId[scapacity_]);
+  sspare_.reset(new VertexId[scapacity_]);
   out_ = finest.outgoing_half_edges();
   out_.resize(n, kNone);
   alive_.assign(n, 0);
@@ -483,7 +483,7 @@ double Decimator::exact_cost(VertexId u, std::uint32_t j, double limit, std::vec
   if (ku == kNone) return -1;
   double worst = std::abs(pu.z - (v.z + planes[ku].a * (pu.x - v.x) + planes[ku].b * (pu.y - v.y)));
   if (!(worst <= limit)) return -1;
-  out.push_back({{pu.x, pu.y, pu.z}, ku, worst});
+  out.push_back({u, ku, worst});
   const std::uint32_t d = ring_n_;
   const std::uint32_t m = ring_boundary_ ? d - 1 : d;
   // Each range starts with its triangle's worst sample: try those first, so that a
@@ -493,10 +493,11 @@ double Decimator::exact_cost(VertexId u, std::uint32_t j, double limit, std::vec
       const TriangleId t = rtri2_[i];
       const std::uint32_t count = scnt_[t];
       if (count == 0) continue;
-      const Pos* samples = sbuf_.get() + sbeg_[t];
+      const VertexId* samples = sbuf_.get() + sbeg_[t];
       const std::uint32_t k0 = start_wedge(i, j);
       for (std::uint32_t si = pass == 0 ? 0 : 1; si < (pass == 0 ? 1 : count); ++si) {
-        const Vec3 p{samples[si].x, samples[si].y, samples[si].z};
+        const VertexId id = samples[si];
+        const Vec3& p = xyz_[id];
         const double qx = p.x - v.x, qy = p.y - v.y;
         std::uint32_t k = scan(k0, ku, qx, qy, p);
         if (k == kNone) k = locate(v, p, k0);
@@ -504,7 +505,7 @@ double Decimator::exact_cost(VertexId u, std::uint32_t j, double limit, std::vec
         const double e = std::abs(p.z - (v.z + planes[k].a * qx + planes[k].b * qy));
         if (!(e <= limit)) return -1;
         worst = std::max(worst, e);
-        out.push_back({{p.x, p.y, p.z}, k, e});
+        out.push_back({id, k, e});
       }
     }
   return worst;
@@ -774,7 +775,7 @@ bool Decimator::remove_by_ears(VertexId u) {
   const std::uint32_t nt = d - 1;                         // star triangles (u, ring_[i], ring_[i+1])
   if (edge_exists(ring_[0], ring_[d - 1])) return false;  // the closing edge would be doubled
   ear_pool_.clear();
-  ear_pool_.push_back({{xyz_[u].x, xyz_[u].y, xyz_[u].z}, 0, 0});
+  ear_pool_.push_back({u, 0, 0});
   for (std::uint32_t i = 0; i < nt; ++i) {
     const TriangleId t = ring_he_[i] / 3;
     for (std::uint32_t si = 0; si < scnt_[t]; ++si) ear_pool_.push_back({sbuf_[sbeg_[t] + si], 0, 0});
@@ -790,7 +791,7 @@ bool Decimator::remove_by_ears(VertexId u) {
     const Plane pl = plane_through(A, B, C);
     double worst = 0;
     for (const Assign& s : ear_pool_) {
-      const Vec3 X{s.p.x, s.p.y, s.p.z};
+      const Vec3& X = xyz_[s.p];
       if (orient2d_filtered(A, B, X) < 0 || orient2d_filtered(B, C, X) < 0 || orient2d_filtered(C, A, X) < 0)
         continue;
       const double e = plane_error(A, pl, X.x, X.y, X.z);
@@ -829,7 +830,7 @@ bool Decimator::remove_by_ears(VertexId u) {
     const Vec3 &A = P(a), &B = P(b), &C = P(c);
     std::size_t w = 0;
     for (std::size_t i = 0; i < ear_pool_.size(); ++i) {
-      const Vec3 X{ear_pool_[i].p.x, ear_pool_[i].p.y, ear_pool_[i].p.z};
+      const Vec3& X = xyz_[ear_pool_[i].p];
       if (orient2d_filtered(A, B, X) >= 0 && orient2d_filtered(B, C, X) >= 0 &&
           orient2d_filtered(C, A, X) >= 0)
         ear_keep_.push_back({ear_pool_[i].p, k, 0});
@@ -850,7 +851,10 @@ bool Decimator::remove_by_ears(VertexId u) {
   // Errors for the sample store (worst first per triangle), one plane per ear.
   ear_planes_.clear();
   for (const auto& t : ear_tris_) ear_planes_.push_back(plane_through(P(t[0]), P(t[1]), P(t[2])));
-  for (Assign& s : ear_keep_) s.e = plane_error(P(ear_tris_[s.k][0]), ear_planes_[s.k], s.p.x, s.p.y, s.p.z);
+  for (Assign& s : ear_keep_) {
+    const Vec3& X = xyz_[s.p];
+    s.e = plane_error(P(ear_tris_[s.k][0]), ear_planes_[s.k], X.x, X.y, X.z);
+  }
 
   // Rewire: the d - 2 ears take the first d - 2 star slots, the last slot dies. Outer
   // polygon edges ring_[i] -> ring_[i+1] keep their outside twins and flags; the closing
@@ -1010,8 +1014,8 @@ bool Decimator::try_flip(HalfEdgeId h) {
   flip_side_.clear();
   for (const TriangleId t : {ta, tb})
     for (std::uint32_t si = 0; si < scnt_[t]; ++si) {
-      const Pos& x = sbuf_[sbeg_[t] + si];
-      const Vec3 X{x.x, x.y, x.z};
+      const VertexId x = sbuf_[sbeg_[t] + si];
+      const Vec3& X = xyz_[x];
       // Left of r->s is the new triangle (s, q, r), right of it (r, p, s).
       const bool left = orient2d_filtered(R, S, X) > 0;
       const double e = left ? std::abs(X.z - (S.z + pa.a * (X.x - S.x) + pa.b * (X.y - S.y)))
@@ -1057,7 +1061,7 @@ double Decimator::max_sample_error() const {
     const Vec3& o = xyz_[org_[3 * t]];
     const Plane pl = plane_through(o, xyz_[org_[3 * t + 1]], xyz_[org_[3 * t + 2]]);
     for (std::uint32_t si = 0; si < scnt_[t]; ++si) {
-      const Pos& p = sbuf_[sbeg_[t] + si];
+      const Vec3& p = xyz_[sbuf_[sbeg_[t] + si]];
       worst = std::max(worst, plane_error(o, pl, p.x, p.y, p.z));
     }
   }

@@ -64,11 +64,8 @@ class Decimator {
     double lb;        // error of u alone against the new fan
     double len2;
   };
-  struct Pos {  // a sample; trivially constructible so buffers are not zero-filled
-    double x, y, z;
-  };
   struct Assign {
-    Pos p;            // sample
+    VertexId p;       // sample (a finest vertex; its position is xyz_[p])
     std::uint32_t k;  // wedge of the new fan (or side of a flip) holding it
     double e;         // its error there
   };
@@ -117,12 +114,12 @@ class Decimator {
   std::vector<HalfEdgeId> out_;     // per vertex: an outgoing half-edge, the boundary one if any
   std::vector<std::uint8_t> alive_, locked_;
   std::size_t live_ = 0;
-  // Samples: every finest vertex; a removed one is kept (as a position) by the triangle
-  // holding it. Each triangle's samples are one contiguous range of sbuf_ (its worst
-  // sample first) with room for scap_ samples; an operation rewrites a triangle's range
-  // in place when the new samples fit, else appends a new one. Unused room is garbage,
-  // compacted away when the buffer is full (and after each level).
-  std::unique_ptr<Pos[]> sbuf_, sspare_;           // capacity scapacity_ each; sspare_: compaction target
+  // Samples: every finest vertex; a removed one is kept (as its id: xyz_ keeps every
+  // position) by the triangle holding it. Each triangle's samples are one contiguous range of sbuf_ (its
+  // worst sample first) with room for scap_ samples; an operation rewrites a triangle's range in place when
+  // the new samples fit, else appends a new one. Unused room is garbage, compacted away when the buffer is
+  // full (and after each level).
+  std::unique_ptr<VertexId[]> sbuf_, sspare_;      // capacity scapacity_ each; sspare_: compaction target
   std::size_t ssize_ = 0, scapacity_ = 0;          // used slots of sbuf_
   std::vector<std::uint32_t> sbeg_, scnt_, scap_;  // per triangle
   std::vector<std::uint32_t> sbeg2_, scnt2_;
