@@ -86,7 +86,7 @@ double dist2(const Vec3& a, const Vec3& b) {
 
 Decimator::Decimator(const Mesh& finest, std::span<const Vec3> points, std::span<const LinkChains> chains,
                      std::vector<std::uint8_t> locked)
-    : xyz_(points.begin(), points.end()), locked_(std::move(locked)), links_(chains, points.size()) {
+    : xyz_(points), locked_(std::move(locked)), links_(chains, points.size()) {
   const std::size_t n = points.size();
   if (finest.vertex_bound() > n)
     throw RuntimeError("decimate: the finest mesh uses vertex " + std::to_string(finest.vertex_bound() - 1) +
@@ -1129,9 +1129,7 @@ void Decimator::store_samples(std::span<const Assign> samples, std::span<const T
     // Full: drop the garbage (live samples never exceed half the capacity, so this frees
     // at least n slots and its O(triangles + samples) cost is amortised). The ranges'
     // spare room goes too, so the growth is counted again. Triangle ids are kept.
-    wedge_tri_.resize(scnt_.size());
-    for (std::size_t t = 0; t < scnt_.size(); ++t) wedge_tri_[t] = static_cast<TriangleId>(t);
-    compact_samples(wedge_tri_);
+    compact_samples({});
     grow = growth();
   }
   std::size_t at = ssize_;
@@ -1153,24 +1151,33 @@ void Decimator::store_samples(std::span<const Assign> samples, std::span<const T
 }
 
 // Rewrites the sample buffer with the ranges of order[0], order[1], ... so that
-// afterwards triangle i's range is the one order[i] had (no garbage).
+// afterwards triangle i's range is the one order[i] had (no garbage); an empty order
+// keeps every triangle's id (ranges updated in place, no per-triangle scratch).
 void Decimator::compact_samples(std::span<const TriangleId> order) {
-  // The spare buffers keep their capacity across compactions, so after the first few no
+  // The spare buffer keeps its capacity across compactions, so after the first few no
   // fresh memory is touched (allocating anew each time costs page faults).
-  sbeg2_.resize(order.size());
-  scnt2_.resize(order.size());
   std::size_t at = 0;
-  for (std::size_t i = 0; i < order.size(); ++i) {
-    const TriangleId t = order[i];
-    sbeg2_[i] = static_cast<std::uint32_t>(at);
-    scnt2_[i] = scnt_[t];
-    std::copy(sbuf_.get() + sbeg_[t], sbuf_.get() + sbeg_[t] + scnt_[t], sspare_.get() + at);
-    at += scnt_[t];
+  if (order.empty()) {
+    for (std::size_t t = 0; t < scnt_.size(); ++t) {
+      std::copy(sbuf_.get() + sbeg_[t], sbuf_.get() + sbeg_[t] + scnt_[t], sspare_.get() + at);
+      sbeg_[t] = static_cast<std::uint32_t>(at);
+      at += scnt_[t];
+    }
+  } else {
+    sbeg2_.resize(order.size());
+    scnt2_.resize(order.size());
+    for (std::size_t i = 0; i < order.size(); ++i) {
+      const TriangleId t = order[i];
+      sbeg2_[i] = static_cast<std::uint32_t>(at);
+      scnt2_[i] = scnt_[t];
+      std::copy(sbuf_.get() + sbeg_[t], sbuf_.get() + sbeg_[t] + scnt_[t], sspare_.get() + at);
+      at += scnt_[t];
+    }
+    sbeg_.swap(sbeg2_);
+    scnt_.swap(scnt2_);
   }
   ssize_ = at;
   sbuf_.swap(sspare_);
-  sbeg_.swap(sbeg2_);
-  scnt_.swap(scnt2_);
   scap_ = scnt_;
 }
 

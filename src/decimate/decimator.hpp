@@ -37,6 +37,7 @@ class Decimator {
  public:
   // finest: a valid triangulated disk over points; chains: its link chains (one
   // LinkChains per network); locked[v] != 0 marks vertices that are never removed.
+  // points is referenced, not copied: it must stay unchanged while the Decimator lives.
   Decimator(const Mesh& finest, std::span<const Vec3> points, std::span<const LinkChains> chains,
             std::vector<std::uint8_t> locked);
 
@@ -106,7 +107,7 @@ class Decimator {
   void debug_check(const char* where);
 
   // Surface: triangle t = half-edges 3t..3t+2 (CCW), as in Mesh.
-  std::vector<Vec3> xyz_;
+  std::span<const Vec3> xyz_;  // the caller's points (never copied: a tile's largest array)
   std::vector<VertexId> org_;
   std::vector<HalfEdgeId> twn_;
   std::vector<std::uint8_t> flg_;
@@ -176,7 +177,6 @@ class Decimator {
   std::vector<std::uint8_t> flip_queued_;
   std::vector<Assign> flip_side_;
   std::vector<std::uint32_t> worst_, wcount_, wpos_;  // per wedge, while storing samples
-  std::vector<TriangleId> wedge_tri_;
   // remove_by_ears scratch
   std::vector<std::uint32_t> ear_poly_;
   std::vector<std::array<std::uint32_t, 3>> ear_tris_;
