@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "core/huge_pages.hpp"
 #include "core/timer.hpp"
 #include "decimate/build_levels.hpp"
 #include "model/checks.hpp"
@@ -131,6 +132,7 @@ void run(const TNModel& base, const std::vector<double>& tolerances, bool verify
 }  // namespace
 
 int main(int argc, char** argv) {
+  tnm::reexec_with_huge_pages(argv);  // as tnm does
   const std::string mode = argc > 1 ? argv[1] : "fractal";
   if (mode == "fractal") {
     const int n = argc > 2 ? std::atoi(argv[2]) : 2048;

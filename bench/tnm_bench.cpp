@@ -42,6 +42,7 @@
 #include "config/load_config.hpp"
 #include "construct/build_finest_level.hpp"
 #include "core/error.hpp"
+#include "core/huge_pages.hpp"
 #include "core/timer.hpp"
 #include "decimate/build_levels.hpp"
 #include "export/exporters.hpp"
@@ -531,6 +532,7 @@ void print_table() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  tnm::reexec_with_huge_pages(argv);  // as tnm does
   bool quick = false;
   std::vector<int> sizes;  // millions of cells (0 = 0.25M)
   std::size_t cgal_max = 4200000;

@@ -1,18 +1,20 @@
 // tnm: the one binary. Subcommands are thin: parse arguments, call the library, print.
 // This is the only place where errors become exit codes (DESIGN.md section 5):
 // 0 ok, 1 runtime failure, 2 usage or config error, 3 bad input data.
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <iostream>
 
-#include <CLI/CLI.hpp>
-#include <spdlog/spdlog.h>
-
 #include "app/commands.hpp"
 #include "core/error.hpp"
+#include "core/huge_pages.hpp"
 #include "core/log.hpp"
 
 int main(int argc, char** argv) {
   using namespace tnm;
+  reexec_with_huge_pages(argv);
   CLI::App app{"tnm: multi-resolution terrain models with curve networks (TN-model)"};
   app.require_subcommand(1);
   std::string log_level = "info";

@@ -1,0 +1,16 @@
+#pragma once
+// Transparent huge pages for the big arrays of a run. A tile's arrays (mesh, samples,
+// queue) are large and each is touched once: with 4 KiB pages every 4 KiB costs a page
+// fault, which measured 30 % of a 1M-cell run on a VM (8.0 s vs 5.7 s). glibc backs its
+// large allocations with transparent huge pages when its tunable glibc.malloc.hugetlb=1
+// is set, and it reads tunables only at start-up; so where the kernel gives huge pages
+// on request (THP mode "madvise") the program runs itself again, once, with the tunable
+// added to GLIBC_TUNABLES. Nothing else changes (arguments, environment otherwise, the
+// process name). TNM_NO_HUGEPAGES=1 turns it off; when exec fails it returns and the
+// run goes on with normal pages.
+namespace tnm {
+
+// Call first thing in main(), with main's argv.
+void reexec_with_huge_pages(char** argv);
+
+}  // namespace tnm
