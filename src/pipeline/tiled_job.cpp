@@ -1059,42 +1059,73 @@ void finalize_store(const JobConfig& cfg, const JobPlan& plan, std::vector<Manif
     const BorderData bd = decode_border(bytes, (store / rel).string());
     man.borders.push_back({bd.name, rel.string(), crc32(bytes.data(), bytes.size()), bd.input_hash});
   }
-  // Every figure is recomputed from the tile files, one tile in memory at a time, so a
-  // run and a sharded run give the same manifest.
-  std::uint64_t samples = 0, nodes = 0, links = 0, bridges = 0, snapped = 0;
-  std::vector<double> sum2;
-  std::vector<std::uint64_t> count;
-  for (auto& e : entries) {
+  // Every figure is recomputed from the tile files, so a run and a sharded run give the
+  // same manifest: the tiles are read and measured in parallel (one per thread in
+  // memory), then summed in tile order (the same sums for any thread count).
+  struct TileFigures {
+    std::uint64_t samples = 0, nodes = 0, links = 0, bridges = 0, snapped = 0;
+    std::vector<ManifestLevel> levels;
+    std::vector<double> sum2;
+    std::vector<std::uint64_t> count;
+  };
+  std::vector<TileFigures> figures(entries.size());
+  tbb::parallel_for(std::size_t{0}, entries.size(), [&](std::size_t i) {
+    const ManifestTile& e = entries[i];
     const std::string bytes = read_file(store / e.file);
     if (crc32(bytes.data(), bytes.size()) != e.crc32 || bytes.size() != e.bytes)
       throw RuntimeError(fmt::format("{}: tile {} changed since it was written (checksum mismatch)",
                                      store.string(), e.file));
     const TNModel model = decode_tile(bytes, (store / e.file).string());
-    samples += model.points.size();
+    TileFigures& f = figures[i];
+    f.samples = model.points.size();
     for (const auto& n : model.networks) {
-      nodes += n.nodes.size();
-      links += n.links.size();
+      f.nodes += n.nodes.size();
+      f.links += n.links.size();
     }
-    bridges += model.bridges.size();
-    snapped += model.report.samples_snapped;
-    if (man.levels.size() < model.levels.size()) {
-      man.levels.resize(model.levels.size());
-      sum2.resize(model.levels.size());
-      count.resize(model.levels.size());
-    }
+    f.bridges = model.bridges.size();
+    f.snapped = model.report.samples_snapped;
     for (std::size_t k = 0; k < model.levels.size(); ++k) {
       const Level& lv = model.levels[k];
       const VerticalError err = measure_vertical_error(lv.mesh, model.points, model.points.points());
-      ManifestLevel& m = man.levels[k];
+      ManifestLevel m;
       m.level = static_cast<int>(k);
-      m.tolerance = std::max(m.tolerance, lv.tolerance);
+      m.tolerance = lv.tolerance;
       m.horizontal = lv.horizontal;
-      m.vertices += model.points.level_sizes().at(k);
-      m.triangles += lv.mesh.num_triangles();
+      m.vertices = model.points.level_sizes().at(k);
+      m.triangles = lv.mesh.num_triangles();
       for (const auto& c : lv.chains) m.link_vertices += c.vertices.size();
-      m.max_error = std::max(m.max_error, err.max);
-      sum2[k] += err.rmse * err.rmse * err.count;
-      count[k] += err.count;
+      m.max_error = err.max;
+      f.levels.push_back(m);
+      f.sum2.push_back(err.rmse * err.rmse * err.count);
+      f.count.push_back(err.count);
+    }
+  });
+  std::uint64_t samples = 0, nodes = 0, links = 0, bridges = 0, snapped = 0;
+  std::vector<double> sum2;
+  std::vector<std::uint64_t> count;
+  for (const TileFigures& f : figures) {
+    samples += f.samples;
+    nodes += f.nodes;
+    links += f.links;
+    bridges += f.bridges;
+    snapped += f.snapped;
+    if (man.levels.size() < f.levels.size()) {
+      man.levels.resize(f.levels.size());
+      sum2.resize(f.levels.size());
+      count.resize(f.levels.size());
+    }
+    for (std::size_t k = 0; k < f.levels.size(); ++k) {
+      const ManifestLevel& t = f.levels[k];
+      ManifestLevel& m = man.levels[k];
+      m.level = t.level;
+      m.tolerance = std::max(m.tolerance, t.tolerance);
+      m.horizontal = t.horizontal;
+      m.vertices += t.vertices;
+      m.triangles += t.triangles;
+      m.link_vertices += t.link_vertices;
+      m.max_error = std::max(m.max_error, t.max_error);
+      sum2[k] += f.sum2[k];
+      count[k] += f.count[k];
     }
   }
   for (std::size_t k = 0; k < man.levels.size(); ++k)
