@@ -97,58 +97,60 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
     if (remove_at[v] < count) force[remove_at[v]].push_back(static_cast<VertexId>(v));
   }
 
-  Decimator dec(model.finest().mesh, model.points.points(), model.finest().chains, std::move(locked));
-  const std::size_t finest_vertices = dec.live_vertices();
-
   // removed_at[v]: index (fine to coarse) of the first built level without v.
   std::vector<std::uint32_t> removed_at(n, kNone);
   std::vector<Level> built;
   std::vector<LevelStats> stats;
-  double prev_tolerance = 0, prev_horizontal = 0;
-  for (std::size_t k = 0; k < count; ++k) {
-    Timer timer;
-    double eps = kInf, delta = kInf;
-    std::size_t target = 0;
-    if (by_percent) {
-      target = static_cast<std::size_t>(std::llround(levels.target_percent[k] / 100.0 * finest_vertices));
-      target = std::max<std::size_t>(target, 1);
-      if (!levels.horizontal.empty()) delta = levels.horizontal[k];
-    } else {
-      eps = levels.tolerances[k];
-      delta = levels.horizontal.empty() ? 4 * eps : levels.horizontal[k];
+  {  // the Decimator (the largest arrays of a tile) is gone before the points are permuted
+    Decimator dec(model.finest().mesh, model.points.points(), model.finest().chains, std::move(locked));
+    const std::size_t finest_vertices = dec.live_vertices();
+
+    double prev_tolerance = 0, prev_horizontal = 0;
+    for (std::size_t k = 0; k < count; ++k) {
+      Timer timer;
+      double eps = kInf, delta = kInf;
+      std::size_t target = 0;
+      if (by_percent) {
+        target = static_cast<std::size_t>(std::llround(levels.target_percent[k] / 100.0 * finest_vertices));
+        target = std::max<std::size_t>(target, 1);
+        if (!levels.horizontal.empty()) delta = levels.horizontal[k];
+      } else {
+        eps = levels.tolerances[k];
+        delta = levels.horizontal.empty() ? 4 * eps : levels.horizontal[k];
+      }
+      const LevelOutcome res = dec.run_level(eps, delta, target, force[k]);
+      if (vetoed)
+        for (const VertexId v : res.vetoed) vetoed->push_back(model.points.points()[v]);
+      Level level;
+      level.mesh = dec.compact_mesh();
+      level.max_error = res.max_error;
+      if (by_percent) {
+        // The certified tolerances are what was reached (kept non-decreasing).
+        level.tolerance = std::max(prev_tolerance, res.max_error);
+        level.horizontal = std::isfinite(delta) ? delta : std::max(prev_horizontal, res.max_link_offset);
+      } else {
+        level.tolerance = eps;
+        level.horizontal = delta;
+      }
+      prev_tolerance = level.tolerance;
+      prev_horizontal = level.horizontal;
+      level.chains = dec.chains();
+      for (std::size_t v = 0; v < n; ++v)
+        if (removed_at[v] == kNone && !dec.alive(static_cast<VertexId>(v)))
+          removed_at[v] = static_cast<std::uint32_t>(k);
+      LevelStats st;
+      st.tolerance = level.tolerance;
+      st.vertices = dec.live_vertices();
+      st.triangles = level.mesh.num_triangles();
+      st.collapses = res.collapses;
+      st.seconds = timer.seconds();
+      spdlog::debug(
+          "decimate: level eps {} -> {} vertices, {} triangles, {} collapses, {} flips, max error {:.4f}, "
+          "{:.3f} s",
+          level.tolerance, st.vertices, st.triangles, st.collapses, res.flips, res.max_error, st.seconds);
+      built.push_back(std::move(level));
+      stats.push_back(st);
     }
-    const LevelOutcome res = dec.run_level(eps, delta, target, force[k]);
-    if (vetoed)
-      for (const VertexId v : res.vetoed) vetoed->push_back(model.points.points()[v]);
-    Level level;
-    level.mesh = dec.compact_mesh();
-    level.max_error = res.max_error;
-    if (by_percent) {
-      // The certified tolerances are what was reached (kept non-decreasing).
-      level.tolerance = std::max(prev_tolerance, res.max_error);
-      level.horizontal = std::isfinite(delta) ? delta : std::max(prev_horizontal, res.max_link_offset);
-    } else {
-      level.tolerance = eps;
-      level.horizontal = delta;
-    }
-    prev_tolerance = level.tolerance;
-    prev_horizontal = level.horizontal;
-    level.chains = dec.chains();
-    for (std::size_t v = 0; v < n; ++v)
-      if (removed_at[v] == kNone && !dec.alive(static_cast<VertexId>(v)))
-        removed_at[v] = static_cast<std::uint32_t>(k);
-    LevelStats st;
-    st.tolerance = level.tolerance;
-    st.vertices = dec.live_vertices();
-    st.triangles = level.mesh.num_triangles();
-    st.collapses = res.collapses;
-    st.seconds = timer.seconds();
-    spdlog::debug(
-        "decimate: level eps {} -> {} vertices, {} triangles, {} collapses, {} flips, max error {:.4f}, "
-        "{:.3f} s",
-        level.tolerance, st.vertices, st.triangles, st.collapses, res.flips, res.max_error, st.seconds);
-    built.push_back(std::move(level));
-    stats.push_back(st);
   }
 
   // Points never used by the finest mesh are not removed by any level: they stay in

@@ -943,13 +943,14 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   }
   // Each tile's record: its file and exactly this run's evaluations, as a fresh run
   // writes it; and the border files with their final keep-sets.
-  for (const TileKey& k : keys) {
+  tbb::parallel_for(std::size_t{0}, keys.size(), [&](std::size_t i) {
+    const TileKey& k = keys[i];
     const TileRecord rec{last.at(k).entry, history.at(k), last.at(k).content_hash};
     const TileRecord* old = records.find(k);  // as loaded: a tile built now rewrote its record
     if (!resume || built.count(k) || !old || to_json(*old) != to_json(rec) ||
         !fs::exists(tile_record_path(store, k)))
       records.record(k, rec);
-  }
+  });
   tbb::parallel_for(std::size_t{0}, borders.size(), [&](std::size_t i) {
     const fs::path file = store / "borders" / (borders[i].name + ".tnb");
     const std::string bytes = encode_border(borders[i]);

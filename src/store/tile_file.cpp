@@ -297,8 +297,20 @@ void decode_report(ByteReader& r, ConstructionReport& rep) {
 
 std::string encode_tile(const TNModel& m) {
   if (auto problem = structural_problem(m)) throw RuntimeError("encode_tile: invalid model: " + *problem);
+  // Reserve at least the file's size: a string that outgrows its reservation doubles,
+  // which for a large tile is a second copy of the file at the run's peak memory. The
+  // networks' fixed-size records are bounded by 64 bytes each.
   std::size_t estimate = 4096 + m.points.size() * 25;
-  for (const Level& lv : m.levels) estimate += lv.mesh.num_half_edges() * 9;
+  for (const Level& lv : m.levels) {
+    estimate += 64 + lv.mesh.num_half_edges() * 9;
+    for (const LinkChains& c : lv.chains) estimate += 16 + 4 * (c.offsets.size() + c.vertices.size());
+  }
+  for (const CurveNetwork& n : m.networks) {
+    estimate += 4096 + 64 * (n.nodes.size() + n.links.size());
+    for (const Link& l : n.links)
+      for (const std::string& v : l.values) estimate += 8 + v.size();
+  }
+  estimate += estimate / 64 + 65536;
   store_detail::FramedWriter w(kTileKind, estimate);
   w.section("HEAD", [&](ByteWriter& s) { encode_head(s, m); });
   w.section("PNTS", [&](ByteWriter& s) { encode_points(s, m.points); });
