@@ -62,13 +62,21 @@ struct SampleQa {
 // Terrain samples in a window, over every terrain input (in config order), outliers
 // (rules.outliers) removed, or fatal with on_bad_sample: fail. Every window applies the
 // same rule, so tiles, borders and corners agree on the samples.
+// With one raster input, *grid (if given) receives the window's post grid
+// (TerrainSamples grid fields, post_index into the returned points, kNone for a post
+// that is nodata or removed); otherwise grid->grid_cols is 0.
 std::vector<Vec3> window_samples(const JobConfig& cfg, const JobPlan& plan, const Box2& window,
-                                 const SampleQa* qa = nullptr) {
+                                 const SampleQa* qa = nullptr, TerrainSamples* grid = nullptr) {
   std::vector<Vec3> out;
   const bool fail = cfg.rules.on_bad_sample == "fail";
+  if (grid) *grid = TerrainSamples{};
   for (const auto& t : cfg.terrain) {
     TerrainSamples s =
         read_terrain_window(t, cfg.file.parent_path(), plan.wkt, window, cfg.rules.on_bad_sample);
+    // index of s.points[i] in out (kNone: removed), for the post grid
+    std::vector<std::uint32_t> kept;
+    const bool keep_grid = grid && cfg.terrain.size() == 1 && s.grid_cols > 0 && s.grid_rows > 0;
+    if (keep_grid) kept.assign(s.points.size(), kNone);
     const std::string input = t.path.string();
     const auto owned = [&](Vec2 p) { return plan.scheme.tile_of(p.x, p.y) == qa->tile; };
     if (qa) {
@@ -88,7 +96,8 @@ std::vector<Vec3> window_samples(const JobConfig& cfg, const JobPlan& plan, cons
       }
     }
     out.reserve(out.size() + s.points.size());
-    for (const Vec3& p : s.points) {
+    for (std::size_t i = 0; i < s.points.size(); ++i) {
+      const Vec3& p = s.points[i];
       const bool mine = qa && owned(p.xy());
       if (mine) ++qa->report->samples_read;
       if (is_outlier(cfg.rules, p.z)) {
@@ -100,7 +109,17 @@ std::vector<Vec3> window_samples(const JobConfig& cfg, const JobPlan& plan, cons
         if (mine) qa->report->skip_sample(input, outlier_reason(cfg.rules), p.xy(), qa->tile);
         continue;
       }
+      if (keep_grid) kept[i] = static_cast<std::uint32_t>(out.size());
       out.push_back(p);
+    }
+    if (keep_grid) {
+      grid->grid_col0 = s.grid_col0;
+      grid->grid_row0 = s.grid_row0;
+      grid->grid_cols = s.grid_cols;
+      grid->grid_rows = s.grid_rows;
+      grid->post_index = std::move(s.post_index);
+      for (std::uint32_t& i : grid->post_index)
+        if (i != kNone) i = i < kept.size() ? kept[i] : kNone;
     }
   }
   return out;
@@ -369,7 +388,15 @@ TerrainSamples tile_samples(const JobConfig& cfg, const JobPlan& plan, const Lak
   const Box2 box = plan.scheme.tile_box(key);
   TerrainSamples terrain;
   const double eps = snap_eps(plan);
-  for (const Vec3& p : window_samples(cfg, plan, box, qa))
+  // The raster's post grid goes along (post_index into the tile's own points), so that
+  // construction splits the plain cells directly instead of inserting every post into
+  // CGAL; cells with a post that is not the tile's own (on or beyond the tile border,
+  // dropped in a lake) are left to CGAL with the border points.
+  TerrainSamples grid;
+  const std::vector<Vec3> window = window_samples(cfg, plan, box, qa, &grid);
+  std::vector<std::uint32_t> own(window.size(), kNone);
+  for (std::size_t i = 0; i < window.size(); ++i) {
+    const Vec3& p = window[i];
     if (p.x > box.min_x + eps && p.x < box.max_x - eps && p.y > box.min_y + eps && p.y < box.max_y - eps) {
       // Lakes are cut into open pieces at tile borders, so construction cannot see
       // them as rings here: their interior samples are set (or dropped) against the
@@ -381,9 +408,20 @@ TerrainSamples tile_samples(const JobConfig& cfg, const JobPlan& plan, const Lak
         q.z = *lv;
         flags |= kPointLake;
       }
+      own[i] = static_cast<std::uint32_t>(terrain.points.size());
       terrain.points.push_back(q);
       terrain.point_flags.push_back(flags);
     }
+  }
+  if (grid.grid_cols > 0) {
+    terrain.grid_col0 = grid.grid_col0;
+    terrain.grid_row0 = grid.grid_row0;
+    terrain.grid_cols = grid.grid_cols;
+    terrain.grid_rows = grid.grid_rows;
+    terrain.post_index = std::move(grid.post_index);
+    for (std::uint32_t& i : terrain.post_index)
+      if (i != kNone) i = own[i];
+  }
   return terrain;
 }
 
