@@ -67,6 +67,11 @@ constexpr std::uint32_t kLengthClasses = 24;
 // triangles that are CCW by a rounding hair (grid posts at inexact spacings are "almost
 // collinear"): a vertex then sits 1e-15 m from the opposite edge, the surface has a
 // near-vertical wall there and no tolerance-based point location can measure it.
+//
+// A well-shaped triangle is also exactly counter-clockwise, so no orientation test is
+// needed beside this one (it would fall back to exact arithmetic on collinear grid
+// posts, the common case): the rounding error of twice_area (differences and products
+// each rounded once) is below 1e-15 * 2 * l2, far below kMinShape * l2.
 constexpr double kMinShape = 1e-3;
 
 bool well_shaped(const Vec3& a, const Vec3& b, const Vec3& c) {
@@ -74,7 +79,7 @@ bool well_shaped(const Vec3& a, const Vec3& b, const Vec3& c) {
   const double bcx = c.x - b.x, bcy = c.y - b.y;
   const double twice_area = abx * acy - acx * aby;
   const double l2 = std::max({abx * abx + aby * aby, acx * acx + acy * acy, bcx * bcx + bcy * bcy});
-  return twice_area >= kMinShape * l2;
+  return twice_area > 0 && twice_area >= kMinShape * l2;
 }
 
 double dist2(const Vec3& a, const Vec3& b) {
@@ -228,7 +233,7 @@ void Decimator::build_fan(std::uint32_t j) {
 bool Decimator::fan_ccw(const Vec3& v) const {
   const Vec3* f = rxyz2_.data() + fan_off_;
   for (std::uint32_t k = 0; k + 1 < fan_n_; ++k)
-    if (orient2d_filtered(v, f[k], f[k + 1]) <= 0 || !well_shaped(v, f[k], f[k + 1])) return false;
+    if (!well_shaped(v, f[k], f[k + 1])) return false;
   return true;
 }
 
@@ -573,9 +578,10 @@ bool Decimator::pop_and_collapse(VertexId u) {
   for (const Target& t : targets_) {
     // The queue orders by band, so a target can only win if it could land in a lower band.
     if (found && (banded_ ? band(t.lb) >= band(be) : (t.lb > be || (t.lb == be && t.len2 >= bl)))) break;
-    if (!link_ok(u, t.j)) continue;
+    // The fan test first: it fails far more often (folds, collinear grid posts) and
+    // reads only the ring; the link condition walks v's star.
     build_fan(t.j);
-    if (!fan_ccw(xyz_[ring_[t.j]])) continue;
+    if (!fan_ccw(xyz_[ring_[t.j]]) || !link_ok(u, t.j)) continue;
     // Once a target is found, another one only matters if it reaches a lower band: its
     // check stops at the first sample that rules that out (lists start with the worst).
     double limit = eps_;
@@ -733,9 +739,8 @@ bool Decimator::force_remove(VertexId u) {
   double be = kInf;
   std::uint32_t bj = kNone;
   for (const std::uint32_t j : {0u, d - 1}) {
-    if (!link_ok(u, j)) continue;
     build_fan(j);
-    if (!fan_ccw(xyz_[ring_[j]])) continue;
+    if (!fan_ccw(xyz_[ring_[j]]) || !link_ok(u, j)) continue;
     const double c = exact_cost(u, j, bj == kNone ? eps_ : std::nextafter(be, 0.0), assign_);
     if (c < 0) continue;
     be = c;
@@ -806,7 +811,7 @@ bool Decimator::remove_by_ears(VertexId u) {
     double best_e = eps_;
     for (std::size_t k = 0; k < m; ++k) {
       const std::uint32_t a = ear_poly_[(k + m - 1) % m], b = ear_poly_[k], c = ear_poly_[(k + 1) % m];
-      if (orient2d_filtered(P(a), P(b), P(c)) <= 0 || !well_shaped(P(a), P(b), P(c))) continue;
+      if (!well_shaped(P(a), P(b), P(c))) continue;
       bool empty = true;
       for (std::size_t q = 0; q < m && empty; ++q) {
         const std::uint32_t x = ear_poly_[q];
@@ -842,7 +847,7 @@ bool Decimator::remove_by_ears(VertexId u) {
   }
   {
     const std::uint32_t a = ear_poly_[0], b = ear_poly_[1], c = ear_poly_[2];
-    if (orient2d_filtered(P(a), P(b), P(c)) <= 0 || !well_shaped(P(a), P(b), P(c))) return false;
+    if (!well_shaped(P(a), P(b), P(c))) return false;
     if (ear_error(a, b, c, eps_) < 0) return false;
     const std::uint32_t k = static_cast<std::uint32_t>(ear_tris_.size());
     ear_tris_.push_back({a, b, c});
@@ -1007,7 +1012,6 @@ bool Decimator::try_flip(HalfEdgeId h) {
   const VertexId p = org_[h], q = org_[a1], r = org_[a2], s = org_[b2];
   const Vec3 &P = xyz_[p], &Q = xyz_[q], &R = xyz_[r], &S = xyz_[s];
   if (incircle_filtered(P, Q, R, S) <= 0) return false;
-  if (orient2d_filtered(S, Q, R) <= 0 || orient2d_filtered(R, P, S) <= 0) return false;
   if (!well_shaped(S, Q, R) || !well_shaped(R, P, S)) return false;
   const Plane pa = plane_through(S, Q, R), pb = plane_through(R, P, S);
   const TriangleId ta = h / 3, tb = g / 3;
