@@ -2,9 +2,11 @@
 // Filtered exact predicates for the decimation kernels. A floating-point evaluation with
 // Shewchuk's static error bound ("Adaptive Precision Floating-Point Arithmetic and Fast
 // Robust Geometric Predicates", 1997, stage A) decides almost every call inline; only
-// near-degenerate inputs fall through to the exact predicates (model/predicates.hpp
-// orient2d and CGAL's incircle in fast_predicates.cpp). The sign is always exact, given
-// IEEE round-to-nearest without FMA contraction (-ffp-contract=off, pinned in CMake).
+// near-degenerate inputs fall through to the exact predicates (orient2d_exact below,
+// then model/predicates.hpp orient2d, and CGAL's incircle in fast_predicates.cpp). The sign is always exact,
+// given IEEE round-to-nearest without FMA contraction (-ffp-contract=off, pinned in CMake).
+#include <cmath>
+
 #include "core/geometry.hpp"
 #include "model/predicates.hpp"
 
@@ -13,6 +15,62 @@ namespace tnm {
 // Exact incircle fallback: +1 if d is inside the circle through the counter-clockwise
 // a, b, c, -1 outside, 0 on it.
 int incircle_exact(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d);
+
+// The exact orientation where the static filter cannot decide: first by error-free
+// transformations, then (rarely) CGAL. When the four coordinate differences are exact
+// (nearby coordinates, Sterbenz) the determinant is p1 - p2 + e1 - e2 exactly, with the
+// products rounded (p) and their exact errors (e, by fma); its sign is read off
+// directly when p1 == p2 (then it is the sign of e1 - e2: a rounded difference keeps
+// the sign and is 0 only for equal operands) or when |p1 - p2| is more than twice
+// everything else. That settles collinear grid posts, the usual filter failure
+// (millions per 1M-cell level), without exact arithmetic.
+int orient2d_exact(const Vec3& a, const Vec3& b, const Vec3& c);
+
+namespace predicates_detail {
+
+// s = a - b and whether it is exact (Knuth's two-sum error is zero).
+inline bool exact_difference(double a, double b, double* s) {
+  *s = a - b;
+  const double bb = *s - a;
+  const double err = (a - (*s - bb)) + (-b - bb);
+  return err == 0 && std::isfinite(*s);
+}
+
+// +1, -1 or 0: the sign of (ax-cx)(by-cy) - (ay-cy)(bx-cx); 2 when this stage cannot
+// tell (inexact differences, tiny or huge products, or too close a call).
+inline int orient2d_eft(const Vec3& a, const Vec3& b, const Vec3& c) {
+  double adx, ady, bdx, bdy;
+  if (!exact_difference(a.x, c.x, &adx) || !exact_difference(a.y, c.y, &ady) ||
+      !exact_difference(b.x, c.x, &bdx) || !exact_difference(b.y, c.y, &bdy))
+    return 2;
+  const double p1 = adx * bdy, p2 = ady * bdx;
+  // fma errors are exact unless a product underflows or overflows.
+  constexpr double kTiny = 0x1p-900, kHuge = 0x1p900;
+  for (const double p : {p1, p2})
+    if (p != 0 && !(std::abs(p) > kTiny && std::abs(p) < kHuge)) return 2;
+  const double e1 = std::fma(adx, bdy, -p1), e2 = std::fma(ady, bdx, -p2);
+  if (p1 == p2) {
+    const double e = e1 - e2;
+    return e > 0 ? 1 : (e < 0 ? -1 : 0);
+  }
+  double s;
+  if (!exact_difference(p1, p2, &s)) {
+    // p1 - p2 = s + t exactly (two-sum); t is below half an ulp of s.
+    const double bb = s - p1;
+    const double t = (p1 - (s - bb)) + (-p2 - bb);
+    if (std::abs(s) > 2 * (std::abs(t) + std::abs(e1) + std::abs(e2))) return s > 0 ? 1 : -1;
+    return 2;
+  }
+  if (std::abs(s) > 2 * (std::abs(e1) + std::abs(e2))) return s > 0 ? 1 : -1;
+  return 2;
+}
+
+}  // namespace predicates_detail
+
+inline int orient2d_exact(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const int s = predicates_detail::orient2d_eft(a, b, c);
+  return s != 2 ? s : orient2d(a.xy(), b.xy(), c.xy());
+}
 
 // +1 if a, b, c turn counter-clockwise, -1 clockwise, 0 collinear (exact).
 inline int orient2d_filtered(const Vec3& a, const Vec3& b, const Vec3& c) {
@@ -32,7 +90,7 @@ inline int orient2d_filtered(const Vec3& a, const Vec3& b, const Vec3& c) {
   }
   const double bound = kErrBound * detsum;
   if (det >= bound || -det >= bound) return det > 0 ? 1 : -1;
-  return orient2d(a.xy(), b.xy(), c.xy());
+  return orient2d_exact(a, b, c);
 }
 
 // orient2d(v, a, p) from the differences r = a - v and q = p - v, computed by the caller
@@ -56,7 +114,7 @@ inline int orient2d_from(double rx, double ry, double qx, double qy, const Vec3&
   }
   const double bound = kErrBound * detsum;
   if (det >= bound || -det >= bound) return det > 0 ? 1 : -1;
-  return orient2d(v.xy(), a.xy(), p.xy());
+  return orient2d_exact(v, a, p);
 }
 
 // Incircle with the same kind of filter (Shewchuk's iccerrboundA).
