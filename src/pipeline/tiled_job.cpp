@@ -10,6 +10,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <exception>
 #include <functional>
 #include <map>
 #include <mutex>
@@ -142,28 +143,39 @@ double margin(const JobConfig& cfg, const JobPlan& plan) {
 
 // Heights at query points, answered tile by tile from the tile's window plus a
 // margin: the grouping depends on the plan only, so the answers are deterministic.
+// Tiles are answered in parallel; an error is reported for the first tile (in tile
+// order) that has one, whatever the thread count.
 HeightSampler make_sampler(const JobConfig& cfg, const JobPlan& plan) {
   return [&cfg, &plan](std::span<const Vec2> q) {
     std::vector<double> z(q.size(), std::nan(""));
-    std::map<TileKey, std::vector<std::size_t>> groups;
-    for (std::size_t i = 0; i < q.size(); ++i) groups[plan.scheme.tile_of(q[i].x, q[i].y)].push_back(i);
-    for (const auto& [key, idx] : groups) {
-      Box2 win;
-      for (std::size_t i : idx) win.expand(q[i].x, q[i].y);
-      win.expand(plan.scheme.tile_box(key));
-      const auto samples = window_samples(cfg, plan, win.inflated(margin(cfg, plan)));
-      if (samples.size() < 3) {
-        const Vec2 p = q[idx.front()];
-        throw InputError(
-            fmt::format("{}: no valid sample within {} m of ({}, {}), where a network height is to "
-                        "be sampled (is the terrain nodata there?)",
-                        terrain_names(cfg), margin(cfg, plan), p.x, p.y));
+    std::map<TileKey, std::vector<std::size_t>> by_tile;
+    for (std::size_t i = 0; i < q.size(); ++i) by_tile[plan.scheme.tile_of(q[i].x, q[i].y)].push_back(i);
+    const std::vector<std::pair<TileKey, std::vector<std::size_t>>> groups(by_tile.begin(), by_tile.end());
+    std::vector<std::exception_ptr> errors(groups.size());
+    tbb::parallel_for(std::size_t{0}, groups.size(), [&](std::size_t g) {
+      try {
+        const auto& [key, idx] = groups[g];
+        Box2 win;
+        for (std::size_t i : idx) win.expand(q[i].x, q[i].y);
+        win.expand(plan.scheme.tile_box(key));
+        const auto samples = window_samples(cfg, plan, win.inflated(margin(cfg, plan)));
+        if (samples.size() < 3) {
+          const Vec2 p = q[idx.front()];
+          throw InputError(
+              fmt::format("{}: no valid sample within {} m of ({}, {}), where a network height is to "
+                          "be sampled (is the terrain nodata there?)",
+                          terrain_names(cfg), margin(cfg, plan), p.x, p.y));
+        }
+        std::vector<Vec2> qq;
+        for (std::size_t i : idx) qq.push_back(q[i]);
+        const auto h = sample_heights(samples, qq);
+        for (std::size_t j = 0; j < idx.size(); ++j) z[idx[j]] = h[j];
+      } catch (...) {
+        errors[g] = std::current_exception();
       }
-      std::vector<Vec2> qq;
-      for (std::size_t i : idx) qq.push_back(q[i]);
-      const auto h = sample_heights(samples, qq);
-      for (std::size_t j = 0; j < idx.size(); ++j) z[idx[j]] = h[j];
-    }
+    });
+    for (const std::exception_ptr& e : errors)
+      if (e) std::rethrow_exception(e);
     return z;
   };
 }
