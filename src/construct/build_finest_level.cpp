@@ -23,7 +23,6 @@
 #include "construct/topology.hpp"
 #include "construct/work_points.hpp"
 #include "core/error.hpp"
-#include "core/huge_pages.hpp"
 #include "core/timer.hpp"
 
 namespace tnm {
@@ -64,12 +63,12 @@ WorkPoints initial_points(const TerrainSamples& terrain, std::vector<Vec3>* own,
   if (own && own->capacity() >= room) {
     w.xyz = std::move(*own);
   } else {
-    reserve_huge(w.xyz, room);
+    w.xyz.reserve(room);
     w.xyz.insert(w.xyz.end(), terrain.points.begin(), terrain.points.end());
     if (own) std::vector<Vec3>().swap(*own);
   }
   w.xyz.insert(w.xyz.end(), net.xyz.begin(), net.xyz.end());
-  reserve_huge(w.flags, room);
+  w.flags.reserve(room);
   w.flags.assign(T, kPointTerrain);
   w.caller_fixed = !terrain.point_flags.empty();
   if (w.caller_fixed)

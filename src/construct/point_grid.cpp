@@ -3,7 +3,6 @@
 #include <cmath>
 #include <limits>
 
-#include "core/huge_pages.hpp"
 
 namespace tnm {
 
@@ -25,11 +24,11 @@ PointGrid::PointGrid(std::span<const Vec3> points, double cell) {
   // its points in ascending order; cells are recomputed rather than stored (fresh
   // memory costs more than the arithmetic).
   auto cell_of = [&](const Vec3& p) { return static_cast<std::size_t>(cy(p.y)) * nx_ + cx(p.x); };
-  reserve_huge(start_, cells + 1);
+  start_.reserve(cells + 1);
   start_.assign(cells + 1, 0);
   for (const Vec3& p : points) ++start_[cell_of(p)];
   for (std::size_t c = 1; c < cells; ++c) start_[c] += start_[c - 1];
-  reserve_huge(items_, points.size());
+  items_.reserve(points.size());
   items_.resize(points.size());
   for (std::size_t i = points.size(); i-- > 0;) items_[--start_[cell_of(points[i])]] = static_cast<std::uint32_t>(i);
   start_[cells] = static_cast<std::uint32_t>(points.size());

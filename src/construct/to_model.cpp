@@ -6,7 +6,6 @@
 #include <fmt/format.h>
 
 #include "core/error.hpp"
-#include "core/huge_pages.hpp"
 
 namespace tnm {
 namespace {
@@ -33,7 +32,7 @@ struct EdgeIndex {
     for (HalfEdgeId h = 0; h < nh; ++h)
       if (mesh.origin(h) < mesh.dest(h)) ++start[mesh.origin(h)], ++up;
     for (std::size_t v = 1; v < vertices; ++v) start[v] += start[v - 1];
-    reserve_huge(order, up);
+    order.reserve(up);
     order.resize(up);
     // Filled backwards from each row's end: rows in ascending half-edge order, and no
     // second offset array.
@@ -108,7 +107,7 @@ TNModel to_model(WorkPoints&& points, CdtResult&& cdt, Topology&& topo, const st
   // Final ids: the kept points in pre-id order, compacted in place and handed over.
   const std::size_t n = points.xyz.size();
   std::vector<VertexId> final_of;
-  reserve_huge(final_of, n);
+  final_of.reserve(n);
   final_of.assign(n, kNone);
   std::size_t count = 0;
   for (std::size_t i = 0; i < n; ++i)
@@ -137,14 +136,14 @@ TNModel to_model(WorkPoints&& points, CdtResult&& cdt, Topology&& topo, const st
     return std::array<VertexId, 3>{v[m], v[(m + 1) % 3], v[(m + 2) % 3]};
   };
   std::vector<std::uint32_t> start;
-  reserve_huge(start, count + 1);
+  start.reserve(count + 1);
   start.assign(count + 1, 0);
   for (std::size_t t = 0; t < nt; ++t) ++start[canonical(t)[0]];
   for (std::size_t i = 1; i < count; ++i) start[i] += start[i - 1];
   Level level;
   Mesh& mesh = level.mesh;
   auto& origin = mesh.origin_array();
-  reserve_huge(origin, 3 * nt);
+  origin.reserve(3 * nt);
   origin.resize(3 * nt);
   // Filled backwards from each bucket's end, so a bucket holds its triangles in input
   // order without a second offset array.
@@ -174,10 +173,10 @@ TNModel to_model(WorkPoints&& points, CdtResult&& cdt, Topology&& topo, const st
   std::vector<VertexId>().swap(final_of);
 
   auto& twin = mesh.twin_array();
-  reserve_huge(twin, 3 * nt);
+  twin.reserve(3 * nt);
   twin.assign(3 * nt, kNone);
   auto& flags = mesh.flag_array();
-  reserve_huge(flags, 3 * nt);
+  flags.reserve(3 * nt);
   flags.assign(3 * nt, 0);
   EdgeIndex index(mesh, count, std::move(start));
   assign_twins(mesh, index);

@@ -1,30 +1,16 @@
 #pragma once
-// Transparent huge pages for large flat arrays. The first touch of a 4 KiB page is a
-// page fault; on a virtual machine each one traps to the hypervisor (about 10 us on
-// the bench machine, more than the work done in the page): filling a new 100 MB array
-// takes 0.3 s in 4 KiB pages and 0.015 s in 2 MiB pages. A tile's construction and
-// encoding write a few hundred MB of new arrays, so this is most of their time.
-#include <cstddef>
-#include <string>
-#include <vector>
-
+// Transparent huge pages for the big arrays of a run. A tile's arrays (mesh, samples,
+// queue) are large and each is touched once: with 4 KiB pages every 4 KiB costs a page
+// fault, which measured 30 % of a 1M-cell run on a VM (8.0 s vs 5.7 s). glibc backs its
+// large allocations with transparent huge pages when its tunable glibc.malloc.hugetlb=1
+// is set, and it reads tunables only at start-up; so where the kernel gives huge pages
+// on request (THP mode "madvise") the program runs itself again, once, with the tunable
+// added to GLIBC_TUNABLES. Nothing else changes (arguments, environment otherwise, the
+// process name). TNM_NO_HUGEPAGES=1 turns it off; when exec fails it returns and the
+// run goes on with normal pages.
 namespace tnm {
 
-// Asks the kernel to back the 2 MiB-aligned part of [p, p + bytes) with huge pages
-// when it is first touched (Linux madvise MADV_HUGEPAGE; ranges under 4 MiB are left
-// alone). A hint only: no effect where THP is off or unsupported, never fails, and
-// the memory's contents are unchanged.
-void advise_huge_pages(const void* p, std::size_t bytes);
-
-// v.reserve(n) with the storage advised, before anything is written to it.
-template <class T>
-void reserve_huge(std::vector<T>& v, std::size_t n) {
-  v.reserve(n);
-  advise_huge_pages(v.data(), v.capacity() * sizeof(T));
-}
-inline void reserve_huge(std::string& s, std::size_t n) {
-  s.reserve(n);
-  advise_huge_pages(s.data(), s.capacity());
-}
+// Call first thing in main(), with main's argv.
+void reexec_with_huge_pages(char** argv);
 
 }  // namespace tnm

@@ -67,6 +67,11 @@ constexpr std::uint32_t kLengthClasses = 24;
 // triangles that are CCW by a rounding hair (grid posts at inexact spacings are "almost
 // collinear"): a vertex then sits 1e-15 m from the opposite edge, the surface has a
 // near-vertical wall there and no tolerance-based point location can measure it.
+//
+// A well-shaped triangle is also exactly counter-clockwise, so no orientation test is
+// needed beside this one (it would fall back to exact arithmetic on collinear grid
+// posts, the common case): the rounding error of twice_area (differences and products
+// each rounded once) is below 1e-15 * 2 * l2, far below kMinShape * l2.
 constexpr double kMinShape = 1e-3;
 
 bool well_shaped(const Vec3& a, const Vec3& b, const Vec3& c) {
@@ -74,7 +79,7 @@ bool well_shaped(const Vec3& a, const Vec3& b, const Vec3& c) {
   const double bcx = c.x - b.x, bcy = c.y - b.y;
   const double twice_area = abx * acy - acx * aby;
   const double l2 = std::max({abx * abx + aby * aby, acx * acx + acy * acy, bcx * bcx + bcy * bcy});
-  return twice_area >= kMinShape * l2;
+  return twice_area > 0 && twice_area >= kMinShape * l2;
 }
 
 double dist2(const Vec3& a, const Vec3& b) {
@@ -86,7 +91,7 @@ double dist2(const Vec3& a, const Vec3& b) {
 
 Decimator::Decimator(const Mesh& finest, std::span<const Vec3> points, std::span<const LinkChains> chains,
                      std::vector<std::uint8_t> locked)
-    : xyz_(points.begin(), points.end()), locked_(std::move(locked)), links_(chains, points.size()) {
+    : xyz_(points), locked_(std::move(locked)), links_(chains, points.size()) {
   const std::size_t n = points.size();
   if (finest.vertex_bound() > n)
     throw RuntimeError("decimate: the finest mesh uses vertex " + std::to_string(finest.vertex_bound() - 1) +
@@ -101,8 +106,8 @@ Decimator::Decimator(const Mesh& finest, std::span<const Vec3> points, std::span
   // At most n samples live and garbage is compacted once it exceeds them, so 2n slots
   // always suffice; the buffers are never reallocated and only touched where used.
   scapacity_ = 2 * n + 1024;
-  sbuf_.reset(new Pos[scapacity_]);
-  sspare_.reset(new Pos[scapacity_]);
+  sbuf_.reset(new VertexId[scapacity_]);
+  sspare_.reset(new VertexId[scapacity_]);
   out_ = finest.outgoing_half_edges();
   out_.resize(n, kNone);
   alive_.assign(n, 0);
@@ -228,7 +233,7 @@ void Decimator::build_fan(std::uint32_t j) {
 bool Decimator::fan_ccw(const Vec3& v) const {
   const Vec3* f = rxyz2_.data() + fan_off_;
   for (std::uint32_t k = 0; k + 1 < fan_n_; ++k)
-    if (orient2d_filtered(v, f[k], f[k + 1]) <= 0 || !well_shaped(v, f[k], f[k + 1])) return false;
+    if (!well_shaped(v, f[k], f[k + 1])) return false;
   return true;
 }
 
@@ -483,7 +488,7 @@ double Decimator::exact_cost(VertexId u, std::uint32_t j, double limit, std::vec
   if (ku == kNone) return -1;
   double worst = std::abs(pu.z - (v.z + planes[ku].a * (pu.x - v.x) + planes[ku].b * (pu.y - v.y)));
   if (!(worst <= limit)) return -1;
-  out.push_back({{pu.x, pu.y, pu.z}, ku, worst});
+  out.push_back({u, ku, worst});
   const std::uint32_t d = ring_n_;
   const std::uint32_t m = ring_boundary_ ? d - 1 : d;
   // Each range starts with its triangle's worst sample: try those first, so that a
@@ -493,10 +498,11 @@ double Decimator::exact_cost(VertexId u, std::uint32_t j, double limit, std::vec
       const TriangleId t = rtri2_[i];
       const std::uint32_t count = scnt_[t];
       if (count == 0) continue;
-      const Pos* samples = sbuf_.get() + sbeg_[t];
+      const VertexId* samples = sbuf_.get() + sbeg_[t];
       const std::uint32_t k0 = start_wedge(i, j);
       for (std::uint32_t si = pass == 0 ? 0 : 1; si < (pass == 0 ? 1 : count); ++si) {
-        const Vec3 p{samples[si].x, samples[si].y, samples[si].z};
+        const VertexId id = samples[si];
+        const Vec3& p = xyz_[id];
         const double qx = p.x - v.x, qy = p.y - v.y;
         std::uint32_t k = scan(k0, ku, qx, qy, p);
         if (k == kNone) k = locate(v, p, k0);
@@ -504,7 +510,7 @@ double Decimator::exact_cost(VertexId u, std::uint32_t j, double limit, std::vec
         const double e = std::abs(p.z - (v.z + planes[k].a * qx + planes[k].b * qy));
         if (!(e <= limit)) return -1;
         worst = std::max(worst, e);
-        out.push_back({{p.x, p.y, p.z}, k, e});
+        out.push_back({id, k, e});
       }
     }
   return worst;
@@ -572,9 +578,10 @@ bool Decimator::pop_and_collapse(VertexId u) {
   for (const Target& t : targets_) {
     // The queue orders by band, so a target can only win if it could land in a lower band.
     if (found && (banded_ ? band(t.lb) >= band(be) : (t.lb > be || (t.lb == be && t.len2 >= bl)))) break;
-    if (!link_ok(u, t.j)) continue;
+    // The fan test first: it fails far more often (folds, collinear grid posts) and
+    // reads only the ring; the link condition walks v's star.
     build_fan(t.j);
-    if (!fan_ccw(xyz_[ring_[t.j]])) continue;
+    if (!fan_ccw(xyz_[ring_[t.j]]) || !link_ok(u, t.j)) continue;
     // Once a target is found, another one only matters if it reaches a lower band: its
     // check stops at the first sample that rules that out (lists start with the worst).
     double limit = eps_;
@@ -732,9 +739,8 @@ bool Decimator::force_remove(VertexId u) {
   double be = kInf;
   std::uint32_t bj = kNone;
   for (const std::uint32_t j : {0u, d - 1}) {
-    if (!link_ok(u, j)) continue;
     build_fan(j);
-    if (!fan_ccw(xyz_[ring_[j]])) continue;
+    if (!fan_ccw(xyz_[ring_[j]]) || !link_ok(u, j)) continue;
     const double c = exact_cost(u, j, bj == kNone ? eps_ : std::nextafter(be, 0.0), assign_);
     if (c < 0) continue;
     be = c;
@@ -774,7 +780,7 @@ bool Decimator::remove_by_ears(VertexId u) {
   const std::uint32_t nt = d - 1;                         // star triangles (u, ring_[i], ring_[i+1])
   if (edge_exists(ring_[0], ring_[d - 1])) return false;  // the closing edge would be doubled
   ear_pool_.clear();
-  ear_pool_.push_back({{xyz_[u].x, xyz_[u].y, xyz_[u].z}, 0, 0});
+  ear_pool_.push_back({u, 0, 0});
   for (std::uint32_t i = 0; i < nt; ++i) {
     const TriangleId t = ring_he_[i] / 3;
     for (std::uint32_t si = 0; si < scnt_[t]; ++si) ear_pool_.push_back({sbuf_[sbeg_[t] + si], 0, 0});
@@ -790,7 +796,7 @@ bool Decimator::remove_by_ears(VertexId u) {
     const Plane pl = plane_through(A, B, C);
     double worst = 0;
     for (const Assign& s : ear_pool_) {
-      const Vec3 X{s.p.x, s.p.y, s.p.z};
+      const Vec3& X = xyz_[s.p];
       if (orient2d_filtered(A, B, X) < 0 || orient2d_filtered(B, C, X) < 0 || orient2d_filtered(C, A, X) < 0)
         continue;
       const double e = plane_error(A, pl, X.x, X.y, X.z);
@@ -805,7 +811,7 @@ bool Decimator::remove_by_ears(VertexId u) {
     double best_e = eps_;
     for (std::size_t k = 0; k < m; ++k) {
       const std::uint32_t a = ear_poly_[(k + m - 1) % m], b = ear_poly_[k], c = ear_poly_[(k + 1) % m];
-      if (orient2d_filtered(P(a), P(b), P(c)) <= 0 || !well_shaped(P(a), P(b), P(c))) continue;
+      if (!well_shaped(P(a), P(b), P(c))) continue;
       bool empty = true;
       for (std::size_t q = 0; q < m && empty; ++q) {
         const std::uint32_t x = ear_poly_[q];
@@ -829,7 +835,7 @@ bool Decimator::remove_by_ears(VertexId u) {
     const Vec3 &A = P(a), &B = P(b), &C = P(c);
     std::size_t w = 0;
     for (std::size_t i = 0; i < ear_pool_.size(); ++i) {
-      const Vec3 X{ear_pool_[i].p.x, ear_pool_[i].p.y, ear_pool_[i].p.z};
+      const Vec3& X = xyz_[ear_pool_[i].p];
       if (orient2d_filtered(A, B, X) >= 0 && orient2d_filtered(B, C, X) >= 0 &&
           orient2d_filtered(C, A, X) >= 0)
         ear_keep_.push_back({ear_pool_[i].p, k, 0});
@@ -841,7 +847,7 @@ bool Decimator::remove_by_ears(VertexId u) {
   }
   {
     const std::uint32_t a = ear_poly_[0], b = ear_poly_[1], c = ear_poly_[2];
-    if (orient2d_filtered(P(a), P(b), P(c)) <= 0 || !well_shaped(P(a), P(b), P(c))) return false;
+    if (!well_shaped(P(a), P(b), P(c))) return false;
     if (ear_error(a, b, c, eps_) < 0) return false;
     const std::uint32_t k = static_cast<std::uint32_t>(ear_tris_.size());
     ear_tris_.push_back({a, b, c});
@@ -850,7 +856,10 @@ bool Decimator::remove_by_ears(VertexId u) {
   // Errors for the sample store (worst first per triangle), one plane per ear.
   ear_planes_.clear();
   for (const auto& t : ear_tris_) ear_planes_.push_back(plane_through(P(t[0]), P(t[1]), P(t[2])));
-  for (Assign& s : ear_keep_) s.e = plane_error(P(ear_tris_[s.k][0]), ear_planes_[s.k], s.p.x, s.p.y, s.p.z);
+  for (Assign& s : ear_keep_) {
+    const Vec3& X = xyz_[s.p];
+    s.e = plane_error(P(ear_tris_[s.k][0]), ear_planes_[s.k], X.x, X.y, X.z);
+  }
 
   // Rewire: the d - 2 ears take the first d - 2 star slots, the last slot dies. Outer
   // polygon edges ring_[i] -> ring_[i+1] keep their outside twins and flags; the closing
@@ -1003,15 +1012,14 @@ bool Decimator::try_flip(HalfEdgeId h) {
   const VertexId p = org_[h], q = org_[a1], r = org_[a2], s = org_[b2];
   const Vec3 &P = xyz_[p], &Q = xyz_[q], &R = xyz_[r], &S = xyz_[s];
   if (incircle_filtered(P, Q, R, S) <= 0) return false;
-  if (orient2d_filtered(S, Q, R) <= 0 || orient2d_filtered(R, P, S) <= 0) return false;
   if (!well_shaped(S, Q, R) || !well_shaped(R, P, S)) return false;
   const Plane pa = plane_through(S, Q, R), pb = plane_through(R, P, S);
   const TriangleId ta = h / 3, tb = g / 3;
   flip_side_.clear();
   for (const TriangleId t : {ta, tb})
     for (std::uint32_t si = 0; si < scnt_[t]; ++si) {
-      const Pos& x = sbuf_[sbeg_[t] + si];
-      const Vec3 X{x.x, x.y, x.z};
+      const VertexId x = sbuf_[sbeg_[t] + si];
+      const Vec3& X = xyz_[x];
       // Left of r->s is the new triangle (s, q, r), right of it (r, p, s).
       const bool left = orient2d_filtered(R, S, X) > 0;
       const double e = left ? std::abs(X.z - (S.z + pa.a * (X.x - S.x) + pa.b * (X.y - S.y)))
@@ -1057,7 +1065,7 @@ double Decimator::max_sample_error() const {
     const Vec3& o = xyz_[org_[3 * t]];
     const Plane pl = plane_through(o, xyz_[org_[3 * t + 1]], xyz_[org_[3 * t + 2]]);
     for (std::uint32_t si = 0; si < scnt_[t]; ++si) {
-      const Pos& p = sbuf_[sbeg_[t] + si];
+      const Vec3& p = xyz_[sbuf_[sbeg_[t] + si]];
       worst = std::max(worst, plane_error(o, pl, p.x, p.y, p.z));
     }
   }
@@ -1125,9 +1133,7 @@ void Decimator::store_samples(std::span<const Assign> samples, std::span<const T
     // Full: drop the garbage (live samples never exceed half the capacity, so this frees
     // at least n slots and its O(triangles + samples) cost is amortised). The ranges'
     // spare room goes too, so the growth is counted again. Triangle ids are kept.
-    wedge_tri_.resize(scnt_.size());
-    for (std::size_t t = 0; t < scnt_.size(); ++t) wedge_tri_[t] = static_cast<TriangleId>(t);
-    compact_samples(wedge_tri_);
+    compact_samples({});
     grow = growth();
   }
   std::size_t at = ssize_;
@@ -1149,24 +1155,33 @@ void Decimator::store_samples(std::span<const Assign> samples, std::span<const T
 }
 
 // Rewrites the sample buffer with the ranges of order[0], order[1], ... so that
-// afterwards triangle i's range is the one order[i] had (no garbage).
+// afterwards triangle i's range is the one order[i] had (no garbage); an empty order
+// keeps every triangle's id (ranges updated in place, no per-triangle scratch).
 void Decimator::compact_samples(std::span<const TriangleId> order) {
-  // The spare buffers keep their capacity across compactions, so after the first few no
+  // The spare buffer keeps its capacity across compactions, so after the first few no
   // fresh memory is touched (allocating anew each time costs page faults).
-  sbeg2_.resize(order.size());
-  scnt2_.resize(order.size());
   std::size_t at = 0;
-  for (std::size_t i = 0; i < order.size(); ++i) {
-    const TriangleId t = order[i];
-    sbeg2_[i] = static_cast<std::uint32_t>(at);
-    scnt2_[i] = scnt_[t];
-    std::copy(sbuf_.get() + sbeg_[t], sbuf_.get() + sbeg_[t] + scnt_[t], sspare_.get() + at);
-    at += scnt_[t];
+  if (order.empty()) {
+    for (std::size_t t = 0; t < scnt_.size(); ++t) {
+      std::copy(sbuf_.get() + sbeg_[t], sbuf_.get() + sbeg_[t] + scnt_[t], sspare_.get() + at);
+      sbeg_[t] = static_cast<std::uint32_t>(at);
+      at += scnt_[t];
+    }
+  } else {
+    sbeg2_.resize(order.size());
+    scnt2_.resize(order.size());
+    for (std::size_t i = 0; i < order.size(); ++i) {
+      const TriangleId t = order[i];
+      sbeg2_[i] = static_cast<std::uint32_t>(at);
+      scnt2_[i] = scnt_[t];
+      std::copy(sbuf_.get() + sbeg_[t], sbuf_.get() + sbeg_[t] + scnt_[t], sspare_.get() + at);
+      at += scnt_[t];
+    }
+    sbeg_.swap(sbeg2_);
+    scnt_.swap(scnt2_);
   }
   ssize_ = at;
   sbuf_.swap(sspare_);
-  sbeg_.swap(sbeg2_);
-  scnt_.swap(scnt2_);
   scap_ = scnt_;
 }
 

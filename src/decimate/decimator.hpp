@@ -37,6 +37,7 @@ class Decimator {
  public:
   // finest: a valid triangulated disk over points; chains: its link chains (one
   // LinkChains per network); locked[v] != 0 marks vertices that are never removed.
+  // points is referenced, not copied: it must stay unchanged while the Decimator lives.
   Decimator(const Mesh& finest, std::span<const Vec3> points, std::span<const LinkChains> chains,
             std::vector<std::uint8_t> locked);
 
@@ -64,11 +65,8 @@ class Decimator {
     double lb;        // error of u alone against the new fan
     double len2;
   };
-  struct Pos {  // a sample; trivially constructible so buffers are not zero-filled
-    double x, y, z;
-  };
   struct Assign {
-    Pos p;            // sample
+    VertexId p;       // sample (a finest vertex; its position is xyz_[p])
     std::uint32_t k;  // wedge of the new fan (or side of a flip) holding it
     double e;         // its error there
   };
@@ -109,7 +107,7 @@ class Decimator {
   void debug_check(const char* where);
 
   // Surface: triangle t = half-edges 3t..3t+2 (CCW), as in Mesh.
-  std::vector<Vec3> xyz_;
+  std::span<const Vec3> xyz_;  // the caller's points (never copied: a tile's largest array)
   std::vector<VertexId> org_;
   std::vector<HalfEdgeId> twn_;
   std::vector<std::uint8_t> flg_;
@@ -117,12 +115,12 @@ class Decimator {
   std::vector<HalfEdgeId> out_;     // per vertex: an outgoing half-edge, the boundary one if any
   std::vector<std::uint8_t> alive_, locked_;
   std::size_t live_ = 0;
-  // Samples: every finest vertex; a removed one is kept (as a position) by the triangle
-  // holding it. Each triangle's samples are one contiguous range of sbuf_ (its worst
-  // sample first) with room for scap_ samples; an operation rewrites a triangle's range
-  // in place when the new samples fit, else appends a new one. Unused room is garbage,
-  // compacted away when the buffer is full (and after each level).
-  std::unique_ptr<Pos[]> sbuf_, sspare_;           // capacity scapacity_ each; sspare_: compaction target
+  // Samples: every finest vertex; a removed one is kept (as its id: xyz_ keeps every
+  // position) by the triangle holding it. Each triangle's samples are one contiguous range of sbuf_ (its
+  // worst sample first) with room for scap_ samples; an operation rewrites a triangle's range in place when
+  // the new samples fit, else appends a new one. Unused room is garbage, compacted away when the buffer is
+  // full (and after each level).
+  std::unique_ptr<VertexId[]> sbuf_, sspare_;      // capacity scapacity_ each; sspare_: compaction target
   std::size_t ssize_ = 0, scapacity_ = 0;          // used slots of sbuf_
   std::vector<std::uint32_t> sbeg_, scnt_, scap_;  // per triangle
   std::vector<std::uint32_t> sbeg2_, scnt2_;
@@ -179,7 +177,6 @@ class Decimator {
   std::vector<std::uint8_t> flip_queued_;
   std::vector<Assign> flip_side_;
   std::vector<std::uint32_t> worst_, wcount_, wpos_;  // per wedge, while storing samples
-  std::vector<TriangleId> wedge_tri_;
   // remove_by_ears scratch
   std::vector<std::uint32_t> ear_poly_;
   std::vector<std::array<std::uint32_t, 3>> ear_tris_;

@@ -6,7 +6,6 @@
 
 #include <fmt/format.h>
 
-#include "core/huge_pages.hpp"
 #include "model/predicates.hpp"
 
 namespace tnm {
@@ -162,10 +161,10 @@ VerticalError measure_vertical_error(const Mesh& mesh, const PointStore& points,
   auto cy = [&](double y) { return std::clamp(static_cast<int>((y - box.min_y) / chh), 0, ny - 1); };
   // Triangles by the cells their boxes overlap (compressed rows), each cell's list in
   // ascending triangle order: counted, then filled backwards from each cell's end
-  // (no second offset array; the arrays in 2 MiB pages, for a million triangles).
+  // (no second offset array: for a million triangles every array is fresh memory).
   const std::size_t ncells = static_cast<std::size_t>(nx) * ny;
   std::vector<std::uint32_t> start;
-  reserve_huge(start, ncells + 1);
+  start.reserve(ncells + 1);
   start.assign(ncells + 1, 0);
   std::vector<TriangleId> items;
   auto for_cells = [&](TriangleId t, auto&& f) {
@@ -177,7 +176,7 @@ VerticalError measure_vertical_error(const Mesh& mesh, const PointStore& points,
   for (TriangleId t = 0; t < nt; ++t) for_cells(t, [&](std::size_t c) { ++start[c]; });
   for (std::size_t i = 1; i < ncells; ++i) start[i] += start[i - 1];
   const std::uint32_t total = start[ncells - 1];
-  reserve_huge(items, total);
+  items.reserve(total);
   items.resize(total);
   for (TriangleId t = static_cast<TriangleId>(nt); t-- > 0;)
     for_cells(t, [&](std::size_t c) { items[--start[c]] = t; });

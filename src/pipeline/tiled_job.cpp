@@ -10,6 +10,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <exception>
 #include <functional>
 #include <map>
 #include <mutex>
@@ -22,7 +23,6 @@
 #include "construct/tile_support.hpp"
 #include "core/checksum.hpp"
 #include "core/error.hpp"
-#include "core/huge_pages.hpp"
 #include "core/log.hpp"
 #include "core/timer.hpp"
 #include "decimate/build_levels.hpp"
@@ -63,13 +63,21 @@ struct SampleQa {
 // Terrain samples in a window, over every terrain input (in config order), outliers
 // (rules.outliers) removed, or fatal with on_bad_sample: fail. Every window applies the
 // same rule, so tiles, borders and corners agree on the samples.
+// With one raster input, *grid (if given) receives the window's post grid
+// (TerrainSamples grid fields, post_index into the returned points, kNone for a post
+// that is nodata or removed); otherwise grid->grid_cols is 0.
 std::vector<Vec3> window_samples(const JobConfig& cfg, const JobPlan& plan, const Box2& window,
-                                 const SampleQa* qa = nullptr) {
+                                 const SampleQa* qa = nullptr, TerrainSamples* grid = nullptr) {
   std::vector<Vec3> out;
   const bool fail = cfg.rules.on_bad_sample == "fail";
+  if (grid) *grid = TerrainSamples{};
   for (const auto& t : cfg.terrain) {
     TerrainSamples s =
         read_terrain_window(t, cfg.file.parent_path(), plan.wkt, window, cfg.rules.on_bad_sample);
+    // index of s.points[i] in out (kNone: removed), for the post grid
+    std::vector<std::uint32_t> kept;
+    const bool keep_grid = grid && cfg.terrain.size() == 1 && s.grid_cols > 0 && s.grid_rows > 0;
+    if (keep_grid) kept.assign(s.points.size(), kNone);
     const std::string input = t.path.string();
     const auto owned = [&](Vec2 p) { return plan.scheme.tile_of(p.x, p.y) == qa->tile; };
     if (qa) {
@@ -88,8 +96,9 @@ std::vector<Vec3> window_samples(const JobConfig& cfg, const JobPlan& plan, cons
                                 s.unlocated_skipped);
       }
     }
-    reserve_huge(out, out.size() + s.points.size());
-    for (const Vec3& p : s.points) {
+    out.reserve(out.size() + s.points.size());
+    for (std::size_t i = 0; i < s.points.size(); ++i) {
+      const Vec3& p = s.points[i];
       const bool mine = qa && owned(p.xy());
       if (mine) ++qa->report->samples_read;
       if (is_outlier(cfg.rules, p.z)) {
@@ -101,7 +110,17 @@ std::vector<Vec3> window_samples(const JobConfig& cfg, const JobPlan& plan, cons
         if (mine) qa->report->skip_sample(input, outlier_reason(cfg.rules), p.xy(), qa->tile);
         continue;
       }
+      if (keep_grid) kept[i] = static_cast<std::uint32_t>(out.size());
       out.push_back(p);
+    }
+    if (keep_grid) {
+      grid->grid_col0 = s.grid_col0;
+      grid->grid_row0 = s.grid_row0;
+      grid->grid_cols = s.grid_cols;
+      grid->grid_rows = s.grid_rows;
+      grid->post_index = std::move(s.post_index);
+      for (std::uint32_t& i : grid->post_index)
+        if (i != kNone) i = i < kept.size() ? kept[i] : kNone;
     }
   }
   return out;
@@ -124,28 +143,39 @@ double margin(const JobConfig& cfg, const JobPlan& plan) {
 
 // Heights at query points, answered tile by tile from the tile's window plus a
 // margin: the grouping depends on the plan only, so the answers are deterministic.
+// Tiles are answered in parallel; an error is reported for the first tile (in tile
+// order) that has one, whatever the thread count.
 HeightSampler make_sampler(const JobConfig& cfg, const JobPlan& plan) {
   return [&cfg, &plan](std::span<const Vec2> q) {
     std::vector<double> z(q.size(), std::nan(""));
-    std::map<TileKey, std::vector<std::size_t>> groups;
-    for (std::size_t i = 0; i < q.size(); ++i) groups[plan.scheme.tile_of(q[i].x, q[i].y)].push_back(i);
-    for (const auto& [key, idx] : groups) {
-      Box2 win;
-      for (std::size_t i : idx) win.expand(q[i].x, q[i].y);
-      win.expand(plan.scheme.tile_box(key));
-      const auto samples = window_samples(cfg, plan, win.inflated(margin(cfg, plan)));
-      if (samples.size() < 3) {
-        const Vec2 p = q[idx.front()];
-        throw InputError(
-            fmt::format("{}: no valid sample within {} m of ({}, {}), where a network height is to "
-                        "be sampled (is the terrain nodata there?)",
-                        terrain_names(cfg), margin(cfg, plan), p.x, p.y));
+    std::map<TileKey, std::vector<std::size_t>> by_tile;
+    for (std::size_t i = 0; i < q.size(); ++i) by_tile[plan.scheme.tile_of(q[i].x, q[i].y)].push_back(i);
+    const std::vector<std::pair<TileKey, std::vector<std::size_t>>> groups(by_tile.begin(), by_tile.end());
+    std::vector<std::exception_ptr> errors(groups.size());
+    tbb::parallel_for(std::size_t{0}, groups.size(), [&](std::size_t g) {
+      try {
+        const auto& [key, idx] = groups[g];
+        Box2 win;
+        for (std::size_t i : idx) win.expand(q[i].x, q[i].y);
+        win.expand(plan.scheme.tile_box(key));
+        const auto samples = window_samples(cfg, plan, win.inflated(margin(cfg, plan)));
+        if (samples.size() < 3) {
+          const Vec2 p = q[idx.front()];
+          throw InputError(
+              fmt::format("{}: no valid sample within {} m of ({}, {}), where a network height is to "
+                          "be sampled (is the terrain nodata there?)",
+                          terrain_names(cfg), margin(cfg, plan), p.x, p.y));
+        }
+        std::vector<Vec2> qq;
+        for (std::size_t i : idx) qq.push_back(q[i]);
+        const auto h = sample_heights(samples, qq);
+        for (std::size_t j = 0; j < idx.size(); ++j) z[idx[j]] = h[j];
+      } catch (...) {
+        errors[g] = std::current_exception();
       }
-      std::vector<Vec2> qq;
-      for (std::size_t i : idx) qq.push_back(q[i]);
-      const auto h = sample_heights(samples, qq);
-      for (std::size_t j = 0; j < idx.size(); ++j) z[idx[j]] = h[j];
-    }
+    });
+    for (const std::exception_ptr& e : errors)
+      if (e) std::rethrow_exception(e);
     return z;
   };
 }
@@ -370,12 +400,19 @@ TerrainSamples tile_samples(const JobConfig& cfg, const JobPlan& plan, const Lak
   const Box2 box = plan.scheme.tile_box(key);
   TerrainSamples terrain;
   const double eps = snap_eps(plan);
-  const std::vector<Vec3> window = window_samples(cfg, plan, box, qa);
+  // The raster's post grid goes along (post_index into the tile's own points), so that
+  // construction splits the plain cells directly instead of inserting every post into
+  // CGAL; cells with a post that is not the tile's own (on or beyond the tile border,
+  // dropped in a lake) are left to CGAL with the border points.
+  TerrainSamples grid;
+  const std::vector<Vec3> window = window_samples(cfg, plan, box, qa, &grid);
   // Room for the border points build_tile appends and the network vertices that
-  // construction adds, so that neither copies the samples again.
-  reserve_huge(terrain.points, window.size() + window.size() / 16 + 4096);
-  reserve_huge(terrain.point_flags, window.size() + window.size() / 16 + 4096);
-  for (const Vec3& p : window)
+  // construction adds, so that neither grows (copies) the samples again.
+  terrain.points.reserve(window.size() + window.size() / 16 + 4096);
+  terrain.point_flags.reserve(window.size() + window.size() / 16 + 4096);
+  std::vector<std::uint32_t> own(window.size(), kNone);
+  for (std::size_t i = 0; i < window.size(); ++i) {
+    const Vec3& p = window[i];
     if (p.x > box.min_x + eps && p.x < box.max_x - eps && p.y > box.min_y + eps && p.y < box.max_y - eps) {
       // Lakes are cut into open pieces at tile borders, so construction cannot see
       // them as rings here: their interior samples are set (or dropped) against the
@@ -387,9 +424,20 @@ TerrainSamples tile_samples(const JobConfig& cfg, const JobPlan& plan, const Lak
         q.z = *lv;
         flags |= kPointLake;
       }
+      own[i] = static_cast<std::uint32_t>(terrain.points.size());
       terrain.points.push_back(q);
       terrain.point_flags.push_back(flags);
     }
+  }
+  if (grid.grid_cols > 0) {
+    terrain.grid_col0 = grid.grid_col0;
+    terrain.grid_row0 = grid.grid_row0;
+    terrain.grid_cols = grid.grid_cols;
+    terrain.grid_rows = grid.grid_rows;
+    terrain.post_index = std::move(grid.post_index);
+    for (std::uint32_t& i : terrain.post_index)
+      if (i != kNone) i = own[i];
+  }
   return terrain;
 }
 
@@ -949,13 +997,14 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   }
   // Each tile's record: its file and exactly this run's evaluations, as a fresh run
   // writes it; and the border files with their final keep-sets.
-  for (const TileKey& k : keys) {
+  tbb::parallel_for(std::size_t{0}, keys.size(), [&](std::size_t i) {
+    const TileKey& k = keys[i];
     const TileRecord rec{last.at(k).entry, history.at(k), last.at(k).content_hash};
     const TileRecord* old = records.find(k);  // as loaded: a tile built now rewrote its record
     if (!resume || built.count(k) || !old || to_json(*old) != to_json(rec) ||
         !fs::exists(tile_record_path(store, k)))
       records.record(k, rec);
-  }
+  });
   tbb::parallel_for(std::size_t{0}, borders.size(), [&](std::size_t i) {
     const fs::path file = store / "borders" / (borders[i].name + ".tnb");
     const std::string bytes = encode_border(borders[i]);
@@ -1065,42 +1114,73 @@ void finalize_store(const JobConfig& cfg, const JobPlan& plan, std::vector<Manif
     const BorderData bd = decode_border(bytes, (store / rel).string());
     man.borders.push_back({bd.name, rel.string(), crc32(bytes.data(), bytes.size()), bd.input_hash});
   }
-  // Every figure is recomputed from the tile files, one tile in memory at a time, so a
-  // run and a sharded run give the same manifest.
-  std::uint64_t samples = 0, nodes = 0, links = 0, bridges = 0, snapped = 0;
-  std::vector<double> sum2;
-  std::vector<std::uint64_t> count;
-  for (auto& e : entries) {
+  // Every figure is recomputed from the tile files, so a run and a sharded run give the
+  // same manifest: the tiles are read and measured in parallel (one per thread in
+  // memory), then summed in tile order (the same sums for any thread count).
+  struct TileFigures {
+    std::uint64_t samples = 0, nodes = 0, links = 0, bridges = 0, snapped = 0;
+    std::vector<ManifestLevel> levels;
+    std::vector<double> sum2;
+    std::vector<std::uint64_t> count;
+  };
+  std::vector<TileFigures> figures(entries.size());
+  tbb::parallel_for(std::size_t{0}, entries.size(), [&](std::size_t i) {
+    const ManifestTile& e = entries[i];
     const std::string bytes = read_file(store / e.file);
     if (crc32(bytes.data(), bytes.size()) != e.crc32 || bytes.size() != e.bytes)
       throw RuntimeError(fmt::format("{}: tile {} changed since it was written (checksum mismatch)",
                                      store.string(), e.file));
     const TNModel model = decode_tile(bytes, (store / e.file).string());
-    samples += model.points.size();
+    TileFigures& f = figures[i];
+    f.samples = model.points.size();
     for (const auto& n : model.networks) {
-      nodes += n.nodes.size();
-      links += n.links.size();
+      f.nodes += n.nodes.size();
+      f.links += n.links.size();
     }
-    bridges += model.bridges.size();
-    snapped += model.report.samples_snapped;
-    if (man.levels.size() < model.levels.size()) {
-      man.levels.resize(model.levels.size());
-      sum2.resize(model.levels.size());
-      count.resize(model.levels.size());
-    }
+    f.bridges = model.bridges.size();
+    f.snapped = model.report.samples_snapped;
     for (std::size_t k = 0; k < model.levels.size(); ++k) {
       const Level& lv = model.levels[k];
       const VerticalError err = measure_vertical_error(lv.mesh, model.points, model.points.points());
-      ManifestLevel& m = man.levels[k];
+      ManifestLevel m;
       m.level = static_cast<int>(k);
-      m.tolerance = std::max(m.tolerance, lv.tolerance);
+      m.tolerance = lv.tolerance;
       m.horizontal = lv.horizontal;
-      m.vertices += model.points.level_sizes().at(k);
-      m.triangles += lv.mesh.num_triangles();
+      m.vertices = model.points.level_sizes().at(k);
+      m.triangles = lv.mesh.num_triangles();
       for (const auto& c : lv.chains) m.link_vertices += c.vertices.size();
-      m.max_error = std::max(m.max_error, err.max);
-      sum2[k] += err.rmse * err.rmse * err.count;
-      count[k] += err.count;
+      m.max_error = err.max;
+      f.levels.push_back(m);
+      f.sum2.push_back(err.rmse * err.rmse * err.count);
+      f.count.push_back(err.count);
+    }
+  });
+  std::uint64_t samples = 0, nodes = 0, links = 0, bridges = 0, snapped = 0;
+  std::vector<double> sum2;
+  std::vector<std::uint64_t> count;
+  for (const TileFigures& f : figures) {
+    samples += f.samples;
+    nodes += f.nodes;
+    links += f.links;
+    bridges += f.bridges;
+    snapped += f.snapped;
+    if (man.levels.size() < f.levels.size()) {
+      man.levels.resize(f.levels.size());
+      sum2.resize(f.levels.size());
+      count.resize(f.levels.size());
+    }
+    for (std::size_t k = 0; k < f.levels.size(); ++k) {
+      const ManifestLevel& t = f.levels[k];
+      ManifestLevel& m = man.levels[k];
+      m.level = t.level;
+      m.tolerance = std::max(m.tolerance, t.tolerance);
+      m.horizontal = t.horizontal;
+      m.vertices += t.vertices;
+      m.triangles += t.triangles;
+      m.link_vertices += t.link_vertices;
+      m.max_error = std::max(m.max_error, t.max_error);
+      sum2[k] += f.sum2[k];
+      count[k] += f.count[k];
     }
   }
   for (std::size_t k = 0; k < man.levels.size(); ++k)

@@ -13,7 +13,6 @@
 #include <cstring>
 
 #include "core/error.hpp"
-#include "core/huge_pages.hpp"
 #include "store/tile_file.hpp"
 
 namespace tnm {
@@ -97,7 +96,7 @@ std::string read_file(const std::filesystem::path& path) {
   // changed size meanwhile is read to its end all the same.
   std::string out;
   const auto expected = static_cast<std::size_t>(st.st_size > 0 ? st.st_size : 0);
-  reserve_huge(out, expected);
+  out.reserve(expected);
   out.resize(expected);
   std::size_t got = 0;
   auto read_some = [&](char* into, std::size_t n) -> std::size_t {

@@ -10,8 +10,6 @@
 #include <string_view>
 #include <vector>
 
-#include "core/huge_pages.hpp"
-
 namespace tnm::store_detail {
 
 inline constexpr bool kHostLittleEndian = std::endian::native == std::endian::little;
@@ -45,7 +43,7 @@ class ByteWriter {
   }
   std::size_t size() const { return buf_.size(); }
   const char* data() const { return buf_.data(); }
-  void reserve(std::size_t n) { reserve_huge(buf_, n); }  // a tile is tens of MB: 2 MiB pages
+  void reserve(std::size_t n) { buf_.reserve(n); }
   std::string take() { return std::move(buf_); }
 
  private:
@@ -95,7 +93,6 @@ class ByteReader {
   template <class T>
   void array(std::vector<T>& out) {
     const std::uint64_t n = count(sizeof(T));
-    reserve_huge(out, n);
     out.resize(n);
     if constexpr (kHostLittleEndian) {
       if (n) std::memcpy(out.data(), data_.data() + pos_, n * sizeof(T));

@@ -188,27 +188,6 @@ void encode_report(ByteWriter& w, const ConstructionReport& r) {
   for (const std::string& s : r.warnings) w.str(s);
 }
 
-// At least the encoded size (framing included), so that the buffer is allocated once:
-// growing it past a too small estimate copied the whole tile into twice the memory.
-std::size_t encoded_size_bound(const TNModel& m) {
-  std::size_t n = 4096 + m.crs_wkt.size() + m.points.size() * (3 * 8 + 1) + m.points.level_sizes().size() * 4;
-  for (const CurveNetwork& net : m.networks) {
-    n += 64 + net.name.size() + net.nodes.size() * kNodeBytes;
-    for (const Field& f : net.fields) n += kMinField + f.name.size();
-    for (const Link& l : net.links) {
-      n += kMinLink;
-      for (const std::string& v : l.values) n += 8 + v.size();
-    }
-  }
-  for (const Level& lv : m.levels) {
-    n += kMinLevel + lv.mesh.num_half_edges() * (4 + 4 + 1);
-    for (const LinkChains& c : lv.chains) n += kMinChains + 4 * (c.offsets.size() + c.vertices.size());
-  }
-  n += m.bridges.size() * kBridgeBytes;
-  for (const std::string& w : m.report.warnings) n += 8 + w.size();
-  return n;
-}
-
 // ---- decoding ---------------------------------------------------------------------
 
 struct Head {
@@ -318,7 +297,21 @@ void decode_report(ByteReader& r, ConstructionReport& rep) {
 
 std::string encode_tile(const TNModel& m) {
   if (auto problem = structural_problem(m)) throw RuntimeError("encode_tile: invalid model: " + *problem);
-  store_detail::FramedWriter w(kTileKind, encoded_size_bound(m));
+  // Reserve at least the file's size: a string that outgrows its reservation doubles,
+  // which for a large tile is a second copy of the file at the run's peak memory. The
+  // networks' fixed-size records are bounded by 64 bytes each.
+  std::size_t estimate = 4096 + m.points.size() * 25;
+  for (const Level& lv : m.levels) {
+    estimate += 64 + lv.mesh.num_half_edges() * 9;
+    for (const LinkChains& c : lv.chains) estimate += 16 + 4 * (c.offsets.size() + c.vertices.size());
+  }
+  for (const CurveNetwork& n : m.networks) {
+    estimate += 4096 + 64 * (n.nodes.size() + n.links.size());
+    for (const Link& l : n.links)
+      for (const std::string& v : l.values) estimate += 8 + v.size();
+  }
+  estimate += estimate / 64 + 65536;
+  store_detail::FramedWriter w(kTileKind, estimate);
   w.section("HEAD", [&](ByteWriter& s) { encode_head(s, m); });
   w.section("PNTS", [&](ByteWriter& s) { encode_points(s, m.points); });
   w.section("NETW", [&](ByteWriter& s) { encode_networks(s, m.networks); });
