@@ -60,6 +60,15 @@ for t in 600 300; do
   "$TNM" plan t$t.yaml
   "$TNM" run t$t.yaml --threads 1 --progress none > run1.txt 2> quiet.txt
   if grep -q "^progress" quiet.txt; then echo "--progress none printed progress"; exit 1; fi
+  # Tiles keep the raster's post grid: construction splits plain cells directly (the
+  # raster route) instead of inserting every post into CGAL.
+  rm -rf out/t$t.route
+  sed "s#output: out/t$t#output: out/t$t.route#" t$t.yaml > route.yaml
+  "$TNM" --log-level debug run route.yaml --progress none > /dev/null 2> route.txt
+  tiles=$(grep -c "samples, .* s" route.txt || true)
+  routed=$(grep -c "construct: raster route, [0-9]* of [0-9]* cells plain" route.txt || true)
+  if [[ "$tiles" -eq 0 || "$routed" -lt "$tiles" ]]; then echo "raster route in $routed of $tiles tile builds"; exit 1; fi
+  rm -rf out/t$t.route
   cp -r out/t$t out/t$t.threads1
   rm -rf out/t$t
   "$TNM" run t$t.yaml --threads 2 --progress plain > run2.txt 2> progress.txt
