@@ -705,13 +705,18 @@ void Decimator::collapse(VertexId u, std::uint32_t j, const std::vector<Assign>&
   fix_out(v, hint_v);
   if (a != kNone) fix_out(a, hint_a);
   if (b != kNone) fix_out(b, hint_b);
+  retire(u);
+}
+
+// u has left the surface (its star is rewired): the stars of all its former
+// neighbours (ring_) changed. Queued ones keep their (now stale) keys and are re-derived
+// when they reach the top; the others may have become collapsible and get a fresh
+// lower bound.
+void Decimator::retire(VertexId u) {
   alive_[u] = 0;
   out_[u] = kNone;
   --live_;
   queue_remove(u);
-  // The stars of all former neighbours changed. Queued ones keep their (now stale)
-  // keys and are re-derived when they reach the top; the others may have become
-  // collapsible and get a fresh lower bound.
   ring_copy_.assign(ring_.begin(), ring_.begin() + ring_n_);
   for (const VertexId w : ring_copy_) {
     exact_[w] = 0;
@@ -913,15 +918,7 @@ bool Decimator::remove_by_ears(VertexId u) {
   store_samples(ear_keep_, std::span<const TriangleId>(slot.data(), ear_tris_.size()));
   for (std::uint32_t k = 0; k < ear_tris_.size(); ++k)
     for (int i = 0; i < 3; ++i) fix_out(org_[3 * slot[k] + i], 3 * slot[k] + i);
-  alive_[u] = 0;
-  out_[u] = kNone;
-  --live_;
-  queue_remove(u);
-  ring_copy_.assign(ring_.begin(), ring_.begin() + ring_n_);
-  for (const VertexId w : ring_copy_) {
-    exact_[w] = 0;
-    if (!queue_contains(w)) evaluate(w);
-  }
+  retire(u);
   return true;
 }
 

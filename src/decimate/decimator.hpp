@@ -100,6 +100,7 @@ class Decimator {
   bool edge_exists(VertexId a, VertexId b) const;
   void collapse(VertexId u, std::uint32_t j, const std::vector<Assign>& assign);
   void fix_out(VertexId x, HalfEdgeId hint);
+  void retire(VertexId u);
   void evaluate(VertexId u);
   std::size_t restore_delaunay();
   bool try_flip(HalfEdgeId h);
