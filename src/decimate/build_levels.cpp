@@ -112,8 +112,8 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
 
   // Nodes, tile corners, bridge vertices and locked vertices are never removed;
   // scheduled border vertices (remove_at) are kept from ordinary collapses and removed
-  // at their step (ascending vertex id, spatial order, within a step). A node, corner or bridge vertex
-  // is never scheduled, whatever remove_at says.
+  // at their step (ascending vertex id, i.e. spatial order, within a step). A node,
+  // corner or bridge vertex is never scheduled, whatever remove_at says.
   std::vector<std::uint8_t> locked(n, 0), hard(n, 0);
   for (std::size_t v = 0; v < n; ++v) {
     const std::uint8_t f = model.points.flags(static_cast<VertexId>(v));

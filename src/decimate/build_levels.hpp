@@ -19,7 +19,8 @@ struct LevelStats {
 // model has exactly one level (the finest, from construction). Adds the coarser levels
 // for levels.tolerances (or levels.target_percent), so model.levels[0] is the coarsest
 // and model.levels.back() the finest, and reorders the points so that each level's
-// vertices are a prefix of the PointStore (points.level_sizes()). Every point of the
+// vertices are a prefix of the PointStore (points.level_sizes()), in input order within
+// each level's group (decimation itself runs in Morton order). Every point of the
 // finest level is a sample: at level k each lies within ε_k vertically of the surface.
 // Vertices with kPointNode / kPointCorner / kPointLocked flags are never removed.
 // Level::tolerance is ε_k (with target_percent: the max error reached, non-decreasing),
