@@ -1,29 +1,28 @@
 #include "app/commands.hpp"
-#include "app/cmd_qa.hpp"
-#include "app/cmd_render.hpp"
-#include "app/export_area.hpp"
 
-#include "app/progress.hpp"
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <thread>
 
-#include <fmt/format.h>
-#include <nlohmann/json.hpp>
-#include <spdlog/spdlog.h>
-
+#include "app/cmd_qa.hpp"
+#include "app/cmd_render.hpp"
+#include "app/export_area.hpp"
+#include "app/progress.hpp"
 #include "config/load_config.hpp"
 #include "core/error.hpp"
 #include "core/timer.hpp"
 #include "export/exporters.hpp"
+#include "partition/shard.hpp"
 #include "pipeline/job_plan.hpp"
 #include "pipeline/run_job.hpp"
 #include "pipeline/tiled_job.hpp"
 #include "store/manifest.hpp"
-#include "partition/shard.hpp"
 #include "store/tile_file.hpp"
 
 namespace tnm {
@@ -46,12 +45,14 @@ struct Args {
   bool finalize = false;
   bool resume = false;
   bool local = false;
+  bool ellipsoidal = false;
   ExportAreaArgs area;  // --aoi, --crs, --resolution, --network-graph (app/export_area.hpp)
 };
 Args args;
 
 void print_run_summary(const RunSummary& s, double seconds) {
-  std::cout << fmt::format("\ntnm run: store written to {}\n", fs::absolute(s.store).lexically_normal().string());
+  std::cout << fmt::format("\ntnm run: store written to {}\n",
+                           fs::absolute(s.store).lexically_normal().string());
   std::cout << fmt::format("  working CRS   {}\n", s.crs_name);
   std::cout << fmt::format("  samples       {} (cells {})\n", s.samples, s.cells);
   std::cout << fmt::format("  networks      {} nodes, {} links, {} bridges\n", s.nodes, s.links, s.bridges);
@@ -63,7 +64,8 @@ void print_run_summary(const RunSummary& s, double seconds) {
                              it->rmse);
   std::cout << fmt::format("  tiles         {} built, {} unchanged (skipped), {} failed, {} without data\n",
                            s.tiles_built, s.tiles_reused, s.tiles_failed, s.tiles_empty);
-  std::cout << fmt::format("  borders       {} built, {} unchanged (skipped)\n", s.borders_built, s.borders_reused);
+  std::cout << fmt::format("  borders       {} built, {} unchanged (skipped)\n", s.borders_built,
+                           s.borders_reused);
   if (s.samples_skipped + s.features_skipped > 0)
     std::cout << fmt::format("  bad input     {} samples, {} features skipped (listed in qa/input.json)\n",
                              s.samples_skipped, s.features_skipped);
@@ -106,9 +108,10 @@ int cmd_run() {
   topt.progress = display.progress();
   const RunSummary s = run_tiled_job(cfg, plan, topt);
   if (shard.count > 1 && !args.finalize) {
-    std::cout << fmt::format("tnm run: shard {}/{} done in {:.2f} s ({} tiles built, {} unchanged); "
-                             "run `tnm run {} --finalize` when all are\n",
-                             shard.index, shard.count, t.seconds(), s.tiles_built, s.tiles_reused, args.config);
+    std::cout << fmt::format(
+        "tnm run: shard {}/{} done in {:.2f} s ({} tiles built, {} unchanged); "
+        "run `tnm run {} --finalize` when all are\n",
+        shard.index, shard.count, t.seconds(), s.tiles_built, s.tiles_reused, args.config);
     return 0;
   }
   print_run_summary(s, t.seconds());
@@ -132,8 +135,8 @@ int cmd_validate() {
   const JobConfig cfg = load_config(args.config);
   const auto warnings = validate_job(cfg);
   for (const auto& w : warnings) std::cout << "warning: " << w << "\n";
-  std::cout << fmt::format("{}: valid ({} terrain input(s), {} network(s))\n", args.config, cfg.terrain.size(),
-                           cfg.networks.size());
+  std::cout << fmt::format("{}: valid ({} terrain input(s), {} network(s))\n", args.config,
+                           cfg.terrain.size(), cfg.networks.size());
   return 0;
 }
 
@@ -153,14 +156,15 @@ int cmd_info() {
   std::cout << fmt::format("{:>5} {:>10} {:>10} {:>10} {:>10} {:>12} {:>10} {:>10}\n", "level", "tolerance",
                            "horizontal", "vertices", "triangles", "link verts", "max err", "rmse");
   for (auto it = m.levels.rbegin(); it != m.levels.rend(); ++it)
-    std::cout << fmt::format("{:>5} {:>10.3f} {:>10.3f} {:>10} {:>10} {:>12} {:>10.4f} {:>10.4f}\n", it->level,
-                             it->tolerance, it->horizontal, it->vertices, it->triangles, it->link_vertices,
-                             it->max_error, it->rmse);
+    std::cout << fmt::format("{:>5} {:>10.3f} {:>10.3f} {:>10} {:>10} {:>12} {:>10.4f} {:>10.4f}\n",
+                             it->level, it->tolerance, it->horizontal, it->vertices, it->triangles,
+                             it->link_vertices, it->max_error, it->rmse);
   return 0;
 }
 
 int cmd_export_tiles3d(const Manifest& m) {
-  if (args.level || args.tolerance) throw ConfigError("--format tiles3d writes every level: drop --level/--tolerance");
+  if (args.level || args.tolerance)
+    throw ConfigError("--format tiles3d writes every level: drop --level/--tolerance");
   if (args.local) throw ConfigError("--format tiles3d is always in ECEF: drop --local");
   std::vector<fs::path> tiles;
   for (const auto& t : m.tiles) tiles.push_back(fs::path(args.store) / t.file);
@@ -168,17 +172,21 @@ int cmd_export_tiles3d(const Manifest& m) {
   for (const auto& l : m.levels) errors.push_back(l.tolerance);
   ExportOptions eo;
   eo.networks = split_names(args.networks);
+  eo.ellipsoidal_heights = args.ellipsoidal;
   const Timer t;
   const Tiles3dStats s = export_tiles3d(tiles, eo, errors, args.output);
-  std::cout << fmt::format("exported {} tiles x {} levels ({} glb, {:.1f} MB) to {} in {:.1f} s\n", s.tiles, s.levels,
-                           s.contents, s.bytes / 1e6, (fs::path(args.output) / "tileset.json").string(), t.seconds());
+  std::cout << fmt::format("exported {} tiles x {} levels ({} glb, {:.1f} MB) to {} in {:.1f} s\n", s.tiles,
+                           s.levels, s.contents, s.bytes / 1e6,
+                           (fs::path(args.output) / "tileset.json").string(), t.seconds());
   return 0;
 }
 
 int cmd_export() {
+  if (args.ellipsoidal && args.format != "glb" && args.format != "tiles3d")
+    throw ConfigError("--ellipsoidal-heights applies to --format glb and tiles3d only");
   if (export_area_handles(args.format, args.area))
-    return run_export_area(args.store, args.level, args.tolerance, args.format, args.output, args.networks, args.area,
-                           args.local);
+    return run_export_area(args.store, args.level, args.tolerance, args.format, args.output, args.networks,
+                           args.area, args.local, args.ellipsoidal);
   const Manifest m = read_manifest(args.store);
   if (m.levels.empty()) throw RuntimeError(args.store + ": the manifest lists no levels");
   if (args.format == "tiles3d") return cmd_export_tiles3d(m);
@@ -186,19 +194,22 @@ int cmd_export() {
   // run_export_area), every tile streamed and welded on exact coordinates.
   if (args.local && args.format != "glb") throw ConfigError("--local applies to --format glb only");
   if (args.format != "glb")
-    throw ConfigError(fmt::format("--format: '{}' is not supported (expected ply, obj, gpkg, glb, landxml, geotiff, "
-                                  "geojson or tiles3d)",
-                                  args.format));
+    throw ConfigError(
+        fmt::format("--format: '{}' is not supported (expected ply, obj, gpkg, glb, landxml, geotiff, "
+                    "geojson or tiles3d)",
+                    args.format));
   const int level = resolve_level(m, args.level, args.tolerance, false);
   std::vector<fs::path> tiles;
   for (const auto& t : m.tiles) tiles.push_back(fs::path(args.store) / t.file);
   ExportOptions eo;
   eo.level = static_cast<std::size_t>(level);
   eo.networks = split_names(args.networks);
+  eo.ellipsoidal_heights = args.ellipsoidal;
   const fs::path out = args.output;
   if (out.has_parent_path()) fs::create_directories(out.parent_path());
   export_glb(tiles, eo, out, args.local ? GltfFrame::Kind::local : GltfFrame::Kind::ecef);
-  std::cout << fmt::format("exported level {} (ε = {} m) to {}\n", level, m.levels[level].tolerance, out.string());
+  std::cout << fmt::format("exported level {} (ε = {} m) to {}\n", level, m.levels[level].tolerance,
+                           out.string());
   return 0;
 }
 
@@ -208,7 +219,8 @@ void register_commands(CLI::App& app) {
   auto* run = app.add_subcommand("run", "Run a job: build the store from a config");
   run->add_option("config", args.config, "job config (YAML)")->required();
   run->add_option("--threads", args.threads, "worker threads (default: job.threads)");
-  run->add_flag("--dry-run", args.dry_run, "resolve the CRS and print the plan (tiles, borders, memory); write nothing");
+  run->add_flag("--dry-run", args.dry_run,
+                "resolve the CRS and print the plan (tiles, borders, memory); write nothing");
   run->add_option("--shard", args.shard, "I/N: build the I-th of N shares of the tiles");
   run->add_flag("--finalize", args.finalize, "merge the shards' manifests into manifest.json");
   run->add_flag("--resume", args.resume,
@@ -237,6 +249,9 @@ void register_commands(CLI::App& app) {
                   "one is replaced only if empty or holding a tileset.json)")
       ->required();
   exp->add_flag("--local", args.local, "glb: coordinates in the working CRS instead of ECEF");
+  exp->add_flag(
+      "--ellipsoidal-heights", args.ellipsoidal,
+      "glb, tiles3d: the store's heights are WGS84 ellipsoidal (default: EGM96 orthometric, converted)");
   exp->add_option("--networks", args.networks, "comma-separated network names (default: all)");
   exp->add_option("-o,--output", args.output, "output file (directory for tiles3d)")->required();
   add_export_area_options(*exp, args.area);

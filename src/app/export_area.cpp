@@ -46,9 +46,7 @@ int resolve_level(const Manifest& m, std::optional<int> level, std::optional<dou
   throw ConfigError("export: --level K or --tolerance E is required");
 }
 
-namespace {
-
-}  // namespace
+namespace {}  // namespace
 
 void add_export_area_options(CLI::App& exp, ExportAreaArgs& a) {
   exp.add_option("--aoi", a.aoi, "area of interest minx,miny,maxx,maxy in the store's CRS");
@@ -63,15 +61,16 @@ void add_export_area_options(CLI::App& exp, ExportAreaArgs& a) {
 bool export_area_handles(const std::string& format, const ExportAreaArgs& a) {
   const bool area = !a.aoi.empty() || !a.aoi_file.empty() || !a.crs.empty() || a.whole_triangles;
   if (format == "tiles3d" && !a.network_graph && (area || a.resolution > 0))
-    throw ConfigError("--format tiles3d writes every level whole in ECEF: drop --aoi, --aoi-file, "
-                      "--whole-triangles, --crs and --resolution");
+    throw ConfigError(
+        "--format tiles3d writes every level whole in ECEF: drop --aoi, --aoi-file, "
+        "--whole-triangles, --crs and --resolution");
   if (format == "glb") return area || a.network_graph;
   return a.network_graph || is_store_export_format(format);
 }
 
 int run_export_area(const std::string& store, std::optional<int> level, std::optional<double> tolerance,
                     const std::string& format, const std::string& output, const std::string& networks,
-                    const ExportAreaArgs& a, bool local) {
+                    const ExportAreaArgs& a, bool local, bool ellipsoidal) {
   Timer timer;
   const Manifest m = read_manifest(store);
   StoreExport r;
@@ -90,6 +89,7 @@ int run_export_area(const std::string& store, std::optional<int> level, std::opt
   r.resolution = a.resolution;
   r.network_graph = a.network_graph;
   r.local = local;
+  r.ellipsoidal_heights = ellipsoidal;
   const StoreExportReport rep = export_store(r);
   std::string what;
   if (a.network_graph) {

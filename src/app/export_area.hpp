@@ -40,6 +40,6 @@ bool export_area_handles(const std::string& format, const ExportAreaArgs& a);
 // defaults to the finest level when neither is given.
 int run_export_area(const std::string& store, std::optional<int> level, std::optional<double> tolerance,
                     const std::string& format, const std::string& output, const std::string& networks,
-                    const ExportAreaArgs& a, bool local = false);
+                    const ExportAreaArgs& a, bool local = false, bool ellipsoidal = false);
 
 }  // namespace tnm

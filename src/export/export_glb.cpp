@@ -40,7 +40,11 @@ void export_glb(const ExportTiles& tiles, const ExportOptions& opt, const std::f
       }
     });
   const std::string what = out.string();
-  const GltfFrame f = frame == GltfFrame::Kind::ecef ? GltfFrame::ecef(crs_wkt, what) : GltfFrame::local();
+  const GltfFrame f = frame == GltfFrame::Kind::ecef
+                          ? GltfFrame::ecef(crs_wkt, what,
+                                            opt.ellipsoidal_heights ? GltfFrame::Heights::ellipsoidal
+                                                                    : GltfFrame::Heights::orthometric)
+                          : GltfFrame::local();
   GlbMeta meta;
   meta.tolerance = tolerance;
   if (!crs_wkt.empty()) {

@@ -132,7 +132,9 @@ Tiles3dStats export_tiles3d(const ExportTiles& tiles, const ExportOptions& opt,
       if (i == 0) {
         first_name = name;
         crs_wkt = m.crs_wkt;
-        frame.emplace(GltfFrame::ecef(crs_wkt, what));
+        frame.emplace(GltfFrame::ecef(
+            crs_wkt, what,
+            opt.ellipsoidal_heights ? GltfFrame::Heights::ellipsoidal : GltfFrame::Heights::orthometric));
         try {
           meta.crs_name = crs_name(crs_wkt);
         } catch (const Error&) {

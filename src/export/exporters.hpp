@@ -14,6 +14,9 @@ namespace tnm {
 struct ExportOptions {
   std::size_t level = 0;              // index into TNModel::levels (0 = coarsest)
   std::vector<std::string> networks;  // empty = all
+  // glb / tiles3d on the globe: the store's heights are WGS84 ellipsoidal already
+  // (else EGM96 orthometric, converted: export/gltf_frame.hpp).
+  bool ellipsoidal_heights = false;
 };
 
 // All three throw ConfigError for a level the model lacks or a network name it does not

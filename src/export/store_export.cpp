@@ -50,9 +50,12 @@ std::vector<NetworkLines> glb_lines(const LevelExtract& x) {
   return out;
 }
 
-void write_glb_extract(LevelExtract& x, bool local, const std::filesystem::path& out) {
+void write_glb_extract(LevelExtract& x, bool local, bool ellipsoidal, const std::filesystem::path& out) {
   const std::string what = out.string();
-  const GltfFrame frame = local ? GltfFrame::local() : GltfFrame::ecef(x.crs_wkt, what);
+  const GltfFrame frame = local ? GltfFrame::local()
+                                : GltfFrame::ecef(x.crs_wkt, what,
+                                                  ellipsoidal ? GltfFrame::Heights::ellipsoidal
+                                                              : GltfFrame::Heights::orthometric);
   GlbMeta meta;
   meta.tolerance = x.tolerance;
   if (!x.crs_wkt.empty()) {
@@ -156,7 +159,7 @@ StoreExportReport export_store(const StoreExport& r) {
   if (r.format == "ply")
     write_ply(x.surface, r.out);
   else if (r.format == "glb")
-    write_glb_extract(x, r.local, r.out);
+    write_glb_extract(x, r.local, r.ellipsoidal_heights, r.out);
   else if (r.format == "obj")
     write_obj(x.surface, r.out);
   else if (r.format == "gpkg")

@@ -27,6 +27,7 @@ struct StoreExport {
   double resolution = 0;       // geotiff pixel size in target CRS units (required)
   bool network_graph = false;  // the networks' topology instead of the level
   bool local = false;          // glb: frame coordinates in the (target) CRS instead of ECEF
+  bool ellipsoidal_heights = false;  // glb on the globe: heights are ellipsoidal (else EGM96)
 };
 
 struct StoreExportReport {

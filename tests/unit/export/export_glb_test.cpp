@@ -12,11 +12,13 @@
 
 #include "core/error.hpp"
 #include "export/exporters.hpp"
+#include "export/gltf_frame.hpp"
 #include "export/merge_level.hpp"
 #include "export/write_glb.hpp"
 #include "export_test_util.hpp"
 #include "glb_reader.hpp"
 #include "grid_model.hpp"
+#include "io/crs.hpp"
 #include "two_tiles.hpp"
 
 namespace tnm {
@@ -75,6 +77,7 @@ TEST_F(ExportGlb, MergedTilesReadBackAsTheWeldedSurfaceInEcef) {
     const LevelSurface merged = merge_level(ptrs, level);
     ExportOptions opt;
     opt.level = level;
+    opt.ellipsoidal_heights = true;  // the reference takes the heights as they are
     const auto out = dir_ / ("l" + std::to_string(level) + ".glb");
     export_glb(ptrs, opt, out);
     const tinygltf::Model m = load_glb(out);
@@ -117,7 +120,9 @@ TEST_F(ExportGlb, CentreIsTheGeographicLibEcefOfAKnownPoint) {
   double zlo = INFINITY, zhi = -INFINITY;
   for (double z : g.z) zlo = std::min(zlo, z), zhi = std::max(zhi, z);
   const TNModel model = test::grid_model(g, {1}, test::utm13n_wkt());
-  export_glb(model, {}, dir_ / "c.glb");
+  ExportOptions ellipsoidal;
+  ellipsoidal.ellipsoidal_heights = true;
+  export_glb(model, ellipsoidal, dir_ / "c.glb");
   const tinygltf::Model m = load_glb(dir_ / "c.glb");
   double lat = 0, lon = 0;
   GeographicLib::UTMUPS::Reverse(13, true, 500000, 4790000, lat, lon);
@@ -127,6 +132,32 @@ TEST_F(ExportGlb, CentreIsTheGeographicLibEcefOfAKnownPoint) {
   const auto& t = node_named(m, "tnm")->translation;
   const Vec3 got = {t[0], -t[2], t[1]};  // glTF y-up back to ECEF z-up
   EXPECT_LT(dist(got, want), 1e-3) << got.x << " " << got.y << " " << got.z;
+
+  // By default the heights are EGM96 orthometric: the same point, lifted onto the
+  // ellipsoid by the geoid undulation there (about -15 m in Wyoming), along the normal.
+  export_glb(model, {}, dir_ / "o.glb");
+  const tinygltf::Model om = load_glb(dir_ / "o.glb");
+  const auto& o = node_named(om, "tnm")->translation;
+  const Vec3 ortho = {o[0], -o[2], o[1]};
+  double glat = 0, glon = 0, h = 0;
+  GeographicLib::Geocentric::WGS84().Reverse(ortho.x, ortho.y, ortho.z, glat, glon, h);
+  EXPECT_NEAR(glat, lat, 1e-9);
+  EXPECT_NEAR(glon, lon, 1e-9);
+  const double undulation = h - 0.5 * (zlo + zhi);
+  EXPECT_GT(undulation, -25.0);
+  EXPECT_LT(undulation, -10.0);
+}
+
+// EGM96 puts the geoid 17.16 m above the WGS84 ellipsoid at longitude 0, latitude 0
+// (the published value): an orthometric height of 100 m there is 117.16 m ellipsoidal.
+TEST_F(ExportGlb, OrthometricHeightsGetTheEgm96Undulation) {
+  const std::string wgs84 = resolve_crs("EPSG:4326", "test");
+  std::vector<Vec3> p = {{0, 0, 100}};
+  GltfFrame::ecef(wgs84, "test").to_geographic(p, "test");
+  EXPECT_NEAR(p[0].z, 117.16, 0.05);
+  std::vector<Vec3> q = {{0, 0, 100}};
+  GltfFrame::ecef(wgs84, "test", GltfFrame::Heights::ellipsoidal).to_geographic(q, "test");
+  EXPECT_EQ(q[0].z, 100.0);
 }
 
 // Each network is a LINES mesh named after it; every line point is bit-identical to a
