@@ -8,7 +8,7 @@ PACKAGES=(
   libgdal-dev gdal-bin libtbb-dev libgeographiclib-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
-  libtinygltf-dev zlib1g-dev
+  libtinygltf-dev zlib1g-dev proj-data  # proj-data: the EGM96 grid for glb heights
   chromium  # headless: the 3D Tiles test (CesiumJS) and the QA report test (check_qa_html.sh)
 )
 # node and npm (the glTF validator and the CesiumJS test, tests/browser): Debian's
