@@ -12,16 +12,6 @@
 namespace tnm {
 namespace {
 
-void append_coord(std::string& b, const Vec3& p) {
-  b += '[';
-  append_double(b, p.x);
-  b += ',';
-  append_double(b, p.y);
-  b += ',';
-  append_double(b, p.z);
-  b += ']';
-}
-
 void append_id(std::string& b, std::uint32_t v) {
   if (v == kNone)
     b += "null";
@@ -61,20 +51,22 @@ void write_geojson(const LevelExtract& x, const std::filesystem::path& out) {
   OutputFile f(out);
   std::string b;
   b.reserve(1 << 16);
-  const auto flush = [&](bool force) {
-    if (force || b.size() > (1 << 16)) {
-      f.write(b);
-      b.clear();
-    }
-  };
+  const auto flush = [&](bool force) { drain(f, b, force); };
   b += "{\"type\":\"FeatureCollection\",\"name\":";
   append_json_string(b, "tnm level " + std::to_string(x.level) + " networks");
   append_geojson_crs(b, x.crs_wkt);
   b += ",\"features\":[\n";
   bool first = true;
-  const auto begin_feature = [&] {
+  // A feature's opening up to its network and (tiled) tile properties.
+  const auto open_feature = [&](const std::string& network, std::uint32_t tile) {
     if (!first) b += ",\n";
     first = false;
+    b += "{\"type\":\"Feature\",\"properties\":{\"network\":";
+    append_json_string(b, network);
+    if (x.tiled) {
+      b += ",\"tile\":";
+      append_json_string(b, x.tiles.at(tile));
+    }
   };
   for (const ExtractNetwork& net : x.networks) {
     // Property names: the fixed ones, then the input fields (renamed on a clash).
@@ -89,13 +81,7 @@ void write_geojson(const LevelExtract& x, const std::filesystem::path& out) {
       names.push_back(name);
     }
     for (const ExtractLink& l : net.links) {
-      begin_feature();
-      b += "{\"type\":\"Feature\",\"properties\":{\"network\":";
-      append_json_string(b, net.name);
-      if (x.tiled) {
-        b += ",\"tile\":";
-        append_json_string(b, x.tiles.at(l.tile));
-      }
+      open_feature(net.name, l.tile);
       b += ",\"link_id\":";
       append_id(b, l.id);
       b += ",\"from_node\":";
@@ -113,27 +99,12 @@ void write_geojson(const LevelExtract& x, const std::filesystem::path& out) {
           b += "null";
       }
       b += "},\"geometry\":";
-      if (l.points.size() >= 2) {
-        b += "{\"type\":\"LineString\",\"coordinates\":[";
-        for (std::size_t i = 0; i < l.points.size(); ++i) {
-          if (i) b += ',';
-          append_coord(b, l.points[i]);
-        }
-        b += "]}";
-      } else {
-        b += "null";
-      }
+      append_json_line(b, l.points);
       b += '}';
       flush(false);
     }
     for (const ExtractNode& n : net.nodes) {
-      begin_feature();
-      b += "{\"type\":\"Feature\",\"properties\":{\"network\":";
-      append_json_string(b, net.name);
-      if (x.tiled) {
-        b += ",\"tile\":";
-        append_json_string(b, x.tiles.at(n.tile));
-      }
+      open_feature(net.name, n.tile);
       b += ",\"node_id\":";
       append_id(b, n.id);
       b += ",\"kind\":";
@@ -146,7 +117,7 @@ void write_geojson(const LevelExtract& x, const std::filesystem::path& out) {
       b += "},\"geometry\":";
       if (n.has_position) {
         b += "{\"type\":\"Point\",\"coordinates\":";
-        append_coord(b, {n.position.x, n.position.y, n.z()});
+        append_json_coord(b, {n.position.x, n.position.y, n.z()});
         b += '}';
       } else {
         b += "null";

@@ -45,12 +45,7 @@ void write_landxml(const LevelExtract& x, const std::filesystem::path& out) {
   const auto [date, time] = stamp();
   std::string b;
   b.reserve(1 << 16);
-  const auto flush = [&](bool force) {
-    if (force || b.size() > (1 << 16)) {
-      f.write(b);
-      b.clear();
-    }
-  };
+  const auto flush = [&](bool force) { drain(f, b, force); };
   b += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
   b += "<LandXML xmlns=\"http://www.landxml.org/schema/LandXML-1.2\" "
        "xmlns:xsi=\"http://www.w3.org/2001/XMLSchema-instance\" "

@@ -144,12 +144,7 @@ void write_graphml(const NetworkGraph& g, const LevelExtract& x, const std::file
   const auto members = node_members(g, x);
   OutputFile f(out);
   std::string b;
-  const auto flush = [&](bool force) {
-    if (force || b.size() > (1 << 16)) {
-      f.write(b);
-      b.clear();
-    }
-  };
+  const auto flush = [&](bool force) { drain(f, b, force); };
   b += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
        "<graphml xmlns=\"http://graphml.graphdrawing.org/xmlns\" "
        "xmlns:xsi=\"http://www.w3.org/2001/XMLSchema-instance\" "
@@ -232,21 +227,7 @@ void write_graph_geojson(const NetworkGraph& g, const LevelExtract& x, const std
   const auto members = node_members(g, x);
   OutputFile f(out);
   std::string b;
-  const auto flush = [&](bool force) {
-    if (force || b.size() > (1 << 16)) {
-      f.write(b);
-      b.clear();
-    }
-  };
-  const auto coord = [&](double px, double py, double pz) {
-    b += '[';
-    append_double(b, px);
-    b += ',';
-    append_double(b, py);
-    b += ',';
-    append_double(b, pz);
-    b += ']';
-  };
+  const auto flush = [&](bool force) { drain(f, b, force); };
   const auto ids = [&](const std::vector<std::uint32_t>& v) {
     b += '[';
     for (std::size_t i = 0; i < v.size(); ++i) {
@@ -274,7 +255,7 @@ void write_graph_geojson(const NetworkGraph& g, const LevelExtract& x, const std
     b += "},\"geometry\":";
     if (rep.has_position) {
       b += "{\"type\":\"Point\",\"coordinates\":";
-      coord(rep.position.x, rep.position.y, rep.z());
+      append_json_coord(b, {rep.position.x, rep.position.y, rep.z()});
       b += '}';
     } else {
       b += "null";
@@ -307,17 +288,7 @@ void write_graph_geojson(const NetworkGraph& g, const LevelExtract& x, const std
       ids(e.downstream);
     }
     b += "},\"geometry\":";
-    if (l.points.size() >= 2) {
-      b += "{\"type\":\"LineString\",\"coordinates\":[";
-      for (std::size_t k = 0; k < l.points.size(); ++k) {
-        const Vec3& p = l.points[e.reversed ? l.points.size() - 1 - k : k];
-        if (k) b += ',';
-        coord(p.x, p.y, p.z);
-      }
-      b += "]}";
-    } else {
-      b += "null";
-    }
+    append_json_line(b, l.points, e.reversed);
     b += '}';
     flush(false);
   }

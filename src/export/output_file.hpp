@@ -32,4 +32,13 @@ class OutputFile {
   bool committed_ = false;
 };
 
+// The text writers build their output in a string with the text_format helpers: this
+// hands it to f and clears it once it holds 64 KiB, or always with force.
+inline void drain(OutputFile& f, std::string& text, bool force = false) {
+  if (force || text.size() > (std::size_t{1} << 16)) {
+    f.write(text);
+    text.clear();
+  }
+}
+
 }  // namespace tnm

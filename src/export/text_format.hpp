@@ -2,10 +2,11 @@
 // Text helpers of the text exports (LandXML, GeoJSON, GraphML); internal to src/export.
 #include <charconv>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
 
-#include <nlohmann/json.hpp>
+#include "core/geometry.hpp"
 
 namespace tnm {
 
@@ -62,6 +63,33 @@ inline std::string xml_escaped(std::string_view s) {
 // replaced (U+FFFD) rather than thrown, so a stray byte in an attribute cannot fail an export.
 inline void append_json_string(std::string& out, std::string_view s) {
   out += nlohmann::json(std::string(s)).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
+// A GeoJSON position [x,y,z].
+inline void append_json_coord(std::string& out, const Vec3& p) {
+  out += '[';
+  append_double(out, p.x);
+  out += ',';
+  append_double(out, p.y);
+  out += ',';
+  append_double(out, p.z);
+  out += ']';
+}
+
+// A GeoJSON LineString through points (last to first when reversed), or null for fewer
+// than two points.
+template <class Points>
+void append_json_line(std::string& out, const Points& points, bool reversed = false) {
+  if (points.size() < 2) {
+    out += "null";
+    return;
+  }
+  out += "{\"type\":\"LineString\",\"coordinates\":[";
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    if (k) out += ',';
+    append_json_coord(out, points[reversed ? points.size() - 1 - k : k]);
+  }
+  out += "]}";
 }
 
 }  // namespace tnm
