@@ -1,5 +1,6 @@
 #include "partition/border_profile.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <queue>
 
@@ -21,7 +22,7 @@ double chord_error(std::span<const double> s, std::span<const double> z, std::si
 
 std::vector<std::uint8_t> decimate_profile(std::span<const double> s, std::span<const double> z,
                                            std::span<const std::uint8_t> locked,
-                                           std::span<const double> tolerances) {
+                                           std::span<const double> tolerances, double max_first_chord) {
   const std::size_t n = s.size();
   const auto levels = static_cast<std::uint8_t>(tolerances.size());
   std::vector<std::uint8_t> min_level(n, levels);
@@ -32,10 +33,14 @@ std::vector<std::uint8_t> decimate_profile(std::span<const double> s, std::span<
     prev[i] = i == 0 ? n : i - 1;
     next[i] = i + 1;
   }
-  auto removable = [&](std::size_t i) { return !locked[i] && prev[i] != n && next[i] < n; };
+  double max_chord = max_first_chord;
+  auto removable = [&](std::size_t i) {
+    return !locked[i] && prev[i] != n && next[i] < n && s[next[i]] - s[prev[i]] <= max_chord;
+  };
   using Item = std::pair<double, std::size_t>;  // (error, index): min-heap, ties by index
   for (std::size_t k = 0; k < tolerances.size(); ++k) {
     const double eps = tolerances[k];
+    if (k > 0) max_chord = std::numeric_limits<double>::infinity();
     const auto level = static_cast<std::uint8_t>(levels - 1 - k);  // level this pass builds
     std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
     std::vector<double> cost(n, 0);

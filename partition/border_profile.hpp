@@ -7,6 +7,7 @@
 // linear interpolation between the kept vertices around it. The result depends on
 // the profile alone, so both tiles of a border decimate it identically.
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -15,8 +16,14 @@ namespace tnm {
 // Returns, per vertex, the coarsest level that keeps it: 0 = kept at every level,
 // N = tolerances.size() = only in the finest level. Greedy removal in order of the
 // error each removal causes (smallest first, ties by index); deterministic.
+//
+// max_first_chord: the longest chord (in s) the first, finest-but-one level may have.
+// A tile removes a border vertex of that level while the rows of posts beside the
+// border are all still there, so a long chord needs triangles too thin to make: the
+// removal would be vetoed, usually by one tile only, and the other tile built again.
 std::vector<std::uint8_t> decimate_profile(std::span<const double> s, std::span<const double> z,
                                            std::span<const std::uint8_t> locked,
-                                           std::span<const double> tolerances_fine_to_coarse);
+                                           std::span<const double> tolerances_fine_to_coarse,
+                                           double max_first_chord = std::numeric_limits<double>::infinity());
 
 }  // namespace tnm

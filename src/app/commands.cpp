@@ -71,6 +71,8 @@ void print_run_summary(const RunSummary& s, double seconds) {
                              s.samples_skipped, s.features_skipped);
   std::cout << "  stages       ";
   for (const auto& st : s.stages) std::cout << fmt::format(" {} {:.2f}s", st.stage, st.seconds);
+  std::cout << "\n  peak memory  ";  // the process peak at the end of each stage
+  for (const auto& st : s.stages) std::cout << fmt::format(" {} {:.0f}MiB", st.stage, st.peak_rss / 1048576.0);
   std::cout << fmt::format("\n  total         {:.2f} s, {:.0f} cells/s, peak memory {:.1f} MiB\n", seconds,
                            seconds > 0 ? s.cells / seconds : 0.0, peak_rss_bytes() / 1048576.0);
   if (s.border_vetoes)

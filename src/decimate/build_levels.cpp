@@ -8,6 +8,7 @@
 #include <limits>
 #include <string>
 
+#include "core/checksum.hpp"
 #include "core/error.hpp"
 #include "core/timer.hpp"
 #include "decimate/decimator.hpp"
@@ -91,10 +92,40 @@ std::vector<VertexId> spatial_order(std::span<const Vec3> p) {
   return new_of_old;
 }
 
+template <class T>
+void hash_array(Hash64& h, std::span<const T> a) {
+  h.add_u64(a.size());
+  h.add(a.data(), a.size() * sizeof(T));
+}
+
+// Everything the first level reads (see LevelCheckpoint); never 0.
+std::uint64_t first_level_key(const TNModel& model, std::span<const std::uint8_t> locked,
+                              std::span<const VertexId> force0, double eps, double delta, std::size_t target) {
+  Hash64 h;
+  h.add("tnm first-level checkpoint 1");
+  hash_array(h, model.points.points());
+  const Mesh& mesh = model.finest().mesh;
+  hash_array(h, mesh.origins());
+  hash_array(h, mesh.twins());
+  hash_array(h, mesh.all_flags());
+  h.add_u64(model.finest().chains.size());
+  for (const LinkChains& c : model.finest().chains) {
+    h.add_u64(c.num_links());
+    for (LinkId l = 0; l < c.num_links(); ++l) hash_array(h, c.chain(l));
+  }
+  hash_array(h, locked);
+  hash_array(h, force0);
+  h.add_double(eps);
+  h.add_double(delta);
+  h.add_u64(target);
+  return std::max<std::uint64_t>(h.value(), 1);
+}
+
 }  // namespace
 
 std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels,
-                                     std::span<const std::uint32_t> remove_at, std::vector<Vec3>* vetoed) {
+                                     std::span<const std::uint32_t> remove_at, std::vector<Vec3>* vetoed,
+                                     LevelCheckpoint* checkpoint) {
   validate(model, levels);
   if (!remove_at.empty() && remove_at.size() != model.points.size())
     throw RuntimeError(fmt::format("decimate: remove_at has {} entries for {} points", remove_at.size(),
@@ -138,27 +169,66 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
   std::vector<Level> built;
   std::vector<LevelStats> stats;
   {  // the Decimator (the largest arrays of a tile) is gone before the points are permuted
-    Decimator dec(model.finest().mesh, model.points.points(), model.finest().chains, std::move(locked));
+    std::uint64_t key = 0;
+    Decimator dec(model.finest().mesh, model.points.points(), model.finest().chains, locked);
     const std::size_t finest_vertices = dec.live_vertices();
+    // Step k's tolerances and vertex target.
+    auto step = [&](std::size_t k, double* eps, double* delta, std::size_t* target) {
+      *eps = *delta = kInf;
+      *target = 0;
+      if (by_percent) {
+        *target = static_cast<std::size_t>(std::llround(levels.target_percent[k] / 100.0 * finest_vertices));
+        *target = std::max<std::size_t>(*target, 1);
+        if (!levels.horizontal.empty()) *delta = levels.horizontal[k];
+      } else {
+        *eps = levels.tolerances[k];
+        *delta = levels.horizontal.empty() ? 4 * *eps : levels.horizontal[k];
+      }
+    };
+    if (checkpoint && count > 0) {
+      double eps, delta;
+      std::size_t target;
+      step(0, &eps, &delta, &target);
+      key = first_level_key(model, locked, force[0], eps, delta, target);
+      checkpoint->resumed = checkpoint->key == key;
+      if (!checkpoint->resumed) checkpoint->key = 0;
+    }
+    locked = {};
 
     double prev_tolerance = 0, prev_horizontal = 0;
     for (std::size_t k = 0; k < count; ++k) {
       Timer timer;
-      double eps = kInf, delta = kInf;
-      std::size_t target = 0;
-      if (by_percent) {
-        target = static_cast<std::size_t>(std::llround(levels.target_percent[k] / 100.0 * finest_vertices));
-        target = std::max<std::size_t>(target, 1);
-        if (!levels.horizontal.empty()) delta = levels.horizontal[k];
+      double eps, delta;
+      std::size_t target;
+      step(k, &eps, &delta, &target);
+      LevelOutcome res;
+      Level level;
+      if (k == 0 && checkpoint && checkpoint->resumed) {
+        dec.restore(checkpoint->state);
+        res.collapses = checkpoint->collapses;
+        res.flips = checkpoint->flips;
+        res.max_error = checkpoint->max_error;
+        res.max_link_offset = checkpoint->max_link_offset;
+        res.vetoed = checkpoint->vetoed;
+        const DecimatorState& st = checkpoint->state;
+        level.mesh.origin_array() = st.origins;
+        level.mesh.twin_array() = st.twins;
+        level.mesh.flag_array() = st.flags;
       } else {
-        eps = levels.tolerances[k];
-        delta = levels.horizontal.empty() ? 4 * eps : levels.horizontal[k];
+        res = dec.run_level(eps, delta, target, force[k]);
+        level.mesh = dec.compact_mesh();
+        if (k == 0 && checkpoint) {
+          checkpoint->key = key;
+          checkpoint->state = dec.state();
+          checkpoint->max_error = res.max_error;
+          checkpoint->max_link_offset = res.max_link_offset;
+          checkpoint->collapses = res.collapses;
+          checkpoint->flips = res.flips;
+          checkpoint->vetoed = res.vetoed;
+        }
       }
-      const LevelOutcome res = dec.run_level(eps, delta, target, force[k]);
       if (vetoed)
         for (const VertexId v : res.vetoed) vetoed->push_back(model.points.points()[v]);
-      Level level;
-      level.mesh = dec.compact_mesh();
       level.max_error = res.max_error;
       if (by_percent) {
         // The certified tolerances are what was reached (kept non-decreasing).

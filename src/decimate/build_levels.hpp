@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "config/job_config.hpp"
+#include "decimate/decimator.hpp"
 #include "model/tn_model.hpp"
 
 namespace tnm {
@@ -39,8 +40,26 @@ struct LevelStats {
 // keep-set drops. One that cannot be removed within that level's tolerance stays in
 // every coarser level, and its position is appended to *vetoed (if given): the caller
 // must then keep it in every tile sharing it (docs/tiling.md).
+//
+// checkpoint (optional): what the first built level (the most work by far) left, keyed
+// by a hash of everything it reads: the points, the finest mesh and chains, the locks,
+// the removals scheduled at step 0 and that level's tolerances. If checkpoint->key
+// matches, the first level is taken from it instead of being built (the result is
+// identical, byte for byte); otherwise it is built and *checkpoint replaced. A tile
+// built again because a neighbour vetoed a removal at a coarser level resumes there.
+struct LevelCheckpoint {
+  std::uint64_t key = 0;  // 0: empty
+  DecimatorState state;
+  double max_error = 0, max_link_offset = 0;
+  std::uint64_t collapses = 0, flips = 0;
+  std::vector<VertexId> vetoed;  // step 0's vetoed removals (Morton ids)
+  bool resumed = false;          // set by build_levels: the first level came from here
+  friend bool operator==(const LevelCheckpoint&, const LevelCheckpoint&) = default;
+};
+
 std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels,
                                      std::span<const std::uint32_t> remove_at = {},
-                                     std::vector<Vec3>* vetoed = nullptr);
+                                     std::vector<Vec3>* vetoed = nullptr,
+                                     LevelCheckpoint* checkpoint = nullptr);
 
 }  // namespace tnm

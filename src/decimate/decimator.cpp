@@ -937,13 +937,24 @@ LevelOutcome Decimator::run_level(double eps, double delta, std::size_t target_v
     heap_.reset(n);
   std::fill(exact_.begin(), exact_.end(), 0);
   // Forced removals first, while the mesh around them is still the finer level's; the
-  // keys they set for their neighbours are recomputed by the loop below.
-  for (const VertexId u : force) {
-    if (force_remove(u))
-      ++out.collapses;
-    else
-      out.vetoed.push_back(u);
+  // keys they set for their neighbours are recomputed by the loop below. One that fails
+  // is tried again after the others, until a pass removes nothing: interpolation is not
+  // monotone, so a sample between u and a neighbour that goes later can be out of eps
+  // while that neighbour stays and within eps once it is gone (the border keep-set
+  // only promises the error of its final chords).
+  std::vector<VertexId> pending(force.begin(), force.end()), failed;
+  for (;;) {
+    failed.clear();
+    for (const VertexId u : pending) {
+      if (force_remove(u))
+        ++out.collapses;
+      else
+        failed.push_back(u);
+    }
+    if (failed.size() == pending.size()) break;
+    pending.swap(failed);
   }
+  out.vetoed = std::move(failed);
   if (!force.empty()) {
     if (banded_)
       buckets_.reset(n, kLengthClasses + kBands);
@@ -1104,6 +1115,60 @@ Mesh Decimator::compact_mesh() {
   compact_samples(live);  // ranges in the new triangle order, so triangle t's is live[t]'s
   dead_.assign(count, 0);
   return mesh;
+}
+
+DecimatorState Decimator::state() const {
+  DecimatorState s;
+  s.origins = org_;
+  s.twins = twn_;
+  s.flags = flg_;
+  s.live.reserve(live_);
+  s.out.reserve(live_);
+  for (std::size_t v = 0; v < alive_.size(); ++v)
+    if (alive_[v]) {
+      s.live.push_back(static_cast<VertexId>(v));
+      s.out.push_back(out_[v]);
+    }
+  s.samples.assign(sbuf_.get(), sbuf_.get() + ssize_);
+  s.sample_counts = scnt_;
+  s.links = links_.state();
+  return s;
+}
+
+void Decimator::restore(DecimatorState s) {
+  const std::size_t n = xyz_.size(), nh = s.origins.size(), nt = nh / 3;
+  std::size_t held = 0;
+  for (const std::uint32_t c : s.sample_counts) held += c;
+  bool fits = nh % 3 == 0 && s.twins.size() == nh && s.flags.size() == nh && s.out.size() == s.live.size() &&
+              s.sample_counts.size() == nt && held == s.samples.size() && held <= n;
+  for (std::size_t i = 0; fits && i < s.live.size(); ++i)
+    fits = s.live[i] < n && s.out[i] < nh && (i == 0 || s.live[i - 1] < s.live[i]);
+  for (std::size_t h = 0; fits && h < nh; ++h) fits = s.origins[h] < n && (s.twins[h] == kNone || s.twins[h] < nh);
+  for (std::size_t i = 0; fits && i < held; ++i) fits = s.samples[i] < n;
+  if (!fits || !links_.restore(std::move(s.links)))
+    throw RuntimeError("decimate: a checkpoint does not fit this finest level");
+  org_ = std::move(s.origins);
+  twn_ = std::move(s.twins);
+  flg_ = std::move(s.flags);
+  std::fill(alive_.begin(), alive_.end(), 0);
+  std::fill(out_.begin(), out_.end(), kNone);
+  for (std::size_t i = 0; i < s.live.size(); ++i) {
+    alive_[s.live[i]] = 1;
+    out_[s.live[i]] = s.out[i];
+  }
+  live_ = s.live.size();
+  dead_.assign(nt, 0);
+  scnt_ = std::move(s.sample_counts);
+  sbeg_.resize(nt);
+  std::size_t at = 0;
+  for (std::size_t t = 0; t < nt; ++t) {
+    sbeg_[t] = static_cast<std::uint32_t>(at);
+    at += scnt_[t];
+  }
+  scap_ = scnt_;
+  std::copy(s.samples.begin(), s.samples.end(), sbuf_.get());
+  ssize_ = held;
+  slive_ = held;
 }
 
 // Stores the samples of an operation's new triangles (tri_of_k[k] holds those with

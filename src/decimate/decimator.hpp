@@ -33,6 +33,21 @@ struct LevelOutcome {
   std::vector<VertexId> vetoed;
 };
 
+// The Decimator between two levels (after compact_mesh), without what its constructor
+// derives again from the same finest mesh, points, chains and locks: a checkpoint that
+// resumes the hierarchy with the next level (build_levels' LevelCheckpoint).
+struct DecimatorState {
+  std::vector<VertexId> origins;  // the current surface, compact
+  std::vector<HalfEdgeId> twins;
+  std::vector<std::uint8_t> flags;
+  std::vector<VertexId> live;      // the vertices still in the surface, ascending
+  std::vector<HalfEdgeId> out;     // per live vertex: its outgoing half-edge
+  std::vector<VertexId> samples;   // every triangle's samples, in triangle order
+  std::vector<std::uint32_t> sample_counts;  // per triangle
+  LinkTracker::State links;
+  friend bool operator==(const DecimatorState&, const DecimatorState&) = default;
+};
+
 class Decimator {
  public:
   // finest: a valid triangulated disk over points; chains: its link chains (one
@@ -55,6 +70,11 @@ class Decimator {
 
   // The current surface as a compact Mesh (also compacts the working arrays).
   Mesh compact_mesh();
+  // The state right after compact_mesh(), and its restoration into a Decimator built
+  // from the same finest mesh, points, chains and locks (checked only for sizes: the
+  // caller keys checkpoints by a hash of those inputs).
+  DecimatorState state() const;
+  void restore(DecimatorState s);
   std::vector<LinkChains> chains() const { return links_.chains(); }
   std::size_t live_vertices() const { return live_; }
   bool alive(VertexId v) const { return alive_[v] != 0; }

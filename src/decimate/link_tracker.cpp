@@ -66,6 +66,27 @@ void LinkTracker::remove(std::uint32_t s) {
   slot_[vert_[s]] = kNone;
 }
 
+LinkTracker::State LinkTracker::state() const {
+  State s{prev_, next_, {}};
+  for (std::size_t i = 0; i < vert_.size(); ++i)  // a slot's vertex lost it when removed
+    if (prev_[i] != kNone && next_[i] != kNone && slot_[vert_[i]] == kNone && !pinned_[vert_[i]])
+      s.unslotted.push_back(vert_[i]);
+  std::sort(s.unslotted.begin(), s.unslotted.end());
+  s.unslotted.erase(std::unique(s.unslotted.begin(), s.unslotted.end()), s.unslotted.end());
+  return s;
+}
+
+bool LinkTracker::restore(State s) {
+  if (s.prev.size() != prev_.size() || s.next.size() != next_.size()) return false;
+  for (const VertexId v : s.unslotted) {
+    if (v >= slot_.size()) return false;
+    slot_[v] = kNone;
+  }
+  prev_ = std::move(s.prev);
+  next_ = std::move(s.next);
+  return true;
+}
+
 std::vector<LinkChains> LinkTracker::chains() const {
   std::vector<LinkChains> out(net_links_.size());
   std::vector<VertexId> chain;

@@ -37,6 +37,17 @@ class LinkTracker {
   // The current chains, one LinkChains per network, in link order.
   std::vector<LinkChains> chains() const;
 
+  // What removals change (the rest follows from the finest chains): the chain
+  // neighbours of every slot and the vertices that lost their slot.
+  struct State {
+    std::vector<std::uint32_t> prev, next;
+    std::vector<VertexId> unslotted;  // ascending
+    friend bool operator==(const State&, const State&) = default;
+  };
+  State state() const;
+  // s must come from a tracker built from the same finest chains and vertex count.
+  bool restore(State s);
+
  private:
   std::vector<VertexId> vert_;              // every finest chain, flat
   std::vector<std::uint32_t> prev_, next_;  // current chain neighbours of a slot

@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <exception>
 #include <functional>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <set>
@@ -37,6 +38,7 @@
 #include "pipeline/input_report.hpp"
 #include "pipeline/resume.hpp"
 #include "store/border_file.hpp"
+#include "store/checkpoint_file.hpp"
 #include "store/manifest.hpp"
 #include "store/tile_file.hpp"
 
@@ -368,7 +370,19 @@ BorderData build_border(const JobConfig& cfg, const JobPlan& plan, const BorderK
     z.push_back(out.points[i].z);
     locked.push_back((out.flags[i] & kPointLocked) ? 1 : 0);
   }
-  out.min_level = decimate_profile(s, z, locked, cfg.levels.tolerances);
+  // The first level's chords stay within kFirstChordGaps median gaps: a tile removes
+  // those border vertices beside untouched rows of posts, and every triangle it makes
+  // must have 2 area >= 1e-3 (longest edge)^2 (the decimator's shape bound), which
+  // fails for chords longer than about 31 gaps of posts as far from the border.
+  constexpr double kFirstChordGaps = 30;
+  double max_first_chord = std::numeric_limits<double>::infinity();
+  if (s.size() > 2) {
+    std::vector<double> gaps(s.size() - 1);
+    for (std::size_t i = 0; i + 1 < s.size(); ++i) gaps[i] = s[i + 1] - s[i];
+    std::nth_element(gaps.begin(), gaps.begin() + gaps.size() / 2, gaps.end());
+    max_first_chord = kFirstChordGaps * gaps[gaps.size() / 2];
+  }
+  out.min_level = decimate_profile(s, z, locked, cfg.levels.tolerances, max_first_chord);
   if (!out.points.empty())
     spdlog::debug("border {}: {} points, from ({}, {}) to ({}, {})", out.name, out.points.size(),
                   out.points.front().x, out.points.front().y, out.points.back().x, out.points.back().y);
@@ -380,6 +394,7 @@ struct TileResult {
   ManifestTile entry;  // file empty: the tile holds no data and has no file
   std::size_t samples = 0;
   double seconds = 0;
+  bool first_level_resumed = false;  // its first level came from its checkpoint
   // Border points (border index in plan.borders, point index) whose scheduled removal
   // could not be made within the level's tolerance in this tile.
   std::vector<std::pair<std::size_t, std::size_t>> vetoes;
@@ -456,6 +471,15 @@ std::string tile_input_hash(const std::string& config_hash, const JobPlan& plan,
   return h.hex();
 }
 
+bool env_is(const char* name, const char* value) {
+  const char* e = std::getenv(name);
+  return e && std::string(e) == value;
+}
+
+fs::path checkpoint_path(const fs::path& store, const TileKey& key) {
+  return store / "checkpoints" / (key.name() + ".tnc");
+}
+
 // Builds the tile from its own samples, its network pieces and its borders (their
 // keep-sets imposed), writes tiles/C_R.tnt and reports the border vetoes.
 TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const TileKey& key, TerrainSamples terrain,
@@ -502,8 +526,21 @@ TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const TileKey& 
     if (it != seen.end() && it->second.min_level > 0 && it->second.min_level <= count)
       remove_at[v] = static_cast<std::uint32_t>(count - it->second.min_level);
   }
+  // The first level's checkpoint: a later round that builds this tile again (a
+  // neighbour vetoed a removal at a coarser level) starts from it (docs/tiling.md).
+  // TNM_TEST_NO_CHECKPOINT=1 builds every level (the test that both give one store).
+  const fs::path ckpt_file = checkpoint_path(store, key);
+  const bool use_ckpt = count >= 2 && !env_is("TNM_TEST_NO_CHECKPOINT", "1");
+  LevelCheckpoint ckpt;
+  if (use_ckpt)
+    if (auto c = read_checkpoint(ckpt_file)) ckpt = std::move(*c);
   std::vector<Vec3> vetoed;
-  build_levels(model, cfg.levels, remove_at, &vetoed);
+  build_levels(model, cfg.levels, remove_at, &vetoed, use_ckpt ? &ckpt : nullptr);
+  res.first_level_resumed = use_ckpt && ckpt.resumed;
+  if (use_ckpt && !ckpt.resumed && ckpt.key != 0) {
+    fs::create_directories(ckpt_file.parent_path());
+    write_checkpoint(ckpt_file, ckpt);
+  }
   std::set<std::pair<double, double>> vetoed_xy;
   for (const Vec3& p : vetoed) {
     const BorderRef& r = seen.at({p.x, p.y});
@@ -650,8 +687,9 @@ TileResult evaluate_tile(const RoundContext& c, const TileKey& k, bool first_rou
       r.entry.input_hash = hash;
       const TileEvaluation now{hash, veto_names(c, r.vetoes)};
       c.resume.record(k, TileRecord{r.entry, rounds(&now), r.content_hash});
-      spdlog::info("{} samples, {:.2f} s{}{}", r.samples, t.seconds(),
+      spdlog::info("{} samples, {:.2f} s{}{}{}", r.samples, t.seconds(),
                    r.entry.file.empty() ? " (no data)" : "",
+                   r.first_level_resumed ? ", first level from its checkpoint" : "",
                    r.vetoes.empty() ? "" : fmt::format(", {} border vetoes", r.vetoes.size()));
     }
     r.input_hash = hash;
@@ -738,7 +776,7 @@ std::map<TileKey, const TileResult*> adoptable_tiles(
     const std::set<std::pair<std::size_t, std::size_t>>& changed,
     const std::map<BorderKey, std::size_t>& border_index) {
   std::map<TileKey, const TileResult*> out;
-  if (const char* e = std::getenv("TNM_TEST_NO_ADOPT"); e && std::string(e) == "1") return out;
+  if (env_is("TNM_TEST_NO_ADOPT", "1")) return out;
   for (const TileKey& k : todo) {
     const auto it = last.find(k);
     if (it == last.end() || it->second.entry.file.empty() ||
@@ -994,6 +1032,11 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
       built.insert(r.key);
       last[r.key] = std::move(r);
     }
+  }
+  // The checkpoints only serve the rounds (a shard leaves them to --finalize).
+  if (whole) {
+    std::error_code ec;
+    fs::remove_all(store / "checkpoints", ec);
   }
   // Each tile's record: its file and exactly this run's evaluations, as a fresh run
   // writes it; and the border files with their final keep-sets.
@@ -1259,6 +1302,8 @@ RunSummary finalize_from_parts(const JobConfig& cfg, const JobPlan& plan, const 
   RunSummary sum;
   sum.store = cfg.job.output;
   sum.crs_name = plan.crs_name;
+  std::error_code ec;
+  fs::remove_all(fs::path(cfg.job.output) / "checkpoints", ec);  // no round needs them
   finalize_store(cfg, plan, parts.entries, parts.prepass, parts.qa, &sum);
   sum.warnings = parts.prepass.value("warnings", std::vector<std::string>{});
   write_outputs(cfg, &sum);

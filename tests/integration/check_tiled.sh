@@ -5,7 +5,8 @@
 # every level merges watertight; max error <= tolerance; byte-identical tiles and
 # manifest for --threads 1 and 2 and for shards 1/2 + 2/2 + --finalize (vetoed border
 # removals included) and for tiles that keep their build after their own vetoes vs built
-# again; border keep-sets applied (fewer border vertices at level 0).
+# again, and for tiles built again from their first-level checkpoint vs every level built;
+# border keep-sets applied (fewer border vertices at level 0).
 set -euo pipefail
 TNM=$1; WORK=$2; HERE=$(cd "$(dirname "$0")" && pwd)
 rm -rf "$WORK"; mkdir -p "$WORK"; cd "$WORK"
@@ -76,9 +77,13 @@ for t in 600 300; do
   cat run2.txt
   diff -r out/t$t.threads1 out/t$t            # byte-identical for 1 and 2 threads
   sed -n 's/.*(\([0-9]*\) keep their build).*/\1/p' quiet.txt >> adopted.txt
+  grep -c "first level from its checkpoint" quiet.txt >> resumed.txt || true
   rm -rf out/t$t
   TNM_TEST_NO_ADOPT=1 "$TNM" run t$t.yaml --threads 2 --progress none > /dev/null 2>&1
   diff -r out/t$t.threads1 out/t$t            # a tile keeping its build == building it again
+  rm -rf out/t$t
+  TNM_TEST_NO_ADOPT=1 TNM_TEST_NO_CHECKPOINT=1 "$TNM" run t$t.yaml --threads 2 --progress none > /dev/null 2>&1
+  diff -r out/t$t.threads1 out/t$t            # ... and == building every level again
   rm -rf out/t$t
   "$TNM" run t$t.yaml --shard 2/2 > /dev/null
   "$TNM" run t$t.yaml --shard 1/2 > /dev/null
@@ -97,4 +102,7 @@ for t in 600 300; do
 done
 # Some tile vetoed only points of its own (their build was kept, not repeated).
 awk '{s += $1} END {if (s == 0) {print "no tile kept its build after its own vetoes"; exit 1}}' adopted.txt
+# Some tile built again took its first level from its checkpoint (the diffs above: the
+# same store as building every level), and no checkpoint outlives its job.
+awk '{s += $1} END {if (s == 0) {print "no tile resumed from its first-level checkpoint"; exit 1}}' resumed.txt
 echo "tiled checks passed"

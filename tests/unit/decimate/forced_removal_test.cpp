@@ -1,43 +1,44 @@
 // Scheduled removals of outline vertices (build_levels' remove_at): what a tile does
-// with the border vertices its borders' keep-sets drop. Properties on seeded fractal
+// with the border vertices its borders' keep-sets drop, and the first level's
+// checkpoint a tile's later round resumes from. Properties on seeded fractal
 // grids: a scheduled vertex is gone from its level on (or vetoed and kept everywhere),
 // locked ones stay, the certificate, the mesh and the outline hold at every level.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <map>
 #include <set>
 #include <vector>
 
+#include "core/error.hpp"
 #include "decimate/build_levels.hpp"
 #include "model/checks.hpp"
 #include "partition/border_profile.hpp"
+#include "store/checkpoint_file.hpp"
+#include "store/tile_file.hpp"
 #include "unit/decimate/test_models.hpp"
 
 namespace tnm {
 namespace {
 
-class ForcedRemoval : public ::testing::TestWithParam<std::uint32_t> {};
+// The south and west edges of a grid model are "borders", scheduled as a tile's are:
+// the 1D keep-sets of their height profiles (partition/border_profile.hpp), ends and
+// nodes locked. step_of: each scheduled non-node vertex's step, by position.
+struct Schedule {
+  std::vector<std::uint32_t> remove_at;
+  std::map<std::pair<double, double>, std::uint32_t> step_of;
+};
 
-TEST_P(ForcedRemoval, ScheduledOutlineVerticesLeaveAtTheirStep) {
-  test::GridModelSpec spec;
-  spec.seed = GetParam();
-  spec.cols = 48;
-  spec.rows = 40;
-  spec.networks = GetParam() % 2 == 0;
-  test::GridModel gm = test::make_grid_model(spec);
+Schedule schedule_borders(test::GridModel& gm, const LevelsSection& levels, double max_first_chord) {
   TNModel& m = gm.model;
-  const std::vector<Vec3> samples(m.points.points().begin(), m.points.points().end());
-  // The south and west edges are "borders", scheduled as a tile's are: the 1D keep-sets
-  // of their height profiles (partition/border_profile.hpp), ends and nodes locked.
-  LevelsSection levels;
-  levels.tolerances = {0.5, 2, 8};
+  const test::GridModelSpec& spec = gm.spec;
   const std::uint32_t count = static_cast<std::uint32_t>(levels.tolerances.size());
   std::set<VertexId> nodes;
   for (const auto& net : m.networks)
     for (const auto& node : net.nodes) nodes.insert(node.vertex);
-  std::vector<std::uint32_t> remove_at(m.points.size(), kNone);
-  std::map<std::pair<double, double>, std::uint32_t> step_of;  // by position
+  Schedule out;
+  out.remove_at.assign(m.points.size(), kNone);
   auto border = [&](const std::vector<VertexId>& edge) {
     std::vector<double> s, z;
     std::vector<std::uint8_t> locked;
@@ -47,13 +48,13 @@ TEST_P(ForcedRemoval, ScheduledOutlineVerticesLeaveAtTheirStep) {
       z.push_back(p.z);
       locked.push_back(i == 0 || i + 1 == edge.size() || nodes.count(edge[i]) ? 1 : 0);
     }
-    const auto min_level = decimate_profile(s, z, locked, levels.tolerances);
+    const auto min_level = decimate_profile(s, z, locked, levels.tolerances, max_first_chord);
     for (std::size_t i = 1; i + 1 < edge.size(); ++i) {
       const VertexId v = edge[i];
       m.points.add_flags(v, kPointBorder | kPointLocked);
       const std::uint32_t st = min_level[i] == 0 ? kNone : count - min_level[i];
-      remove_at[v] = st;
-      if (!nodes.count(v)) step_of[{m.points[v].x, m.points[v].y}] = st;
+      out.remove_at[v] = st;
+      if (!nodes.count(v)) out.step_of[{m.points[v].x, m.points[v].y}] = st;
     }
   };
   std::vector<VertexId> south, west;
@@ -61,6 +62,29 @@ TEST_P(ForcedRemoval, ScheduledOutlineVerticesLeaveAtTheirStep) {
   for (int r = 0; r < spec.rows; ++r) west.push_back(test::grid_vertex(spec, 0, r));
   border(south);
   border(west);
+  return out;
+}
+
+test::GridModelSpec border_spec(std::uint32_t seed) {
+  test::GridModelSpec spec;
+  spec.seed = seed;
+  spec.cols = 48;
+  spec.rows = 40;
+  spec.networks = seed % 2 == 0;
+  return spec;
+}
+
+class ForcedRemoval : public ::testing::TestWithParam<std::uint32_t> {};
+
+TEST_P(ForcedRemoval, ScheduledOutlineVerticesLeaveAtTheirStep) {
+  test::GridModel gm = test::make_grid_model(border_spec(GetParam()));
+  TNModel& m = gm.model;
+  const std::vector<Vec3> samples(m.points.points().begin(), m.points.points().end());
+  LevelsSection levels;
+  levels.tolerances = {0.5, 2, 8};
+  const Schedule sched = schedule_borders(gm, levels, 30 * gm.spec.spacing);
+  const auto& remove_at = sched.remove_at;
+  const auto& step_of = sched.step_of;
   std::vector<Vec3> vetoed;
   build_levels(m, levels, remove_at, &vetoed);
   ASSERT_EQ(m.levels.size(), 4u);
@@ -89,6 +113,62 @@ TEST_P(ForcedRemoval, ScheduledOutlineVerticesLeaveAtTheirStep) {
           << "level " << k << " vertex (" << pos.first << ", " << pos.second << ") step " << s;
     }
   }
+}
+
+// The first level's checkpoint (LevelCheckpoint): building again from it gives the
+// same tile, byte for byte, also when a removal scheduled at a coarser step was vetoed
+// in between (what a tile's next round sees); a change the first level sees is not
+// resumed from it.
+TEST_P(ForcedRemoval, FirstLevelCheckpointResumesIdentically) {
+  LevelsSection levels;
+  levels.tolerances = {0.5, 2, 8};
+  // Builds the seed's model with remove_at edited by `edit`, from checkpoint ck if given.
+  auto build = [&](auto edit, LevelCheckpoint* ck) {
+    test::GridModel gm = test::make_grid_model(border_spec(GetParam()));
+    Schedule sched = schedule_borders(gm, levels, 30 * gm.spec.spacing);
+    edit(sched.remove_at);
+    build_levels(gm.model, levels, sched.remove_at, nullptr, ck);
+    return encode_tile(gm.model);
+  };
+  auto same = [](std::vector<std::uint32_t>&) {};
+  LevelCheckpoint first;
+  const std::string round1 = build(same, &first);
+  EXPECT_FALSE(first.resumed);
+  ASSERT_NE(first.key, 0u);
+  const LevelCheckpoint stored = decode_checkpoint(encode_checkpoint(first), "checkpoint");
+  EXPECT_EQ(stored, first);
+
+  LevelCheckpoint ck = stored;
+  EXPECT_EQ(build(same, &ck), round1);
+  EXPECT_TRUE(ck.resumed);
+
+  // The first removal scheduled at step `step` is kept instead (a veto: still locked).
+  auto keep_first_at = [](std::uint32_t step) {
+    return [step](std::vector<std::uint32_t>& remove_at) {
+      const auto it = std::find(remove_at.begin(), remove_at.end(), step);
+      ASSERT_NE(it, remove_at.end()) << "no removal scheduled at step " << step;
+      *it = kNone;
+    };
+  };
+  for (const std::uint32_t step : {1u, 2u, 0u}) {
+    const std::string fresh = build(keep_first_at(step), nullptr);
+    ck = stored;
+    EXPECT_EQ(build(keep_first_at(step), &ck), fresh) << "step " << step;
+    EXPECT_EQ(ck.resumed, step != 0) << "step " << step;
+    if (step == 0) EXPECT_NE(ck.key, stored.key);  // replaced by this build's
+  }
+}
+
+TEST(LevelCheckpoint, TornOrForeignFileIsRefused) {
+  LevelCheckpoint ck;
+  ck.key = 42;
+  ck.state.samples = {1, 2, 3};
+  ck.state.sample_counts = {3};
+  std::string bytes = encode_checkpoint(ck);
+  EXPECT_EQ(decode_checkpoint(bytes, "c").key, 42u);
+  bytes[bytes.size() / 2] ^= 1;
+  EXPECT_THROW(decode_checkpoint(bytes, "c"), RuntimeError);
+  EXPECT_THROW(decode_checkpoint(bytes.substr(0, bytes.size() - 3), "c"), RuntimeError);
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeds, ForcedRemoval, ::testing::Values(1u, 2u, 3u, 4u));

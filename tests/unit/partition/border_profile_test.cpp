@@ -67,3 +67,29 @@ TEST(BorderProfile, StraightProfileKeepsOnlyLockedEnds) {
 }
 
 }  // namespace tnm
+
+namespace tnm {
+
+// The first level's chords are capped (a tile cannot make them beside untouched rows of
+// posts); coarser levels are not.
+TEST(BorderProfile, FirstLevelChordsWithinTheCap) {
+  std::vector<double> s(101), z(101, 5);
+  std::vector<std::uint8_t> locked(101, 0);
+  for (std::size_t i = 0; i < s.size(); ++i) s[i] = 10.0 * i;
+  locked.front() = locked.back() = 1;
+  const std::vector<double> tol{1, 4};
+  const auto m = decimate_profile(s, z, locked, tol, 95.0);
+  double last = 0, longest = 0;
+  for (std::size_t i = 1; i < s.size(); ++i)
+    if (m[i] <= 1) {  // kept by the first level (level 1 of 0..2)
+      longest = std::max(longest, s[i] - last);
+      last = s[i];
+    }
+  EXPECT_LE(longest, 95.0);
+  EXPECT_GE(longest, 80.0);  // and no shorter than the cap needs
+  std::size_t coarsest = 0;
+  for (auto v : m) coarsest += v == 0;
+  EXPECT_EQ(coarsest, 2u);  // flat: the coarsest level keeps the locked ends alone
+}
+
+}  // namespace tnm
