@@ -51,6 +51,9 @@ void validate(const TNModel& model, const LevelsSection& levels) {
       throw ConfigError(fmt::format(
           "levels.horizontal[{}]: {} is below the previous {} (expected non-decreasing)", i, h[i], h[i - 1]));
   }
+  if (std::max(t.size(), levels.target_percent.size()) > 254)
+    throw ConfigError(fmt::format("levels: {} levels (expected at most 254)",
+                                  std::max(t.size(), levels.target_percent.size())));
   const auto& p = levels.target_percent;
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (!(p[i] > 0 && p[i] <= 100))
@@ -135,37 +138,41 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
   const std::size_t n = model.points.size();
 
   // Decimate in spatial order (the final progressive order is made at the end).
-  std::vector<std::uint32_t> scheduled(remove_at.begin(), remove_at.end());
   const std::vector<VertexId> spatial = spatial_order(model.points.points());  // spatial[input id]
   model.permute_vertices(spatial);
-  for (std::size_t v = 0; v < remove_at.size(); ++v) scheduled[spatial[v]] = remove_at[v];
-  remove_at = scheduled;
 
   // Nodes, tile corners, bridge vertices and locked vertices are never removed;
   // scheduled border vertices (remove_at) are kept from ordinary collapses and removed
   // at their step (ascending vertex id, i.e. spatial order, within a step). A node,
   // corner or bridge vertex is never scheduled, whatever remove_at says.
-  std::vector<std::uint8_t> locked(n, 0), hard(n, 0);
-  for (std::size_t v = 0; v < n; ++v) {
-    const std::uint8_t f = model.points.flags(static_cast<VertexId>(v));
-    if (f & (kPointNode | kPointCorner)) hard[v] = 1;
-    if (f & kPointLocked) locked[v] = 1;
-  }
-  for (const auto& net : model.networks)
-    for (const auto& node : net.nodes)
-      if (node.vertex != kNone && node.vertex < n) hard[node.vertex] = 1;
-  for (const auto& b : model.bridges)
-    if (b.vertex != kNone && b.vertex < n) hard[b.vertex] = 1;
+  std::vector<std::uint8_t> locked(n, 0);
   std::vector<std::vector<VertexId>> force(count);
-  for (std::size_t v = 0; v < n; ++v) {
-    if (hard[v]) locked[v] = 1;
-    if (v >= remove_at.size() || remove_at[v] == kNone || hard[v]) continue;
-    locked[v] = 1;
-    if (remove_at[v] < count) force[remove_at[v]].push_back(static_cast<VertexId>(v));
+  {
+    std::vector<std::uint8_t> hard(n, 0);
+    for (std::size_t v = 0; v < n; ++v) {
+      const std::uint8_t f = model.points.flags(static_cast<VertexId>(v));
+      if (f & (kPointNode | kPointCorner)) hard[v] = 1;
+      if (f & kPointLocked) locked[v] = 1;
+    }
+    for (const auto& net : model.networks)
+      for (const auto& node : net.nodes)
+        if (node.vertex != kNone && node.vertex < n) hard[node.vertex] = 1;
+    for (const auto& b : model.bridges)
+      if (b.vertex != kNone && b.vertex < n) hard[b.vertex] = 1;
+    for (std::size_t input = 0; input < remove_at.size(); ++input) {
+      const VertexId v = spatial[input];
+      if (remove_at[input] == kNone || hard[v]) continue;
+      locked[v] = 1;
+      if (remove_at[input] < count) force[remove_at[input]].push_back(v);
+    }
+    for (std::size_t v = 0; v < n; ++v)
+      if (hard[v]) locked[v] = 1;
+    for (auto& f : force) std::sort(f.begin(), f.end());
   }
 
   // removed_at[v]: index (fine to coarse) of the first built level without v.
-  std::vector<std::uint32_t> removed_at(n, kNone);
+  constexpr std::uint8_t kKept = 0xff;
+  std::vector<std::uint8_t> removed_at(n, kKept);
   std::vector<Level> built;
   std::vector<LevelStats> stats;
   {  // the Decimator (the largest arrays of a tile) is gone before the points are permuted
@@ -194,6 +201,9 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
       if (!checkpoint->resumed) checkpoint->key = 0;
     }
     locked = {};
+    // The finest level's twins follow from its origins: they are rebuilt after the
+    // levels rather than held beside the Decimator's copy (a quarter of the peak).
+    std::vector<HalfEdgeId>().swap(model.levels.back().mesh.twin_array());
 
     double prev_tolerance = 0, prev_horizontal = 0;
     for (std::size_t k = 0; k < count; ++k) {
@@ -242,8 +252,8 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
       prev_horizontal = level.horizontal;
       level.chains = dec.chains();
       for (std::size_t v = 0; v < n; ++v)
-        if (removed_at[v] == kNone && !dec.alive(static_cast<VertexId>(v)))
-          removed_at[v] = static_cast<std::uint32_t>(k);
+        if (removed_at[v] == kKept && !dec.alive(static_cast<VertexId>(v)))
+          removed_at[v] = static_cast<std::uint8_t>(k);
       LevelStats st;
       st.tolerance = level.tolerance;
       st.vertices = dec.live_vertices();
@@ -259,6 +269,11 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
     }
   }
 
+  {
+    Mesh& finest_mesh = model.levels.back().mesh;
+    finest_mesh.twin_array().assign(finest_mesh.num_half_edges(), kNone);
+    finest_mesh.build_twins();
+  }
   // Points never used by the finest mesh are not removed by any level: they stay in
   // the finest group, so level_sizes().back() == size().
   Level finest = std::move(model.levels.back());
@@ -279,7 +294,7 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
   std::vector<std::uint32_t> group(count + 2, 0);
   for (std::size_t v = 0; v < n; ++v) {
     first[v] = !in_finest[v]            ? static_cast<std::uint32_t>(count)
-               : removed_at[v] == kNone ? 0
+               : removed_at[v] == kKept ? 0
                                         : static_cast<std::uint32_t>(count - removed_at[v]);
     ++group[first[v] + 1];
   }

@@ -102,7 +102,6 @@ Decimator::Decimator(const Mesh& finest, std::span<const Vec3> points, std::span
   dead_.assign(finest.num_triangles(), 0);
   sbeg_.assign(finest.num_triangles(), 0);
   scnt_.assign(finest.num_triangles(), 0);
-  scap_.assign(finest.num_triangles(), 0);
   // At most n samples live and garbage is compacted once it exceeds them, so 2n slots
   // always suffice; the buffers are never reallocated and only touched where used.
   scapacity_ = 2 * n + 1024;
@@ -123,10 +122,7 @@ Decimator::Decimator(const Mesh& finest, std::span<const Vec3> points, std::span
   for (HalfEdgeId h = 0; h < org_.size(); ++h)
     min_len2_ = std::min(min_len2_, dist2(xyz_[org_[h]], xyz_[org_[next(h)]]));
   if (!(min_len2_ > 0) || !std::isfinite(min_len2_)) min_len2_ = 1;
-  exact_.assign(n, 0);
-  target_.assign(n, kNone);
-  mark_.assign(n, 0);
-  heap_.reset(n);
+  target_.assign(n, kNoTarget);
 }
 
 // ---- star of a vertex -------------------------------------------------------------
@@ -172,12 +168,13 @@ bool Decimator::gather_ring(VertexId u) {
   return boundary;
 }
 
-void Decimator::mark_ring() {
-  if (++stamp_ == 0) {
-    std::fill(mark_.begin(), mark_.end(), 0);
-    stamp_ = 1;
-  }
-  for (std::uint32_t i = 0; i < ring_n_; ++i) mark_[ring_[i]] = stamp_;
+// Whether w is one of u's neighbours (ring_): a scan of a few ids, cheaper than a
+// per-vertex mark array (4 bytes per cell, a cache miss per look-up).
+bool Decimator::in_ring(VertexId w) const {
+  const VertexId* r = ring_.data();
+  for (std::uint32_t i = 0; i < ring_n_; ++i)
+    if (r[i] == w) return true;
+  return false;
 }
 
 // Static rules: which neighbours u may collapse into, whatever the geometry.
@@ -366,7 +363,7 @@ bool Decimator::cheap_key(VertexId u, double* err, double* len2) {
   return found;
 }
 
-// Link condition for u -> ring_[j] (needs mark_ring()): u and v share exactly the
+// Link condition for u -> ring_[j] (ring_ is u's): u and v share exactly the
 // apexes of the collapsing triangles, v's valence stays bounded, and the new
 // constrained edge of a link does not land on an edge that is already constrained.
 bool Decimator::link_ok(VertexId u, std::uint32_t j) {
@@ -379,13 +376,13 @@ bool Decimator::link_ok(VertexId u, std::uint32_t j) {
   for (;;) {
     const VertexId w = org_[next(h)];
     ++valence;
-    if (w != u && mark_[w] == stamp_) ++common;
+    if (w != u && in_ring(w)) ++common;
     const HalfEdgeId p = prev(h);
     const HalfEdgeId t = twn_[p];
     if (t == kNone) {
       const VertexId x = org_[p];
       ++valence;
-      if (x != u && mark_[x] == stamp_) ++common;
+      if (x != u && in_ring(x)) ++common;
       break;
     }
     h = t;
@@ -532,7 +529,7 @@ std::uint32_t Decimator::bucket(double err, double len2) const {
 }
 
 void Decimator::evaluate(VertexId u) {
-  exact_[u] = 0;
+  target_[u] = kNoTarget;
   double e = 0, l = 0;
   if (cheap_key(u, &e, &l))
     queue_set(u, e, l);
@@ -545,16 +542,14 @@ void Decimator::evaluate(VertexId u) {
 bool Decimator::pop_and_collapse(VertexId u) {
   const std::uint32_t popped = banded_ ? buckets_.band_of(u) : 0;
   const std::uint32_t popped_band = popped < kLengthClasses ? 0 : popped - (kLengthClasses - 1);
-  if (exact_[u]) {
-    // The key is u's exact cost into target_[u] and u's star has not changed since;
-    // only the link condition (which depends on v's ring) needs checking again.
-    exact_[u] = 0;
+  if (target_[u] != kNoTarget) {
+    // The key is u's exact cost into its neighbour target_[u] (a ring index: u's star,
+    // and so its ring's order, has not changed since); only the link condition (which
+    // depends on v's ring) needs checking again.
+    const std::uint32_t j = target_[u];
+    target_[u] = kNoTarget;
     if (candidate_targets(u)) {
-      std::uint32_t j = kNone;
-      for (const std::uint32_t c : cand_)
-        if (ring_[c] == target_[u]) j = c;
-      if (j != kNone) {
-        mark_ring();
+      if (std::find(cand_.begin(), cand_.end(), j) != cand_.end()) {
         if (link_ok(u, j) && exact_cost(u, j, kInf, assign_) >= 0) {
           collapse(u, j, assign_);
           return true;
@@ -571,7 +566,6 @@ bool Decimator::pop_and_collapse(VertexId u) {
     if (a.len2 != b.len2) return a.len2 < b.len2;
     return ring_[a.j] < ring_[b.j];
   });
-  mark_ring();
   bool found = false;
   double be = 0, bl = 0;
   std::uint32_t bj = 0;
@@ -611,8 +605,7 @@ bool Decimator::pop_and_collapse(VertexId u) {
     heap_.set(u, be, bl);
   }
   if (!now && queue_top() != u) {
-    exact_[u] = 1;
-    target_[u] = ring_[bj];
+    if (bj < kNoTarget) target_[u] = static_cast<std::uint8_t>(bj);
     return false;
   }
   build_fan(bj);
@@ -660,7 +653,7 @@ void Decimator::collapse(VertexId u, std::uint32_t j, const std::vector<Assign>&
   }
   // The removed triangles' ranges become garbage; the others are rewritten.
   for (const std::uint32_t i : {del1, del2})
-    if (i != kNone) scnt_[rtri2_[i]] = scap_[rtri2_[i]] = 0;
+    if (i != kNone) scnt_[rtri2_[i]] = 0;
   ++slive_;  // u joins the samples
   store_samples(assign, std::span<const TriangleId>(rtri2_.data() + fan_off_, fan_n_ - 1));
 
@@ -719,7 +712,7 @@ void Decimator::retire(VertexId u) {
   queue_remove(u);
   ring_copy_.assign(ring_.begin(), ring_.begin() + ring_n_);
   for (const VertexId w : ring_copy_) {
-    exact_[w] = 0;
+    target_[w] = kNoTarget;
     if (!queue_contains(w)) evaluate(w);
   }
 }
@@ -740,7 +733,6 @@ bool Decimator::force_remove(VertexId u) {
   cand_.clear();
   link_slot_ = kNone;
   c0_ = c1_ = kNone;
-  mark_ring();
   double be = kInf;
   std::uint32_t bj = kNone;
   for (const std::uint32_t j : {0u, d - 1}) {
@@ -913,7 +905,7 @@ bool Decimator::remove_by_ears(VertexId u) {
   }
   const TriangleId gone = slot[nt - 1];
   dead_[gone] = 1;
-  scnt_[gone] = scap_[gone] = 0;
+  scnt_[gone] = 0;
   ++slive_;  // u joins the samples
   store_samples(ear_keep_, std::span<const TriangleId>(slot.data(), ear_tris_.size()));
   for (std::uint32_t k = 0; k < ear_tris_.size(); ++k)
@@ -935,7 +927,7 @@ LevelOutcome Decimator::run_level(double eps, double delta, std::size_t target_v
     buckets_.reset(n, kLengthClasses + kBands);
   else
     heap_.reset(n);
-  std::fill(exact_.begin(), exact_.end(), 0);
+  std::fill(target_.begin(), target_.end(), kNoTarget);
   // Forced removals first, while the mesh around them is still the finer level's; the
   // keys they set for their neighbours are recomputed by the loop below. One that fails
   // is tried again after the others, until a pass removes nothing: interpolation is not
@@ -960,7 +952,7 @@ LevelOutcome Decimator::run_level(double eps, double delta, std::size_t target_v
       buckets_.reset(n, kLengthClasses + kBands);
     else
       heap_.reset(n);
-    std::fill(exact_.begin(), exact_.end(), 0);
+    std::fill(target_.begin(), target_.end(), kNoTarget);
   }
   for (std::size_t v = 0; v < n; ++v) {
     double e = 0, l = 0;
@@ -1165,7 +1157,6 @@ void Decimator::restore(DecimatorState s) {
     sbeg_[t] = static_cast<std::uint32_t>(at);
     at += scnt_[t];
   }
-  scap_ = scnt_;
   std::copy(s.samples.begin(), s.samples.end(), sbuf_.get());
   ssize_ = held;
   slive_ = held;
@@ -1187,7 +1178,7 @@ void Decimator::store_samples(std::span<const Assign> samples, std::span<const T
   auto growth = [&] {
     std::size_t g = 0;
     for (std::size_t k = 0; k < nk; ++k)
-      if (wcount_[k] > scap_[tri_of_k[k]]) g += wcount_[k];
+      if (wcount_[k] > scnt_[tri_of_k[k]]) g += wcount_[k];
     return g;
   };
   std::size_t grow = growth();
@@ -1202,9 +1193,8 @@ void Decimator::store_samples(std::span<const Assign> samples, std::span<const T
   ssize_ += grow;
   for (std::size_t k = 0; k < nk; ++k) {
     const TriangleId t = tri_of_k[k];
-    if (wcount_[k] > scap_[t]) {
+    if (wcount_[k] > scnt_[t]) {
       sbeg_[t] = static_cast<std::uint32_t>(at);
-      scap_[t] = wcount_[k];
       at += wcount_[k];
     }
     scnt_[t] = wcount_[k];
@@ -1244,7 +1234,6 @@ void Decimator::compact_samples(std::span<const TriangleId> order) {
   }
   ssize_ = at;
   sbuf_.swap(sspare_);
-  scap_ = scnt_;
 }
 
 }  // namespace tnm

@@ -102,7 +102,7 @@ class Decimator {
   bool cheap_key(VertexId u, double* err, double* len2);
   bool full_targets(VertexId u);
   bool link_ok(VertexId u, std::uint32_t j);
-  void mark_ring();
+  bool in_ring(VertexId w) const;
   void build_fan(std::uint32_t j);
   bool fan_ccw(const Vec3& v) const;
   std::uint32_t locate(const Vec3& v, const Vec3& p, std::uint32_t k0) const;
@@ -137,13 +137,13 @@ class Decimator {
   std::vector<std::uint8_t> alive_, locked_;
   std::size_t live_ = 0;
   // Samples: every finest vertex; a removed one is kept (as its id: xyz_ keeps every
-  // position) by the triangle holding it. Each triangle's samples are one contiguous range of sbuf_ (its
-  // worst sample first) with room for scap_ samples; an operation rewrites a triangle's range in place when
-  // the new samples fit, else appends a new one. Unused room is garbage, compacted away when the buffer is
-  // full (and after each level).
+  // position) by the triangle holding it. Each triangle's samples are one contiguous
+  // range of sbuf_ (its worst sample first); an operation rewrites a triangle's range in
+  // place when the new samples are no more than the old, else appends a new one. Unused
+  // room is garbage, compacted away when the buffer is full (and after each level).
   std::unique_ptr<VertexId[]> sbuf_, sspare_;      // capacity scapacity_ each; sspare_: compaction target
   std::size_t ssize_ = 0, scapacity_ = 0;          // used slots of sbuf_
-  std::vector<std::uint32_t> sbeg_, scnt_, scap_;  // per triangle
+  std::vector<std::uint32_t> sbeg_, scnt_;         // per triangle
   std::vector<std::uint32_t> sbeg2_, scnt2_;
   std::size_t slive_ = 0;  // samples held
   void store_samples(std::span<const Assign> samples, std::span<const TriangleId> tri_of_k);
@@ -164,8 +164,10 @@ class Decimator {
   bool queue_contains(VertexId v) const { return banded_ ? buckets_.contains(v) : heap_.contains(v); }
   bool queue_empty() const { return banded_ ? buckets_.empty() : heap_.empty(); }
   VertexId queue_top() { return banded_ ? buckets_.top() : heap_.top(); }
-  std::vector<std::uint8_t> exact_;  // per vertex: queue key is the exact cost of target_
-  std::vector<VertexId> target_;     // per vertex
+  // Per vertex: the ring index of the neighbour whose exact collapse cost is the queue
+  // key, kNoTarget if the key is a lower bound or stale.
+  static constexpr std::uint8_t kNoTarget = 0xff;
+  std::vector<std::uint8_t> target_;
   double eps_ = 0, delta_ = 0, max_offset_ = 0;
   double band_scale_ = 0;  // band of an error: floor(err * band_scale_)
   double min_len2_ = 0;    // shortest squared edge length of the finest mesh
@@ -191,8 +193,6 @@ class Decimator {
   std::vector<Plane> planes_;
   std::vector<Vec3> rays_;  // fan point minus v, per ray
   std::vector<Assign> assign_, best_assign_;
-  std::vector<std::uint32_t> mark_;
-  std::uint32_t stamp_ = 0;
   std::vector<VertexId> ring_copy_;
   std::vector<HalfEdgeId> flip_stack_;
   std::vector<std::uint8_t> flip_queued_;

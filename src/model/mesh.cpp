@@ -28,34 +28,37 @@ void Mesh::clear() {
 }
 
 void Mesh::build_twins() {
-  // Sort half-edges by their undirected key; equal keys are twins. O(n log n) and no
-  // hash map, so the result does not depend on hashing.
-  const std::size_t n = origin_.size();
-  std::vector<HalfEdgeId> order(n);
-  for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<HalfEdgeId>(i);
-  auto key = [this](HalfEdgeId h) {
-    const VertexId a = origin(h), b = dest(h);
-    return std::pair{std::min(a, b), std::max(a, b)};
+  // Half-edges grouped by origin (a counting sort); the twin of a->b is the b->a in b's
+  // group. Linear, and no hash map, so the result does not depend on hashing.
+  const std::size_t n = origin_.size(), nv = vertex_bound();
+  std::vector<std::uint32_t> start(nv + 1, 0);
+  for (const VertexId v : origin_) ++start[v + 1];
+  for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+  std::vector<HalfEdgeId> by_origin(n);
+  {
+    std::vector<std::uint32_t> at(start.begin(), start.end() - 1);
+    for (std::size_t h = 0; h < n; ++h) by_origin[at[origin_[h]]++] = static_cast<HalfEdgeId>(h);
+  }
+  // The half-edges a -> b (from a's group).
+  auto count_from = [&](VertexId a, VertexId b, HalfEdgeId* found) {
+    std::size_t c = 0;
+    for (std::uint32_t i = start[a]; i < start[a + 1]; ++i)
+      if (dest(by_origin[i]) == b) {
+        ++c;
+        *found = by_origin[i];
+      }
+    return c;
   };
-  std::sort(order.begin(), order.end(), [&](HalfEdgeId x, HalfEdgeId y) {
-    const auto kx = key(x), ky = key(y);
-    return kx != ky ? kx < ky : x < y;
-  });
   std::fill(twin_.begin(), twin_.end(), kNone);
-  for (std::size_t i = 0; i < n;) {
-    std::size_t j = i + 1;
-    while (j < n && key(order[j]) == key(order[i])) ++j;
-    if (j - i > 2 || (j - i == 2 && origin(order[i]) == origin(order[i + 1]))) {
-      throw RuntimeError("mesh: edge " + std::to_string(key(order[i]).first) + "-" +
-                         std::to_string(key(order[i]).second) +
-                         " is non-manifold (used " + std::to_string(j - i) +
+  for (std::size_t h = 0; h < n; ++h) {
+    const VertexId a = origin(static_cast<HalfEdgeId>(h)), b = dest(static_cast<HalfEdgeId>(h));
+    HalfEdgeId same = kNone, opposite = kNone;
+    const std::size_t forward = count_from(a, b, &same), backward = count_from(b, a, &opposite);
+    if (forward > 1 || backward > 1)
+      throw RuntimeError("mesh: edge " + std::to_string(std::min(a, b)) + "-" + std::to_string(std::max(a, b)) +
+                         " is non-manifold (used " + std::to_string(forward + backward) +
                          " times or twice in one direction)");
-    }
-    if (j - i == 2) {
-      twin_[order[i]] = order[i + 1];
-      twin_[order[i + 1]] = order[i];
-    }
-    i = j;
+    twin_[h] = opposite;
   }
 }
 

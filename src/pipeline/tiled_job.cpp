@@ -326,6 +326,45 @@ BorderInputs border_inputs(const JobConfig& cfg, const JobPlan& plan, const Lake
   return in;
 }
 
+// Drops the plain crossing points (flags kPointBorder alone: where the border line
+// crosses an edge of the strip's samples) that lie within kMinGapFraction median gaps
+// of the point before them, or of a network or corner point after them. Across a post
+// grid that is not aligned with the tiles (a geographic DEM in a projected CRS) the line
+// crosses cell edges and diagonals at any spacing, down to millimetres; a vertex that
+// close to the next makes triangles too thin for the decimator's shape bound, so both
+// tiles veto its removal level after level. The surface along the border then
+// interpolates over the dropped point (no input post lies on a border line).
+void drop_close_crossings(BorderData& b, bool vertical) {
+  constexpr double kMinGapFraction = 0.1;
+  const std::size_t n = b.points.size();
+  if (n < 3) return;
+  auto along = [&](const Vec3& p) { return vertical ? p.y : p.x; };
+  std::vector<double> gaps(n - 1);
+  for (std::size_t i = 0; i + 1 < n; ++i) gaps[i] = along(b.points[i + 1]) - along(b.points[i]);
+  std::nth_element(gaps.begin(), gaps.begin() + gaps.size() / 2, gaps.end());
+  const double min_gap = kMinGapFraction * gaps[gaps.size() / 2];
+  auto plain = [&](std::size_t i) { return b.flags[i] == kPointBorder && i != 0 && i + 1 != n; };
+  std::vector<Vec3> points;
+  std::vector<std::uint8_t> flags;
+  std::vector<char> last_plain;  // per kept point: it may still be dropped
+  for (std::size_t i = 0; i < n; ++i) {
+    const double s = along(b.points[i]);
+    if (!points.empty() && s - along(points.back()) < min_gap) {
+      if (plain(i)) continue;  // too close to the point before it
+      if (last_plain.back()) {  // a network or corner point right after a plain one
+        points.pop_back();
+        flags.pop_back();
+        last_plain.pop_back();
+      }
+    }
+    points.push_back(b.points[i]);
+    flags.push_back(b.flags[i]);
+    last_plain.push_back(plain(i) ? 1 : 0);
+  }
+  b.points = std::move(points);
+  b.flags = std::move(flags);
+}
+
 BorderData build_border(const JobConfig& cfg, const JobPlan& plan, const BorderKey& key,
                         const BorderInputs& in, const std::vector<BorderPoint>& net_points) {
   const auto [a, b] = border_segment(plan.scheme, key);
@@ -359,6 +398,7 @@ BorderData build_border(const JobConfig& cfg, const JobPlan& plan, const BorderK
     out.points.push_back(p.p);
     out.flags.push_back(p.flags);
   }
+  drop_close_crossings(out, vertical);
   if (!out.points.empty()) {  // the ends of the border's data are locked
     out.flags.front() |= kPointLocked;
     out.flags.back() |= kPointLocked;

@@ -21,14 +21,16 @@ using test::GridModelSpec;
 struct Built {
   test::GridModel gm;
   std::vector<Vec3> samples;  // the finest points before build_levels
+  Mesh finest;                // the finest mesh before build_levels
   std::vector<LevelStats> stats;
   double cpu_seconds = 0;  // process CPU time (robust to a busy machine)
 };
 
 Built build(const GridModelSpec& spec, const LevelsSection& levels) {
-  Built b{test::make_grid_model(spec), {}, {}, 0};
+  Built b{test::make_grid_model(spec), {}, {}, {}, 0};
   const auto pts = b.gm.model.points.points();
   b.samples.assign(pts.begin(), pts.end());
+  b.finest = b.gm.model.levels[0].mesh;
   const std::clock_t start = std::clock();
   b.stats = build_levels(b.gm.model, levels);
   b.cpu_seconds = static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC;
@@ -200,6 +202,14 @@ TEST_P(HierarchyProperties, CertificateMeshLinksNestingOutline) {
   spec.alternate_diagonals = c.seed % 2 == 1;
   const Built b = build(spec, tolerances({0.5, 2, 8}));
   check_hierarchy(b, true);
+  // The finest level is the input's (only renumbered; its twins are rebuilt after the
+  // levels): the same triangles in the same order, twins and flags.
+  const Mesh& finest = b.gm.model.levels.back().mesh;
+  ASSERT_EQ(finest.num_half_edges(), b.finest.num_half_edges());
+  EXPECT_TRUE(std::equal(finest.twins().begin(), finest.twins().end(), b.finest.twins().begin()));
+  EXPECT_TRUE(std::equal(finest.all_flags().begin(), finest.all_flags().end(), b.finest.all_flags().begin()));
+  for (HalfEdgeId h = 0; h < finest.num_half_edges(); ++h)
+    ASSERT_EQ(b.gm.model.points[finest.origin(h)], b.samples[b.finest.origin(h)]) << "half-edge " << h;
   // The hierarchy actually coarsens.
   const auto& sizes = b.gm.model.points.level_sizes();
   EXPECT_LT(sizes[0], sizes[1]);
