@@ -95,6 +95,72 @@ std::vector<VertexId> spatial_order(std::span<const Vec3> p) {
   return new_of_old;
 }
 
+// The finest mesh while the Decimator works on it: its origins in the caller's ids
+// (construction numbers posts and triangles in the same sweep, so consecutive ids
+// differ little) as zigzag LEB128 deltas, 3 to 4 bytes a triangle where the ids take 12,
+// and its non-zero edge flags; the twins follow from the origins. A tile's finest mesh
+// is otherwise held twice during decimation.
+struct ParkedMesh {
+  std::string origins;
+  std::vector<std::pair<HalfEdgeId, std::uint8_t>> flags;
+  std::size_t half_edges = 0;
+};
+
+ParkedMesh park(const Mesh& m) {
+  ParkedMesh p;
+  p.half_edges = m.num_half_edges();
+  p.origins.reserve(p.half_edges + 64);
+  auto put = [&](std::int64_t d) {
+    std::uint64_t z = (static_cast<std::uint64_t>(d) << 1) ^ static_cast<std::uint64_t>(d >> 63);
+    while (z >= 0x80) {
+      p.origins.push_back(static_cast<char>(0x80 | (z & 0x7f)));
+      z >>= 7;
+    }
+    p.origins.push_back(static_cast<char>(z));
+  };
+  std::int64_t prev = 0;
+  for (HalfEdgeId h = 0; h < p.half_edges; h += 3) {
+    const std::int64_t a = m.origin(h), b = m.origin(h + 1), c = m.origin(h + 2);
+    put(a - prev);
+    put(b - a);
+    put(c - a);
+    prev = a;
+  }
+  for (HalfEdgeId h = 0; h < p.half_edges; ++h)
+    if (m.flags(h) != 0) p.flags.push_back({h, m.flags(h)});
+  return p;
+}
+
+// The parked mesh with its vertices renumbered by new_of_old, twins rebuilt.
+Mesh unpark(const ParkedMesh& p, std::span<const VertexId> new_of_old) {
+  Mesh m;
+  auto& o = m.origin_array();
+  o.resize(p.half_edges);
+  std::size_t at = 0;
+  auto get = [&] {
+    std::uint64_t z = 0;
+    for (int shift = 0;; shift += 7) {
+      const auto byte = static_cast<std::uint8_t>(p.origins[at++]);
+      z |= static_cast<std::uint64_t>(byte & 0x7f) << shift;
+      if (!(byte & 0x80)) break;
+    }
+    return static_cast<std::int64_t>(z >> 1) ^ -static_cast<std::int64_t>(z & 1);
+  };
+  std::int64_t prev = 0;
+  for (std::size_t h = 0; h < p.half_edges; h += 3) {
+    const std::int64_t a = prev + get();
+    o[h] = new_of_old[static_cast<std::size_t>(a)];
+    o[h + 1] = new_of_old[static_cast<std::size_t>(a + get())];
+    o[h + 2] = new_of_old[static_cast<std::size_t>(a + get())];
+    prev = a;
+  }
+  m.flag_array().assign(p.half_edges, 0);
+  for (const auto& [h, f] : p.flags) m.flag_array()[h] = f;
+  m.twin_array().assign(p.half_edges, kNone);
+  m.build_twins();
+  return m;
+}
+
 template <class T>
 void hash_array(Hash64& h, std::span<const T> a) {
   h.add_u64(a.size());
@@ -139,6 +205,7 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
 
   // Decimate in spatial order (the final progressive order is made at the end).
   const std::vector<VertexId> spatial = spatial_order(model.points.points());  // spatial[input id]
+  const ParkedMesh parked = park(model.finest().mesh);
   model.permute_vertices(spatial);
 
   // Nodes, tile corners, bridge vertices and locked vertices are never removed;
@@ -177,8 +244,11 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
   std::vector<LevelStats> stats;
   {  // the Decimator (the largest arrays of a tile) is gone before the points are permuted
     std::uint64_t key = 0;
-    Decimator dec(model.finest().mesh, model.points.points(), model.finest().chains, locked);
-    const std::size_t finest_vertices = dec.live_vertices();
+    const std::size_t finest_vertices = [&] {
+      std::vector<std::uint8_t> used(n, 0);
+      for (const VertexId v : model.finest().mesh.origins()) used[v] = 1;
+      return static_cast<std::size_t>(std::count(used.begin(), used.end(), std::uint8_t{1}));
+    }();
     // Step k's tolerances and vertex target.
     auto step = [&](std::size_t k, double* eps, double* delta, std::size_t* target) {
       *eps = *delta = kInf;
@@ -200,10 +270,10 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
       checkpoint->resumed = checkpoint->key == key;
       if (!checkpoint->resumed) checkpoint->key = 0;
     }
-    locked = {};
-    // The finest level's twins follow from its origins: they are rebuilt after the
-    // levels rather than held beside the Decimator's copy (a quarter of the peak).
-    std::vector<HalfEdgeId>().swap(model.levels.back().mesh.twin_array());
+    // The Decimator takes the finest mesh over; the model gets it back from `parked`.
+    Decimator dec(std::move(model.levels.back().mesh), model.points.points(), model.finest().chains,
+                  std::move(locked));
+    model.levels.back().mesh = Mesh{};
 
     double prev_tolerance = 0, prev_horizontal = 0;
     for (std::size_t k = 0; k < count; ++k) {
@@ -269,11 +339,7 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
     }
   }
 
-  {
-    Mesh& finest_mesh = model.levels.back().mesh;
-    finest_mesh.twin_array().assign(finest_mesh.num_half_edges(), kNone);
-    finest_mesh.build_twins();
-  }
+  model.levels.back().mesh = unpark(parked, spatial);
   // Points never used by the finest mesh are not removed by any level: they stay in
   // the finest group, so level_sizes().back() == size().
   Level finest = std::move(model.levels.back());

@@ -89,26 +89,27 @@ double dist2(const Vec3& a, const Vec3& b) {
 
 }  // namespace
 
-Decimator::Decimator(const Mesh& finest, std::span<const Vec3> points, std::span<const LinkChains> chains,
+Decimator::Decimator(Mesh finest, std::span<const Vec3> points, std::span<const LinkChains> chains,
                      std::vector<std::uint8_t> locked)
     : xyz_(points), locked_(std::move(locked)), links_(chains, points.size()) {
   const std::size_t n = points.size();
   if (finest.vertex_bound() > n)
     throw RuntimeError("decimate: the finest mesh uses vertex " + std::to_string(finest.vertex_bound() - 1) +
                        " but the point store has " + std::to_string(n) + " points");
-  org_.assign(finest.origins().begin(), finest.origins().end());
-  twn_.assign(finest.twins().begin(), finest.twins().end());
-  flg_.assign(finest.all_flags().begin(), finest.all_flags().end());
-  dead_.assign(finest.num_triangles(), 0);
-  sbeg_.assign(finest.num_triangles(), 0);
-  scnt_.assign(finest.num_triangles(), 0);
+  out_ = finest.outgoing_half_edges();
+  out_.resize(n, kNone);
+  const std::size_t nt = finest.num_triangles();
+  org_ = std::move(finest.origin_array());
+  twn_ = std::move(finest.twin_array());
+  flg_ = std::move(finest.flag_array());
+  dead_.assign(nt, 0);
+  sbeg_.assign(nt, 0);
+  scnt_.assign(nt, 0);
   // At most n samples live and garbage is compacted once it exceeds them, so 2n slots
   // always suffice; the buffers are never reallocated and only touched where used.
   scapacity_ = 2 * n + 1024;
   sbuf_.reset(new VertexId[scapacity_]);
   sspare_.reset(new VertexId[scapacity_]);
-  out_ = finest.outgoing_half_edges();
-  out_.resize(n, kNone);
   alive_.assign(n, 0);
   locked_.resize(n, 0);
   for (std::size_t v = 0; v < n; ++v) {
@@ -982,12 +983,12 @@ LevelOutcome Decimator::run_level(double eps, double delta, std::size_t target_v
 
 std::size_t Decimator::restore_delaunay() {
   const std::size_t nh = org_.size();
-  flip_queued_.assign(nh, 0);
+  flip_queued_.assign((nh + 63) / 64, 0);
   flip_stack_.clear();
   for (HalfEdgeId h = 0; h < nh; ++h)
     if (!dead_[h / 3] && twn_[h] != kNone && h < twn_[h] && !(flg_[h] & kEdgeConstrained)) {
       flip_stack_.push_back(h);
-      flip_queued_[h] = 1;
+      set_queued(h, true);
     }
   // Pop from the back of a stack seeded in reverse so edges are tried in id order.
   std::reverse(flip_stack_.begin(), flip_stack_.end());
@@ -995,7 +996,7 @@ std::size_t Decimator::restore_delaunay() {
   while (!flip_stack_.empty()) {
     const HalfEdgeId h = flip_stack_.back();
     flip_stack_.pop_back();
-    flip_queued_[h] = 0;
+    set_queued(h, false);
     if (try_flip(h)) ++flips;
   }
   return flips;
@@ -1050,10 +1051,10 @@ bool Decimator::try_flip(HalfEdgeId h) {
   store_samples(flip_side_, sides);
   for (const HalfEdgeId e : {a1, h, b1, g}) {
     const HalfEdgeId t = twn_[e];
-    if (t == kNone || flip_queued_[e] || flip_queued_[t] || ((flg_[e] | flg_[t]) & kEdgeConstrained))
+    if (t == kNone || queued(e) || queued(t) || ((flg_[e] | flg_[t]) & kEdgeConstrained))
       continue;
     flip_stack_.push_back(e);
-    flip_queued_[e] = 1;
+    set_queued(e, true);
   }
   return true;
 }
@@ -1073,11 +1074,16 @@ double Decimator::max_sample_error() const {
 }
 
 Mesh Decimator::compact_mesh() {
+  // The live triangles in order; a triangle's new id is its position there (found by
+  // binary search: no per-triangle map at the level's peak memory).
   const std::size_t nt = dead_.size();
-  std::vector<TriangleId> new_of_old(nt, kNone);
-  TriangleId count = 0;
+  std::vector<TriangleId> live;
   for (std::size_t t = 0; t < nt; ++t)
-    if (!dead_[t]) new_of_old[t] = count++;
+    if (!dead_[t]) live.push_back(static_cast<TriangleId>(t));
+  const auto count = static_cast<TriangleId>(live.size());
+  auto new_id = [&](TriangleId t) {
+    return static_cast<TriangleId>(std::lower_bound(live.begin(), live.end(), t) - live.begin());
+  };
   Mesh mesh;
   auto& o = mesh.origin_array();
   auto& tw = mesh.twin_array();
@@ -1085,22 +1091,18 @@ Mesh Decimator::compact_mesh() {
   o.resize(3 * static_cast<std::size_t>(count));
   tw.resize(o.size());
   f.resize(o.size());
-  std::vector<TriangleId> live;
-  live.reserve(count);
-  for (std::size_t t = 0; t < nt; ++t) {
-    if (dead_[t]) continue;
-    live.push_back(static_cast<TriangleId>(t));
-    const std::size_t nt3 = 3 * static_cast<std::size_t>(new_of_old[t]);
+  for (TriangleId k = 0; k < count; ++k) {
+    const std::size_t t = live[k], nt3 = 3 * static_cast<std::size_t>(k);
     for (int i = 0; i < 3; ++i) {
       const std::size_t h = 3 * t + i;
       o[nt3 + i] = org_[h];
       f[nt3 + i] = flg_[h];
       const HalfEdgeId x = twn_[h];
-      tw[nt3 + i] = x == kNone ? kNone : 3 * new_of_old[x / 3] + x % 3;
+      tw[nt3 + i] = x == kNone ? kNone : 3 * new_id(x / 3) + x % 3;
     }
   }
   for (std::size_t v = 0; v < out_.size(); ++v)
-    if (out_[v] != kNone) out_[v] = 3 * new_of_old[out_[v] / 3] + out_[v] % 3;
+    if (out_[v] != kNone) out_[v] = 3 * new_id(out_[v] / 3) + out_[v] % 3;
   org_ = o;
   twn_ = tw;
   flg_ = f;

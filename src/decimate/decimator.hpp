@@ -50,10 +50,11 @@ struct DecimatorState {
 
 class Decimator {
  public:
-  // finest: a valid triangulated disk over points; chains: its link chains (one
-  // LinkChains per network); locked[v] != 0 marks vertices that are never removed.
-  // points is referenced, not copied: it must stay unchanged while the Decimator lives.
-  Decimator(const Mesh& finest, std::span<const Vec3> points, std::span<const LinkChains> chains,
+  // finest: a valid triangulated disk over points (taken over: its arrays become the
+  // Decimator's); chains: its link chains (one LinkChains per network); locked[v] != 0
+  // marks vertices that are never removed. points is referenced, not copied: it must
+  // stay unchanged while the Decimator lives.
+  Decimator(Mesh finest, std::span<const Vec3> points, std::span<const LinkChains> chains,
             std::vector<std::uint8_t> locked);
 
   // Half-edge collapses in order of the error they cause until none within eps (vertical)
@@ -195,7 +196,12 @@ class Decimator {
   std::vector<Assign> assign_, best_assign_;
   std::vector<VertexId> ring_copy_;
   std::vector<HalfEdgeId> flip_stack_;
-  std::vector<std::uint8_t> flip_queued_;
+  std::vector<std::uint64_t> flip_queued_;  // bit per half-edge
+  bool queued(HalfEdgeId h) const { return (flip_queued_[h / 64] >> (h % 64)) & 1; }
+  void set_queued(HalfEdgeId h, bool on) {
+    const std::uint64_t bit = std::uint64_t{1} << (h % 64);
+    flip_queued_[h / 64] = on ? flip_queued_[h / 64] | bit : flip_queued_[h / 64] & ~bit;
+  }
   std::vector<Assign> flip_side_;
   std::vector<std::uint32_t> worst_, wcount_, wpos_;  // per wedge, while storing samples
   // remove_by_ears scratch

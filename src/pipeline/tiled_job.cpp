@@ -596,7 +596,7 @@ TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const TileKey& 
       if ((model.points.flags(static_cast<VertexId>(v)) & kPointBorder) && vetoed_xy.count({p.x, p.y}))
         model.points.add_flags(static_cast<VertexId>(v), kPointLocked);
     }
-  const std::string bytes = encode_tile(model);
+  const std::string bytes = encode_tile(std::move(model));
   const fs::path rel = fs::path("tiles") / (key.name() + ".tnt");
   write_file_atomic(store / rel, bytes);
   res.entry = {key.col, key.row, rel.string(), crc32(bytes.data(), bytes.size()), bytes.size(), ""};

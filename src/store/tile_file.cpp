@@ -108,12 +108,20 @@ void encode_head(ByteWriter& w, const TNModel& m) {
   w.u64(m.bridges.size());
 }
 
-void encode_points(ByteWriter& w, const PointStore& p) {
+// With an owner (the encode_tile that takes the model), what is written is freed
+// there: the model and its encoding are then never both whole in memory.
+template <class T>
+void release(std::vector<T>* a) {
+  if (a) std::vector<T>().swap(*a);
+}
+
+void encode_points(ByteWriter& w, const PointStore& p, PointStore* owner) {
   static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be three packed doubles");
   const std::span<const Vec3> xyz = p.points();
   w.array(std::span<const double>(reinterpret_cast<const double*>(xyz.data()), 3 * xyz.size()));
   w.array(p.all_flags());
   w.array(std::span<const std::uint32_t>(p.level_sizes()));
+  if (owner) *owner = PointStore{};
 }
 
 void encode_networks(ByteWriter& w, const std::vector<CurveNetwork>& nets) {
@@ -147,15 +155,20 @@ void encode_networks(ByteWriter& w, const std::vector<CurveNetwork>& nets) {
   }
 }
 
-void encode_levels(ByteWriter& w, const std::vector<Level>& levels) {
+void encode_levels(ByteWriter& w, const std::vector<Level>& levels, std::vector<Level>* owner) {
   w.u64(levels.size());
-  for (const Level& lv : levels) {
+  for (std::size_t i = 0; i < levels.size(); ++i) {
+    const Level& lv = levels[i];
+    Mesh* own = owner ? &(*owner)[i].mesh : nullptr;
     w.f64(lv.tolerance);
     w.f64(lv.horizontal);
     w.f64(lv.max_error);
     w.array(lv.mesh.origins());
+    release(own ? &own->origin_array() : nullptr);
     w.array(lv.mesh.twins());
+    release(own ? &own->twin_array() : nullptr);
     w.array(lv.mesh.all_flags());
+    release(own ? &own->flag_array() : nullptr);
     w.u64(lv.chains.size());
     for (const LinkChains& c : lv.chains) {
       w.array(std::span<const std::uint32_t>(c.offsets));
@@ -295,7 +308,10 @@ void decode_report(ByteReader& r, ConstructionReport& rep) {
 
 }  // namespace
 
-std::string encode_tile(const TNModel& m) {
+namespace {
+
+// owner: m itself, to be freed while it is written (the rvalue encode_tile), or null.
+std::string encode_tile_from(const TNModel& m, TNModel* owner) {
   if (auto problem = structural_problem(m)) throw RuntimeError("encode_tile: invalid model: " + *problem);
   // Reserve at least the file's size: a string that outgrows its reservation doubles,
   // which for a large tile is a second copy of the file at the run's peak memory. The
@@ -313,13 +329,24 @@ std::string encode_tile(const TNModel& m) {
   estimate += estimate / 64 + 65536;
   store_detail::FramedWriter w(kTileKind, estimate);
   w.section("HEAD", [&](ByteWriter& s) { encode_head(s, m); });
-  w.section("PNTS", [&](ByteWriter& s) { encode_points(s, m.points); });
+  w.section("PNTS", [&](ByteWriter& s) { encode_points(s, m.points, owner ? &owner->points : nullptr); });
   w.section("NETW", [&](ByteWriter& s) { encode_networks(s, m.networks); });
-  w.section("LEVL", [&](ByteWriter& s) { encode_levels(s, m.levels); });
+  w.section("LEVL", [&](ByteWriter& s) { encode_levels(s, m.levels, owner ? &owner->levels : nullptr); });
   w.section("BRDG", [&](ByteWriter& s) { encode_bridges(s, m.bridges); });
   w.section("REPT", [&](ByteWriter& s) { encode_report(s, m.report); });
   return w.finish();
 }
+
+}  // namespace
+
+std::string encode_tile(const TNModel& m) { return encode_tile_from(m, nullptr); }
+
+std::string encode_tile(TNModel&& m) {
+  std::string bytes = encode_tile_from(m, &m);
+  m = TNModel{};
+  return bytes;
+}
+
 
 TNModel decode_tile(const std::string& bytes, const std::string& what) {
   // Pass 1 (read_sections): frame every section and check its checksum.

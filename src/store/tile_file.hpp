@@ -12,6 +12,9 @@ inline constexpr std::uint32_t kTileFormatVersion = 1;
 
 // Serializes the model to bytes (deterministic: the same model gives the same bytes).
 std::string encode_tile(const TNModel& model);
+// The same bytes, freeing the model's points and meshes as they are written (the model
+// is left empty): a large tile and its encoding are not both whole in memory.
+std::string encode_tile(TNModel&& model);
 // Parses bytes; throws RuntimeError naming `what` (the file) on a bad magic, version,
 // truncation or checksum mismatch.
 TNModel decode_tile(const std::string& bytes, const std::string& what);

@@ -74,6 +74,14 @@ TEST(TileFile, EmptyModelRoundTrips) {
   expect_same_model(decode_tile(encode_tile(m), "empty"), m);
 }
 
+TEST(TileFile, EncodingAModelItFreesGivesTheSameBytes) {
+  const TNModel m = test::tiny_model();
+  TNModel taken = m;
+  EXPECT_EQ(encode_tile(std::move(taken)), encode_tile(m));
+  EXPECT_EQ(taken.points.size(), 0u);  // NOLINT(bugprone-use-after-move): left empty on purpose
+  EXPECT_TRUE(taken.levels.empty());
+}
+
 TEST(TileFile, EncodingIsDeterministic) {
   const TNModel m = test::tiny_model();
   const std::string a = encode_tile(m);
