@@ -486,7 +486,7 @@ double Decimator::exact_cost(VertexId u, std::uint32_t j, double limit, std::vec
   if (ku == kNone) return -1;
   double worst = std::abs(pu.z - (v.z + planes[ku].a * (pu.x - v.x) + planes[ku].b * (pu.y - v.y)));
   if (!(worst <= limit)) return -1;
-  out.push_back({u, ku, worst});
+  out.push_back({u, ku, static_cast<float>(worst)});
   const std::uint32_t d = ring_n_;
   const std::uint32_t m = ring_boundary_ ? d - 1 : d;
   // Each range starts with its triangle's worst sample: try those first, so that a
@@ -508,7 +508,7 @@ double Decimator::exact_cost(VertexId u, std::uint32_t j, double limit, std::vec
         const double e = std::abs(p.z - (v.z + planes[k].a * qx + planes[k].b * qy));
         if (!(e <= limit)) return -1;
         worst = std::max(worst, e);
-        out.push_back({id, k, e});
+        out.push_back({id, k, static_cast<float>(e)});
       }
     }
   return worst;
@@ -856,7 +856,7 @@ bool Decimator::remove_by_ears(VertexId u) {
   for (const auto& t : ear_tris_) ear_planes_.push_back(plane_through(P(t[0]), P(t[1]), P(t[2])));
   for (Assign& s : ear_keep_) {
     const Vec3& X = xyz_[s.p];
-    s.e = plane_error(P(ear_tris_[s.k][0]), ear_planes_[s.k], X.x, X.y, X.z);
+    s.e = static_cast<float>(plane_error(P(ear_tris_[s.k][0]), ear_planes_[s.k], X.x, X.y, X.z));
   }
 
   // Rewire: the d - 2 ears take the first d - 2 star slots, the last slot dies. Outer
@@ -1026,7 +1026,7 @@ bool Decimator::try_flip(HalfEdgeId h) {
       const double e = left ? std::abs(X.z - (S.z + pa.a * (X.x - S.x) + pa.b * (X.y - S.y)))
                             : std::abs(X.z - (R.z + pb.a * (X.x - R.x) + pb.b * (X.y - R.y)));
       if (!(e <= eps_)) return false;
-      flip_side_.push_back({x, left ? 0u : 1u, e});
+      flip_side_.push_back({x, left ? 0u : 1u, static_cast<float>(e)});
     }
   const HalfEdgeId ta2 = twn_[a2], tb2 = twn_[b2];
   const std::uint8_t fa2 = flg_[a2], fb2 = flg_[b2], fh = flg_[h], fg = flg_[g];
@@ -1103,11 +1103,15 @@ Mesh Decimator::compact_mesh() {
   }
   for (std::size_t v = 0; v < out_.size(); ++v)
     if (out_[v] != kNone) out_[v] = 3 * new_id(out_[v] / 3) + out_[v] % 3;
-  org_ = o;
-  twn_ = tw;
-  flg_ = f;
+  // Copies sized to the level (assigning would keep the finer level's capacity, and a
+  // coarser level's scratch then grows on top of the finest level's peak).
+  std::vector<VertexId>(o).swap(org_);
+  std::vector<HalfEdgeId>(tw).swap(twn_);
+  std::vector<std::uint8_t>(f).swap(flg_);
   compact_samples(live);  // ranges in the new triangle order, so triangle t's is live[t]'s
-  dead_.assign(count, 0);
+  std::vector<std::uint32_t>().swap(sbeg2_);
+  std::vector<std::uint32_t>().swap(scnt2_);
+  std::vector<std::uint8_t>(count, 0).swap(dead_);
   return mesh;
 }
 

@@ -89,7 +89,10 @@ class Decimator {
   struct Assign {
     VertexId p;       // sample (a finest vertex; its position is xyz_[p])
     std::uint32_t k;  // wedge of the new fan (or side of a flip) holding it
-    double e;         // its error there
+    // Its error there, rounded to float: it only picks the sample a range puts first
+    // (every check reads all samples, so their order changes no result), and a star of
+    // a flat region holds a large share of the tile's samples.
+    float e;
   };
   struct Plane {
     double a, b;  // z = z_v + a (x - x_v) + b (y - y_v)

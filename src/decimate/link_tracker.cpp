@@ -6,8 +6,9 @@
 namespace tnm {
 
 LinkTracker::LinkTracker(std::span<const LinkChains> finest, std::size_t num_vertices)
-    : slot_(num_vertices, kNone), pinned_(num_vertices, 0) {
-  std::vector<std::uint32_t> uses(num_vertices, 0);
+    : role_(num_vertices, kOff) {
+  std::vector<std::uint32_t> slot(num_vertices, kNone), uses(num_vertices, 0);
+  std::vector<std::uint8_t> pinned(num_vertices, 0);
   for (const auto& net : finest) {
     net_links_.push_back(static_cast<std::uint32_t>(net.num_links()));
     for (LinkId l = 0; l < net.num_links(); ++l) {
@@ -20,20 +21,25 @@ LinkTracker::LinkTracker(std::span<const LinkChains> finest, std::size_t num_ver
         prev_.push_back(i == 0 ? kNone : s - 1);
         next_.push_back(i + 1 == c.size() ? kNone : s + 1);
         if (i == 0 || i + 1 == c.size()) {
-          pinned_[c[i]] = 1;
+          pinned[c[i]] = 1;
         } else {
           ++uses[c[i]];
-          slot_[c[i]] = s;
+          slot[c[i]] = s;
         }
       }
     }
   }
   link_begin_.push_back(static_cast<std::uint32_t>(vert_.size()));
-  for (std::size_t v = 0; v < num_vertices; ++v)
-    if (uses[v] > 1 || (uses[v] == 1 && pinned_[v])) {
-      pinned_[v] = 1;
-      slot_[v] = kNone;
+  for (const VertexId v : vert_) {
+    if (role_[v] != kOff) continue;
+    if (pinned[v] || uses[v] > 1) {
+      role_[v] = kPinned;
+    } else {
+      role_[v] = kSlotted;
+      slotted_.push_back({v, slot[v]});
     }
+  }
+  std::sort(slotted_.begin(), slotted_.end());
 }
 
 bool LinkTracker::within(std::uint32_t s, std::span<const Vec3> xyz, double eps, double delta,
@@ -63,24 +69,21 @@ void LinkTracker::remove(std::uint32_t s) {
   const std::uint32_t p = prev_[s], q = next_[s];
   next_[p] = q;
   prev_[q] = p;
-  slot_[vert_[s]] = kNone;
+  role_[vert_[s]] = kOff;
 }
 
 LinkTracker::State LinkTracker::state() const {
   State s{prev_, next_, {}};
-  for (std::size_t i = 0; i < vert_.size(); ++i)  // a slot's vertex lost it when removed
-    if (prev_[i] != kNone && next_[i] != kNone && slot_[vert_[i]] == kNone && !pinned_[vert_[i]])
-      s.unslotted.push_back(vert_[i]);
-  std::sort(s.unslotted.begin(), s.unslotted.end());
-  s.unslotted.erase(std::unique(s.unslotted.begin(), s.unslotted.end()), s.unslotted.end());
+  for (const auto& [v, slot] : slotted_)
+    if (role_[v] != kSlotted) s.unslotted.push_back(v);  // removed
   return s;
 }
 
 bool LinkTracker::restore(State s) {
   if (s.prev.size() != prev_.size() || s.next.size() != next_.size()) return false;
   for (const VertexId v : s.unslotted) {
-    if (v >= slot_.size()) return false;
-    slot_[v] = kNone;
+    if (v >= role_.size() || role_[v] != kSlotted) return false;
+    role_[v] = kOff;
   }
   prev_ = std::move(s.prev);
   next_ = std::move(s.next);

@@ -3,6 +3,7 @@
 // chains. Every chain position of the finest level is a slot; the current chain of a
 // link is a doubly linked list over its slots, so dropping a vertex is O(1) and the
 // original vertices a simplified segment stands for are the slots between its ends.
+#include <algorithm>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -19,10 +20,14 @@ class LinkTracker {
 
   // The slot of v if v is an interior vertex of exactly one chain position (the only
   // chain vertices decimation may remove), else kNone.
-  std::uint32_t slot(VertexId v) const { return slot_[v]; }
+  std::uint32_t slot(VertexId v) const {
+    if (role_[v] != kSlotted) return kNone;
+    const auto it = std::lower_bound(slotted_.begin(), slotted_.end(), std::pair{v, std::uint32_t{0}});
+    return it->second;
+  }
   // True for chain ends (nodes) and vertices used at several chain positions.
-  bool pinned(VertexId v) const { return pinned_[v] != 0; }
-  bool on_chain(VertexId v) const { return slot_[v] != kNone || pinned_[v] != 0; }
+  bool pinned(VertexId v) const { return role_[v] == kPinned; }
+  bool on_chain(VertexId v) const { return role_[v] != kOff; }
 
   VertexId prev_vertex(std::uint32_t s) const { return vert_[prev_[s]]; }
   VertexId next_vertex(std::uint32_t s) const { return vert_[next_[s]]; }
@@ -51,8 +56,11 @@ class LinkTracker {
  private:
   std::vector<VertexId> vert_;              // every finest chain, flat
   std::vector<std::uint32_t> prev_, next_;  // current chain neighbours of a slot
-  std::vector<std::uint32_t> slot_;         // per vertex
-  std::vector<std::uint8_t> pinned_;        // per vertex
+  // Per vertex (one byte: most vertices are on no chain); the slots of the slotted
+  // ones, by vertex. A removed slot's vertex is kOff.
+  static constexpr std::uint8_t kOff = 0, kPinned = 1, kSlotted = 2;
+  std::vector<std::uint8_t> role_;
+  std::vector<std::pair<VertexId, std::uint32_t>> slotted_;  // ascending
   std::vector<std::uint32_t> link_begin_;   // first slot of each link (all networks), + end
   std::vector<std::uint32_t> net_links_;    // links per network
 };

@@ -155,7 +155,9 @@ TEST_P(ForcedRemoval, FirstLevelCheckpointResumesIdentically) {
     ck = stored;
     EXPECT_EQ(build(keep_first_at(step), &ck), fresh) << "step " << step;
     EXPECT_EQ(ck.resumed, step != 0) << "step " << step;
-    if (step == 0) EXPECT_NE(ck.key, stored.key);  // replaced by this build's
+    if (step == 0) {
+      EXPECT_NE(ck.key, stored.key);  // replaced by this build's
+    }
   }
 }
 
