@@ -16,6 +16,7 @@
 #include <map>
 #include <mutex>
 #include <set>
+#include <span>
 #include <unordered_map>
 
 #include "config/config_to_yaml.hpp"
@@ -334,22 +335,28 @@ BorderInputs border_inputs(const JobConfig& cfg, const JobPlan& plan, const Lake
 // close to the next makes triangles too thin for the decimator's shape bound, so both
 // tiles veto its removal level after level. The surface along the border then
 // interpolates over the dropped point (no input post lies on a border line).
+// The median gap between consecutive positions (ascending; at least 3 of them).
+double median_gap(std::span<const double> s) {
+  std::vector<double> gaps(s.size() - 1);
+  for (std::size_t i = 0; i + 1 < s.size(); ++i) gaps[i] = s[i + 1] - s[i];
+  std::nth_element(gaps.begin(), gaps.begin() + gaps.size() / 2, gaps.end());
+  return gaps[gaps.size() / 2];
+}
+
 void drop_close_crossings(BorderData& b, bool vertical) {
   constexpr double kMinGapFraction = 0.1;
   const std::size_t n = b.points.size();
   if (n < 3) return;
   auto along = [&](const Vec3& p) { return vertical ? p.y : p.x; };
-  std::vector<double> gaps(n - 1);
-  for (std::size_t i = 0; i + 1 < n; ++i) gaps[i] = along(b.points[i + 1]) - along(b.points[i]);
-  std::nth_element(gaps.begin(), gaps.begin() + gaps.size() / 2, gaps.end());
-  const double min_gap = kMinGapFraction * gaps[gaps.size() / 2];
+  std::vector<double> s(n);
+  for (std::size_t i = 0; i < n; ++i) s[i] = along(b.points[i]);
+  const double min_gap = kMinGapFraction * median_gap(s);
   auto plain = [&](std::size_t i) { return b.flags[i] == kPointBorder && i != 0 && i + 1 != n; };
   std::vector<Vec3> points;
   std::vector<std::uint8_t> flags;
   std::vector<char> last_plain;  // per kept point: it may still be dropped
   for (std::size_t i = 0; i < n; ++i) {
-    const double s = along(b.points[i]);
-    if (!points.empty() && s - along(points.back()) < min_gap) {
+    if (!points.empty() && s[i] - along(points.back()) < min_gap) {
       if (plain(i)) continue;  // too close to the point before it
       if (last_plain.back()) {  // a network or corner point right after a plain one
         points.pop_back();
@@ -415,13 +422,8 @@ BorderData build_border(const JobConfig& cfg, const JobPlan& plan, const BorderK
   // must have 2 area >= 1e-3 (longest edge)^2 (the decimator's shape bound), which
   // fails for chords longer than about 31 gaps of posts as far from the border.
   constexpr double kFirstChordGaps = 30;
-  double max_first_chord = std::numeric_limits<double>::infinity();
-  if (s.size() > 2) {
-    std::vector<double> gaps(s.size() - 1);
-    for (std::size_t i = 0; i + 1 < s.size(); ++i) gaps[i] = s[i + 1] - s[i];
-    std::nth_element(gaps.begin(), gaps.begin() + gaps.size() / 2, gaps.end());
-    max_first_chord = kFirstChordGaps * gaps[gaps.size() / 2];
-  }
+  const double max_first_chord =
+      s.size() > 2 ? kFirstChordGaps * median_gap(s) : std::numeric_limits<double>::infinity();
   out.min_level = decimate_profile(s, z, locked, cfg.levels.tolerances, max_first_chord);
   if (!out.points.empty())
     spdlog::debug("border {}: {} points, from ({}, {}) to ({}, {})", out.name, out.points.size(),
@@ -578,9 +580,14 @@ TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const TileKey& 
   build_levels(model, cfg.levels, remove_at, &vetoed, use_ckpt ? &ckpt : nullptr);
   res.first_level_resumed = use_ckpt && ckpt.resumed;
   if (use_ckpt && !ckpt.resumed && ckpt.key != 0) {
-    fs::create_directories(ckpt_file.parent_path());
-    write_checkpoint(ckpt_file, ckpt);
+    try {  // a cache: without it a later round builds the tile in full
+      fs::create_directories(ckpt_file.parent_path());
+      write_checkpoint(ckpt_file, ckpt);
+    } catch (const std::exception& e) {
+      spdlog::warn("first-level checkpoint not written ({}): a later round builds the tile in full", e.what());
+    }
   }
+  ckpt = LevelCheckpoint{};
   std::set<std::pair<double, double>> vetoed_xy;
   for (const Vec3& p : vetoed) {
     const BorderRef& r = seen.at({p.x, p.y});
