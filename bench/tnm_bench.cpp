@@ -432,7 +432,28 @@ CaseResult run_case(const std::string& name, const JobConfig& cfg, std::size_t c
   t.reset();
   peak = std::max(peak, decimate_mb);
   total += decimate_s;
-  std::vector<Vec3> samples(model.points.points().begin(), model.points.points().end());
+
+  // tnm's own last stages first, as build_tile runs them: the exports and the tile
+  // write (which frees the model). The CGAL baseline and the error check then read the
+  // tile back, so that their memory (and the heap CGAL leaves) is not in tnm's peaks.
+  const std::size_t rows_before_io = g_rows.size();
+  const fs::path out = work / name;
+  fs::create_directories(out);
+  {
+    t.reset();
+    ExportOptions eo;
+    eo.level = 0;
+    export_ply(model, eo, out / "level0.ply");
+    stage_end("export ply L0", t);
+    export_gpkg(model, eo, out / "level0.gpkg");
+    stage_end("export gpkg L0", t);
+    write_file_atomic(out / "0_0.tnt", encode_tile(std::move(model)));
+    stage_end("write tile", t, {.note = fmtd("%.1f MB", fs::file_size(out / "0_0.tnt") / 1e6)});
+  }
+  const std::vector<Row> io_rows(g_rows.begin() + static_cast<std::ptrdiff_t>(rows_before_io), g_rows.end());
+  g_rows.resize(rows_before_io);
+  model = read_tile(out / "0_0.tnt");
+  const std::vector<Vec3> samples(model.points.points().begin(), model.points.points().end());
 
   // CGAL baseline: construction from the same samples and network polylines; edge
   // collapse from the same finest mesh to each level's edge count.
@@ -491,19 +512,7 @@ CaseResult run_case(const std::string& name, const JobConfig& cfg, std::size_t c
   }
   if (!with_cgal) g_rows.back().note = "CGAL baseline skipped above " + std::to_string(cgal_max_cells) + " cells (time budget)";
 
-  std::vector<Vec3>().swap(samples);  // the bench's copy (a tile build has none)
-  t.reset();
-  const fs::path out = work / name;
-  fs::create_directories(out);
-  ExportOptions eo;
-  eo.level = 0;
-  export_ply(model, eo, out / "level0.ply");
-  stage_end("export ply L0", t);
-  export_gpkg(model, eo, out / "level0.gpkg");
-  stage_end("export gpkg L0", t);
-  // As build_tile writes it: the model is freed while it is encoded.
-  write_file_atomic(out / "0_0.tnt", encode_tile(std::move(model)));
-  stage_end("write tile", t, {.note = fmtd("%.1f MB", fs::file_size(out / "0_0.tnt") / 1e6)});
+  g_rows.insert(g_rows.end(), io_rows.begin(), io_rows.end());
 
   Row tr;
   tr.cs = name;
