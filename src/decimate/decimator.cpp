@@ -16,7 +16,8 @@
 // locked vertices in place.
 //
 // Order: a vertex's key is the error band (eps / kBands) of its cheapest collapse,
-// ties by vertex id. Keys start as a lower bound (the error at u alone) and are made
+// ties by vertex id. Keys start as a lower bound (the error at u alone; 0 on the first
+// level, where almost every vertex goes in the first sweep anyway) and are made
 // exact when the vertex reaches the top; a vertex whose exact cost falls more than
 // kSlackBands higher goes back (lazy evaluation). Keys of queued neighbours are left stale after a
 // collapse and re-derived at the top. Within a band the bucket queue sweeps in id order.
@@ -543,6 +544,8 @@ void Decimator::evaluate(VertexId u) {
 bool Decimator::pop_and_collapse(VertexId u) {
   const std::uint32_t popped = banded_ ? buckets_.band_of(u) : 0;
   const std::uint32_t popped_band = popped < kLengthClasses ? 0 : popped - (kLengthClasses - 1);
+  const bool placeholder = target_[u] == kPlaceholder;
+  if (placeholder) target_[u] = kNoTarget;
   if (target_[u] != kNoTarget) {
     // The key is u's exact cost into its neighbour target_[u] (a ring index: u's star,
     // and so its ring's order, has not changed since); only the link condition (which
@@ -596,17 +599,18 @@ bool Decimator::pop_and_collapse(VertexId u) {
     return false;
   }
   // Collapse now if u still comes first: its bucket did not rise, or only its error band
-  // rose and by at most kSlackBands; otherwise it goes back to its bucket.
+  // rose and by at most kSlackBands (not from a placeholder key, which says nothing of
+  // u's band); otherwise it goes back to its bucket.
   bool now = false;
   if (banded_) {
     const std::uint32_t want = bucket(be, bl);
-    now = want <= popped || (band(be) > 0 && band(be) <= popped_band + kSlackBands);
+    now = want <= popped || (!placeholder && band(be) > 0 && band(be) <= popped_band + kSlackBands);
     if (!now) buckets_.set(u, want);
   } else {
     heap_.set(u, be, bl);
   }
   if (!now && queue_top() != u) {
-    if (bj < kNoTarget) target_[u] = static_cast<std::uint8_t>(bj);
+    if (bj < kPlaceholder) target_[u] = static_cast<std::uint8_t>(bj);
     return false;
   }
   build_fan(bj);
@@ -955,7 +959,20 @@ LevelOutcome Decimator::run_level(double eps, double delta, std::size_t target_v
       heap_.reset(n);
     std::fill(target_.begin(), target_.end(), kNoTarget);
   }
+  // On the first level nearly every vertex goes in the first sweep of the lowest
+  // bucket, and its full evaluation at the top repeats what a lower bound here would
+  // compute: every unlocked vertex starts there with a placeholder key (0 is a lower
+  // bound of any cost), re-queued at its true cost when it reaches the top. On coarser
+  // levels most vertices stay, and a lower bound is far cheaper than their full cost.
+  const bool placeholders = banded_ && levels_run_ == 0;
   for (std::size_t v = 0; v < n; ++v) {
+    if (placeholders) {
+      if (alive_[v] && !locked_[v]) {
+        buckets_.set(static_cast<VertexId>(v), 0);
+        target_[v] = kPlaceholder;
+      }
+      continue;
+    }
     double e = 0, l = 0;
     if (!alive_[v] || !cheap_key(static_cast<VertexId>(v), &e, &l)) continue;
     if (banded_)
@@ -963,6 +980,7 @@ LevelOutcome Decimator::run_level(double eps, double delta, std::size_t target_v
     else
       heap_.append(static_cast<VertexId>(v), e, l);
   }
+  ++levels_run_;
   if (!banded_) heap_.heapify();
   // No sweep is needed afterwards: a collapse u -> v changes the link condition only
   // of collapses out of u's former neighbours (re-evaluated) or into v (which gains
@@ -1166,6 +1184,7 @@ void Decimator::restore(DecimatorState s) {
   std::copy(s.samples.begin(), s.samples.end(), sbuf_.get());
   ssize_ = held;
   slive_ = held;
+  levels_run_ = 1;  // a checkpoint is taken after the first level
 }
 
 // Stores the samples of an operation's new triangles (tri_of_k[k] holds those with

@@ -169,8 +169,10 @@ class Decimator {
   bool queue_empty() const { return banded_ ? buckets_.empty() : heap_.empty(); }
   VertexId queue_top() { return banded_ ? buckets_.top() : heap_.top(); }
   // Per vertex: the ring index of the neighbour whose exact collapse cost is the queue
-  // key, kNoTarget if the key is a lower bound or stale.
-  static constexpr std::uint8_t kNoTarget = 0xff;
+  // key, kNoTarget if the key is a lower bound or stale, kPlaceholder for the first
+  // level's initial key (run_level).
+  static constexpr std::uint8_t kNoTarget = 0xff, kPlaceholder = 0xfe;
+  std::size_t levels_run_ = 0;
   std::vector<std::uint8_t> target_;
   double eps_ = 0, delta_ = 0, max_offset_ = 0;
   double band_scale_ = 0;  // band of an error: floor(err * band_scale_)
