@@ -242,13 +242,14 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
   std::vector<std::uint8_t> removed_at(n, kKept);
   std::vector<Level> built;
   std::vector<LevelStats> stats;
+  // Points never used by the finest mesh are not removed by any level: they stay in
+  // the finest group, so level_sizes().back() == size().
+  std::vector<std::uint8_t> in_finest(n, 0);
+  for (const VertexId v : model.finest().mesh.origins()) in_finest[v] = 1;
   {  // the Decimator (the largest arrays of a tile) is gone before the points are permuted
     std::uint64_t key = 0;
-    const std::size_t finest_vertices = [&] {
-      std::vector<std::uint8_t> used(n, 0);
-      for (const VertexId v : model.finest().mesh.origins()) used[v] = 1;
-      return static_cast<std::size_t>(std::count(used.begin(), used.end(), std::uint8_t{1}));
-    }();
+    const auto finest_vertices =
+        static_cast<std::size_t>(std::count(in_finest.begin(), in_finest.end(), std::uint8_t{1}));
     // Step k's tolerances and vertex target.
     auto step = [&](std::size_t k, double* eps, double* delta, std::size_t* target) {
       *eps = *delta = kInf;
@@ -340,14 +341,7 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
   }
 
   model.levels.back().mesh = unpark(parked, spatial);
-  // Points never used by the finest mesh are not removed by any level: they stay in
-  // the finest group, so level_sizes().back() == size().
   Level finest = std::move(model.levels.back());
-  const std::vector<std::uint8_t> in_finest = [&] {
-    std::vector<std::uint8_t> used(n, 0);
-    for (VertexId v : finest.mesh.origins()) used[v] = 1;
-    return used;
-  }();
   model.levels.clear();
   for (std::size_t k = count; k-- > 0;) model.levels.push_back(std::move(built[k]));
   model.levels.push_back(std::move(finest));

@@ -354,19 +354,17 @@ void drop_close_crossings(BorderData& b, bool vertical) {
   auto plain = [&](std::size_t i) { return b.flags[i] == kPointBorder && i != 0 && i + 1 != n; };
   std::vector<Vec3> points;
   std::vector<std::uint8_t> flags;
-  std::vector<char> last_plain;  // per kept point: it may still be dropped
   for (std::size_t i = 0; i < n; ++i) {
     if (!points.empty() && s[i] - along(points.back()) < min_gap) {
       if (plain(i)) continue;  // too close to the point before it
-      if (last_plain.back()) {  // a network or corner point right after a plain one
+      // A network or corner point right after a plain one (not the first point).
+      if (points.size() > 1 && flags.back() == kPointBorder) {
         points.pop_back();
         flags.pop_back();
-        last_plain.pop_back();
       }
     }
     points.push_back(b.points[i]);
     flags.push_back(b.flags[i]);
-    last_plain.push_back(plain(i) ? 1 : 0);
   }
   b.points = std::move(points);
   b.flags = std::move(flags);

@@ -3,9 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <array>
-#include <fstream>
 #include <system_error>
-#include <unistd.h>
 
 #include "core/error.hpp"
 #include "store/framed_file.hpp"
@@ -83,19 +81,7 @@ LevelCheckpoint decode_checkpoint(const std::string& bytes, const std::string& w
 }
 
 void write_checkpoint(const std::filesystem::path& path, const LevelCheckpoint& c) {
-  const std::string bytes = encode_checkpoint(c);
-  const std::filesystem::path tmp = path.string() + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    f.close();
-    if (!f) {
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      throw RuntimeError(path.string() + ": cannot write the checkpoint");
-    }
-  }
-  std::filesystem::rename(tmp, path);
+  write_file_atomic(path, encode_checkpoint(c));
 }
 
 std::optional<LevelCheckpoint> read_checkpoint(const std::filesystem::path& path) {
