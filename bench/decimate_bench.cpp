@@ -54,6 +54,10 @@ TNModel grid_model(int cols, int rows, double dx, double dy, const std::vector<d
       }
     }
   mesh.build_twins();
+  m.lattice.cols = cols;
+  m.lattice.rows = rows;
+  m.lattice.vertex.resize(static_cast<std::size_t>(cols) * rows);
+  for (std::size_t i = 0; i < m.lattice.vertex.size(); ++i) m.lattice.vertex[i] = static_cast<VertexId>(i);
   return m;
 }
 

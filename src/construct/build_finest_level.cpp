@@ -139,7 +139,8 @@ TNModel build(const TerrainSamples& terrain, std::vector<Vec3>* own, const std::
 
   // 7. The finest level.
   const std::uint64_t intersections = cdt.intersections, snapped = cdt.intersections_snapped;
-  TNModel model = to_model(std::move(points), std::move(cdt), std::move(topo), crs_wkt, std::move(report));
+  TNModel model = to_model(std::move(points), std::move(cdt), std::move(topo), crs_wkt, std::move(report),
+                           terrain.grid_cols > 0 ? &terrain : nullptr);
   lap("model");
   spdlog::debug("construct: {} points, {} triangles, {} intersections ({} snapped) in {:.3f} s",
                 model.points.size(), model.finest().mesh.num_triangles(), intersections, snapped,

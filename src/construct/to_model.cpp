@@ -101,7 +101,7 @@ void assign_twins(Mesh& mesh, EdgeIndex& index) {
 }  // namespace
 
 TNModel to_model(WorkPoints&& points, CdtResult&& cdt, Topology&& topo, const std::string& crs_wkt,
-                 ConstructionReport&& report) {
+                 ConstructionReport&& report, const TerrainSamples* raster) {
   TNModel model;
   model.crs_wkt = crs_wkt;
   // Final ids: the kept points in pre-id order, compacted in place and handed over.
@@ -170,6 +170,17 @@ TNModel to_model(WorkPoints&& points, CdtResult&& cdt, Topology&& topo, const st
     for (VertexId& v : topo.chains[nw].vertices) v = final_of[v];
   }
   for (Bridge& b : topo.bridges) b.vertex = final_of[b.vertex];
+  if (raster && raster->grid_cols > 0 && raster->grid_rows > 0 &&
+      raster->post_index.size() == static_cast<std::size_t>(raster->grid_cols) * raster->grid_rows) {
+    LatticeVertices& lattice = model.lattice;
+    lattice.cols = raster->grid_cols;
+    lattice.rows = raster->grid_rows;
+    lattice.vertex.resize(raster->post_index.size());
+    for (std::size_t p = 0; p < raster->post_index.size(); ++p) {
+      const std::uint32_t i = raster->post_index[p];
+      lattice.vertex[p] = i < points.first_network ? final_of[i] : kNone;
+    }
+  }
   std::vector<VertexId>().swap(final_of);
 
   auto& twin = mesh.twin_array();

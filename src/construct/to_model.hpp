@@ -17,8 +17,9 @@ namespace tnm {
 // here, see to_model.cpp); every link edge flagged
 // kEdgeConstrained | edge_flag(class) on both half-edges. One level, tolerance 0.
 // Throws RuntimeError if a link edge is missing from the mesh (an internal error).
-// points and cdt are consumed (the kept points become the model's, in place).
+// points and cdt are consumed (the kept points become the model's, in place). With a
+// raster (grid_cols > 0) the model's lattice maps each post to its final vertex.
 TNModel to_model(WorkPoints&& points, CdtResult&& cdt, Topology&& topo, const std::string& crs_wkt,
-                 ConstructionReport&& report);
+                 ConstructionReport&& report, const TerrainSamples* raster = nullptr);
 
 }  // namespace tnm

@@ -17,6 +17,9 @@ namespace tnm {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// The bulk start of a raster's first level keeps its triangles within this share of
+// the level's eps (see start_from_lattice).
+constexpr double kBulkShare = 0.5;
 
 void validate(const TNModel& model, const LevelsSection& levels) {
   if (model.levels.size() != 1)
@@ -171,7 +174,7 @@ void hash_array(Hash64& h, std::span<const T> a) {
 std::uint64_t first_level_key(const TNModel& model, std::span<const std::uint8_t> locked,
                               std::span<const VertexId> force0, double eps, double delta, std::size_t target) {
   Hash64 h;
-  h.add("tnm first-level checkpoint 1");
+  h.add("tnm first-level checkpoint 2");
   hash_array(h, model.points.points());
   const Mesh& mesh = model.finest().mesh;
   hash_array(h, mesh.origins());
@@ -182,6 +185,9 @@ std::uint64_t first_level_key(const TNModel& model, std::span<const std::uint8_t
     h.add_u64(c.num_links());
     for (LinkId l = 0; l < c.num_links(); ++l) hash_array(h, c.chain(l));
   }
+  h.add_u64(static_cast<std::uint64_t>(model.lattice.cols));
+  h.add_u64(static_cast<std::uint64_t>(model.lattice.rows));
+  hash_array(h, std::span<const VertexId>(model.lattice.vertex));
   hash_array(h, locked);
   hash_array(h, force0);
   h.add_double(eps);
@@ -285,6 +291,7 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
       LevelOutcome res;
       Level level;
       if (k == 0 && checkpoint && checkpoint->resumed) {
+        model.lattice = LatticeVertices{};
         dec.restore(checkpoint->state);
         res.collapses = checkpoint->collapses;
         res.flips = checkpoint->flips;
@@ -296,7 +303,14 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
         level.mesh.twin_array() = st.twins;
         level.mesh.flag_array() = st.flags;
       } else {
+        // A raster's first level starts from the bulk coarsening of its plain grid
+        // (Decimator::start_from_lattice), at a share of eps that leaves the greedy
+        // collapses room to choose.
+        std::size_t bulk = 0;
+        if (k == 0 && std::isfinite(eps) && eps > 0) bulk = dec.start_from_lattice(model.lattice, kBulkShare * eps, eps);
+        if (k == 0) model.lattice = LatticeVertices{};
         res = dec.run_level(eps, delta, target, force[k]);
+        res.collapses += bulk;
         level.mesh = dec.compact_mesh();
         if (k == 0 && checkpoint) {
           checkpoint->key = key;

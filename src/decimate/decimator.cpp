@@ -63,26 +63,6 @@ constexpr std::uint32_t kSlackBands = 2;
 // coarsen evenly and each sample moves O(log n) times.
 constexpr std::uint32_t kLengthClasses = 24;
 
-// Every triangle a collapse or flip creates must have 2 * area >= kMinShape * (longest
-// edge)^2 (about a 0.06 degree smallest angle). Exact orientation alone admits
-// triangles that are CCW by a rounding hair (grid posts at inexact spacings are "almost
-// collinear"): a vertex then sits 1e-15 m from the opposite edge, the surface has a
-// near-vertical wall there and no tolerance-based point location can measure it.
-//
-// A well-shaped triangle is also exactly counter-clockwise, so no orientation test is
-// needed beside this one (it would fall back to exact arithmetic on collinear grid
-// posts, the common case): the rounding error of twice_area (differences and products
-// each rounded once) is below 1e-15 * 2 * l2, far below kMinShape * l2.
-constexpr double kMinShape = 1e-3;
-
-bool well_shaped(const Vec3& a, const Vec3& b, const Vec3& c) {
-  const double abx = b.x - a.x, aby = b.y - a.y, acx = c.x - a.x, acy = c.y - a.y;
-  const double bcx = c.x - b.x, bcy = c.y - b.y;
-  const double twice_area = abx * acy - acx * aby;
-  const double l2 = std::max({abx * abx + aby * aby, acx * acx + acy * acy, bcx * bcx + bcy * bcy});
-  return twice_area > 0 && twice_area >= kMinShape * l2;
-}
-
 double dist2(const Vec3& a, const Vec3& b) {
   const double dx = b.x - a.x, dy = b.y - a.y;
   return dx * dx + dy * dy;

@@ -20,6 +20,7 @@
 #include "decimate/link_tracker.hpp"
 #include "model/level.hpp"
 #include "model/mesh.hpp"
+#include "model/tn_model.hpp"
 
 namespace tnm {
 
@@ -68,6 +69,16 @@ class Decimator {
   // neither is legal or within eps the vertex stays and is reported in `vetoed`.
   LevelOutcome run_level(double eps, double delta, std::size_t target_vertices,
                          std::span<const VertexId> force = {});
+
+  // Bulk start of the first level on a raster (lattice_start.cpp): the plain part of
+  // the post grid is coarsened at once to the conforming right-triangle (bintree)
+  // triangulation whose triangles fit their posts within select_eps, and every removed
+  // post becomes a sample of the triangle holding it, checked exactly to lie within
+  // eps (the certificate run_level keeps). Posts near anything else (a network, a
+  // locked or boundary vertex, a cell the mesh does not split into two plain
+  // triangles) are left as they are. Call before the first run_level; returns the
+  // number of vertices removed (0 if the lattice does not describe this mesh).
+  std::size_t start_from_lattice(const LatticeVertices& lattice, double select_eps, double eps);
 
   // The current surface as a compact Mesh (also compacts the working arrays).
   Mesh compact_mesh();

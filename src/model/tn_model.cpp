@@ -14,6 +14,8 @@ void TNModel::permute_vertices(std::span<const VertexId> new_of_old) {
       if (n.vertex != kNone) n.vertex = new_of_old[n.vertex];
   for (auto& b : bridges)
     if (b.vertex != kNone) b.vertex = new_of_old[b.vertex];
+  for (auto& v : lattice.vertex)
+    if (v != kNone) v = new_of_old[v];
 }
 
 }  // namespace tnm

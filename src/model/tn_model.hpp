@@ -41,6 +41,16 @@ struct ConstructionReport {
   friend bool operator==(const ConstructionReport&, const ConstructionReport&) = default;
 };
 
+// The raster post grid under a tile's finest mesh, from construction to decimation
+// (not stored): vertex[r * cols + c] is the vertex at post (c, r), kNone where the post
+// is nodata or was dropped. It lets the first level start from a bulk, certified
+// coarsening of the plain grid (Decimator::start_from_lattice). Empty for scattered points.
+struct LatticeVertices {
+  int cols = 0, rows = 0;
+  std::vector<VertexId> vertex;
+  bool empty() const { return cols <= 0 || rows <= 0; }
+};
+
 struct TNModel {
   std::string crs_wkt;                 // working CRS
   PointStore points;
@@ -48,6 +58,7 @@ struct TNModel {
   std::vector<Level> levels;           // levels[0] coarsest ... levels.back() finest
   std::vector<Bridge> bridges;
   ConstructionReport report;
+  LatticeVertices lattice;  // transient, see LatticeVertices
 
   Level& finest() { return levels.back(); }
   const Level& finest() const { return levels.back(); }

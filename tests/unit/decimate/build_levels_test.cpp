@@ -186,6 +186,7 @@ struct Case {
   std::uint32_t seed;
   double spacing = 10, stretch_y = 1;
   bool round_lake = false;
+  bool lattice = true;  // the first level starts from the bulk coarsening of the grid
 };
 
 class HierarchyProperties : public ::testing::TestWithParam<Case> {};
@@ -199,6 +200,7 @@ TEST_P(HierarchyProperties, CertificateMeshLinksNestingOutline) {
   spec.spacing = c.spacing;
   spec.stretch_y = c.stretch_y;
   spec.round_lake = c.round_lake;
+  spec.lattice = c.lattice;
   spec.alternate_diagonals = c.seed % 2 == 1;
   const Built b = build(spec, tolerances({0.5, 2, 8}));
   check_hierarchy(b, true);
@@ -226,10 +228,14 @@ INSTANTIATE_TEST_SUITE_P(Grids, HierarchyProperties,
                                            Case{120, 100, 9, 0.3, 3.1},
                                            // A closed ring with many corners (staircase circle).
                                            Case{100, 120, 10, 10, 1, true},
-                                           Case{140, 120, 11, 7.47, 1.2410, true}),
+                                           Case{140, 120, 11, 7.47, 1.2410, true},
+                                           // Greedy collapses alone (scattered points have no lattice).
+                                           Case{80, 60, 12, 10, 1, false, false},
+                                           Case{100, 120, 13, 7.47, 1.2410, true, false}),
                          [](const auto& info) {
                            return std::to_string(info.param.cols) + "x" + std::to_string(info.param.rows) +
-                                  "_seed" + std::to_string(info.param.seed);
+                                  "_seed" + std::to_string(info.param.seed) +
+                                  (info.param.lattice ? "" : "_greedy_only");
                          });
 
 TEST(BuildLevels, ExplicitHorizontalToleranceAndNoNetworks) {

@@ -118,6 +118,12 @@ GridModel make_grid_model(const GridModelSpec& spec) {
       }
     }
   mesh.build_twins();
+  if (spec.lattice) {
+    m.lattice.cols = spec.cols;
+    m.lattice.rows = spec.rows;
+    for (int rr = 0; rr < spec.rows; ++rr)
+      for (int c = 0; c < spec.cols; ++c) m.lattice.vertex.push_back(b.id(c, rr));
+  }
   if (!spec.networks) return out;
 
   Rng rng(spec.seed * 7919u + 13);

@@ -23,6 +23,7 @@ struct GridModelSpec {
   bool round_lake = false;          // lake outline: a staircase circle (many corners) instead of a rectangle
   bool flat_west_half = false;      // posts with c < cols/2 all at one height
   double plane_x = 0, plane_y = 0;  // if either is set: z = plane_x*x + plane_y*y + 10 (no fractal)
+  bool lattice = true;              // the model carries its post lattice (as a raster's does)
 };
 
 struct GridModel {
