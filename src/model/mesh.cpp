@@ -28,38 +28,55 @@ void Mesh::clear() {
 }
 
 void Mesh::build_twins() {
-  // Half-edges grouped by origin (a counting sort); the twin of a->b is the b->a in b's
-  // group. Linear, and no hash map, so the result does not depend on hashing.
+  // Each edge has at most one "up" half-edge (origin < dest) and one "down" one: the up
+  // half-edges with their dests, grouped by origin (a counting sort), and each down
+  // half-edge a -> b finds its twin b -> a in b's group. Linear, no hash map (so the
+  // result does not depend on hashing), and no look-up of another half-edge's dest.
   const std::size_t n = origin_.size(), nv = vertex_bound();
+  auto non_manifold = [](VertexId a, VertexId b) {
+    return RuntimeError("mesh: edge " + std::to_string(std::min(a, b)) + "-" + std::to_string(std::max(a, b)) +
+                        " is non-manifold (used more than twice or twice in one direction)");
+  };
   std::vector<std::uint32_t> start(nv + 1, 0);
-  for (const VertexId v : origin_) ++start[v + 1];
+  for (HalfEdgeId h = 0; h < n; ++h)
+    if (origin_[h] < dest(h)) ++start[origin_[h] + 1];
   for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
-  std::vector<HalfEdgeId> by_origin(n);
+  struct Up {
+    VertexId dest;
+    HalfEdgeId h;
+  };
+  std::vector<Up> up(start[nv]);
   {
     std::vector<std::uint32_t> at(start.begin(), start.end() - 1);
-    for (std::size_t h = 0; h < n; ++h) by_origin[at[origin_[h]]++] = static_cast<HalfEdgeId>(h);
+    for (HalfEdgeId h = 0; h < n; ++h)
+      if (origin_[h] < dest(h)) up[at[origin_[h]]++] = {dest(h), h};
   }
-  // The half-edges a -> b (from a's group).
-  auto count_from = [&](VertexId a, VertexId b, HalfEdgeId* found) {
-    std::size_t c = 0;
+  for (std::size_t a = 0; a < nv; ++a)
     for (std::uint32_t i = start[a]; i < start[a + 1]; ++i)
-      if (dest(by_origin[i]) == b) {
-        ++c;
-        *found = by_origin[i];
-      }
-    return c;
-  };
+      for (std::uint32_t j = start[a]; j < i; ++j)
+        if (up[i].dest == up[j].dest) throw non_manifold(static_cast<VertexId>(a), up[i].dest);
   std::fill(twin_.begin(), twin_.end(), kNone);
-  for (std::size_t h = 0; h < n; ++h) {
-    const VertexId a = origin(static_cast<HalfEdgeId>(h)), b = dest(static_cast<HalfEdgeId>(h));
-    HalfEdgeId same = kNone, opposite = kNone;
-    const std::size_t forward = count_from(a, b, &same), backward = count_from(b, a, &opposite);
-    if (forward > 1 || backward > 1)
-      throw RuntimeError("mesh: edge " + std::to_string(std::min(a, b)) + "-" + std::to_string(std::max(a, b)) +
-                         " is non-manifold (used " + std::to_string(forward + backward) +
-                         " times or twice in one direction)");
-    twin_[h] = opposite;
+  for (HalfEdgeId h = 0; h < n; ++h) {
+    const VertexId a = origin_[h], b = dest(h);
+    if (a < b) continue;
+    if (a == b) throw non_manifold(a, b);
+    for (std::uint32_t i = start[b]; i < start[b + 1]; ++i)
+      if (up[i].dest == a) {
+        if (twin_[up[i].h] != kNone) throw non_manifold(a, b);
+        twin_[up[i].h] = h;
+        twin_[h] = up[i].h;
+        break;
+      }
   }
+  // Down half-edges left without a twin are on the boundary: none may repeat.
+  std::vector<std::uint64_t> lonely;
+  for (HalfEdgeId h = 0; h < n; ++h)
+    if (twin_[h] == kNone && origin_[h] > dest(h))
+      lonely.push_back((static_cast<std::uint64_t>(origin_[h]) << 32) | dest(h));
+  std::sort(lonely.begin(), lonely.end());
+  const auto twice = std::adjacent_find(lonely.begin(), lonely.end());
+  if (twice != lonely.end())
+    throw non_manifold(static_cast<VertexId>(*twice >> 32), static_cast<VertexId>(*twice & 0xffffffffu));
 }
 
 std::size_t Mesh::vertex_bound() const {

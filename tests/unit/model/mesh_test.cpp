@@ -104,6 +104,33 @@ TEST(Mesh, NonManifoldEdgeIsRejected) {
   m.add_triangle(1, 0, 3);
   m.add_triangle(0, 1, 4);  // third use of edge 0-1
   EXPECT_THROW(m.build_twins(), std::exception);
+  // Twice in one direction, with or without the opposite half-edge, either way round.
+  for (const bool opposite : {false, true})
+    for (const bool up : {false, true}) {
+      Mesh d;
+      const VertexId a = up ? 0 : 1, b = up ? 1 : 0;  // the repeated half-edge a -> b
+      d.add_triangle(a, b, 2);
+      d.add_triangle(a, b, 3);
+      if (opposite) d.add_triangle(b, a, 4);
+      EXPECT_THROW(d.build_twins(), std::exception) << opposite << up;
+    }
+}
+
+TEST(Mesh, TwinsOfAGridArePairedBothWays) {
+  PointStore pts;
+  Mesh m = grid_mesh(5, 4, pts);
+  m.build_twins();
+  std::size_t boundary = 0;
+  for (HalfEdgeId h = 0; h < m.num_half_edges(); ++h) {
+    if (m.twin(h) == kNone) {
+      ++boundary;
+      continue;
+    }
+    EXPECT_EQ(m.twin(m.twin(h)), h);
+    EXPECT_EQ(m.origin(m.twin(h)), m.dest(h));
+    EXPECT_EQ(m.dest(m.twin(h)), m.origin(h));
+  }
+  EXPECT_EQ(boundary, 2u * (4 + 3));  // the outline of a 4 x 3-cell grid
 }
 
 TEST(Mesh, RemapVertices) {
