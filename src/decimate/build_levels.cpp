@@ -6,12 +6,14 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 
 #include "core/checksum.hpp"
 #include "core/error.hpp"
 #include "core/timer.hpp"
 #include "decimate/decimator.hpp"
+#include "decimate/lattice_start.hpp"
 
 namespace tnm {
 namespace {
@@ -134,7 +136,8 @@ ParkedMesh park(const Mesh& m) {
   return p;
 }
 
-// The parked mesh with its vertices renumbered by new_of_old, twins rebuilt.
+// The parked mesh with its vertices renumbered by new_of_old (empty: as they are), twins
+// rebuilt.
 Mesh unpark(const ParkedMesh& p, std::span<const VertexId> new_of_old) {
   Mesh m;
   auto& o = m.origin_array();
@@ -149,12 +152,15 @@ Mesh unpark(const ParkedMesh& p, std::span<const VertexId> new_of_old) {
     }
     return static_cast<std::int64_t>(z >> 1) ^ -static_cast<std::int64_t>(z & 1);
   };
+  auto id = [&](std::int64_t v) {
+    return new_of_old.empty() ? static_cast<VertexId>(v) : new_of_old[static_cast<std::size_t>(v)];
+  };
   std::int64_t prev = 0;
   for (std::size_t h = 0; h < p.half_edges; h += 3) {
     const std::int64_t a = prev + get();
-    o[h] = new_of_old[static_cast<std::size_t>(a)];
-    o[h + 1] = new_of_old[static_cast<std::size_t>(a + get())];
-    o[h + 2] = new_of_old[static_cast<std::size_t>(a + get())];
+    o[h] = id(a);
+    o[h + 1] = id(a + get());
+    o[h + 2] = id(a + get());
     prev = a;
   }
   m.flag_array().assign(p.half_edges, 0);
@@ -211,7 +217,16 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
 
   // Decimate in spatial order (the final progressive order is made at the end).
   const std::vector<VertexId> spatial = spatial_order(model.points.points());  // spatial[input id]
-  const ParkedMesh parked = park(model.finest().mesh);
+  // The finest mesh stays in the model when a raster's first level starts from the bulk
+  // coarsening of its grid (lattice_start) or from a checkpoint. Otherwise the Decimator
+  // takes it over, and it is parked meanwhile (in input ids, where it packs best).
+  const bool bulk_start = !model.lattice.empty() && count > 0 && !by_percent && levels.tolerances[0] > 0;
+  std::optional<ParkedMesh> parked;
+  bool parked_in_input_ids = false;
+  if (!bulk_start) {
+    parked = park(model.finest().mesh);
+    parked_in_input_ids = true;
+  }
   model.permute_vertices(spatial);
 
   // Nodes, tile corners, bridge vertices and locked vertices are never removed;
@@ -277,10 +292,32 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
       checkpoint->resumed = checkpoint->key == key;
       if (!checkpoint->resumed) checkpoint->key = 0;
     }
-    // The Decimator takes the finest mesh over; the model gets it back from `parked`.
-    Decimator dec(std::move(model.levels.back().mesh), model.points.points(), model.finest().chains,
-                  std::move(locked));
-    model.levels.back().mesh = Mesh{};
+    const bool resumed = checkpoint && checkpoint->resumed;
+    LatticeStart start;
+    if (bulk_start && !resumed) {
+      // A share of eps leaves the greedy collapses room to choose.
+      std::vector<std::uint8_t> keep(locked);
+      for (const LinkChains& c : model.finest().chains)
+        for (const VertexId v : c.vertices) keep[v] = 1;
+      start = lattice_start(model.finest().mesh, model.points.points(), model.lattice, keep,
+                            kBulkShare * levels.tolerances[0], levels.tolerances[0]);
+      spdlog::debug("decimate: bulk start removed {} of {} vertices", start.removed, finest_vertices);
+    }
+    model.lattice = LatticeVertices{};
+    const double min_len2 = shortest_edge2(model.finest().mesh.origins(), model.points.points());
+    Mesh surface;  // the Decimator's: the bulk start's, the finest (taken over), or none (resumed)
+    if (start.removed > 0) {
+      surface = std::move(start.mesh);
+    } else if (!resumed || parked) {
+      if (!parked) parked = park(model.finest().mesh);
+      surface = std::move(model.levels.back().mesh);
+      model.levels.back().mesh = Mesh{};
+    }
+    Decimator dec(std::move(surface), model.points.points(), model.finest().chains, std::move(locked), min_len2);
+    if (start.removed > 0) {
+      dec.set_samples(start.samples, start.counts);
+      start = LatticeStart{};
+    }
 
     double prev_tolerance = 0, prev_horizontal = 0;
     for (std::size_t k = 0; k < count; ++k) {
@@ -290,8 +327,7 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
       step(k, &eps, &delta, &target);
       LevelOutcome res;
       Level level;
-      if (k == 0 && checkpoint && checkpoint->resumed) {
-        model.lattice = LatticeVertices{};
+      if (k == 0 && resumed) {
         dec.restore(checkpoint->state);
         res.collapses = checkpoint->collapses;
         res.flips = checkpoint->flips;
@@ -303,12 +339,7 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
         level.mesh.twin_array() = st.twins;
         level.mesh.flag_array() = st.flags;
       } else {
-        // A raster's first level starts from the bulk coarsening of its plain grid
-        // (Decimator::start_from_lattice), at a share of eps that leaves the greedy
-        // collapses room to choose.
-        std::size_t bulk = 0;
-        if (k == 0 && std::isfinite(eps) && eps > 0) bulk = dec.start_from_lattice(model.lattice, kBulkShare * eps, eps);
-        if (k == 0) model.lattice = LatticeVertices{};
+        const std::size_t bulk = k == 0 ? finest_vertices - dec.live_vertices() : 0;
         res = dec.run_level(eps, delta, target, force[k]);
         res.collapses += bulk;
         level.mesh = dec.compact_mesh();
@@ -354,7 +385,8 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
     }
   }
 
-  model.levels.back().mesh = unpark(parked, spatial);
+  if (parked) model.levels.back().mesh = unpark(*parked, parked_in_input_ids ? std::span<const VertexId>(spatial)
+                                                                           : std::span<const VertexId>{});
   Level finest = std::move(model.levels.back());
   model.levels.clear();
   for (std::size_t k = count; k-- > 0;) model.levels.push_back(std::move(built[k]));

@@ -71,7 +71,7 @@ double dist2(const Vec3& a, const Vec3& b) {
 }  // namespace
 
 Decimator::Decimator(Mesh finest, std::span<const Vec3> points, std::span<const LinkChains> chains,
-                     std::vector<std::uint8_t> locked)
+                     std::vector<std::uint8_t> locked, double min_len2)
     : xyz_(points), locked_(std::move(locked)), links_(chains, points.size()) {
   const std::size_t n = points.size();
   if (finest.vertex_bound() > n)
@@ -100,11 +100,31 @@ Decimator::Decimator(Mesh finest, std::span<const Vec3> points, std::span<const 
     }
     if (links_.pinned(static_cast<VertexId>(v))) locked_[v] = 1;
   }
-  min_len2_ = std::numeric_limits<double>::infinity();
-  for (HalfEdgeId h = 0; h < org_.size(); ++h)
-    min_len2_ = std::min(min_len2_, dist2(xyz_[org_[h]], xyz_[org_[next(h)]]));
-  if (!(min_len2_ > 0) || !std::isfinite(min_len2_)) min_len2_ = 1;
+  min_len2_ = min_len2 > 0 ? min_len2 : shortest_edge2(org_, xyz_);
   target_.assign(n, kNoTarget);
+}
+
+double shortest_edge2(std::span<const VertexId> origins, std::span<const Vec3> points) {
+  double m = std::numeric_limits<double>::infinity();
+  for (HalfEdgeId h = 0; h < origins.size(); ++h) m = std::min(m, dist2(points[origins[h]], points[origins[Mesh::next(h)]]));
+  return m > 0 && std::isfinite(m) ? m : 1;
+}
+
+void Decimator::set_samples(std::span<const VertexId> samples, std::span<const std::uint32_t> counts) {
+  std::size_t held = 0;
+  for (const std::uint32_t c : counts) held += c;
+  if (counts.size() != scnt_.size() || held != samples.size() || ssize_ != 0 || levels_run_ != 0 ||
+      held > xyz_.size())
+    throw RuntimeError("decimate: samples that do not fit the surface");
+  std::size_t at = 0;
+  for (std::size_t t = 0; t < counts.size(); ++t) {
+    sbeg_[t] = static_cast<std::uint32_t>(at);
+    scnt_[t] = counts[t];
+    at += counts[t];
+  }
+  std::copy(samples.begin(), samples.end(), sbuf_.get());
+  ssize_ = held;
+  slive_ = held;
 }
 
 // ---- star of a vertex -------------------------------------------------------------

@@ -20,7 +20,6 @@
 #include "decimate/link_tracker.hpp"
 #include "model/level.hpp"
 #include "model/mesh.hpp"
-#include "model/tn_model.hpp"
 
 namespace tnm {
 
@@ -49,14 +48,20 @@ struct DecimatorState {
   friend bool operator==(const DecimatorState&, const DecimatorState&) = default;
 };
 
+// The shortest squared edge length of a mesh given by its origins (1 if none is > 0).
+double shortest_edge2(std::span<const VertexId> origins, std::span<const Vec3> points);
+
 class Decimator {
  public:
   // finest: a valid triangulated disk over points (taken over: its arrays become the
   // Decimator's); chains: its link chains (one LinkChains per network); locked[v] != 0
   // marks vertices that are never removed. points is referenced, not copied: it must
   // stay unchanged while the Decimator lives.
+  // min_len2: the finest mesh's shortest squared edge length, which scales the queue's
+  // length classes (0: taken from `finest`; give it when `finest` is a coarsening, or
+  // empty before restore()).
   Decimator(Mesh finest, std::span<const Vec3> points, std::span<const LinkChains> chains,
-            std::vector<std::uint8_t> locked);
+            std::vector<std::uint8_t> locked, double min_len2 = 0);
 
   // Half-edge collapses in order of the error they cause until none within eps (vertical)
   // and delta (horizontal, links) is legal or live_vertices() <= target_vertices
@@ -70,15 +75,12 @@ class Decimator {
   LevelOutcome run_level(double eps, double delta, std::size_t target_vertices,
                          std::span<const VertexId> force = {});
 
-  // Bulk start of the first level on a raster (lattice_start.cpp): the plain part of
-  // the post grid is coarsened at once to the conforming right-triangle (bintree)
-  // triangulation whose triangles fit their posts within select_eps, and every removed
-  // post becomes a sample of the triangle holding it, checked exactly to lie within
-  // eps (the certificate run_level keeps). Posts near anything else (a network, a
-  // locked or boundary vertex, a cell the mesh does not split into two plain
-  // triangles) are left as they are. Call before the first run_level; returns the
-  // number of vertices removed (0 if the lattice does not describe this mesh).
-  std::size_t start_from_lattice(const LatticeVertices& lattice, double select_eps, double eps);
+  // Samples of a surface that is already a coarsening of the finest level (the
+  // constructor's mesh, e.g. lattice_start's): the removed vertices, each triangle's in
+  // one range (ranges in triangle order, its worst sample first), counts per triangle.
+  // Every sample must lie in its triangle and within the first level's eps; call before
+  // the first run_level. Throws RuntimeError if the sizes do not fit.
+  void set_samples(std::span<const VertexId> samples, std::span<const std::uint32_t> counts);
 
   // The current surface as a compact Mesh (also compacts the working arrays).
   Mesh compact_mesh();

@@ -1,4 +1,4 @@
-// Bulk start of a raster's first level (Decimator::start_from_lattice).
+// Bulk start of a raster's first level (lattice_start.hpp).
 //
 // On a DEM almost every post goes in the first level: of a 4M-post 10 m fractal, 99.4 %
 // at 1 m. Removing them one greedy collapse at a time (a queue pop, a lower bound per
@@ -30,6 +30,8 @@
 // warped grid: a post outside its triangle, or a thin triangle) is split and the
 // extraction repeated. Cells the bintree leaves at full resolution keep their own two
 // triangles; a half-cell next to a coarse triangle takes the union-jack diagonal.
+#include "decimate/lattice_start.hpp"
+
 #include <algorithm>
 #include <array>
 #include <climits>
@@ -40,7 +42,6 @@
 #include <vector>
 
 #include "core/error.hpp"
-#include "decimate/decimator.hpp"
 #include "decimate/fast_predicates.hpp"
 
 namespace tnm {
@@ -106,28 +107,54 @@ void diagonal_diamond(int x, int y, int s, Tri* t1, Tri* t2) {
   *t2 = {q, p, cross > 0 ? a2 : a1};
 }
 
+struct Plane {
+  double a, b;  // z = z_o + a (x - x_o) + b (y - y_o)
+};
+
+Plane plane_through(const Vec3& o, const Vec3& b, const Vec3& c) {
+  const double d1x = b.x - o.x, d1y = b.y - o.y, d1z = b.z - o.z;
+  const double d2x = c.x - o.x, d2y = c.y - o.y, d2z = c.z - o.z;
+  const double det = d1x * d2y - d2x * d1y;
+  return Plane{(d1z * d2y - d2z * d1y) / det, (d1x * d2z - d2x * d1z) / det};
+}
+
+double plane_error(const Vec3& o, const Plane& pl, const Vec3& p) {
+  return std::abs(p.z - (o.z + pl.a * (p.x - o.x) + pl.b * (p.y - o.y)));
+}
+
 }  // namespace
 
-std::size_t Decimator::start_from_lattice(const LatticeVertices& lattice, double select_eps, double eps) {
+LatticeStart lattice_start(const Mesh& finest, std::span<const Vec3> points, const LatticeVertices& lattice,
+                           std::span<const std::uint8_t> keep, double select_eps, double eps) {
+  LatticeStart out;
   const int C = lattice.cols, R = lattice.rows;
-  const std::size_t n = xyz_.size();
-  if (lattice.empty() || C < 3 || R < 3 || lattice.vertex.size() != static_cast<std::size_t>(C) * R) return 0;
-  if (!(select_eps > 0) || !(eps >= select_eps) || levels_run_ != 0 || ssize_ != 0) return 0;
+  const std::size_t n = points.size();
+  if (lattice.empty() || C < 3 || R < 3 || lattice.vertex.size() != static_cast<std::size_t>(C) * R) return out;
+  if (!(select_eps > 0) || !(eps >= select_eps) || keep.size() != n || finest.vertex_bound() > n) return out;
+  const auto org = finest.origins();
+  const auto twn = finest.twins();
+  const auto flg = finest.all_flags();
+  const std::size_t nt = finest.num_triangles();
+  // Vertices of the mesh, and those on its outline.
+  std::vector<std::uint8_t> in_mesh(n, 0);
+  for (HalfEdgeId h = 0; h < org.size(); ++h) {
+    in_mesh[org[h]] |= 1;
+    if (twn[h] == kNone) in_mesh[org[h]] = in_mesh[org[Mesh::next(h)]] = 3;
+  }
   auto at = [&](P p) { return static_cast<std::size_t>(p.y) * C + p.x; };
   auto inside = [&](P p) { return p.x >= 0 && p.y >= 0 && p.x < C && p.y < R; };
   auto vertex = [&](P p) { return lattice.vertex[at(p)]; };
-  auto world = [&](P p) -> const Vec3& { return xyz_[vertex(p)]; };
+  auto world = [&](P p) -> const Vec3& { return points[vertex(p)]; };
 
   // ---- which cells are plain, which posts may go ----
   std::vector<std::uint32_t> post_of(n, kNone);
   for (std::size_t p = 0; p < lattice.vertex.size(); ++p) {
     const VertexId v = lattice.vertex[p];
     if (v == kNone) continue;
-    if (v >= n || post_of[v] != kNone) return 0;  // not a map of this mesh's points
+    if (v >= n || post_of[v] != kNone) return out;  // not a map of this mesh's points
     post_of[v] = static_cast<std::uint32_t>(p);
   }
   const int CC = C - 1, CR = R - 1;
-  const std::size_t nt = org_.size() / 3;
   // Cell (x, y) has corners 0 (x, y), 1 (x+1, y), 2 (x+1, y+1), 3 (x, y+1); bit k of
   // cell_halves: the mesh has the plain half-cell without corner k.
   std::vector<std::uint8_t> cell_halves(static_cast<std::size_t>(CC) * CR, 0);
@@ -137,8 +164,8 @@ std::size_t Decimator::start_from_lattice(const LatticeVertices& lattice, double
     P q[3];
     for (int k = 0; k < 3; ++k) {
       const HalfEdgeId h = static_cast<HalfEdgeId>(3 * t + k);
-      const std::uint32_t p = post_of[org_[h]];
-      if (p == kNone || flg_[h] != 0) return kNone;
+      const std::uint32_t p = post_of[org[h]];
+      if (p == kNone || flg[h] != 0) return kNone;
       q[k] = {static_cast<int>(p % C), static_cast<int>(p / C)};
     }
     const int x0 = std::min({q[0].x, q[1].x, q[2].x}), y0 = std::min({q[0].y, q[1].y, q[2].y});
@@ -153,7 +180,6 @@ std::size_t Decimator::start_from_lattice(const LatticeVertices& lattice, double
     return static_cast<std::size_t>(y0) * CC + x0;
   };
   for (std::size_t t = 0; t < nt; ++t) {
-    if (dead_[t]) continue;
     int missing = 0;
     const std::size_t cell = half_cell_of(t, &missing);
     if (cell == kNone) continue;
@@ -165,14 +191,13 @@ std::size_t Decimator::start_from_lattice(const LatticeVertices& lattice, double
   for (int y = 0; y < R; ++y)
     for (int x = 0; x < C; ++x) {
       const VertexId v = vertex({x, y});
-      bool s = x == 0 || y == 0 || x == C - 1 || y == R - 1 || v == kNone || !alive_[v] || locked_[v] ||
-               links_.on_chain(v) || out_[v] == kNone || twn_[out_[v]] == kNone;
+      bool s = x == 0 || y == 0 || x == C - 1 || y == R - 1 || v == kNone || in_mesh[v] != 1 || keep[v];
       for (int dy = -1; dy <= 0 && !s; ++dy)
         for (int dx = -1; dx <= 0 && !s; ++dx) s = !pure(static_cast<std::size_t>(y + dy) * CC + (x + dx));
       special[at({x, y})] = s;
     }
   std::size_t outline_before = 0;
-  for (std::size_t h = 0; h < org_.size(); ++h) outline_before += !dead_[h / 3] && twn_[h] == kNone;
+  for (const HalfEdgeId t : twn) outline_before += t == kNone;
   // The lattice's handedness in the working plane, from the first plain cell.
   int hand = 0;
   for (std::size_t cell = 0; cell < cell_halves.size() && hand == 0; ++cell)
@@ -180,24 +205,7 @@ std::size_t Decimator::start_from_lattice(const LatticeVertices& lattice, double
       const P o{static_cast<int>(cell % CC), static_cast<int>(cell / CC)};
       hand = orient2d_filtered(world(o), world({o.x + 1, o.y}), world({o.x, o.y + 1}));
     }
-  if (hand == 0) return 0;
-
-  // Until the new surface is made, the twins and the (empty) sample ranges are not
-  // needed: freed (a tile's largest arrays but the points), rebuilt if the start gives up.
-  std::vector<HalfEdgeId>().swap(twn_);
-  std::vector<std::uint32_t>().swap(sbeg_);
-  std::vector<std::uint32_t>().swap(scnt_);
-  auto give_up = [&]() -> std::size_t {
-    Mesh m;
-    m.origin_array().swap(org_);
-    m.twin_array().assign(m.num_half_edges(), kNone);
-    m.build_twins();
-    m.origin_array().swap(org_);
-    twn_ = std::move(m.twin_array());
-    sbeg_.assign(nt, 0);
-    scnt_.assign(nt, 0);
-    return 0;
-  };
+  if (hand == 0) return out;
 
   // ---- diamond values, finest to coarsest ----
   std::vector<float> value(static_cast<std::size_t>(C) * R, 0.0f);
@@ -214,12 +222,12 @@ std::size_t Decimator::start_from_lattice(const LatticeVertices& lattice, double
     const Vec3 &A = world(t.a), &B = world(t.b), &Cw = world(t.c), &M = world(m);
     const Plane pl = plane_through(A, B, Cw);
     if (!std::isfinite(pl.a) || !std::isfinite(pl.b)) return kInfF;
-    const double bound = plane_error(A, pl, M.x, M.y, M.z) + vc;
+    const double bound = plane_error(A, pl, M) + vc;
     if (bound <= select_eps) return static_cast<float>(bound);
     double worst = 0;
     for_each_post(t, [&](int x, int y) {
       const Vec3& q = world({x, y});
-      worst = std::max(worst, plane_error(A, pl, q.x, q.y, q.z));
+      worst = std::max(worst, plane_error(A, pl, q));
       return worst <= select_eps;
     });
     return worst <= select_eps ? std::max(static_cast<float>(worst), vc) : kInfF;
@@ -249,7 +257,8 @@ std::size_t Decimator::start_from_lattice(const LatticeVertices& lattice, double
   std::vector<Tri> coarse, halves;
   std::vector<std::uint8_t> cover(cell_halves.size(), 0);
   std::vector<std::uint8_t> used(n, 0), held(n, 0);
-  // Coarse triangle i's samples: sbuf_[sample_begin[i], sample_begin[i + 1]), the worst first.
+  // Coarse triangle i's samples: samples[sample_begin[i], sample_begin[i + 1]), the worst first.
+  std::vector<VertexId> samples;
   std::vector<std::uint32_t> sample_begin;
   std::vector<Tri> stack;
   auto corners = [&](const Tri& t) {  // counter-clockwise in the working plane
@@ -260,7 +269,7 @@ std::size_t Decimator::start_from_lattice(const LatticeVertices& lattice, double
   auto kept = [&](std::size_t t) {
     int missing = 0;
     const std::size_t cell = half_cell_of(t, &missing);
-    return !dead_[t] && !(cell != kNone && pure(cell) && cover[cell] < 2);
+    return !(cell != kNone && pure(cell) && cover[cell] < 2);
   };
   auto cell_of = [&](const Tri& t) {
     return static_cast<std::size_t>(std::min({t.a.y, t.b.y, t.c.y})) * CC + std::min({t.a.x, t.b.x, t.c.x});
@@ -300,7 +309,7 @@ std::size_t Decimator::start_from_lattice(const LatticeVertices& lattice, double
     std::fill(used.begin(), used.end(), 0);
     for (std::size_t t = 0; t < nt; ++t)
       if (kept(t))
-        for (int k = 0; k < 3; ++k) used[org_[3 * t + k]] = 1;
+        for (int k = 0; k < 3; ++k) used[org[3 * t + k]] = 1;
     for (const auto* list : {&halves, &coarse})
       for (const Tri& t : *list)
         if (list == &coarse || cover[cell_of(t)] == 1)
@@ -308,7 +317,7 @@ std::size_t Decimator::start_from_lattice(const LatticeVertices& lattice, double
     // Every removed post goes to the coarse triangle that holds it, within eps.
     std::fill(held.begin(), held.end(), 0);
     sample_begin.assign(1, 0);
-    std::size_t samples = 0;
+    samples.clear();
     std::vector<std::uint32_t> failed;
     for (std::uint32_t i = 0; i < coarse.size(); ++i) {
       const auto c = corners(coarse[i]);
@@ -320,22 +329,21 @@ std::size_t Decimator::start_from_lattice(const LatticeVertices& lattice, double
         fine = for_each_post(coarse[i], [&](int x, int y) {
           const VertexId v = vertex({x, y});
           if (used[v] || held[v]) return true;
-          const Vec3& q = xyz_[v];
+          const Vec3& q = points[v];
           if (orient2d_filtered(A, B, q) < 0 || orient2d_filtered(B, Cw, q) < 0 || orient2d_filtered(Cw, A, q) < 0)
             return true;  // a neighbour's
-          const double e = plane_error(A, pl, q.x, q.y, q.z);
+          const double e = plane_error(A, pl, q);
           if (!(e <= eps)) return false;
           held[v] = 1;
-          sbuf_[samples] = v;
+          samples.push_back(v);
           if (e > worst) {
             worst = e;
-            std::swap(sbuf_[sample_begin[i]], sbuf_[samples]);
+            std::swap(samples[sample_begin[i]], samples.back());
           }
-          ++samples;
           return true;
         });
       if (!fine) failed.push_back(i);
-      sample_begin.push_back(static_cast<std::uint32_t>(samples));
+      sample_begin.push_back(static_cast<std::uint32_t>(samples.size()));
     }
     // A post no triangle holds (outside every triangle it lies in, on a warped grid)
     // fails the triangles it lies in.
@@ -349,7 +357,7 @@ std::size_t Decimator::start_from_lattice(const LatticeVertices& lattice, double
     for (const std::uint32_t i : failed) value[at(mid(coarse[i].a, coarse[i].b))] = kInfF;
     ok = failed.empty();
   }
-  if (!ok || coarse.empty()) return give_up();
+  if (!ok || coarse.empty()) return out;
   std::vector<float>().swap(value);
   std::vector<std::uint8_t>().swap(special);
   std::vector<std::uint8_t>().swap(held);
@@ -366,8 +374,8 @@ std::size_t Decimator::start_from_lattice(const LatticeVertices& lattice, double
   for (std::size_t t = 0; t < nt; ++t) {
     if (!kept(t)) continue;
     for (int k = 0; k < 3; ++k) {
-      o.push_back(org_[3 * t + k]);
-      f.push_back(flg_[3 * t + k]);
+      o.push_back(org[3 * t + k]);
+      f.push_back(flg[3 * t + k]);
     }
   }
   for (const Tri& t : halves) {
@@ -387,42 +395,21 @@ std::size_t Decimator::start_from_lattice(const LatticeVertices& lattice, double
   try {
     m.build_twins();
   } catch (const RuntimeError&) {
-    return give_up();  // cannot happen for a conforming extraction; the mesh stays as it was
+    return out;  // cannot happen for a conforming extraction
   }
-  std::vector<HalfEdgeId> out = m.outgoing_half_edges();
-  out.resize(n, kNone);
   // The outline must be the same.
   std::size_t outline_after = 0;
   for (const HalfEdgeId t : m.twins()) outline_after += t == kNone;
-  if (outline_before != outline_after) return give_up();
-
+  if (outline_before != outline_after) return out;
   std::size_t removed = 0;
-  for (std::size_t v = 0; v < n; ++v)
-    if (alive_[v] && !used[v]) {
-      alive_[v] = 0;
-      ++removed;
-    }
-  live_ -= removed;
-  const std::size_t new_nt = m.num_triangles();
-  org_ = std::move(m.origin_array());
-  twn_ = std::move(m.twin_array());
-  flg_ = std::move(m.flag_array());
-  org_.shrink_to_fit();
-  twn_.shrink_to_fit();
-  flg_.shrink_to_fit();
-  out_.swap(out);
-  dead_.assign(new_nt, 0);
-  std::vector<std::uint8_t>(dead_).swap(dead_);
-  // Samples: each coarse triangle's range in triangle order, its worst sample first.
-  sbeg_.assign(new_nt, 0);
-  scnt_.assign(new_nt, 0);
-  for (std::size_t i = 0; i < coarse.size(); ++i) {
-    sbeg_[first_coarse + i] = sample_begin[i];
-    scnt_[first_coarse + i] = sample_begin[i + 1] - sample_begin[i];
-  }
-  ssize_ = sample_begin.back();
-  slive_ = ssize_;
-  return removed;
+  for (std::size_t v = 0; v < n; ++v) removed += in_mesh[v] && !used[v];
+  if (removed != samples.size()) return out;  // every removed vertex is a sample, once
+  out.counts.assign(m.num_triangles(), 0);
+  for (std::size_t i = 0; i < coarse.size(); ++i) out.counts[first_coarse + i] = sample_begin[i + 1] - sample_begin[i];
+  out.mesh = std::move(m);
+  out.samples = std::move(samples);
+  out.removed = removed;
+  return out;
 }
 
 }  // namespace tnm

@@ -1,4 +1,4 @@
-// Decimator::start_from_lattice: the bulk coarsening of a raster's plain grid that the
+// lattice_start: the bulk coarsening of a raster's plain grid that the
 // first level starts from. Checked from outside on its own (a valid disk with the same
 // outline, every post within eps, locked and link vertices kept, nothing done for a
 // lattice that does not describe the mesh) and through build_levels (a certified
@@ -13,6 +13,7 @@
 
 #include "decimate/build_levels.hpp"
 #include "decimate/decimator.hpp"
+#include "decimate/lattice_start.hpp"
 #include "model/checks.hpp"
 #include "support/synthetic.hpp"
 #include "unit/decimate/test_models.hpp"
@@ -93,17 +94,24 @@ std::size_t check_start(const GridSpec& spec, double select_eps, double eps) {
   Grid g = make_grid(spec);
   const Mesh original = g.mesh;
   const std::vector<Vec3> samples(g.points.points().begin(), g.points.points().end());
-  Decimator dec(g.mesh, g.points.points(), {}, g.locked);
-  const std::size_t removed = dec.start_from_lattice(g.lattice, select_eps, eps);
+  LatticeStart start = lattice_start(g.mesh, g.points.points(), g.lattice, g.locked, select_eps, eps);
+  const std::size_t removed = start.removed;
+  EXPECT_EQ(start.samples.size(), removed);
+  EXPECT_EQ(start.counts.size(), start.mesh.num_triangles());
+  Decimator dec(start.mesh, g.points.points(), {}, g.locked, shortest_edge2(g.mesh.origins(), g.points.points()));
+  dec.set_samples(start.samples, start.counts);
   EXPECT_EQ(dec.live_vertices() + removed, samples.size());
   const Mesh m = dec.compact_mesh();
+  EXPECT_EQ(m, start.mesh);
   EXPECT_EQ(check_mesh(m, g.points), std::vector<std::string>{});
   EXPECT_EQ(outline(m), outline(original));
   const VerticalError err = measure_vertical_error(m, g.points, samples);
   EXPECT_EQ(err.outside, 0u);
   EXPECT_LE(err.max, eps);
   for (VertexId v = 0; v < g.points.size(); ++v)
-    if (g.locked[v]) EXPECT_TRUE(dec.alive(v)) << v;
+    if (g.locked[v]) {
+      EXPECT_TRUE(dec.alive(v)) << v;
+    }
   // The greedy level that follows keeps the certificate.
   const LevelOutcome out = dec.run_level(eps, 4 * eps, 0);
   const Mesh level = dec.compact_mesh();
@@ -175,25 +183,25 @@ TEST(LatticeStart, KeepsLockedPostsAndTheirCells) {
   const VertexId kept = static_cast<VertexId>(40 * s.cols + 50);
   g.locked[kept] = 1;
   const std::set<std::pair<VertexId, VertexId>> before = undirected_edges(g.mesh);
-  Decimator dec(g.mesh, g.points.points(), {}, g.locked);
-  EXPECT_GT(dec.start_from_lattice(g.lattice, 0.5, 1.0), 0u);
-  EXPECT_TRUE(dec.alive(kept));
+  const LatticeStart start = lattice_start(g.mesh, g.points.points(), g.lattice, g.locked, 0.5, 1.0);
+  EXPECT_GT(start.removed, 0u);
   // Its own star is untouched: the cells around a locked post keep their triangles.
-  const Mesh m = dec.compact_mesh();
+  const Mesh& m = start.mesh;
   const std::set<std::pair<VertexId, VertexId>> after = undirected_edges(m);
   for (const auto& e : before)
-    if (e.first == kept || e.second == kept) EXPECT_TRUE(after.count(e)) << e.first << "-" << e.second;
+    if (e.first == kept || e.second == kept) {
+      EXPECT_TRUE(after.count(e)) << e.first << "-" << e.second;
+    }
 }
 
 TEST(LatticeStart, DoesNothingForALatticeThatIsNotTheMesh) {
   GridSpec s;
   Grid g = make_grid(s);
-  const Mesh original = g.mesh;
   auto unchanged = [&](LatticeVertices lattice) {
-    Decimator dec(g.mesh, g.points.points(), {}, g.locked);
-    EXPECT_EQ(dec.start_from_lattice(lattice, 0.5, 1.0), 0u);
-    EXPECT_EQ(dec.live_vertices(), g.points.size());
-    EXPECT_EQ(dec.compact_mesh(), original);
+    const LatticeStart start = lattice_start(g.mesh, g.points.points(), lattice, g.locked, 0.5, 1.0);
+    EXPECT_EQ(start.removed, 0u);
+    EXPECT_EQ(start.mesh.num_triangles(), 0u);
+    EXPECT_TRUE(start.samples.empty());
   };
   LatticeVertices twice = g.lattice;
   twice.vertex[5] = twice.vertex[6];  // one vertex at two posts
