@@ -179,10 +179,13 @@ LatticeStart lattice_start(const Mesh& finest, std::span<const Vec3> points, con
       if (!(seen & (1 << k))) *missing = k;
     return static_cast<std::size_t>(y0) * CC + x0;
   };
+  // Per triangle: its cell if it is a plain half-cell, else kNone.
+  std::vector<std::uint32_t> tri_cell(nt, kNone);
   for (std::size_t t = 0; t < nt; ++t) {
     int missing = 0;
     const std::size_t cell = half_cell_of(t, &missing);
     if (cell == kNone) continue;
+    tri_cell[t] = static_cast<std::uint32_t>(cell);
     if (cell_halves[cell] & (1 << missing)) cell_halves[cell] |= kTwice;
     cell_halves[cell] |= static_cast<std::uint8_t>(1 << missing);
   }
@@ -267,8 +270,7 @@ LatticeStart lattice_start(const Mesh& finest, std::span<const Vec3> points, con
   // Kept: the triangles of cells the bintree leaves whole, and of everything that is no
   // plain cell.
   auto kept = [&](std::size_t t) {
-    int missing = 0;
-    const std::size_t cell = half_cell_of(t, &missing);
+    const std::uint32_t cell = tri_cell[t];
     return !(cell != kNone && pure(cell) && cover[cell] < 2);
   };
   auto cell_of = [&](const Tri& t) {
@@ -347,7 +349,9 @@ LatticeStart lattice_start(const Mesh& finest, std::span<const Vec3> points, con
     }
     // A post no triangle holds (outside every triangle it lies in, on a warped grid)
     // fails the triangles it lies in.
-    for (std::uint32_t i = 0; i < coarse.size(); ++i)
+    std::size_t removed = 0;
+    for (std::size_t v = 0; v < n; ++v) removed += in_mesh[v] && !used[v];
+    for (std::uint32_t i = 0; i < coarse.size() && removed != samples.size(); ++i)
       for_each_post(coarse[i], [&](int x, int y) {
         const VertexId v = vertex({x, y});
         if (used[v] || held[v]) return true;
@@ -378,6 +382,7 @@ LatticeStart lattice_start(const Mesh& finest, std::span<const Vec3> points, con
       f.push_back(flg[3 * t + k]);
     }
   }
+  std::vector<std::uint32_t>().swap(tri_cell);
   for (const Tri& t : halves) {
     if (cover[cell_of(t)] != 1) continue;
     for (const P& p : corners(t)) {
