@@ -11,13 +11,26 @@ namespace tnm {
 // Re-executes at most once (TNM_HUGEPAGES_TRIED), before anything else has run.
 void reexec_with_huge_pages(char** argv) {
   if (std::getenv("TNM_NO_HUGEPAGES") || std::getenv("TNM_HUGEPAGES_TRIED")) return;
-  std::ifstream mode("/sys/kernel/mm/transparent_hugepage/enabled");
-  std::string line;
-  if (!std::getline(mode, line) || line.find("[madvise]") == std::string::npos) return;
   const char* old = std::getenv("GLIBC_TUNABLES");
   std::string tunables = old ? old : "";
-  if (tunables.find("glibc.malloc.hugetlb") != std::string::npos) return;
-  tunables += (tunables.empty() ? "" : ":") + std::string("glibc.malloc.hugetlb=1");
+  auto add = [&](const std::string& name, const std::string& value) {
+    if (tunables.find(name) != std::string::npos) return false;
+    tunables += (tunables.empty() ? "" : ":") + name + "=" + value;
+    return true;
+  };
+  bool changed = false;
+  std::ifstream mode("/sys/kernel/mm/transparent_hugepage/enabled");
+  std::string line;
+  if (std::getline(mode, line) && line.find("[madvise]") != std::string::npos)
+    changed |= add("glibc.malloc.hugetlb", "1");
+  // Arrays up to 32 MiB (glibc's largest threshold) come from the heap, and freed memory
+  // stays with the process: each tile's arrays reuse the previous tile's pages instead
+  // of faulting (and zeroing) fresh ones. On a 4 x 4-tile 4.2M-cell job: 48,000 page
+  // faults -> 3,000, 11.5 -> 10.8 s at one thread, 7.9 -> 6.9 s at two. The peak is the
+  // same; the process just does not shrink between tiles.
+  changed |= add("glibc.malloc.mmap_threshold", "33554432");
+  changed |= add("glibc.malloc.trim_threshold", "4294967296");
+  if (!changed) return;
   ::setenv("TNM_HUGEPAGES_TRIED", "1", 1);
   ::setenv("GLIBC_TUNABLES", tunables.c_str(), 1);
   // The binary's own path (not /proc/self/exe, which would rename the process "exe").
