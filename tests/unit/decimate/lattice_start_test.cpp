@@ -194,6 +194,29 @@ TEST(LatticeStart, KeepsLockedPostsAndTheirCells) {
     }
 }
 
+TEST(LatticeStart, PostsMissingFromTheLatticeAndTheirCellsStay) {
+  // Nodata or dropped posts: the lattice has no vertex there, so the cells around them
+  // are no plain cells; the vertex the mesh has there (here: still the post) stays.
+  GridSpec s;
+  s.seed = 9;
+  s.relief = 10;
+  Grid g = make_grid(s);
+  std::vector<VertexId> holes;
+  for (const int p : {20 * s.cols + 30, 21 * s.cols + 30, 50 * s.cols + 70}) {
+    holes.push_back(g.lattice.vertex[p]);
+    g.lattice.vertex[p] = kNone;
+  }
+  const std::vector<Vec3> samples(g.points.points().begin(), g.points.points().end());
+  const LatticeStart start = lattice_start(g.mesh, g.points.points(), g.lattice, g.locked, 0.5, 1.0);
+  ASSERT_GT(start.removed, 0u);
+  EXPECT_EQ(check_mesh(start.mesh, g.points), std::vector<std::string>{});
+  const std::set<VertexId> used(start.mesh.origins().begin(), start.mesh.origins().end());
+  for (const VertexId v : holes) EXPECT_TRUE(used.count(v)) << v;
+  const VerticalError err = measure_vertical_error(start.mesh, g.points, samples);
+  EXPECT_EQ(err.outside, 0u);
+  EXPECT_LE(err.max, 1.0);
+}
+
 TEST(LatticeStart, DoesNothingForALatticeThatIsNotTheMesh) {
   GridSpec s;
   Grid g = make_grid(s);
