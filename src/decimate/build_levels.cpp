@@ -20,7 +20,8 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // The bulk start of a raster's first level keeps its triangles within this share of
-// the level's eps (see start_from_lattice).
+// the level's eps (see decimate/lattice_start.hpp); the rest leaves the greedy
+// collapses room to choose.
 constexpr double kBulkShare = 0.5;
 
 void validate(const TNModel& model, const LevelsSection& levels) {
@@ -295,7 +296,6 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
     const bool resumed = checkpoint && checkpoint->resumed;
     LatticeStart start;
     if (bulk_start && !resumed) {
-      // A share of eps leaves the greedy collapses room to choose.
       std::vector<std::uint8_t> keep(locked);
       for (const LinkChains& c : model.finest().chains)
         for (const VertexId v : c.vertices) keep[v] = 1;

@@ -21,7 +21,10 @@ struct LevelStats {
 // for levels.tolerances (or levels.target_percent), so model.levels[0] is the coarsest
 // and model.levels.back() the finest, and reorders the points so that each level's
 // vertices are a prefix of the PointStore (points.level_sizes()), in input order within
-// each level's group (decimation itself runs in Morton order). Every point of the
+// each level's group (decimation itself runs in Morton order). With a post lattice
+// (model.lattice, a raster's; cleared here) the first level starts from the bulk
+// coarsening of the plain grid (decimate/lattice_start.hpp) and the collapses go on
+// from there. Every point of the
 // finest level is a sample: at level k each lies within ε_k vertically of the surface.
 // Vertices with kPointNode / kPointCorner / kPointLocked flags are never removed.
 // Level::tolerance is ε_k (with target_percent: the max error reached, non-decreasing),

@@ -44,7 +44,7 @@ struct ConstructionReport {
 // The raster post grid under a tile's finest mesh, from construction to decimation
 // (not stored): vertex[r * cols + c] is the vertex at post (c, r), kNone where the post
 // is nodata or was dropped. It lets the first level start from a bulk, certified
-// coarsening of the plain grid (Decimator::start_from_lattice). Empty for scattered points.
+// coarsening of the plain grid (decimate/lattice_start.hpp). Empty for scattered points.
 struct LatticeVertices {
   int cols = 0, rows = 0;
   std::vector<VertexId> vertex;
