@@ -447,7 +447,7 @@ CaseResult run_case(const std::string& name, const JobConfig& cfg, std::size_t c
     stage_end("export ply L0", t);
     export_gpkg(model, eo, out / "level0.gpkg");
     stage_end("export gpkg L0", t);
-    write_file_atomic(out / "0_0.tnt", encode_tile(std::move(model)));
+    write_tile(out / "0_0.tnt", std::move(model));  // streamed, as build_tile writes
     stage_end("write tile", t, {.note = fmtd("%.1f MB", fs::file_size(out / "0_0.tnt") / 1e6)});
   }
   const std::vector<Row> io_rows(g_rows.begin() + static_cast<std::ptrdiff_t>(rows_before_io), g_rows.end());

@@ -24,11 +24,13 @@ void reexec_with_huge_pages(char** argv) {
   if (std::getline(mode, line) && line.find("[madvise]") != std::string::npos)
     changed |= add("glibc.malloc.hugetlb", "1");
   // Arrays up to 32 MiB (glibc's largest threshold) come from the heap instead of fresh
-  // mappings: a tile's short-lived arrays reuse pages the tile freed before. On a 4 x
-  // 4-tile 4.2M-cell job at one thread: 9,200 -> 4,600 page faults, 12.3 -> 10.6 s (A/B
-  // in one sitting). A trim threshold that kept all freed memory halved the faults again
-  // but added the freed arrays to the tile write's peak (+30 B/cell on a 1M-cell tile).
+  // mappings, and freed memory stays with the process: each tile's arrays reuse the
+  // pages an earlier tile freed instead of faulting (and zeroing) fresh ones. The peak
+  // is the same, since tiles are written streaming (no file-sized buffer on top of the
+  // freed arrays). On a 4 x 4-tile 4.2M-cell job at 2 threads: 202,000 -> 19,000 page
+  // faults, 9.3 -> 7.2 s; at 1 thread 9,200 -> 3,300.
   changed |= add("glibc.malloc.mmap_threshold", "33554432");
+  changed |= add("glibc.malloc.trim_threshold", "4294967296");
   if (!changed) return;
   ::setenv("TNM_HUGEPAGES_TRIED", "1", 1);
   ::setenv("GLIBC_TUNABLES", tunables.c_str(), 1);

@@ -601,11 +601,12 @@ TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const TileKey& 
       if ((model.points.flags(static_cast<VertexId>(v)) & kPointBorder) && vetoed_xy.count({p.x, p.y}))
         model.points.add_flags(static_cast<VertexId>(v), kPointLocked);
     }
-  const std::string bytes = encode_tile(std::move(model));
+  // Streamed to the file (the model freed as it goes): a tile and its bytes are never
+  // both in memory.
   const fs::path rel = fs::path("tiles") / (key.name() + ".tnt");
-  write_file_atomic(store / rel, bytes);
-  res.entry = {key.col, key.row, rel.string(), crc32(bytes.data(), bytes.size()), bytes.size(), ""};
-  res.content_hash = content_hash(bytes);
+  const WrittenFile written = write_tile(store / rel, std::move(model));
+  res.entry = {key.col, key.row, rel.string(), written.crc32, written.bytes, ""};
+  res.content_hash = written.content_hash;
   res.seconds = t.seconds();
   return res;
 }

@@ -34,6 +34,10 @@ bool injected_disk_full(const std::filesystem::path& path) {
 }  // namespace
 
 void write_file_atomic(const std::filesystem::path& path, const std::string& bytes) {
+  write_file_atomic(path, [&](const FileOut& out) { out(bytes); });
+}
+
+void write_file_atomic(const std::filesystem::path& path, const std::function<void(const FileOut&)>& produce) {
   const std::string tmp = path.string() + ".tmp." + std::to_string(::getpid());
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
   if (fd < 0) fail_write(path, "create " + tmp, errno);
@@ -43,21 +47,35 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& byt
     ::unlink(tmp.c_str());
     fail_write(path, step, err);
   };
-  const char* p = bytes.data();
-  std::size_t left = bytes.size();
   const bool full = injected_disk_full(path);
-  if (full) left /= 2;
-  while (left > 0) {
-    const ssize_t n = ::write(fd, p, left);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      abandon("write " + tmp, errno, true);
+  const FileOut out = [&](std::string_view bytes) {
+    const char* p = bytes.data();
+    std::size_t left = bytes.size();
+    if (full) left /= 2;  // the disk fills half-way through the first write
+    while (left > 0) {
+      const ssize_t n = ::write(fd, p, left);
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        abandon("write " + tmp, errno, true);
+      }
+      if (n == 0) abandon("write " + tmp, EIO, true);
+      p += n;
+      left -= static_cast<std::size_t>(n);
     }
-    if (n == 0) abandon("write " + tmp, EIO, true);
-    p += n;
-    left -= static_cast<std::size_t>(n);
+    if (full) abandon("write " + tmp, ENOSPC, true);
+  };
+  try {
+    produce(out);
+  } catch (const RuntimeError& e) {
+    if (std::string_view(e.what()).rfind(path.string() + ": cannot write", 0) == 0) throw;  // abandon() cleaned up
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throw;
+  } catch (...) {
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throw;
   }
-  if (full) abandon("write " + tmp, ENOSPC, true);
   if (::fsync(fd) != 0) abandon("fsync " + tmp, errno, true);
   if (::close(fd) != 0) abandon("close " + tmp, errno, false);
   if (::rename(tmp.c_str(), path.c_str()) != 0) abandon("rename " + tmp, errno, false);

@@ -5,6 +5,7 @@
 #include <bit>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -18,12 +19,45 @@ static_assert(kHostLittleEndian || std::endian::native == std::endian::big,
 
 class ByteWriter {
  public:
-  void u8(std::uint8_t v) { buf_.push_back(static_cast<char>(v)); }
+  ByteWriter() = default;
+  // Streaming: the bytes go to sink in chunks of about kChunk (flush() sends the rest);
+  // patch_u64, data() and take() are then unavailable.
+  explicit ByteWriter(std::function<void(std::string_view)> sink) : sink_(std::move(sink)) {}
+  // Counting: nothing is kept, size() is what would have been written.
+  static ByteWriter counter() {
+    ByteWriter w;
+    w.count_only_ = true;
+    return w;
+  }
+  void flush() {
+    if (!sink_ || buf_.empty()) return;
+    sink_(buf_);
+    sent_ += buf_.size();
+    buf_.clear();
+  }
+  void u8(std::uint8_t v) {
+    const char c = static_cast<char>(v);
+    bytes(&c, 1);
+  }
   void u32(std::uint32_t v) { put_le(v); }
   void u64(std::uint64_t v) { put_le(v); }
   void i64(std::int64_t v) { put_le(static_cast<std::uint64_t>(v)); }
   void f64(double v) { put_le(std::bit_cast<std::uint64_t>(v)); }  // bit-exact, NaN payloads too
-  void bytes(const void* p, std::size_t n) { buf_.append(static_cast<const char*>(p), n); }
+  void bytes(const void* p, std::size_t n) {
+    if (count_only_) {
+      counted_ += n;
+      return;
+    }
+    if (sink_ && buf_.size() + n > kChunk) {
+      flush();
+      if (n >= kChunk) {  // a large array goes out directly, not through the buffer
+        sink_(std::string_view(static_cast<const char*>(p), n));
+        sent_ += n;
+        return;
+      }
+    }
+    buf_.append(static_cast<const char*>(p), n);
+  }
   void str(std::string_view s) {
     u64(s.size());
     bytes(s.data(), s.size());
@@ -41,7 +75,7 @@ class ByteWriter {
   void patch_u64(std::size_t at, std::uint64_t v) {
     for (int i = 0; i < 8; ++i) buf_[at + i] = static_cast<char>((v >> (8 * i)) & 0xFF);
   }
-  std::size_t size() const { return buf_.size(); }
+  std::size_t size() const { return counted_ + sent_ + buf_.size(); }
   const char* data() const { return buf_.data(); }
   void reserve(std::size_t n) { buf_.reserve(n); }
   std::string take() { return std::move(buf_); }
@@ -58,9 +92,13 @@ class ByteWriter {
   void put_le(U v) {
     char b[sizeof(U)];
     for (std::size_t i = 0; i < sizeof(U); ++i) b[i] = static_cast<char>((v >> (8 * i)) & 0xFF);
-    buf_.append(b, sizeof(U));
+    bytes(b, sizeof(U));
   }
+  static constexpr std::size_t kChunk = std::size_t{1} << 20;
   std::string buf_;
+  std::function<void(std::string_view)> sink_;
+  bool count_only_ = false;
+  std::size_t counted_ = 0, sent_ = 0;
 };
 
 // Reads data[0, size) that starts at absolute byte `base` of the file; errors are

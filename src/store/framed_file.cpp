@@ -39,6 +39,39 @@ FramedWriter::FramedWriter(const FileKind& kind, std::size_t reserve) {
   w_.u32(static_cast<std::uint32_t>(kind.tags.size()));
 }
 
+FramedStream::FramedStream(const FileKind& kind, std::function<void(std::string_view)> out)
+    : out_(std::move(out)), w_([this](std::string_view b) { take(b); }) {
+  w_.bytes(kind.magic.data(), kind.magic.size());
+  w_.u32(kind.version);
+  w_.u32(static_cast<std::uint32_t>(kind.tags.size()));
+}
+
+void FramedStream::take(std::string_view bytes) {
+  file_crc_ = crc32(bytes.data(), bytes.size(), file_crc_);
+  if (in_payload_) section_crc_ = crc32(bytes.data(), bytes.size(), section_crc_);
+  out_(bytes);
+}
+
+void FramedStream::size_changed(const char* tag) {
+  throw RuntimeError(std::string("framed file: section ") + printable_tag(std::string_view(tag, 4)) +
+                     " is not the size it was measured at");
+}
+
+std::uint32_t FramedStream::finish() {
+  w_.flush();
+  const std::uint32_t before = file_crc_;
+  w_.bytes(kTrailer, sizeof kTrailer);
+  w_.u32(before);
+  w_.flush();
+  return file_crc_;
+}
+
+std::uint64_t FramedStream::file_size(const FileKind& kind, std::span<const std::uint64_t> payloads) {
+  std::uint64_t n = kind.magic.size() + 4 + 4 + sizeof kTrailer + 4;
+  for (const std::uint64_t p : payloads) n += kSectionOverhead + p;
+  return n;
+}
+
 std::string FramedWriter::finish() {
   const std::uint32_t file_crc = crc32(w_.data(), w_.size());
   w_.bytes(kTrailer, sizeof kTrailer);

@@ -5,6 +5,7 @@
 // a reader gives: store/README.md. Internal to the store module.
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -46,6 +47,44 @@ class FramedWriter {
 
  private:
   ByteWriter w_;
+};
+
+// The bytes FramedWriter makes, sent to `out` in chunks instead of held: the caller
+// gives each section's payload size (measured with ByteWriter::counter()) and the
+// payload is streamed; the section and file checksums are computed on the way.
+class FramedStream {
+ public:
+  // Sends the magic, the version and the section count.
+  FramedStream(const FileKind& kind, std::function<void(std::string_view)> out);
+  FramedStream(const FramedStream&) = delete;
+  FramedStream& operator=(const FramedStream&) = delete;
+
+  template <class Fn>
+  void section(const char* tag, std::uint64_t size, Fn&& fn) {
+    w_.bytes(tag, 4);
+    w_.u64(size);
+    w_.flush();
+    in_payload_ = true;
+    section_crc_ = 0;
+    const std::size_t start = w_.size();
+    fn(w_);
+    w_.flush();
+    in_payload_ = false;
+    if (w_.size() - start != size) size_changed(tag);
+    w_.u32(section_crc_);
+  }
+  // Sends the trailer; returns the CRC of the whole file.
+  std::uint32_t finish();
+  // The size of a file of `kind` whose sections' payloads have these sizes.
+  static std::uint64_t file_size(const FileKind& kind, std::span<const std::uint64_t> payloads);
+
+ private:
+  [[noreturn]] static void size_changed(const char* tag);
+  void take(std::string_view bytes);
+  std::function<void(std::string_view)> out_;
+  ByteWriter w_;
+  std::uint32_t file_crc_ = 0, section_crc_ = 0;
+  bool in_payload_ = false;
 };
 
 struct SectionView {

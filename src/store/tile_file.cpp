@@ -3,6 +3,7 @@
 #include <array>
 #include <optional>
 
+#include "core/checksum.hpp"
 #include "core/error.hpp"
 #include "store/byte_codec.hpp"
 #include "store/framed_file.hpp"
@@ -380,6 +381,42 @@ TNModel decode_tile(const std::string& bytes, const std::string& what) {
 
 void write_tile(const std::filesystem::path& path, const TNModel& model) {
   write_file_atomic(path, encode_tile(model));
+}
+
+WrittenFile write_tile(const std::filesystem::path& path, TNModel&& m) {
+  if (auto problem = structural_problem(m)) throw RuntimeError("encode_tile: invalid model: " + *problem);
+  const auto measure = [](auto&& fn) {
+    ByteWriter c = ByteWriter::counter();
+    fn(c);
+    return static_cast<std::uint64_t>(c.size());
+  };
+  const std::array<std::uint64_t, 6> sizes{
+      measure([&](ByteWriter& s) { encode_head(s, m); }),
+      measure([&](ByteWriter& s) { encode_points(s, m.points, nullptr); }),
+      measure([&](ByteWriter& s) { encode_networks(s, m.networks); }),
+      measure([&](ByteWriter& s) { encode_levels(s, m.levels, nullptr); }),
+      measure([&](ByteWriter& s) { encode_bridges(s, m.bridges); }),
+      measure([&](ByteWriter& s) { encode_report(s, m.report); })};
+  WrittenFile info;
+  info.bytes = store_detail::FramedStream::file_size(kTileKind, sizes);
+  Hash64 h;  // as content_hash(bytes) hashes a string: its length, then its bytes
+  h.add_u64(info.bytes);
+  write_file_atomic(path, [&](const FileOut& out) {
+    store_detail::FramedStream f(kTileKind, [&](std::string_view b) {
+      h.add(b.data(), b.size());
+      out(b);
+    });
+    f.section("HEAD", sizes[0], [&](ByteWriter& s) { encode_head(s, m); });
+    f.section("PNTS", sizes[1], [&](ByteWriter& s) { encode_points(s, m.points, &m.points); });
+    f.section("NETW", sizes[2], [&](ByteWriter& s) { encode_networks(s, m.networks); });
+    f.section("LEVL", sizes[3], [&](ByteWriter& s) { encode_levels(s, m.levels, &m.levels); });
+    f.section("BRDG", sizes[4], [&](ByteWriter& s) { encode_bridges(s, m.bridges); });
+    f.section("REPT", sizes[5], [&](ByteWriter& s) { encode_report(s, m.report); });
+    info.crc32 = f.finish();
+  });
+  info.content_hash = h.hex();
+  m = TNModel{};
+  return info;
 }
 
 TNModel read_tile(const std::filesystem::path& path) { return decode_tile(read_file(path), path.string()); }

@@ -1,8 +1,11 @@
 #pragma once
 // The tile file (tiles/C_R.tnt): one tile's TNModel with all levels, versioned and
 // checksummed per section, written atomically. Format: store/README.md.
+#include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
+#include <string_view>
 
 #include "model/tn_model.hpp"
 
@@ -22,9 +25,24 @@ TNModel decode_tile(const std::string& bytes, const std::string& what);
 // Writes to "<path>.tmp.<pid>", fsyncs, renames over path. Throws RuntimeError on failure
 // (leaving any previous file at path intact).
 void write_file_atomic(const std::filesystem::path& path, const std::string& bytes);
+// The same for bytes made on the way: produce(out) calls out(chunk) for each piece, in
+// order. An exception from produce also leaves path intact and no temporary file.
+using FileOut = std::function<void(std::string_view)>;
+void write_file_atomic(const std::filesystem::path& path, const std::function<void(const FileOut&)>& produce);
 std::string read_file(const std::filesystem::path& path);
 
 void write_tile(const std::filesystem::path& path, const TNModel& model);
+
+// What the store records of a written tile file.
+struct WrittenFile {
+  std::uint32_t crc32 = 0;   // of the whole file (core/checksum.hpp crc32)
+  std::uint64_t bytes = 0;
+  std::string content_hash;  // Hash64 of the file as a string (length, then bytes), hex
+};
+// Writes encode_tile(std::move(model))'s bytes to path atomically without holding them:
+// each section's size is measured first, then the section is streamed to the file in
+// chunks while the model's points and meshes are freed. The model is left empty.
+WrittenFile write_tile(const std::filesystem::path& path, TNModel&& model);
 TNModel read_tile(const std::filesystem::path& path);
 
 }  // namespace tnm

@@ -110,6 +110,24 @@ TEST_F(AtomicFile, FailedWriteKeepsTheOldFile) {
   EXPECT_THAT(temp_files(), ::testing::IsEmpty());
 }
 
+TEST_F(AtomicFile, AProducerThatThrowsKeepsTheOldFile) {
+  const fs::path p = dir_ / "tile.tnt";
+  write_file_atomic(p, "old content");
+  EXPECT_THROW(write_file_atomic(p,
+                                 [](const FileOut& out) {
+                                   out("half of it");
+                                   throw RuntimeError("the encoder gave up");
+                                 }),
+               RuntimeError);
+  EXPECT_EQ(read_file(p), "old content");
+  EXPECT_THAT(temp_files(), ::testing::IsEmpty());
+  write_file_atomic(p, [](const FileOut& out) {
+    out("new ");
+    out("content");
+  });
+  EXPECT_EQ(read_file(p), "new content");
+}
+
 TEST_F(AtomicFile, ReadFileNamesThePath) {
   const fs::path p = dir_ / "missing.tnt";
   EXPECT_EQ(error_of([&] { read_file(p); }), p.string() + ": cannot read (No such file or directory)");

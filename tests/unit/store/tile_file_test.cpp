@@ -1,9 +1,13 @@
 #include "store/tile_file.hpp"
 
+#include <sys/resource.h>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <csignal>
+#include <filesystem>
 #include <cstring>
 #include <limits>
 
@@ -227,6 +231,63 @@ TEST(TileFile, LargeModelRoundTrips) {
   m.points.set_level_sizes({static_cast<std::uint32_t>(m.points.size())});
   const std::string bytes = encode_tile(m);
   expect_same_model(decode_tile(bytes, "large"), m);
+}
+
+// The streamed write: the same bytes as encode_tile, with the crc32, size and content
+// hash the store records computed on the way.
+void expect_streamed_like_encoded(const TNModel& m, const std::filesystem::path& path) {
+  TNModel taken = m;
+  const WrittenFile w = write_tile(path, std::move(taken));
+  EXPECT_TRUE(taken.levels.empty());  // NOLINT(bugprone-use-after-move): left empty on purpose
+  const std::string bytes = read_file(path);
+  EXPECT_EQ(bytes, encode_tile(m));
+  EXPECT_EQ(w.bytes, bytes.size());
+  EXPECT_EQ(w.crc32, crc32(bytes.data(), bytes.size()));
+  Hash64 h;
+  h.add(bytes);
+  EXPECT_EQ(w.content_hash, h.hex());
+}
+
+TEST(TileFile, StreamedWriteGivesTheEncodedBytes) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "tnm_tile_stream_test";
+  std::filesystem::create_directories(dir);
+  expect_streamed_like_encoded(test::tiny_model(), dir / "tiny.tnt");
+  expect_streamed_like_encoded(TNModel{}, dir / "empty.tnt");
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    expect_streamed_like_encoded(random_model(seed), dir / "random.tnt");
+  }
+  // Larger than the streaming chunk (1 MiB): a 400 x 400 grid, about 10 MB.
+  const auto grid = test::fractal_grid(400, 400, 2.0, 3);
+  TNModel big;
+  for (const auto& p : grid.posts()) big.points.add(p, kPointTerrain);
+  Level lv;
+  for (int r = 0; r + 1 < grid.rows; ++r)
+    for (int c = 0; c + 1 < grid.cols; ++c) {
+      const VertexId a = r * grid.cols + c, b = a + 1, d = a + grid.cols, e = d + 1;
+      lv.mesh.add_triangle(a, b, e);
+      lv.mesh.add_triangle(a, e, d);
+    }
+  lv.mesh.build_twins();
+  big.levels.push_back(lv);
+  big.points.set_level_sizes({static_cast<std::uint32_t>(big.points.size())});
+  expect_streamed_like_encoded(big, dir / "big.tnt");
+  // A disk that fills keeps the previous file and leaves no temporary one.
+  const std::string before = read_file(dir / "big.tnt");
+  struct rlimit old_limit {};
+  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old_limit), 0);
+  const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
+  struct rlimit small = old_limit;
+  small.rlim_cur = 3 << 20;  // fails a few chunks in
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+  TNModel again = big;
+  EXPECT_THROW(write_tile(dir / "big.tnt", std::move(again)), RuntimeError);
+  ::setrlimit(RLIMIT_FSIZE, &old_limit);
+  std::signal(SIGXFSZ, old_handler);
+  EXPECT_EQ(read_file(dir / "big.tnt"), before);
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
+  std::filesystem::remove_all(dir);
 }
 
 TEST(TileFile, EncodeRefusesAStructurallyBrokenModel) {
