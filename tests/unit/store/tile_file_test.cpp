@@ -214,9 +214,9 @@ TEST(TileFile, RandomModelsRoundTripBitExactly) {
   }
 }
 
-TEST(TileFile, LargeModelRoundTrips) {
-  // A 300 x 300 grid (179 402 triangles): checks speed and the bulk array paths.
-  const auto grid = test::fractal_grid(300, 300, 2.0, 7);
+// One level over an n x n fractal grid, two triangles per cell.
+TNModel grid_tile(int n, std::uint32_t seed) {
+  const auto grid = test::fractal_grid(n, n, 2.0, seed);
   TNModel m;
   for (const auto& p : grid.posts()) m.points.add(p, kPointTerrain);
   Level lv;
@@ -229,6 +229,12 @@ TEST(TileFile, LargeModelRoundTrips) {
   lv.mesh.build_twins();
   m.levels.push_back(lv);
   m.points.set_level_sizes({static_cast<std::uint32_t>(m.points.size())});
+  return m;
+}
+
+TEST(TileFile, LargeModelRoundTrips) {
+  // A 300 x 300 grid (179 402 triangles): checks speed and the bulk array paths.
+  const TNModel m = grid_tile(300, 7);
   const std::string bytes = encode_tile(m);
   expect_same_model(decode_tile(bytes, "large"), m);
 }
@@ -258,19 +264,7 @@ TEST(TileFile, StreamedWriteGivesTheEncodedBytes) {
     expect_streamed_like_encoded(random_model(seed), dir / "random.tnt");
   }
   // Larger than the streaming chunk (1 MiB): a 400 x 400 grid, about 10 MB.
-  const auto grid = test::fractal_grid(400, 400, 2.0, 3);
-  TNModel big;
-  for (const auto& p : grid.posts()) big.points.add(p, kPointTerrain);
-  Level lv;
-  for (int r = 0; r + 1 < grid.rows; ++r)
-    for (int c = 0; c + 1 < grid.cols; ++c) {
-      const VertexId a = r * grid.cols + c, b = a + 1, d = a + grid.cols, e = d + 1;
-      lv.mesh.add_triangle(a, b, e);
-      lv.mesh.add_triangle(a, e, d);
-    }
-  lv.mesh.build_twins();
-  big.levels.push_back(lv);
-  big.points.set_level_sizes({static_cast<std::uint32_t>(big.points.size())});
+  const TNModel big = grid_tile(400, 3);
   expect_streamed_like_encoded(big, dir / "big.tnt");
   // A disk that fills keeps the previous file and leaves no temporary one.
   const std::string before = read_file(dir / "big.tnt");
