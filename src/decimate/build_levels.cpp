@@ -217,7 +217,7 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
   const std::size_t n = model.points.size();
 
   // Decimate in spatial order (the final progressive order is made at the end).
-  const std::vector<VertexId> spatial = spatial_order(model.points.points());  // spatial[input id]
+  std::vector<VertexId> spatial = spatial_order(model.points.points());  // spatial[input id]
   // The finest mesh stays in the model when a raster's first level starts from the bulk
   // coarsening of its grid (lattice_start) or from a checkpoint. Otherwise the Decimator
   // takes it over, and it is parked meanwhile (in input ids, where it packs best).
@@ -396,12 +396,12 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
   // Progressive order: level 0's vertices first, then those level 1 adds, ... (by input
   // id within a group, as the caller numbered them: the finest level keeps the input's
   // memory order). removed_at k (fine to coarse) means present from level count - k.
-  std::vector<std::uint32_t> first(n);
+  std::vector<std::uint8_t> first(n);  // count <= 254 (validate)
   std::vector<std::uint32_t> group(count + 2, 0);
   for (std::size_t v = 0; v < n; ++v) {
-    first[v] = !in_finest[v]            ? static_cast<std::uint32_t>(count)
-               : removed_at[v] == kKept ? 0
-                                        : static_cast<std::uint32_t>(count - removed_at[v]);
+    first[v] = static_cast<std::uint8_t>(!in_finest[v]            ? count
+                                         : removed_at[v] == kKept ? 0
+                                                                  : count - removed_at[v]);
     ++group[first[v] + 1];
   }
   for (std::size_t g = 1; g < group.size(); ++g) group[g] += group[g - 1];
@@ -411,6 +411,11 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
     const VertexId v = spatial[input];
     new_of_old[v] = group[first[v]]++;
   }
+  // The permutation copies the points: what is no longer needed goes first.
+  std::vector<VertexId>().swap(spatial);
+  std::vector<std::uint8_t>().swap(first);
+  std::vector<std::uint8_t>().swap(removed_at);
+  std::vector<std::uint8_t>().swap(in_finest);
   model.permute_vertices(new_of_old);
   model.points.set_level_sizes(std::move(sizes));
   return stats;
