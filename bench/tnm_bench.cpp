@@ -380,6 +380,9 @@ CaseResult run_case(const std::string& name, const JobConfig& cfg, std::size_t c
     t.reset();
   };
   fprintf(stderr, "== %s\n", name.c_str());
+  // Each case stands for a job of its own: the heap an earlier case freed goes back to
+  // the system first, so it is not counted as this case's.
+  ::malloc_trim(0);
   reset_peak();
   const double base_mb = status_mb("VmRSS:");  // process before the case (GDAL, PROJ, heap kept)
   Timer t;

@@ -24,13 +24,13 @@ void reexec_with_huge_pages(char** argv) {
   if (std::getline(mode, line) && line.find("[madvise]") != std::string::npos)
     changed |= add("glibc.malloc.hugetlb", "1");
   // Arrays up to 32 MiB (glibc's largest threshold) come from the heap instead of fresh
-  // mappings, and freed memory stays with the process: each tile's arrays reuse the
-  // pages an earlier tile freed instead of faulting (and zeroing) fresh ones. The peak
-  // is the same, since tiles are written streaming (no file-sized buffer on top of the
-  // freed arrays). On a 4 x 4-tile 4.2M-cell job at 2 threads: 202,000 -> 19,000 page
-  // faults, 9.3 -> 7.2 s; at 1 thread 9,200 -> 3,300.
+  // mappings: a tile's short-lived arrays reuse pages freed before. On a 4 x 4-tile
+  // 4.2M-cell job at one thread: 9,200 -> 4,600 page faults, 12.3 -> 10.6 s (A/B in one
+  // sitting). A trim threshold that keeps all freed memory cut the faults at two threads
+  // from 202,000 to 19,000, but in a process that builds tiles of different sizes the
+  // kept heap fragments: the bench's 4M case peaked at 632 MiB after a 1M case against
+  // 540 alone, so it is not set.
   changed |= add("glibc.malloc.mmap_threshold", "33554432");
-  changed |= add("glibc.malloc.trim_threshold", "4294967296");
   if (!changed) return;
   ::setenv("TNM_HUGEPAGES_TRIED", "1", 1);
   ::setenv("GLIBC_TUNABLES", tunables.c_str(), 1);

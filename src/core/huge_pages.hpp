@@ -5,9 +5,8 @@
 // large allocations with transparent huge pages when its tunable glibc.malloc.hugetlb=1
 // is set, and it reads tunables only at start-up; so where the kernel gives huge pages
 // on request (THP mode "madvise") the program runs itself again, once, with the tunable
-// added to GLIBC_TUNABLES, together with glibc's largest mmap threshold and a trim
-// threshold that keeps freed memory, so that the next tile reuses the pages the last one
-// freed (huge_pages.cpp). Nothing else changes
+// added to GLIBC_TUNABLES, together with glibc's largest mmap threshold so that short-
+// lived arrays reuse freed pages (huge_pages.cpp). Nothing else changes
 // (arguments, environment otherwise, the process name). TNM_NO_HUGEPAGES=1 turns it
 // off; when exec fails it returns and the run goes on as it was.
 namespace tnm {
