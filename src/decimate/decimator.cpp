@@ -280,17 +280,6 @@ std::uint32_t Decimator::locate(const Vec3& v, const Vec3& p, std::uint32_t k0) 
   return kNone;
 }
 
-Decimator::Plane Decimator::plane_through(const Vec3& o, const Vec3& b, const Vec3& c) {
-  const double d1x = b.x - o.x, d1y = b.y - o.y, d1z = b.z - o.z;
-  const double d2x = c.x - o.x, d2y = c.y - o.y, d2z = c.z - o.z;
-  const double det = d1x * d2y - d2x * d1y;
-  return Plane{(d1z * d2y - d2z * d1y) / det, (d1x * d2z - d2x * d1z) / det};
-}
-
-double Decimator::plane_error(const Vec3& o, const Plane& pl, double x, double y, double z) {
-  return std::abs(z - (o.z + pl.a * (x - o.x) + pl.b * (y - o.y)));
-}
-
 double Decimator::error_in_wedge(const Vec3& v, std::uint32_t k, const Vec3& p) const {
   const Vec3* f = rxyz2_.data() + fan_off_;
   return plane_error(v, plane_through(v, f[k], f[k + 1]), p.x, p.y, p.z);

@@ -17,6 +17,7 @@
 #include "core/geometry.hpp"
 #include "decimate/bucket_queue.hpp"
 #include "decimate/collapse_queue.hpp"
+#include "decimate/fast_predicates.hpp"
 #include "decimate/link_tracker.hpp"
 #include "model/level.hpp"
 #include "model/mesh.hpp"
@@ -107,10 +108,6 @@ class Decimator {
     // a flat region holds a large share of the tile's samples.
     float e;
   };
-  struct Plane {
-    double a, b;  // z = z_v + a (x - x_v) + b (y - y_v)
-  };
-
   static HalfEdgeId next(HalfEdgeId h) { return Mesh::next(h); }
   static HalfEdgeId prev(HalfEdgeId h) { return Mesh::prev(h); }
 
@@ -130,9 +127,6 @@ class Decimator {
   double exact_cost(VertexId u, std::uint32_t j, double limit, std::vector<Assign>& out);
   bool pop_and_collapse(VertexId u);
   bool force_remove(VertexId u);
-  // The plane of triangle (o, b, c) as slopes about o, and |z - plane(x, y)|.
-  static Plane plane_through(const Vec3& o, const Vec3& b, const Vec3& c);
-  static double plane_error(const Vec3& o, const Plane& pl, double x, double y, double z);
   bool remove_by_ears(VertexId u);
   bool edge_exists(VertexId a, VertexId b) const;
   void collapse(VertexId u, std::uint32_t j, const std::vector<Assign>& assign);

@@ -159,4 +159,20 @@ inline bool well_shaped(const Vec3& a, const Vec3& b, const Vec3& c) {
   return twice_area > 0 && twice_area >= kMinShape * l2;
 }
 
+// The plane of triangle (o, b, c) as slopes about o, and |z - plane(x, y)|.
+struct Plane {
+  double a, b;  // z = z_o + a (x - x_o) + b (y - y_o)
+};
+
+inline Plane plane_through(const Vec3& o, const Vec3& b, const Vec3& c) {
+  const double d1x = b.x - o.x, d1y = b.y - o.y, d1z = b.z - o.z;
+  const double d2x = c.x - o.x, d2y = c.y - o.y, d2z = c.z - o.z;
+  const double det = d1x * d2y - d2x * d1y;
+  return Plane{(d1z * d2y - d2z * d1y) / det, (d1x * d2z - d2x * d1z) / det};
+}
+
+inline double plane_error(const Vec3& o, const Plane& pl, double x, double y, double z) {
+  return std::abs(z - (o.z + pl.a * (x - o.x) + pl.b * (y - o.y)));
+}
+
 }  // namespace tnm

@@ -107,21 +107,6 @@ void diagonal_diamond(int x, int y, int s, Tri* t1, Tri* t2) {
   *t2 = {q, p, cross > 0 ? a2 : a1};
 }
 
-struct Plane {
-  double a, b;  // z = z_o + a (x - x_o) + b (y - y_o)
-};
-
-Plane plane_through(const Vec3& o, const Vec3& b, const Vec3& c) {
-  const double d1x = b.x - o.x, d1y = b.y - o.y, d1z = b.z - o.z;
-  const double d2x = c.x - o.x, d2y = c.y - o.y, d2z = c.z - o.z;
-  const double det = d1x * d2y - d2x * d1y;
-  return Plane{(d1z * d2y - d2z * d1y) / det, (d1x * d2z - d2x * d1z) / det};
-}
-
-double plane_error(const Vec3& o, const Plane& pl, const Vec3& p) {
-  return std::abs(p.z - (o.z + pl.a * (p.x - o.x) + pl.b * (p.y - o.y)));
-}
-
 }  // namespace
 
 LatticeStart lattice_start(const Mesh& finest, std::span<const Vec3> points, const LatticeVertices& lattice,
@@ -225,12 +210,12 @@ LatticeStart lattice_start(const Mesh& finest, std::span<const Vec3> points, con
     const Vec3 &A = world(t.a), &B = world(t.b), &Cw = world(t.c), &M = world(m);
     const Plane pl = plane_through(A, B, Cw);
     if (!std::isfinite(pl.a) || !std::isfinite(pl.b)) return kInfF;
-    const double bound = plane_error(A, pl, M) + vc;
+    const double bound = plane_error(A, pl, M.x, M.y, M.z) + vc;
     if (bound <= select_eps) return static_cast<float>(bound);
     double worst = 0;
     for_each_post(t, [&](int x, int y) {
       const Vec3& q = world({x, y});
-      worst = std::max(worst, plane_error(A, pl, q));
+      worst = std::max(worst, plane_error(A, pl, q.x, q.y, q.z));
       return worst <= select_eps;
     });
     return worst <= select_eps ? std::max(static_cast<float>(worst), vc) : kInfF;
@@ -334,7 +319,7 @@ LatticeStart lattice_start(const Mesh& finest, std::span<const Vec3> points, con
           const Vec3& q = points[v];
           if (orient2d_filtered(A, B, q) < 0 || orient2d_filtered(B, Cw, q) < 0 || orient2d_filtered(Cw, A, q) < 0)
             return true;  // a neighbour's
-          const double e = plane_error(A, pl, q);
+          const double e = plane_error(A, pl, q.x, q.y, q.z);
           if (!(e <= eps)) return false;
           held[v] = 1;
           samples.push_back(v);
