@@ -42,9 +42,11 @@ void write_file_atomic(const std::filesystem::path& path, const std::function<vo
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
   if (fd < 0) fail_write(path, "create " + tmp, errno);
 
+  bool abandoned = false;  // the temporary file is gone (abandon), or must still go
   const auto abandon = [&](const std::string& step, int err, bool close_fd) {
     if (close_fd) ::close(fd);
     ::unlink(tmp.c_str());
+    abandoned = true;
     fail_write(path, step, err);
   };
   const bool full = injected_disk_full(path);
@@ -66,14 +68,11 @@ void write_file_atomic(const std::filesystem::path& path, const std::function<vo
   };
   try {
     produce(out);
-  } catch (const RuntimeError& e) {
-    if (std::string_view(e.what()).rfind(path.string() + ": cannot write", 0) == 0) throw;  // abandon() cleaned up
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    throw;
   } catch (...) {
-    ::close(fd);
-    ::unlink(tmp.c_str());
+    if (!abandoned) {
+      ::close(fd);
+      ::unlink(tmp.c_str());
+    }
     throw;
   }
   if (::fsync(fd) != 0) abandon("fsync " + tmp, errno, true);

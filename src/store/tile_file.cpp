@@ -312,6 +312,18 @@ void decode_report(ByteReader& r, ConstructionReport& rep) {
 namespace {
 
 // owner: m itself, to be freed while it is written (the rvalue encode_tile), or null.
+// Calls section(tag, encoder) for each section of the tile file, in file order; the
+// encoder is fn(ByteWriter&). With an owner, the encoders free what they have written.
+template <class Section>
+void for_each_section(const TNModel& m, TNModel* owner, Section&& section) {
+  section("HEAD", [&](ByteWriter& s) { encode_head(s, m); });
+  section("PNTS", [&](ByteWriter& s) { encode_points(s, m.points, owner ? &owner->points : nullptr); });
+  section("NETW", [&](ByteWriter& s) { encode_networks(s, m.networks); });
+  section("LEVL", [&](ByteWriter& s) { encode_levels(s, m.levels, owner ? &owner->levels : nullptr); });
+  section("BRDG", [&](ByteWriter& s) { encode_bridges(s, m.bridges); });
+  section("REPT", [&](ByteWriter& s) { encode_report(s, m.report); });
+}
+
 std::string encode_tile_from(const TNModel& m, TNModel* owner) {
   if (auto problem = structural_problem(m)) throw RuntimeError("encode_tile: invalid model: " + *problem);
   // Reserve at least the file's size: a string that outgrows its reservation doubles,
@@ -329,12 +341,7 @@ std::string encode_tile_from(const TNModel& m, TNModel* owner) {
   }
   estimate += estimate / 64 + 65536;
   store_detail::FramedWriter w(kTileKind, estimate);
-  w.section("HEAD", [&](ByteWriter& s) { encode_head(s, m); });
-  w.section("PNTS", [&](ByteWriter& s) { encode_points(s, m.points, owner ? &owner->points : nullptr); });
-  w.section("NETW", [&](ByteWriter& s) { encode_networks(s, m.networks); });
-  w.section("LEVL", [&](ByteWriter& s) { encode_levels(s, m.levels, owner ? &owner->levels : nullptr); });
-  w.section("BRDG", [&](ByteWriter& s) { encode_bridges(s, m.bridges); });
-  w.section("REPT", [&](ByteWriter& s) { encode_report(s, m.report); });
+  for_each_section(m, owner, [&](const char* tag, auto&& encode) { w.section(tag, encode); });
   return w.finish();
 }
 
@@ -385,18 +392,12 @@ void write_tile(const std::filesystem::path& path, const TNModel& model) {
 
 WrittenFile write_tile(const std::filesystem::path& path, TNModel&& m) {
   if (auto problem = structural_problem(m)) throw RuntimeError("encode_tile: invalid model: " + *problem);
-  const auto measure = [](auto&& fn) {
+  std::vector<std::uint64_t> sizes;  // measured without the owner: nothing freed yet
+  for_each_section(m, nullptr, [&](const char*, auto&& encode) {
     ByteWriter c = ByteWriter::counter();
-    fn(c);
-    return static_cast<std::uint64_t>(c.size());
-  };
-  const std::array<std::uint64_t, 6> sizes{
-      measure([&](ByteWriter& s) { encode_head(s, m); }),
-      measure([&](ByteWriter& s) { encode_points(s, m.points, nullptr); }),
-      measure([&](ByteWriter& s) { encode_networks(s, m.networks); }),
-      measure([&](ByteWriter& s) { encode_levels(s, m.levels, nullptr); }),
-      measure([&](ByteWriter& s) { encode_bridges(s, m.bridges); }),
-      measure([&](ByteWriter& s) { encode_report(s, m.report); })};
+    encode(c);
+    sizes.push_back(c.size());
+  });
   WrittenFile info;
   info.bytes = store_detail::FramedStream::file_size(kTileKind, sizes);
   Hash64 h;  // as content_hash(bytes) hashes a string: its length, then its bytes
@@ -406,12 +407,8 @@ WrittenFile write_tile(const std::filesystem::path& path, TNModel&& m) {
       h.add(b.data(), b.size());
       out(b);
     });
-    f.section("HEAD", sizes[0], [&](ByteWriter& s) { encode_head(s, m); });
-    f.section("PNTS", sizes[1], [&](ByteWriter& s) { encode_points(s, m.points, &m.points); });
-    f.section("NETW", sizes[2], [&](ByteWriter& s) { encode_networks(s, m.networks); });
-    f.section("LEVL", sizes[3], [&](ByteWriter& s) { encode_levels(s, m.levels, &m.levels); });
-    f.section("BRDG", sizes[4], [&](ByteWriter& s) { encode_bridges(s, m.bridges); });
-    f.section("REPT", sizes[5], [&](ByteWriter& s) { encode_report(s, m.report); });
+    std::size_t i = 0;
+    for_each_section(m, &m, [&](const char* tag, auto&& encode) { f.section(tag, sizes[i++], encode); });
     info.crc32 = f.finish();
   });
   info.content_hash = h.hex();
