@@ -136,7 +136,7 @@ void run(const TNModel& base, const std::vector<double>& tolerances, bool verify
 }  // namespace
 
 int main(int argc, char** argv) {
-  tnm::reexec_with_huge_pages(argv);  // as tnm does
+  tnm::reexec_with_huge_pages(argv, tnm::HeapUse::many_sizes);  // as tnm does, but for cases of many sizes
   const std::string mode = argc > 1 ? argv[1] : "fractal";
   if (mode == "fractal") {
     const int n = argc > 2 ? std::atoi(argv[2]) : 2048;

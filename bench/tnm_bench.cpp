@@ -546,7 +546,7 @@ void print_table() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  tnm::reexec_with_huge_pages(argv);  // as tnm does
+  tnm::reexec_with_huge_pages(argv, tnm::HeapUse::many_sizes);  // as tnm does, but for cases of many sizes
   bool quick = false;
   std::vector<int> sizes;  // millions of cells (0 = 0.25M)
   std::size_t cgal_max = 4200000;

@@ -14,7 +14,7 @@
 
 int main(int argc, char** argv) {
   using namespace tnm;
-  reexec_with_huge_pages(argv);
+  reexec_with_huge_pages(argv, HeapUse::one_job);
   CLI::App app{"tnm: multi-resolution terrain models with curve networks (TN-model)"};
   app.require_subcommand(1);
   std::string log_level = "info";

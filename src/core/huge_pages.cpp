@@ -9,7 +9,7 @@
 namespace tnm {
 
 // Re-executes at most once (TNM_HUGEPAGES_TRIED), before anything else has run.
-void reexec_with_huge_pages(char** argv) {
+void reexec_with_huge_pages(char** argv, HeapUse use) {
   if (std::getenv("TNM_NO_HUGEPAGES") || std::getenv("TNM_HUGEPAGES_TRIED")) return;
   const char* old = std::getenv("GLIBC_TUNABLES");
   std::string tunables = old ? old : "";
@@ -26,11 +26,13 @@ void reexec_with_huge_pages(char** argv) {
   // Arrays up to 32 MiB (glibc's largest threshold) come from the heap instead of fresh
   // mappings: a tile's short-lived arrays reuse pages freed before. On a 4 x 4-tile
   // 4.2M-cell job at one thread: 9,200 -> 4,600 page faults, 12.3 -> 10.6 s (A/B in one
-  // sitting). A trim threshold that keeps all freed memory cut the faults at two threads
-  // from 202,000 to 19,000, but in a process that builds tiles of different sizes the
-  // kept heap fragments: the bench's 4M case peaked at 632 MiB after a 1M case against
-  // 540 alone, so it is not set.
+  // sitting).
   changed |= add("glibc.malloc.mmap_threshold", "33554432");
+  // A trim threshold of 4 GiB keeps freed heap for the next tile: on that job at two
+  // threads 114,000 -> 21,000 page faults, 6.3 -> 5.9 s (peak 197 -> 188 MiB). In a
+  // process that builds cases of different sizes the kept heap fragments (the bench's
+  // 4M case peaked at 632 MiB after a 1M case, 540 alone), so the benches do not set it.
+  if (use == HeapUse::one_job) changed |= add("glibc.malloc.trim_threshold", "4294967296");
   if (!changed) return;
   ::setenv("TNM_HUGEPAGES_TRIED", "1", 1);
   ::setenv("GLIBC_TUNABLES", tunables.c_str(), 1);

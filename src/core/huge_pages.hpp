@@ -11,7 +11,17 @@
 // off; when exec fails it returns and the run goes on as it was.
 namespace tnm {
 
+// What the process does with the heap, for the allocator's trim threshold.
+enum class HeapUse {
+  // One job (tnm): freed heap is kept for the next tile instead of being returned and
+  // faulted in again. Its tiles are of one size (a tiling's), so the kept heap is reused.
+  one_job,
+  // Cases of different sizes one after another (the benches): freed heap is returned,
+  // since a small case's kept heap fragments a large one's.
+  many_sizes,
+};
+
 // Call first thing in main(), with main's argv.
-void reexec_with_huge_pages(char** argv);
+void reexec_with_huge_pages(char** argv, HeapUse use);
 
 }  // namespace tnm
