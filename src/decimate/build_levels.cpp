@@ -332,6 +332,7 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
         res.collapses = checkpoint->collapses;
         res.flips = checkpoint->flips;
         res.max_error = checkpoint->max_error;
+        res.rmse = checkpoint->rmse;
         res.max_link_offset = checkpoint->max_link_offset;
         res.vetoed = checkpoint->vetoed;
         const DecimatorState& st = checkpoint->state;
@@ -347,6 +348,7 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
           checkpoint->key = key;
           checkpoint->state = dec.state();
           checkpoint->max_error = res.max_error;
+          checkpoint->rmse = res.rmse;
           checkpoint->max_link_offset = res.max_link_offset;
           checkpoint->collapses = res.collapses;
           checkpoint->flips = res.flips;
@@ -356,6 +358,7 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
       if (vetoed)
         for (const VertexId v : res.vetoed) vetoed->push_back(model.points.points()[v]);
       level.max_error = res.max_error;
+      level.rmse = res.rmse;
       if (by_percent) {
         // The certified tolerances are what was reached (kept non-decreasing).
         level.tolerance = std::max(prev_tolerance, res.max_error);

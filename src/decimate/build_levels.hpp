@@ -29,8 +29,8 @@ struct LevelStats {
 // Vertices with kPointNode / kPointCorner / kPointLocked flags are never removed.
 // Level::tolerance is ε_k (with target_percent: the max error reached, non-decreasing),
 // Level::horizontal δ_k (levels.horizontal, else 4 ε_k; with target_percent and no
-// horizontal: the largest link offset reached), Level::max_error the max error over all
-// samples from the decimator's bookkeeping. Returns one LevelStats per built level, in
+// horizontal: the largest link offset reached), Level::max_error and Level::rmse the max
+// and root mean square error over all samples from the decimator's bookkeeping. Returns one LevelStats per built level, in
 // model.levels order (stats[k] describes levels[k], k < N). Throws ConfigError for
 // inconsistent levels (both kinds given, decreasing tolerances, wrong lengths) and
 // RuntimeError if the model does not hold exactly one level. With no levels at all the
@@ -53,7 +53,7 @@ struct LevelStats {
 struct LevelCheckpoint {
   std::uint64_t key = 0;  // 0: empty
   DecimatorState state;
-  double max_error = 0, max_link_offset = 0;
+  double max_error = 0, rmse = 0, max_link_offset = 0;
   std::uint64_t collapses = 0, flips = 0;
   std::vector<VertexId> vetoed;  // step 0's vetoed removals (Morton ids)
   bool resumed = false;          // set by build_levels: the first level came from here

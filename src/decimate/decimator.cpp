@@ -981,7 +981,9 @@ LevelOutcome Decimator::run_level(double eps, double delta, std::size_t target_v
   buckets_.reset(0, 1);
   heap_.reset(0);
   out.flips = restore_delaunay();
-  out.max_error = max_sample_error();
+  const SampleErrors se = sample_errors();
+  out.max_error = se.max;
+  out.rmse = se.rmse;
   out.max_link_offset = max_offset_;
   return out;
 }
@@ -1066,18 +1068,25 @@ bool Decimator::try_flip(HalfEdgeId h) {
   return true;
 }
 
-double Decimator::max_sample_error() const {
-  double worst = 0;
+Decimator::SampleErrors Decimator::sample_errors() const {
+  // Summed per triangle, then in triangle order: the same sum for the same surface.
+  double worst = 0, sum2 = 0;
   for (TriangleId t = 0; t < dead_.size(); ++t) {
     if (dead_[t] || scnt_[t] == 0) continue;
     const Vec3& o = xyz_[org_[3 * t]];
     const Plane pl = plane_through(o, xyz_[org_[3 * t + 1]], xyz_[org_[3 * t + 2]]);
+    double tri2 = 0;
     for (std::uint32_t si = 0; si < scnt_[t]; ++si) {
       const Vec3& p = xyz_[sbuf_[sbeg_[t] + si]];
-      worst = std::max(worst, plane_error(o, pl, p.x, p.y, p.z));
+      const double e = plane_error(o, pl, p.x, p.y, p.z);
+      worst = std::max(worst, e);
+      tri2 += e * e;
     }
+    sum2 += tri2;
   }
-  return worst;
+  // Every finest vertex counts: a live vertex lies on the surface (error 0).
+  const double n = static_cast<double>(slive_ + live_);
+  return {worst, n > 0 ? std::sqrt(sum2 / n) : 0};
 }
 
 Mesh Decimator::compact_mesh() {

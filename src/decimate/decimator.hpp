@@ -28,6 +28,7 @@ struct LevelOutcome {
   std::size_t collapses = 0;
   std::size_t flips = 0;
   double max_error = 0;        // max |z - surface| over every sample at the end (m)
+  double rmse = 0;             // root mean square of it over every finest vertex (m)
   double max_link_offset = 0;  // largest 2D offset of an original link vertex, this level (m)
   // Forced removals (run_level's `force`) that could not be made within eps: the vertex
   // is kept (vetoed), so the caller must keep it in every tile that shares it.
@@ -135,7 +136,10 @@ class Decimator {
   void evaluate(VertexId u);
   std::size_t restore_delaunay();
   bool try_flip(HalfEdgeId h);
-  double max_sample_error() const;
+  struct SampleErrors {
+    double max = 0, rmse = 0;
+  };
+  SampleErrors sample_errors() const;
   void debug_check(const char* where);
 
   // Surface: triangle t = half-edges 3t..3t+2 (CCW), as in Mesh.

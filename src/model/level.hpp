@@ -31,6 +31,7 @@ struct Level {
   double tolerance = 0;     // certified vertical tolerance ε_k (metres)
   double horizontal = 0;    // horizontal link tolerance δ_k (metres)
   double max_error = 0;     // measured max vertical error against the tile's samples
+  double rmse = 0;          // root mean square of it over every sample (finest vertex)
   std::vector<LinkChains> chains;  // one per network, indexed like TNModel::networks
   friend bool operator==(const Level&, const Level&) = default;
 };

@@ -31,7 +31,6 @@
 #include "export/exporters.hpp"
 #include "export/store_export.hpp"
 #include "io/readers.hpp"
-#include "model/checks.hpp"
 #include "partition/border_profile.hpp"
 #include "partition/cut_polyline.hpp"
 #include "pipeline/feature_checks.hpp"
@@ -1147,7 +1146,7 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
     stage("shard");
     return sum;
   }
-  finalize_store(cfg, plan, entries, prepass, qa, &sum);
+  finalize_store(cfg, plan, entries, prepass, qa, &sum, false);
   stage("finalize");
   write_outputs(cfg, &sum);
   stage("export");
@@ -1181,7 +1180,8 @@ void remove_unlisted_files(const fs::path& store, const JobPlan& plan, const Man
 }  // namespace
 
 void finalize_store(const JobConfig& cfg, const JobPlan& plan, std::vector<ManifestTile> entries,
-                    const nlohmann::json& prepass, const InputReport& qa, RunSummary* sum) {
+                    const nlohmann::json& prepass, const InputReport& qa, RunSummary* sum,
+                    bool check_crc) {
   const fs::path store = cfg.job.output;
   std::sort(entries.begin(), entries.end(), [](const ManifestTile& a, const ManifestTile& b) {
     return std::pair{a.row, a.col} < std::pair{b.row, b.col};
@@ -1203,77 +1203,54 @@ void finalize_store(const JobConfig& cfg, const JobPlan& plan, std::vector<Manif
     const BorderData bd = decode_border(bytes, (store / rel).string());
     man.borders.push_back({bd.name, rel.string(), crc32(bytes.data(), bytes.size()), bd.input_hash});
   }
-  // Every figure is recomputed from the tile files, so a run and a sharded run give the
-  // same manifest: the tiles are read and measured in parallel (one per thread in
-  // memory), then summed in tile order (the same sums for any thread count).
-  struct TileFigures {
-    std::uint64_t samples = 0, nodes = 0, links = 0, bridges = 0, snapped = 0;
-    std::vector<ManifestLevel> levels;
-    std::vector<double> sum2;
-    std::vector<std::uint64_t> count;
-  };
-  std::vector<TileFigures> figures(entries.size());
+  // Every figure is summed from the tile files' summaries (read in parallel, summed in
+  // tile order: the same sums for any thread count), so a run and a sharded run give
+  // the same manifest. The decimator measured each level's errors over every sample of
+  // the tile; `tnm qa` measures them again independently.
+  std::vector<TileSummary> figures(entries.size());
   tbb::parallel_for(std::size_t{0}, entries.size(), [&](std::size_t i) {
     const ManifestTile& e = entries[i];
-    const std::string bytes = read_file(store / e.file);
-    if (crc32(bytes.data(), bytes.size()) != e.crc32 || bytes.size() != e.bytes)
-      throw RuntimeError(fmt::format("{}: tile {} changed since it was written (checksum mismatch)",
-                                     store.string(), e.file));
-    const TNModel model = decode_tile(bytes, (store / e.file).string());
-    TileFigures& f = figures[i];
-    f.samples = model.points.size();
-    for (const auto& n : model.networks) {
-      f.nodes += n.nodes.size();
-      f.links += n.links.size();
+    std::uint64_t size = 0;
+    figures[i] = read_tile_summary(store / e.file, &size);
+    bool same = size == e.bytes;
+    if (same && check_crc) {
+      const std::string bytes = read_file(store / e.file);
+      same = bytes.size() == e.bytes && crc32(bytes.data(), bytes.size()) == e.crc32;
     }
-    f.bridges = model.bridges.size();
-    f.snapped = model.report.samples_snapped;
-    for (std::size_t k = 0; k < model.levels.size(); ++k) {
-      const Level& lv = model.levels[k];
-      const VerticalError err = measure_vertical_error(lv.mesh, model.points, model.points.points());
-      ManifestLevel m;
-      m.level = static_cast<int>(k);
-      m.tolerance = lv.tolerance;
-      m.horizontal = lv.horizontal;
-      m.vertices = model.points.level_sizes().at(k);
-      m.triangles = lv.mesh.num_triangles();
-      for (const auto& c : lv.chains) m.link_vertices += c.vertices.size();
-      m.max_error = err.max;
-      f.levels.push_back(m);
-      f.sum2.push_back(err.rmse * err.rmse * err.count);
-      f.count.push_back(err.count);
-    }
+    if (!same)
+      throw RuntimeError(fmt::format("{}: tile {} changed since it was written ({} mismatch)", store.string(),
+                                     e.file, size != e.bytes ? "size" : "checksum"));
   });
   std::uint64_t samples = 0, nodes = 0, links = 0, bridges = 0, snapped = 0;
   std::vector<double> sum2;
   std::vector<std::uint64_t> count;
-  for (const TileFigures& f : figures) {
-    samples += f.samples;
+  for (const TileSummary& f : figures) {
+    samples += f.points;
     nodes += f.nodes;
     links += f.links;
     bridges += f.bridges;
-    snapped += f.snapped;
+    snapped += f.samples_snapped;
     if (man.levels.size() < f.levels.size()) {
       man.levels.resize(f.levels.size());
       sum2.resize(f.levels.size());
       count.resize(f.levels.size());
     }
     for (std::size_t k = 0; k < f.levels.size(); ++k) {
-      const ManifestLevel& t = f.levels[k];
+      const TileLevelSummary& t = f.levels[k];
       ManifestLevel& m = man.levels[k];
-      m.level = t.level;
+      m.level = static_cast<int>(k);
       m.tolerance = std::max(m.tolerance, t.tolerance);
       m.horizontal = t.horizontal;
       m.vertices += t.vertices;
       m.triangles += t.triangles;
       m.link_vertices += t.link_vertices;
       m.max_error = std::max(m.max_error, t.max_error);
-      sum2[k] += f.sum2[k];
-      count[k] += f.count[k];
+      sum2[k] += t.rmse * t.rmse * static_cast<double>(f.points);
+      count[k] += f.points;
     }
   }
   for (std::size_t k = 0; k < man.levels.size(); ++k)
-    man.levels[k].rmse = count[k] ? std::sqrt(sum2[k] / count[k]) : 0;
+    man.levels[k].rmse = count[k] ? std::sqrt(sum2[k] / static_cast<double>(count[k])) : 0;
   man.tiles = std::move(entries);
   man.summary = prepass;
   man.summary["samples"] = samples;
@@ -1350,7 +1327,7 @@ RunSummary finalize_from_parts(const JobConfig& cfg, const JobPlan& plan, const 
   sum.crs_name = plan.crs_name;
   std::error_code ec;
   fs::remove_all(fs::path(cfg.job.output) / "checkpoints", ec);  // no round needs them
-  finalize_store(cfg, plan, parts.entries, parts.prepass, parts.qa, &sum);
+  finalize_store(cfg, plan, parts.entries, parts.prepass, parts.qa, &sum, true);
   sum.warnings = parts.prepass.value("warnings", std::vector<std::string>{});
   write_outputs(cfg, &sum);
   return sum;

@@ -22,12 +22,16 @@ struct TiledOptions {
 
 RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledOptions& opt);
 
-// Writes manifest.json from the tile files listed (recomputing every figure from them)
-// and the network pre-pass summary, and qa/input.json; then removes what the manifest
-// does not account for (tiles, borders and tile records outside the plan, a killed
-// run's temporary files). Used by a whole run and by --finalize.
+// Writes manifest.json from the tile files listed (summing the figures of their HEAD
+// sections: counts, and each level's triangles, max error and rmse as the decimator
+// measured them) and the network pre-pass summary, and qa/input.json; then removes what
+// the manifest does not account for (tiles, borders and tile records outside the plan,
+// a killed run's temporary files). Used by a whole run and by --finalize. Each tile's
+// size must be its entry's; with check_crc (tiles written by other processes: shards)
+// its whole-file CRC too.
 void finalize_store(const JobConfig& cfg, const JobPlan& plan, std::vector<ManifestTile> entries,
-                    const nlohmann::json& prepass, const InputReport& qa, RunSummary* sum);
+                    const nlohmann::json& prepass, const InputReport& qa, RunSummary* sum,
+                    bool check_crc);
 // Merges manifest.shard-I-of-N.json of every shard into manifest.json.
 RunSummary finalize_shards(const JobConfig& cfg, const JobPlan& plan);
 

@@ -29,6 +29,7 @@ std::string encode_checkpoint(const LevelCheckpoint& c) {
   w.section("HEAD", [&](ByteWriter& b) {
     b.u64(c.key);
     b.f64(c.max_error);
+    b.f64(c.rmse);
     b.f64(c.max_link_offset);
     b.u64(c.collapses);
     b.u64(c.flips);
@@ -58,6 +59,7 @@ LevelCheckpoint decode_checkpoint(const std::string& bytes, const std::string& w
   store_detail::decode_section(sections[0], what, kTags[0], [&](ByteReader& r) {
     c.key = r.u64();
     c.max_error = r.f64();
+    c.rmse = r.f64();
     c.max_link_offset = r.f64();
     c.collapses = r.u64();
     c.flips = r.u64();

@@ -14,7 +14,7 @@
 
 namespace tnm {
 
-inline constexpr std::uint32_t kCheckpointFormatVersion = 1;
+inline constexpr std::uint32_t kCheckpointFormatVersion = 2;
 
 std::string encode_checkpoint(const LevelCheckpoint& c);
 // Throws RuntimeError naming `what` on a bad magic, version, truncation or checksum.

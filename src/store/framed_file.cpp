@@ -1,5 +1,11 @@
 #include "store/framed_file.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 
@@ -28,6 +34,24 @@ std::string printable_tag(std::string_view tag) {
     }
   }
   return s;
+}
+
+// The magic and version at the start of `all` (at least the magic's size, or all of a
+// shorter file); throws as read_sections does.
+void check_magic_and_version(std::string_view all, const std::string& what, const FileKind& kind) {
+  const std::string bad_magic = what + ": not a tnm " + kind.noun + " file (bad magic)";
+  // Every proper prefix of a file (an empty file included) reports "truncated".
+  if (all.size() < kind.magic.size()) {
+    if (std::memcmp(all.data(), kind.magic.data(), all.size()) != 0) throw RuntimeError(bad_magic);
+    throw RuntimeError(what + ": truncated at byte " + std::to_string(all.size()));
+  }
+  if (std::memcmp(all.data(), kind.magic.data(), kind.magic.size()) != 0) throw RuntimeError(bad_magic);
+  if (all.size() < kind.magic.size() + 4) throw RuntimeError(what + ": truncated at byte " + std::to_string(all.size()));
+  std::uint32_t version = 0;
+  for (int i = 3; i >= 0; --i) version = version << 8 | static_cast<unsigned char>(all[kind.magic.size() + i]);
+  if (version != kind.version)
+    throw RuntimeError(what + ": format version " + std::to_string(version) + ", this tnm reads " +
+                       std::to_string(kind.version));
 }
 
 }  // namespace
@@ -80,20 +104,10 @@ std::string FramedWriter::finish() {
 }
 
 std::vector<SectionView> read_sections(std::string_view all, const std::string& what, const FileKind& kind) {
-  const std::string bad_magic = what + ": not a tnm " + kind.noun + " file (bad magic)";
-  // Every proper prefix of a file (an empty file included) reports "truncated".
-  if (all.size() < kind.magic.size()) {
-    if (std::memcmp(all.data(), kind.magic.data(), all.size()) != 0) throw RuntimeError(bad_magic);
-    throw RuntimeError(what + ": truncated at byte " + std::to_string(all.size()));
-  }
-  if (std::memcmp(all.data(), kind.magic.data(), kind.magic.size()) != 0) throw RuntimeError(bad_magic);
-
+  check_magic_and_version(all, what, kind);
   ByteReader top(all, 0, what);
   top.bytes(kind.magic.size());
-  const std::uint32_t version = top.u32();
-  if (version != kind.version)
-    throw RuntimeError(what + ": format version " + std::to_string(version) + ", this tnm reads " +
-                       std::to_string(kind.version));
+  top.u32();  // the version
   const std::size_t count_at = top.offset();
   const std::uint32_t num_sections = top.u32();
   // A truncated file and a corrupt count look alike here; either way nothing is read.
@@ -139,6 +153,63 @@ std::vector<SectionView> read_sections(std::string_view all, const std::string& 
   for (std::size_t t = 0; t < kind.tags.size(); ++t)
     if (!sections[t].present) throw RuntimeError(what + ": missing section " + kind.tags[t]);
   return sections;
+}
+
+std::string read_leading_section(const std::filesystem::path& path, const std::string& what,
+                                 const FileKind& kind, std::uint64_t* file_size) {
+  const auto fail = [&](int err) -> void {
+    throw RuntimeError(path.string() + ": cannot read (" + std::strerror(err) + ")");
+  };
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) fail(errno);
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) fail(errno);
+  if (S_ISDIR(st.st_mode)) fail(EISDIR);
+  const auto size = static_cast<std::uint64_t>(st.st_size > 0 ? st.st_size : 0);
+  if (file_size) *file_size = size;
+  // bytes [at, at + n) of the file, or fewer at its end
+  auto read_at = [&](std::uint64_t at, std::uint64_t n) {
+    std::string out(static_cast<std::size_t>(std::min(n, at < size ? size - at : 0)), '\0');
+    std::size_t got = 0;
+    while (got < out.size()) {
+      const ssize_t r = ::pread(fd, out.data() + got, out.size() - got, static_cast<off_t>(at + got));
+      if (r < 0 && errno == EINTR) continue;
+      if (r < 0) fail(errno);
+      if (r == 0) break;  // the file shrank meanwhile
+      got += static_cast<std::size_t>(r);
+    }
+    out.resize(got);
+    return out;
+  };
+  const std::size_t top = kind.magic.size() + 4 + 4;  // magic, version, section count
+  const std::string head = read_at(0, top + 4 + 8);
+  check_magic_and_version(head, what, kind);
+  if (head.size() < top + 4 + 8)
+    throw RuntimeError(what + ": truncated at byte " + std::to_string(size));
+  ByteReader r(head, 0, what);
+  r.bytes(top);
+  const std::string_view tag = r.bytes(4);
+  const std::uint64_t len = r.u64();
+  if (tag != std::string_view(kind.tags[0], 4))
+    throw RuntimeError(what + ": section " + printable_tag(tag) + " at byte " + std::to_string(top) +
+                       " where " + kind.tags[0] + " comes first");
+  const std::uint64_t payload_at = top + 4 + 8;
+  if (len > size - payload_at || size - payload_at - len < 4)
+    throw RuntimeError(what + ": truncated at byte " + std::to_string(size) + " (section " + kind.tags[0] +
+                       " at byte " + std::to_string(top) + " declares " + std::to_string(len) +
+                       " payload bytes, " + std::to_string(size - payload_at) + " remain)");
+  std::string payload = read_at(payload_at, len + 4);
+  if (payload.size() != len + 4) throw RuntimeError(what + ": truncated at byte " + std::to_string(payload_at + payload.size()));
+  std::uint32_t stored = 0;
+  for (int i = 3; i >= 0; --i) stored = stored << 8 | static_cast<unsigned char>(payload[len + i]);
+  payload.resize(len);
+  if (crc32(payload.data(), payload.size()) != stored)
+    throw RuntimeError(what + ": section " + kind.tags[0] + " checksum mismatch (at byte " + std::to_string(top) + ")");
+  return payload;
 }
 
 }  // namespace tnm::store_detail

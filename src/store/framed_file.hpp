@@ -5,6 +5,7 @@
 // a reader gives: store/README.md. Internal to the store module.
 #include <array>
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <span>
 #include <string>
@@ -98,6 +99,13 @@ struct SectionView {
 // unknown tags are skipped after their CRC is checked). Returns one view per tag of
 // kind.tags, in that order. Throws RuntimeError prefixed with `what`.
 std::vector<SectionView> read_sections(std::string_view bytes, const std::string& what, const FileKind& kind);
+
+// The payload of a file's first section (its tag must be kind.tags[0]), read from the
+// file's start without reading the rest: the magic, version, the section's framing and
+// its CRC are checked, not the other sections or the trailer. *file_size: the file's
+// size. Throws RuntimeError prefixed with `what`, with read_sections' messages.
+std::string read_leading_section(const std::filesystem::path& path, const std::string& what,
+                                 const FileKind& kind, std::uint64_t* file_size);
 
 // Decodes one section with fn(ByteReader&) and refuses bytes fn left unread. Errors
 // are prefixed "<what>: section <tag>".

@@ -1,6 +1,7 @@
 #include "store/tile_file.hpp"
 
 #include <array>
+#include <cstring>
 #include <optional>
 
 #include "core/checksum.hpp"
@@ -29,8 +30,9 @@ constexpr std::size_t kNodeBytes = 4 + 4 + 1 + 1 + 8;
 constexpr std::size_t kMinLink = 4 + 4 + 4 + 8 + 4 + 8;
 constexpr std::size_t kMinNetwork = 8 + 1 + 8 + 8 + 8;
 constexpr std::size_t kMinChains = 8 + 8;
-constexpr std::size_t kMinLevel = 3 * 8 + 4 * 8;
+constexpr std::size_t kMinLevel = 4 * 8 + 4 * 8;
 constexpr std::size_t kBridgeBytes = 5 * 4 + 2 * 8;
+constexpr std::size_t kLevelSummaryBytes = 4 * 8 + 3 * 8;
 
 // Everything a reader relies on to index safely: array lengths agree and every stored
 // index is in range (or kNone where "none" is allowed). Returns the first problem.
@@ -102,11 +104,24 @@ std::optional<std::string> structural_problem(const TNModel& m) {
 // ---- encoding ---------------------------------------------------------------------
 
 void encode_head(ByteWriter& w, const TNModel& m) {
+  const TileSummary t = summarize_tile(m);
   w.str(m.crs_wkt);
-  w.u64(m.points.size());
-  w.u64(m.networks.size());
-  w.u64(m.levels.size());
-  w.u64(m.bridges.size());
+  w.u64(t.points);
+  w.u64(t.networks);
+  w.u64(t.levels.size());
+  w.u64(t.bridges);
+  w.u64(t.nodes);
+  w.u64(t.links);
+  w.u64(t.samples_snapped);
+  for (const TileLevelSummary& l : t.levels) {
+    w.f64(l.tolerance);
+    w.f64(l.horizontal);
+    w.f64(l.max_error);
+    w.f64(l.rmse);
+    w.u64(l.vertices);
+    w.u64(l.triangles);
+    w.u64(l.link_vertices);
+  }
 }
 
 // With an owner (the encode_tile that takes the model), what is written is freed
@@ -164,6 +179,7 @@ void encode_levels(ByteWriter& w, const std::vector<Level>& levels, std::vector<
     w.f64(lv.tolerance);
     w.f64(lv.horizontal);
     w.f64(lv.max_error);
+    w.f64(lv.rmse);
     w.array(lv.mesh.origins());
     release(own ? &own->origin_array() : nullptr);
     w.array(lv.mesh.twins());
@@ -204,18 +220,62 @@ void encode_report(ByteWriter& w, const ConstructionReport& r) {
 
 // ---- decoding ---------------------------------------------------------------------
 
-struct Head {
-  std::uint64_t points = 0, networks = 0, levels = 0, bridges = 0;
-};
-
-Head decode_head(ByteReader& r, TNModel& m) {
-  m.crs_wkt = r.str();
-  Head h;
+TileSummary decode_head(ByteReader& r, std::string* crs_wkt) {
+  std::string wkt = r.str();
+  if (crs_wkt) *crs_wkt = std::move(wkt);
+  TileSummary h;
   h.points = r.u64();
   h.networks = r.u64();
-  h.levels = r.u64();
+  h.levels.resize(r.u64());
   h.bridges = r.u64();
+  h.nodes = r.u64();
+  h.links = r.u64();
+  h.samples_snapped = r.u64();
+  if (h.levels.size() > r.remaining() / kLevelSummaryBytes)
+    r.fail("declares " + std::to_string(h.levels.size()) + " levels, " + std::to_string(r.remaining()) +
+           " bytes remain");
+  for (TileLevelSummary& l : h.levels) {
+    l.tolerance = r.f64();
+    l.horizontal = r.f64();
+    l.max_error = r.f64();
+    l.rmse = r.f64();
+    l.vertices = r.u64();
+    l.triangles = r.u64();
+    l.link_vertices = r.u64();
+  }
   return h;
+}
+
+// Where HEAD's summary and the tile's content (`found`, summarize_tile's) disagree, in
+// the words of the section that holds the other figure.
+std::optional<std::string> summary_mismatch(const TileSummary& head, const TileSummary& found) {
+  const auto count = [](const char* name, std::uint64_t declared, std::uint64_t holds,
+                        const char* tag) -> std::optional<std::string> {
+    if (declared == holds) return std::nullopt;
+    return "section HEAD declares " + std::to_string(declared) + " " + name + ", section " + tag +
+           " holds " + std::to_string(holds);
+  };
+  for (auto p : {count("points", head.points, found.points, "PNTS"),
+                 count("networks", head.networks, found.networks, "NETW"),
+                 count("levels", head.levels.size(), found.levels.size(), "LEVL"),
+                 count("bridges", head.bridges, found.bridges, "BRDG"),
+                 count("nodes", head.nodes, found.nodes, "NETW"),
+                 count("links", head.links, found.links, "NETW"),
+                 count("snapped samples", head.samples_snapped, found.samples_snapped, "REPT")})
+    if (p) return p;
+  const auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  for (std::size_t k = 0; k < head.levels.size(); ++k) {
+    const TileLevelSummary &h = head.levels[k], &f = found.levels[k];
+    const std::string lk = "level " + std::to_string(k) + " ";
+    for (auto p : {count((lk + "vertices").c_str(), h.vertices, f.vertices, "PNTS"),
+                   count((lk + "triangles").c_str(), h.triangles, f.triangles, "LEVL"),
+                   count((lk + "link vertices").c_str(), h.link_vertices, f.link_vertices, "LEVL")})
+      if (p) return p;
+    if (!same(h.tolerance, f.tolerance) || !same(h.horizontal, f.horizontal) ||
+        !same(h.max_error, f.max_error) || !same(h.rmse, f.rmse))
+      return "section HEAD's " + lk + "tolerances or errors differ from section LEVL's";
+  }
+  return std::nullopt;
 }
 
 void decode_points(ByteReader& r, PointStore& p) {
@@ -271,6 +331,7 @@ void decode_levels(ByteReader& r, std::vector<Level>& levels) {
     lv.tolerance = r.f64();
     lv.horizontal = r.f64();
     lv.max_error = r.f64();
+    lv.rmse = r.f64();
     r.array(lv.mesh.origin_array());
     r.array(lv.mesh.twin_array());
     r.array(lv.mesh.flag_array());
@@ -362,27 +423,20 @@ TNModel decode_tile(const std::string& bytes, const std::string& what) {
 
   // Pass 2: decode each section; each must be consumed exactly.
   TNModel m;
-  Head head;
+  TileSummary head;
   const auto decode = [&](std::size_t t, auto&& fn) {
     store_detail::decode_section(sections[t], what, kTags[t], fn);
   };
-  decode(0, [&](ByteReader& r) { head = decode_head(r, m); });
+  decode(0, [&](ByteReader& r) { head = decode_head(r, &m.crs_wkt); });
   decode(1, [&](ByteReader& r) { decode_points(r, m.points); });
   decode(2, [&](ByteReader& r) { decode_networks(r, m.networks); });
   decode(3, [&](ByteReader& r) { decode_levels(r, m.levels); });
   decode(4, [&](ByteReader& r) { decode_bridges(r, m.bridges); });
   decode(5, [&](ByteReader& r) { decode_report(r, m.report); });
 
-  const auto check_count = [&](const char* name, std::uint64_t declared, std::size_t found, const char* tag) {
-    if (declared != found)
-      throw RuntimeError(what + ": section HEAD declares " + std::to_string(declared) + " " + name +
-                         ", section " + tag + " holds " + std::to_string(found));
-  };
-  check_count("points", head.points, m.points.size(), "PNTS");
-  check_count("networks", head.networks, m.networks.size(), "NETW");
-  check_count("levels", head.levels, m.levels.size(), "LEVL");
-  check_count("bridges", head.bridges, m.bridges.size(), "BRDG");
+  // The structure first: summarize_tile indexes level_sizes by level.
   if (auto problem = structural_problem(m)) throw RuntimeError(what + ": inconsistent tile: " + *problem);
+  if (auto problem = summary_mismatch(head, summarize_tile(m))) throw RuntimeError(what + ": " + *problem);
   return m;
 }
 
@@ -417,5 +471,41 @@ WrittenFile write_tile(const std::filesystem::path& path, TNModel&& m) {
 }
 
 TNModel read_tile(const std::filesystem::path& path) { return decode_tile(read_file(path), path.string()); }
+
+TileSummary summarize_tile(const TNModel& m) {
+  TileSummary t;
+  t.points = m.points.size();
+  t.networks = m.networks.size();
+  t.bridges = m.bridges.size();
+  for (const CurveNetwork& n : m.networks) {
+    t.nodes += n.nodes.size();
+    t.links += n.links.size();
+  }
+  t.samples_snapped = m.report.samples_snapped;
+  const auto& sizes = m.points.level_sizes();
+  for (std::size_t k = 0; k < m.levels.size(); ++k) {
+    const Level& lv = m.levels[k];
+    TileLevelSummary l;
+    l.tolerance = lv.tolerance;
+    l.horizontal = lv.horizontal;
+    l.max_error = lv.max_error;
+    l.rmse = lv.rmse;
+    l.vertices = k < sizes.size() ? sizes[k] : 0;
+    l.triangles = lv.mesh.num_triangles();
+    for (const LinkChains& c : lv.chains) l.link_vertices += c.vertices.size();
+    t.levels.push_back(l);
+  }
+  return t;
+}
+
+TileSummary read_tile_summary(const std::filesystem::path& path, std::uint64_t* file_size) {
+  const std::string what = path.string();
+  const std::string payload = store_detail::read_leading_section(path, what, kTileKind, file_size);
+  // the payload follows the magic, version, section count, tag and length
+  const store_detail::SectionView view{payload, kTileKind.magic.size() + 4 + 4 + 4 + 8, true};
+  TileSummary t;
+  store_detail::decode_section(view, what, kTags[0], [&](ByteReader& r) { t = decode_head(r, nullptr); });
+  return t;
+}
 
 }  // namespace tnm

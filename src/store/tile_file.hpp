@@ -6,12 +6,31 @@
 #include <functional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "model/tn_model.hpp"
 
 namespace tnm {
 
-inline constexpr std::uint32_t kTileFormatVersion = 1;
+inline constexpr std::uint32_t kTileFormatVersion = 2;
+
+// What a tile's HEAD section says of it: its counts and each level's figures, enough to
+// sum a store's figures (the manifest) without reading the rest of the file. The
+// decoder checks it against the other sections.
+struct TileLevelSummary {
+  double tolerance = 0, horizontal = 0;
+  double max_error = 0, rmse = 0;  // Level::max_error, Level::rmse
+  std::uint64_t vertices = 0;      // points.level_sizes()[k]
+  std::uint64_t triangles = 0;
+  std::uint64_t link_vertices = 0;  // chain vertices over every network
+};
+struct TileSummary {
+  std::uint64_t points = 0, networks = 0, bridges = 0;
+  std::uint64_t nodes = 0, links = 0;  // over every network
+  std::uint64_t samples_snapped = 0;   // report.samples_snapped
+  std::vector<TileLevelSummary> levels;  // level 0 (coarsest) first
+};
+TileSummary summarize_tile(const TNModel& model);
 
 // Serializes the model to bytes (deterministic: the same model gives the same bytes).
 std::string encode_tile(const TNModel& model);
@@ -44,5 +63,9 @@ struct WrittenFile {
 // chunks while the model's points and meshes are freed. The model is left empty.
 WrittenFile write_tile(const std::filesystem::path& path, TNModel&& model);
 TNModel read_tile(const std::filesystem::path& path);
+// The summary in a tile file's HEAD section, reading only that section (its CRC is
+// checked, not the rest of the file: decode_tile checks everything). *file_size: the
+// file's size.
+TileSummary read_tile_summary(const std::filesystem::path& path, std::uint64_t* file_size = nullptr);
 
 }  // namespace tnm

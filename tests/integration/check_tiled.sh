@@ -87,6 +87,18 @@ for t in 600 300; do
   rm -rf out/t$t
   "$TNM" run t$t.yaml --shard 2/2 > /dev/null
   "$TNM" run t$t.yaml --shard 1/2 > /dev/null
+  # A shard's tile changed after it was written (same size): --finalize refuses it
+  # (no vetoes: the shards' tiles are final), or builds it again (vetoes: tile rounds).
+  tile=$(ls out/t$t/tiles/*.tnt | head -1)
+  cp "$tile" tile.bak
+  python3 -c "import sys; p=sys.argv[1]; b=bytearray(open(p,'rb').read()); b[len(b)//2]^=1; open(p,'wb').write(b)" "$tile"
+  rc=0; "$TNM" run t$t.yaml --finalize > /dev/null 2> finalize.txt || rc=$?
+  if [[ $rc -eq 0 ]]; then
+    diff -r -x 'manifest.shard-*' out/t$t.threads1 out/t$t
+  elif [[ $rc -ne 1 ]] || ! grep -q "changed since it was written (checksum mismatch)" finalize.txt; then
+    echo "--finalize over a changed tile: exit $rc"; cat finalize.txt; exit 1
+  fi
+  mv tile.bak "$tile"
   "$TNM" run t$t.yaml --finalize > /dev/null
   rm -f out/t$t/manifest.shard-*
   diff -r out/t$t.threads1 out/t$t            # shards + finalize == one run
@@ -100,6 +112,36 @@ for t in 600 300; do
   done
   python3 "$HERE/check_border_keepsets.py" out/t$t exp/t$t-l3.ply exp/t$t-l0.ply
 done
+# Shards whose tiles are final (a tilted plane without networks: no border removal is
+# vetoed): --finalize only sums them, after checking every tile's checksum.
+python3 -c "
+print('ncols 61\nnrows 41\nxllcorner 500000\nyllcorner 5000000\ncellsize 10\nNODATA_value -9999')
+for r in range(41): print(' '.join('%.3f' % (100 + 0.5 * c + 0.25 * r) for c in range(61)))" > plane.asc
+gdal_translate -q -a_srs EPSG:32633 -of GTiff plane.asc plane.tif
+cat > whole.yaml <<YAML
+job: {name: whole, output: out/whole, threads: 1}
+crs: auto
+terrain: [{path: plane.tif}]
+tiling: {tile_size: 200, halo: 30}
+levels: {tolerances: [0.25, 1, 4]}
+YAML
+"$TNM" run whole.yaml --progress none > /dev/null 2>&1
+cp -r out/whole out/whole.one
+rm -rf out/whole
+"$TNM" run whole.yaml --shard 1/2 > /dev/null 2>&1
+"$TNM" run whole.yaml --shard 2/2 > /dev/null 2>&1
+tile=$(ls out/whole/tiles/*.tnt | head -1)
+cp "$tile" tile.bak
+python3 -c "import sys; p=sys.argv[1]; b=bytearray(open(p,'rb').read()); b[len(b)//2]^=1; open(p,'wb').write(b)" "$tile"
+rc=0; "$TNM" run whole.yaml --finalize > /dev/null 2> finalize.txt || rc=$?
+if [[ $rc -ne 1 ]] || ! grep -q "tiles/.*changed since it was written (checksum mismatch)" finalize.txt; then
+  echo "--finalize over a changed tile of a shard without vetoes: exit $rc"; cat finalize.txt; exit 1
+fi
+mv tile.bak "$tile"
+"$TNM" run whole.yaml --finalize > finalize.txt 2>&1
+if grep -q "tiles to evaluate again" finalize.txt; then echo "the no-veto job vetoed"; exit 1; fi
+rm -f out/whole/manifest.shard-*
+diff -r out/whole.one out/whole
 # Some tile vetoed only points of its own (their build was kept, not repeated).
 awk '{s += $1} END {if (s == 0) {print "no tile kept its build after its own vetoes"; exit 1}}' adopted.txt
 # Some tile built again took its first level from its checkpoint (the diffs above: the

@@ -102,6 +102,11 @@ void check_hierarchy(const Built& b, bool crossings) {
     EXPECT_EQ(err.count, b.samples.size());
     EXPECT_LE(err.max, lv.tolerance + 1e-9);
     EXPECT_GE(lv.max_error, err.max - 1e-9);
+    // The figures the tile and the manifest keep are the bookkeeping's: the same as a
+    // measurement against the model's own points.
+    const VerticalError own = measure_vertical_error(lv.mesh, m.points, m.points.points());
+    EXPECT_NEAR(lv.max_error, own.max, 1e-9);
+    EXPECT_NEAR(lv.rmse, own.rmse, 1e-9);
     if (k < N) {
       EXPECT_EQ(b.stats[k].vertices, sizes[k]);
       EXPECT_EQ(b.stats[k].triangles, lv.mesh.num_triangles());

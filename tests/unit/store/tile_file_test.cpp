@@ -110,6 +110,92 @@ TEST(TileFile, LayoutMatchesTheReadme) {
   EXPECT_EQ(get_u32(b, trailer + 8), crc32(b.data(), trailer));
   // PNTS starts with the coordinate count (3 per point).
   EXPECT_EQ(get_u64(b, secs[1].payload), 3u * 20u);
+  // HEAD: crs, 4 counts, nodes, links, snapped, then 7 figures per level.
+  const std::size_t crs = get_u64(b, secs[0].payload);
+  std::size_t at = secs[0].payload + 8 + crs;
+  EXPECT_EQ(get_u64(b, at), 20u);      // points
+  EXPECT_EQ(get_u64(b, at + 16), 2u);  // levels
+  EXPECT_EQ(secs[0].length, 8 + crs + 7 * 8 + 2 * 7 * 8);
+  at += 7 * 8;
+  double tol = 0;
+  const std::uint64_t bits = get_u64(b, at);
+  std::memcpy(&tol, &bits, 8);
+  EXPECT_EQ(tol, 0.5);                 // level 0 tolerance
+  EXPECT_EQ(get_u64(b, at + 32), 16u);  // level 0 vertices
+  EXPECT_EQ(get_u64(b, at + 40), 18u);  // level 0 triangles
+}
+
+TEST(TileFile, HeadSummaryIsTheTilesFiguresAndIsReadAlone) {
+  const TNModel m = test::tiny_model();
+  const TileSummary t = summarize_tile(m);
+  EXPECT_EQ(t.points, 20u);
+  EXPECT_EQ(t.networks, 3u);
+  EXPECT_EQ(t.bridges, 1u);
+  ASSERT_EQ(t.levels.size(), 2u);
+  EXPECT_EQ(t.levels[0].triangles, 18u);
+  EXPECT_EQ(t.levels[1].vertices, 20u);
+  EXPECT_EQ(t.levels[0].max_error, 0.4375);
+  EXPECT_EQ(t.levels[0].rmse, 0.1875);
+  std::uint64_t link_vertices = 0;
+  for (const LinkChains& c : m.levels[1].chains) link_vertices += c.vertices.size();
+  EXPECT_EQ(t.levels[1].link_vertices, link_vertices);
+
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("tnm_tile_summary_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string good = encode_tile(m);
+  const auto summary_error = [&](const std::string& bytes) -> std::string {
+    write_file_atomic(dir / "t.tnt", bytes);
+    try {
+      read_tile_summary(dir / "t.tnt");
+    } catch (const RuntimeError& e) {
+      return e.what();
+    }
+    return "(no error)";
+  };
+  write_file_atomic(dir / "t.tnt", good);
+  std::uint64_t size = 0;
+  const TileSummary r = read_tile_summary(dir / "t.tnt", &size);
+  EXPECT_EQ(size, good.size());
+  EXPECT_EQ(std::memcmp(&r.points, &t.points, 6 * sizeof(std::uint64_t)), 0);
+  ASSERT_EQ(r.levels.size(), t.levels.size());
+  for (std::size_t k = 0; k < r.levels.size(); ++k)
+    EXPECT_EQ(std::memcmp(&r.levels[k], &t.levels[k], sizeof(TileLevelSummary)), 0) << k;
+
+  // Only HEAD is read: a damaged LEVL is decode_tile's to find.
+  const auto secs = sections_of(good);
+  std::string b = good;
+  b[secs[3].payload] = static_cast<char>(b[secs[3].payload] ^ 1);
+  EXPECT_EQ(summary_error(b), "(no error)");
+  b = good;
+  b[secs[0].payload + 9] = static_cast<char>(b[secs[0].payload + 9] ^ 1);
+  EXPECT_THAT(summary_error(b), HasSubstr("t.tnt: section HEAD checksum mismatch"));
+  EXPECT_THAT(summary_error(good.substr(0, 20)), HasSubstr("t.tnt: truncated at byte 20"));
+  EXPECT_THAT(summary_error(good.substr(0, secs[0].payload + 5)), HasSubstr("truncated at byte"));
+  EXPECT_THAT(summary_error("PK\3\4 a zip file"), HasSubstr("t.tnt: not a tnm tile file (bad magic)"));
+  b = good;
+  put_u32(b, 8, kTileFormatVersion + 1);
+  EXPECT_THAT(summary_error(b), HasSubstr("format version 3, this tnm reads 2"));
+  EXPECT_THROW(read_tile_summary(dir / "missing.tnt"), RuntimeError);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(TileFile, HeadSummaryThatDisagreesWithTheSectionsIsRefused) {
+  const std::string good = encode_tile(test::tiny_model());
+  const auto secs = sections_of(good);
+  const std::size_t levels_at = secs[0].payload + 8 + get_u64(good, secs[0].payload) + 7 * 8;
+  std::string b = good;
+  put_u64(b, levels_at + 40, 17);  // level 0 triangles
+  reseal(b);
+  EXPECT_THAT(decode_error(b), HasSubstr("tiles/3_4.tnt: section HEAD declares 17 level 0 triangles, section LEVL holds 18"));
+  b = good;
+  put_u64(b, levels_at + 24, 0);  // level 0 rmse: +0.0 instead of 0.1875
+  reseal(b);
+  EXPECT_THAT(decode_error(b), HasSubstr("section HEAD's level 0 tolerances or errors differ from section LEVL's"));
+  b = good;
+  put_u64(b, levels_at - 8, 5);  // samples snapped
+  reseal(b);
+  EXPECT_THAT(decode_error(b), HasSubstr("section HEAD declares 5 snapped samples, section REPT holds 0"));
 }
 
 // Random models with awkward values: -0.0, denormals, infinities, NaN in coordinates,
@@ -170,6 +256,7 @@ TNModel random_model(std::uint64_t seed) {
     lv.tolerance = value();
     lv.horizontal = value();
     lv.max_error = value();
+    lv.rmse = value();
     const std::size_t nt = pick(50);
     for (std::size_t t = 0; t < nt; ++t) lv.mesh.add_triangle(vertex(), vertex(), vertex());
     for (HalfEdgeId h = 0; h < lv.mesh.num_half_edges(); ++h) {
@@ -305,9 +392,9 @@ TEST(TileFile, WrongMagicIsRefused) {
 
 TEST(TileFile, FutureVersionIsRefused) {
   std::string b = encode_tile(test::tiny_model());
-  put_u32(b, 8, 2);
+  put_u32(b, 8, kTileFormatVersion + 1);
   reseal(b);
-  EXPECT_THAT(decode_error(b), HasSubstr("tiles/3_4.tnt: format version 2, this tnm reads 1"));
+  EXPECT_THAT(decode_error(b), HasSubstr("tiles/3_4.tnt: format version 3, this tnm reads 2"));
 }
 
 TEST(TileFile, FlippedByteInEachSectionNamesTheSection) {
@@ -352,7 +439,7 @@ TEST(TileFile, ImplausibleCountsAreRefusedBeforeAllocating) {
   const auto secs = sections_of(good);
   // The network count (first u64 of NETW), the coordinate count (first u64 of PNTS) and
   // the first level's half-edge count, each set to 2^62 with valid checksums.
-  const std::size_t levl_first_mesh = secs[3].payload + 8 + 24;
+  const std::size_t levl_first_mesh = secs[3].payload + 8 + 32;
   for (auto [at, tag] : {std::pair{secs[2].payload, "NETW"}, std::pair{secs[1].payload, "PNTS"},
                          std::pair{levl_first_mesh, "LEVL"}}) {
     std::string b = good;
@@ -372,7 +459,7 @@ TEST(TileFile, OutOfRangeIndicesAreRefusedEvenWithValidChecksums) {
   const std::string good = encode_tile(test::tiny_model());
   const auto secs = sections_of(good);
   std::string b = good;
-  put_u32(b, secs[3].payload + 8 + 24 + 8, 999);  // first origin of level 0
+  put_u32(b, secs[3].payload + 8 + 32 + 8, 999);  // first origin of level 0
   reseal(b);
   EXPECT_THAT(decode_error(b), HasSubstr("inconsistent tile: level 0: half-edge 0 origin 999 out of range"));
   b = good;

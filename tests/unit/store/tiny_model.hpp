@@ -121,6 +121,7 @@ inline TNModel tiny_model() {
   m.levels[0].tolerance = 0.5;
   m.levels[0].horizontal = 1.0;
   m.levels[0].max_error = 0.4375;
+  m.levels[0].rmse = 0.1875;
   m.bridges = {{2, 1, 0, 1, 8, 108.5, tiny_z(3, 1)}};
   m.report.samples_read = 20;
   m.report.river_violations = 1;
