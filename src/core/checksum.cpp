@@ -30,6 +30,10 @@ std::uint32_t crc32(const void* data, std::size_t size, std::uint32_t seed) {
   return static_cast<std::uint32_t>(c);
 }
 
+std::uint32_t crc32_combine(std::uint32_t crc_a, std::uint32_t crc_b, std::uint64_t size_b) {
+  return static_cast<std::uint32_t>(::crc32_combine64(crc_a, crc_b, static_cast<z_off64_t>(size_b)));
+}
+
 void Hash64::mix(std::uint64_t w) {
   h_ ^= rotl(w * kMul1, 31) * kMul2;
   h_ = rotl(h_, 27) * 5 + 0x52DCE729;

@@ -11,6 +11,9 @@
 namespace tnm {
 
 std::uint32_t crc32(const void* data, std::size_t size, std::uint32_t seed = 0);
+// The CRC-32 of A followed by B from crc(A), crc(B) and B's length (zlib's
+// crc32_combine): a file's CRC from its sections' without reading them twice.
+std::uint32_t crc32_combine(std::uint32_t crc_a, std::uint32_t crc_b, std::uint64_t size_b);
 
 class Hash64 {
  public:

@@ -30,8 +30,9 @@ struct LevelStats {
 // Level::tolerance is ε_k (with target_percent: the max error reached, non-decreasing),
 // Level::horizontal δ_k (levels.horizontal, else 4 ε_k; with target_percent and no
 // horizontal: the largest link offset reached), Level::max_error and Level::rmse the max
-// and root mean square error over all samples from the decimator's bookkeeping. Returns one LevelStats per built level, in
-// model.levels order (stats[k] describes levels[k], k < N). Throws ConfigError for
+// and root mean square error over all samples from the decimator's bookkeeping. Returns
+// one LevelStats per built level, in model.levels order (stats[k] describes levels[k],
+// k < N). Throws ConfigError for
 // inconsistent levels (both kinds given, decreasing tolerances, wrong lengths) and
 // RuntimeError if the model does not hold exactly one level. With no levels at all the
 // model keeps its finest level alone (level_sizes = {size}).

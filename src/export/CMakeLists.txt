@@ -10,4 +10,4 @@ tnm_module(export
           aoi.cpp clip_level.cpp level_extract.cpp reproject.cpp export_landxml.cpp export_geotiff.cpp
           export_geojson.cpp network_graph.cpp store_tiles.cpp store_export.cpp
   PUBLIC_DEPS tnm_model
-  PRIVATE_DEPS tnm_store tnm_io tnm_geo GDAL::GDAL TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS tnm_store tnm_io tnm_geo GDAL::GDAL TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json TBB::tbb)

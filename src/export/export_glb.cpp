@@ -19,26 +19,25 @@ void export_glb(const ExportTiles& tiles, const ExportOptions& opt, const std::f
   std::vector<NetworkLines> lines;
   std::string crs_wkt;
   double tolerance = 0;
-  for (std::size_t i = 0; i < tiles.size(); ++i)
-    tiles.visit(i, [&](const TNModel& m) {
-      const auto selected = select_networks(m, opt.networks);
-      welder.add(m, tiles.names[i]);  // checks the level and the CRS
-      auto tile_lines = network_lines(m, opt.level, selected);
-      if (i == 0) {
-        crs_wkt = m.crs_wkt;
-        tolerance = m.levels[opt.level].tolerance;
-        lines = std::move(tile_lines);
-        return;
-      }
-      for (const NetworkLines& t : tile_lines) {
-        auto it =
-            std::find_if(lines.begin(), lines.end(), [&](const NetworkLines& l) { return l.name == t.name; });
-        if (it == lines.end())
-          throw RuntimeError("export: tile " + tiles.names[i] + " has network " + t.name + " but tile " +
-                             tiles.names[0] + " has not");
-        append_lines(*it, t);
-      }
-    });
+  tiles.for_each([&](std::size_t i, const TNModel& m) {
+    const auto selected = select_networks(m, opt.networks);
+    welder.add(m, tiles.names[i]);  // checks the level and the CRS
+    auto tile_lines = network_lines(m, opt.level, selected);
+    if (i == 0) {
+      crs_wkt = m.crs_wkt;
+      tolerance = m.levels[opt.level].tolerance;
+      lines = std::move(tile_lines);
+      return;
+    }
+    for (const NetworkLines& t : tile_lines) {
+      auto it =
+          std::find_if(lines.begin(), lines.end(), [&](const NetworkLines& l) { return l.name == t.name; });
+      if (it == lines.end())
+        throw RuntimeError("export: tile " + tiles.names[i] + " has network " + t.name + " but tile " +
+                           tiles.names[0] + " has not");
+      append_lines(*it, t);
+    }
+  });
   const std::string what = out.string();
   const GltfFrame f = frame == GltfFrame::Kind::ecef
                           ? GltfFrame::ecef(crs_wkt, what,

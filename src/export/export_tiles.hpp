@@ -1,6 +1,7 @@
 #pragma once
-// ExportTiles: the tiles of a multi-tile export, handed to the exporter one at a time,
-// so an export holds one tile plus the merged output, never the whole store.
+// ExportTiles: the tiles of a multi-tile export, handed to the exporter one at a time
+// and in order, so an export holds the merged output plus at most one tile per thread
+// (tiles read from files are read ahead in parallel), never the whole store.
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -17,8 +18,15 @@ struct ExportTiles {
   // Calls fn with tile i's model. The model need live only during the call, so a
   // source that reads files keeps one tile in memory at a time.
   std::function<void(std::size_t i, const std::function<void(const TNModel&)>& fn)> visit;
+  // Optional: tile i's model, callable from any thread (file-backed tiles), so that
+  // for_each reads tiles ahead on the other threads while fn works.
+  std::function<TNModel(std::size_t i)> load;
 
   std::size_t size() const { return names.size(); }
+  // fn(i, model) for every tile, in order, on the calling thread's turn. A tile that
+  // cannot be read throws when its turn comes (the first bad tile in order, for any
+  // thread count), after fn has seen every tile before it.
+  void for_each(const std::function<void(std::size_t i, const TNModel&)>& fn) const;
 };
 
 // Tile files (tiles/C_R.tnt), each read with read_tile when visited; a tile's name is

@@ -125,61 +125,59 @@ Tiles3dStats export_tiles3d(const ExportTiles& tiles, const ExportOptions& opt,
   json children = json::array();
   std::vector<Box> tile_boxes;
 
-  for (std::size_t i = 0; i < tiles.size(); ++i)
-    tiles.visit(i, [&](const TNModel& m) {
-      const std::string& name = tiles.names[i];
-      const auto selected = select_networks(m, opt.networks);
-      if (i == 0) {
-        first_name = name;
-        crs_wkt = m.crs_wkt;
-        frame.emplace(GltfFrame::ecef(
-            crs_wkt, what,
-            opt.ellipsoidal_heights ? GltfFrame::Heights::ellipsoidal : GltfFrame::Heights::orthometric));
-        try {
-          meta.crs_name = crs_name(crs_wkt);
-        } catch (const Error&) {
-          meta.crs_name = "unknown";
-        }
-        if (errors.empty())
-          for (const Level& l : m.levels) errors.push_back(l.tolerance);
-        if (errors.empty()) throw RuntimeError(what + ": tile " + name + " has no level");
-        for (std::size_t k = 0; k < errors.size(); ++k)
-          fs::create_directories(tmp / "content" / level_dir(k));
-      } else if (m.crs_wkt != crs_wkt) {
-        throw RuntimeError(what + ": tile " + name + " has a different CRS than tile " + first_name);
+  tiles.for_each([&](std::size_t i, const TNModel& m) {
+    const std::string& name = tiles.names[i];
+    const auto selected = select_networks(m, opt.networks);
+    if (i == 0) {
+      first_name = name;
+      crs_wkt = m.crs_wkt;
+      frame.emplace(GltfFrame::ecef(
+          crs_wkt, what,
+          opt.ellipsoidal_heights ? GltfFrame::Heights::ellipsoidal : GltfFrame::Heights::orthometric));
+      try {
+        meta.crs_name = crs_name(crs_wkt);
+      } catch (const Error&) {
+        meta.crs_name = "unknown";
       }
-      if (m.levels.size() != errors.size())
-        throw RuntimeError(what + ": tile " + name + " has " + std::to_string(m.levels.size()) +
-                           " levels, expected " + std::to_string(errors.size()) + " (the manifest's levels)");
-      const std::size_t nlev = errors.size();
-      std::vector<Extent> ext(nlev);
-      std::optional<Frame> tf;
-      for (std::size_t k = 0; k < nlev; ++k) {
-        GlbContent c = glb_content(level_surface(m, k), network_lines(m, k, selected), *frame,
-                                   what + ": tile " + name + " level " + std::to_string(k));
-        if (!tf) tf = Frame::at(c.center);
-        for (const Vec3& p : c.positions) tf->add(ext[k], p);
-        for (const NetworkLines& n : c.networks)
-          for (const Vec3& p : n.points) tf->add(ext[k], p);
-        meta.tolerance = errors[k];
-        stats.bytes += write_glb(c, meta, tmp / "content" / level_dir(k) / (name + ".glb")).bytes;
-        ++stats.contents;
-      }
-      // Finest first, so each node's box also holds its children's content.
-      for (std::size_t k = nlev - 1; k-- > 0;) ext[k].add(ext[k + 1]);
-      json node;
-      for (std::size_t k = nlev; k-- > 0;) {
-        json n = {{"boundingVolume", make_box(*tf, ext[k]).to_json()},
-                  {"geometricError", errors[k]},
-                  {"refine", "REPLACE"},
-                  {"content", {{"uri", "content/" + level_dir(k) + "/" + name + ".glb"}}}};
-        if (k + 1 < nlev) n["children"] = json::array({std::move(node)});
-        node = std::move(n);
-      }
-      tile_boxes.push_back(make_box(*tf, ext[0]));
-      children.push_back(std::move(node));
-      ++stats.tiles;
-    });
+      if (errors.empty())
+        for (const Level& l : m.levels) errors.push_back(l.tolerance);
+      if (errors.empty()) throw RuntimeError(what + ": tile " + name + " has no level");
+      for (std::size_t k = 0; k < errors.size(); ++k) fs::create_directories(tmp / "content" / level_dir(k));
+    } else if (m.crs_wkt != crs_wkt) {
+      throw RuntimeError(what + ": tile " + name + " has a different CRS than tile " + first_name);
+    }
+    if (m.levels.size() != errors.size())
+      throw RuntimeError(what + ": tile " + name + " has " + std::to_string(m.levels.size()) +
+                         " levels, expected " + std::to_string(errors.size()) + " (the manifest's levels)");
+    const std::size_t nlev = errors.size();
+    std::vector<Extent> ext(nlev);
+    std::optional<Frame> tf;
+    for (std::size_t k = 0; k < nlev; ++k) {
+      GlbContent c = glb_content(level_surface(m, k), network_lines(m, k, selected), *frame,
+                                 what + ": tile " + name + " level " + std::to_string(k));
+      if (!tf) tf = Frame::at(c.center);
+      for (const Vec3& p : c.positions) tf->add(ext[k], p);
+      for (const NetworkLines& n : c.networks)
+        for (const Vec3& p : n.points) tf->add(ext[k], p);
+      meta.tolerance = errors[k];
+      stats.bytes += write_glb(c, meta, tmp / "content" / level_dir(k) / (name + ".glb")).bytes;
+      ++stats.contents;
+    }
+    // Finest first, so each node's box also holds its children's content.
+    for (std::size_t k = nlev - 1; k-- > 0;) ext[k].add(ext[k + 1]);
+    json node;
+    for (std::size_t k = nlev; k-- > 0;) {
+      json n = {{"boundingVolume", make_box(*tf, ext[k]).to_json()},
+                {"geometricError", errors[k]},
+                {"refine", "REPLACE"},
+                {"content", {{"uri", "content/" + level_dir(k) + "/" + name + ".glb"}}}};
+      if (k + 1 < nlev) n["children"] = json::array({std::move(node)});
+      node = std::move(n);
+    }
+    tile_boxes.push_back(make_box(*tf, ext[0]));
+    children.push_back(std::move(node));
+    ++stats.tiles;
+  });
 
   // The root's box holds every tile box's corners (so their contents), in a frame at
   // the mean of the tile boxes' centres.

@@ -223,44 +223,42 @@ LevelExtract extract_level(const ExportTiles& tiles, const ExtractOptions& opt) 
   x.tiles = tiles.names;
   SurfaceWelder welder(opt.level);
   std::vector<std::size_t> nets;
-  for (std::size_t i = 0; i < tiles.size(); ++i) {
+  tiles.for_each([&](std::size_t i, const TNModel& m) {
     const std::string& name = tiles.names[i];
-    tiles.visit(i, [&](const TNModel& m) {
-      if (opt.level >= m.levels.size())
-        throw ConfigError("export: tile " + name + ": level " + std::to_string(opt.level) +
-                          " does not exist (the tile has " + std::to_string(m.levels.size()) + " levels" +
-                          (m.levels.empty() ? std::string() : ", 0.." + std::to_string(m.levels.size() - 1)) +
-                          ")");
-      check_chain_sets(m, opt.level, "tile " + name + ": ");
-      const std::vector<std::size_t> sel = select_networks(m, opt.networks);
-      if (i == 0) {
-        x.crs_wkt = m.crs_wkt;
-        nets = sel;
-        for (const CurveNetwork& net : m.networks)
-          x.networks.push_back({net.name, net.cls, net.fields, {}, {}});
+    if (opt.level >= m.levels.size())
+      throw ConfigError("export: tile " + name + ": level " + std::to_string(opt.level) +
+                        " does not exist (the tile has " + std::to_string(m.levels.size()) + " levels" +
+                        (m.levels.empty() ? std::string() : ", 0.." + std::to_string(m.levels.size() - 1)) +
+                        ")");
+    check_chain_sets(m, opt.level, "tile " + name + ": ");
+    const std::vector<std::size_t> sel = select_networks(m, opt.networks);
+    if (i == 0) {
+      x.crs_wkt = m.crs_wkt;
+      nets = sel;
+      for (const CurveNetwork& net : m.networks)
+        x.networks.push_back({net.name, net.cls, net.fields, {}, {}});
+    } else {
+      if (m.crs_wkt != x.crs_wkt)
+        throw RuntimeError("export: tile " + name + " has a different CRS than tile " + tiles.names[0] +
+                           " (a store's tiles share one working CRS)");
+      if (const std::string diff = network_schema_difference(x.networks, m); !diff.empty())
+        throw RuntimeError("export: tile " + name + ": its networks differ from tile " + tiles.names[0] +
+                           "'s (" + diff + ")");
+    }
+    x.tolerance = std::max(x.tolerance, m.levels[opt.level].tolerance);
+    TileExtractor te(m, static_cast<std::uint32_t>(i), opt);
+    if (opt.surface || (opt.aoi && opt.mode == ClipMode::whole_triangles)) {
+      if (!opt.aoi) {
+        welder.add(m, name);
       } else {
-        if (m.crs_wkt != x.crs_wkt)
-          throw RuntimeError("export: tile " + name + " has a different CRS than tile " + tiles.names[0] +
-                             " (a store's tiles share one working CRS)");
-        if (const std::string diff = network_schema_difference(x.networks, m); !diff.empty())
-          throw RuntimeError("export: tile " + name + ": its networks differ from tile " + tiles.names[0] +
-                             "'s (" + diff + ")");
+        ClippedSurface c = clip_surface(level_surface(m, opt.level), *opt.aoi, opt.mode);
+        if (opt.mode == ClipMode::whole_triangles) te.set_kept(c.fate);
+        if (opt.surface) welder.add(c.surface);
       }
-      x.tolerance = std::max(x.tolerance, m.levels[opt.level].tolerance);
-      TileExtractor te(m, static_cast<std::uint32_t>(i), opt);
-      if (opt.surface || (opt.aoi && opt.mode == ClipMode::whole_triangles)) {
-        if (!opt.aoi) {
-          welder.add(m, name);
-        } else {
-          ClippedSurface c = clip_surface(level_surface(m, opt.level), *opt.aoi, opt.mode);
-          if (opt.mode == ClipMode::whole_triangles) te.set_kept(c.fate);
-          if (opt.surface) welder.add(c.surface);
-        }
-      }
-      for (std::size_t n : nets) te.network(n, x.networks[n]);
-      te.bridges(nets, x.bridges);
-    });
-  }
+    }
+    for (std::size_t n : nets) te.network(n, x.networks[n]);
+    te.bridges(nets, x.bridges);
+  });
   // Only the selected networks stay.
   std::vector<ExtractNetwork> kept;
   for (std::size_t n : nets) kept.push_back(std::move(x.networks[n]));

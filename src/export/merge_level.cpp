@@ -125,11 +125,10 @@ LevelSurface merge_level(const ExportTiles& tiles, std::size_t level) {
 LevelSurface merge_level(const ExportTiles& tiles, const ExportOptions& opt) {
   if (tiles.size() == 0) throw ConfigError("export: no tiles to merge");
   SurfaceWelder w(opt.level);
-  for (std::size_t i = 0; i < tiles.size(); ++i)
-    tiles.visit(i, [&](const TNModel& m) {
-      select_networks(m, opt.networks);  // validates the names on every tile
-      w.add(m, tiles.names[i]);
-    });
+  tiles.for_each([&](std::size_t i, const TNModel& m) {
+    select_networks(m, opt.networks);  // validates the names on every tile
+    w.add(m, tiles.names[i]);
+  });
   return w.take();
 }
 

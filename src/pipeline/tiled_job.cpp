@@ -948,18 +948,27 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   const fs::path base = cfg.file.parent_path();
   InputReport qa;
   std::vector<NetworkData> nets;
+  Timer part;
   for (const auto& n : cfg.networks) {
     std::vector<std::string> w;
     nets.push_back({n, read_network(n, base, plan.wkt, plan.outline, cfg.rules.on_bad_feature, &w)});
     check_network_features(nets.back(), cfg.rules, &w);
     sum.warnings.insert(sum.warnings.end(), w.begin(), w.end());
   }
+  spdlog::debug("networks: read and checked in {:.3f} s", part.seconds());
+  part.reset();
   qa.features = skipped_features(nets);
   ConstructionReport net_report;
-  prepare_network_heights(nets, make_sampler(cfg, plan), cfg.rules, &net_report);
+  const auto sampler = make_sampler(cfg, plan);
+  spdlog::debug("networks: terrain sampler in {:.3f} s", part.seconds());
+  part.reset();
+  prepare_network_heights(nets, sampler, cfg.rules, &net_report);
   sum.warnings.insert(sum.warnings.end(), net_report.warnings.begin(), net_report.warnings.end());
+  spdlog::debug("networks: heights in {:.3f} s", part.seconds());
+  part.reset();
   const LakeLevels lakes(nets);
   CutNetworks cut = cut_networks(nets, plan.scheme);
+  spdlog::debug("networks: lakes and cut at the tile borders in {:.3f} s", part.seconds());
   nets.clear();
   stage("networks");
 
@@ -1180,8 +1189,7 @@ void remove_unlisted_files(const fs::path& store, const JobPlan& plan, const Man
 }  // namespace
 
 void finalize_store(const JobConfig& cfg, const JobPlan& plan, std::vector<ManifestTile> entries,
-                    const nlohmann::json& prepass, const InputReport& qa, RunSummary* sum,
-                    bool check_crc) {
+                    const nlohmann::json& prepass, const InputReport& qa, RunSummary* sum, bool check_crc) {
   const fs::path store = cfg.job.output;
   std::sort(entries.begin(), entries.end(), [](const ManifestTile& a, const ManifestTile& b) {
     return std::pair{a.row, a.col} < std::pair{b.row, b.col};

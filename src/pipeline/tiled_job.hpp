@@ -30,8 +30,7 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
 // size must be its entry's; with check_crc (tiles written by other processes: shards)
 // its whole-file CRC too.
 void finalize_store(const JobConfig& cfg, const JobPlan& plan, std::vector<ManifestTile> entries,
-                    const nlohmann::json& prepass, const InputReport& qa, RunSummary* sum,
-                    bool check_crc);
+                    const nlohmann::json& prepass, const InputReport& qa, RunSummary* sum, bool check_crc);
 // Merges manifest.shard-I-of-N.json of every shard into manifest.json.
 RunSummary finalize_shards(const JobConfig& cfg, const JobPlan& plan);
 

@@ -46,9 +46,11 @@ void check_magic_and_version(std::string_view all, const std::string& what, cons
     throw RuntimeError(what + ": truncated at byte " + std::to_string(all.size()));
   }
   if (std::memcmp(all.data(), kind.magic.data(), kind.magic.size()) != 0) throw RuntimeError(bad_magic);
-  if (all.size() < kind.magic.size() + 4) throw RuntimeError(what + ": truncated at byte " + std::to_string(all.size()));
+  if (all.size() < kind.magic.size() + 4)
+    throw RuntimeError(what + ": truncated at byte " + std::to_string(all.size()));
   std::uint32_t version = 0;
-  for (int i = 3; i >= 0; --i) version = version << 8 | static_cast<unsigned char>(all[kind.magic.size() + i]);
+  for (int i = 3; i >= 0; --i)
+    version = version << 8 | static_cast<unsigned char>(all[kind.magic.size() + i]);
   if (version != kind.version)
     throw RuntimeError(what + ": format version " + std::to_string(version) + ", this tnm reads " +
                        std::to_string(kind.version));
@@ -70,9 +72,13 @@ FramedStream::FramedStream(const FileKind& kind, std::function<void(std::string_
   w_.u32(static_cast<std::uint32_t>(kind.tags.size()));
 }
 
+// A payload's bytes are checksummed once: the file's CRC takes the section's by
+// crc32_combine when the section ends.
 void FramedStream::take(std::string_view bytes) {
-  file_crc_ = crc32(bytes.data(), bytes.size(), file_crc_);
-  if (in_payload_) section_crc_ = crc32(bytes.data(), bytes.size(), section_crc_);
+  if (in_payload_)
+    section_crc_ = crc32(bytes.data(), bytes.size(), section_crc_);
+  else
+    file_crc_ = crc32(bytes.data(), bytes.size(), file_crc_);
   out_(bytes);
 }
 
@@ -117,6 +123,7 @@ std::vector<SectionView> read_sections(std::string_view all, const std::string& 
              std::to_string(top.remaining()) + " bytes remain)");
 
   std::vector<SectionView> sections(kind.tags.size());
+  std::uint32_t file_crc = crc32(all.data(), top.offset());
   for (std::uint32_t i = 0; i < num_sections; ++i) {
     const std::size_t at = top.offset();
     const std::string_view tag = top.bytes(4);
@@ -129,9 +136,14 @@ std::vector<SectionView> read_sections(std::string_view all, const std::string& 
     const std::size_t payload_at = top.offset();
     const std::string_view payload = top.bytes(len);
     const std::uint32_t stored = top.u32();
-    if (crc32(payload.data(), payload.size()) != stored)
+    const std::uint32_t payload_crc = crc32(payload.data(), payload.size());
+    if (payload_crc != stored)
       throw RuntimeError(what + ": section " + printable_tag(tag) + " checksum mismatch (at byte " +
                          std::to_string(at) + ")");
+    // The file's CRC so far, each byte read once: the framing, then the payload's CRC.
+    file_crc = crc32(all.data() + at, payload_at - at, file_crc);
+    file_crc = crc32_combine(file_crc, payload_crc, len);
+    file_crc = crc32(all.data() + payload_at + len, 4, file_crc);
     std::size_t t = 0;
     while (t < kind.tags.size() && tag != kind.tags[t]) ++t;
     if (t == kind.tags.size()) continue;  // an optional section this version does not know: skipped
@@ -144,8 +156,7 @@ std::vector<SectionView> read_sections(std::string_view all, const std::string& 
   if (top.bytes(sizeof kTrailer) != std::string_view(kTrailer, sizeof kTrailer))
     throw RuntimeError(what + ": expected the trailer at byte " + std::to_string(trailer_at) +
                        " (section count or a section length is corrupt)");
-  if (top.u32() != crc32(all.data(), trailer_at))
-    throw RuntimeError(what + ": file checksum mismatch (trailer)");
+  if (top.u32() != file_crc) throw RuntimeError(what + ": file checksum mismatch (trailer)");
   if (top.remaining())
     throw RuntimeError(what + ": " + std::to_string(top.remaining()) +
                        " bytes of trailing garbage after the trailer at byte " +
@@ -188,8 +199,7 @@ std::string read_leading_section(const std::filesystem::path& path, const std::s
   const std::size_t top = kind.magic.size() + 4 + 4;  // magic, version, section count
   const std::string head = read_at(0, top + 4 + 8);
   check_magic_and_version(head, what, kind);
-  if (head.size() < top + 4 + 8)
-    throw RuntimeError(what + ": truncated at byte " + std::to_string(size));
+  if (head.size() < top + 4 + 8) throw RuntimeError(what + ": truncated at byte " + std::to_string(size));
   ByteReader r(head, 0, what);
   r.bytes(top);
   const std::string_view tag = r.bytes(4);
@@ -203,12 +213,14 @@ std::string read_leading_section(const std::filesystem::path& path, const std::s
                        " at byte " + std::to_string(top) + " declares " + std::to_string(len) +
                        " payload bytes, " + std::to_string(size - payload_at) + " remain)");
   std::string payload = read_at(payload_at, len + 4);
-  if (payload.size() != len + 4) throw RuntimeError(what + ": truncated at byte " + std::to_string(payload_at + payload.size()));
+  if (payload.size() != len + 4)
+    throw RuntimeError(what + ": truncated at byte " + std::to_string(payload_at + payload.size()));
   std::uint32_t stored = 0;
   for (int i = 3; i >= 0; --i) stored = stored << 8 | static_cast<unsigned char>(payload[len + i]);
   payload.resize(len);
   if (crc32(payload.data(), payload.size()) != stored)
-    throw RuntimeError(what + ": section " + kind.tags[0] + " checksum mismatch (at byte " + std::to_string(top) + ")");
+    throw RuntimeError(what + ": section " + kind.tags[0] + " checksum mismatch (at byte " +
+                       std::to_string(top) + ")");
   return payload;
 }
 

@@ -72,6 +72,7 @@ class FramedStream {
     w_.flush();
     in_payload_ = false;
     if (w_.size() - start != size) size_changed(tag);
+    file_crc_ = crc32_combine(file_crc_, section_crc_, size);
     w_.u32(section_crc_);
   }
   // Sends the trailer; returns the CRC of the whole file.

@@ -252,16 +252,16 @@ std::optional<std::string> summary_mismatch(const TileSummary& head, const TileS
   const auto count = [](const char* name, std::uint64_t declared, std::uint64_t holds,
                         const char* tag) -> std::optional<std::string> {
     if (declared == holds) return std::nullopt;
-    return "section HEAD declares " + std::to_string(declared) + " " + name + ", section " + tag +
-           " holds " + std::to_string(holds);
+    return "section HEAD declares " + std::to_string(declared) + " " + name + ", section " + tag + " holds " +
+           std::to_string(holds);
   };
-  for (auto p : {count("points", head.points, found.points, "PNTS"),
-                 count("networks", head.networks, found.networks, "NETW"),
-                 count("levels", head.levels.size(), found.levels.size(), "LEVL"),
-                 count("bridges", head.bridges, found.bridges, "BRDG"),
-                 count("nodes", head.nodes, found.nodes, "NETW"),
-                 count("links", head.links, found.links, "NETW"),
-                 count("snapped samples", head.samples_snapped, found.samples_snapped, "REPT")})
+  for (auto p :
+       {count("points", head.points, found.points, "PNTS"),
+        count("networks", head.networks, found.networks, "NETW"),
+        count("levels", head.levels.size(), found.levels.size(), "LEVL"),
+        count("bridges", head.bridges, found.bridges, "BRDG"),
+        count("nodes", head.nodes, found.nodes, "NETW"), count("links", head.links, found.links, "NETW"),
+        count("snapped samples", head.samples_snapped, found.samples_snapped, "REPT")})
     if (p) return p;
   const auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
   for (std::size_t k = 0; k < head.levels.size(); ++k) {

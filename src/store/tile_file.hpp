@@ -26,8 +26,8 @@ struct TileLevelSummary {
 };
 struct TileSummary {
   std::uint64_t points = 0, networks = 0, bridges = 0;
-  std::uint64_t nodes = 0, links = 0;  // over every network
-  std::uint64_t samples_snapped = 0;   // report.samples_snapped
+  std::uint64_t nodes = 0, links = 0;    // over every network
+  std::uint64_t samples_snapped = 0;     // report.samples_snapped
   std::vector<TileLevelSummary> levels;  // level 0 (coarsest) first
 };
 TileSummary summarize_tile(const TNModel& model);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <set>
+#include <string>
 #include <vector>
 
 namespace tnm {
@@ -65,6 +66,19 @@ TEST(Checksum, Crc32OfLargeBuffersIsIncremental) {
   for (std::size_t i = 0; i < buf.size(); ++i) buf[i] = static_cast<unsigned char>(i * 2654435761u >> 24);
   const std::uint32_t whole = crc32(buf.data(), buf.size());
   EXPECT_EQ(crc32(buf.data() + 1000, buf.size() - 1000, crc32(buf.data(), 1000)), whole);
+}
+
+TEST(Checksum, Crc32CombineIsTheCrcOfTheConcatenation) {
+  std::string s(100000, '\0');
+  std::uint64_t x = 88172645463325252ull;
+  for (char& c : s) {
+    x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+    c = static_cast<char>(x);
+  }
+  for (std::size_t cut : {std::size_t{0}, std::size_t{1}, std::size_t{4095}, std::size_t{65536}, s.size()}) {
+    const std::uint32_t a = crc32(s.data(), cut), b = crc32(s.data() + cut, s.size() - cut);
+    EXPECT_EQ(crc32_combine(a, b, s.size() - cut), crc32(s.data(), s.size())) << cut;
+  }
 }
 
 }  // namespace tnm

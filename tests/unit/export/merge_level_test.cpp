@@ -2,6 +2,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <tbb/task_arena.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -201,6 +202,46 @@ TEST(MergeLevel, StreamingFromFilesEqualsInMemory) {
   };
   EXPECT_EQ(merge_level(counting, 1).vertices.size(), 15u);
   EXPECT_EQ(peak, 1);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(MergeLevel, TilesReadAheadArriveInOrderAndTheFirstBadOneThrows) {
+  const auto dir = std::filesystem::temp_directory_path() / ("tnm_read_ahead_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::vector<std::filesystem::path> files;
+  for (int i = 0; i < 12; ++i) {
+    files.push_back(dir / (std::to_string(i) + "_0.tnt"));
+    write_tile(files.back(), test::two_tile(i % 2));
+  }
+  for (const int threads : {1, 2, 4}) {
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+      std::vector<std::size_t> seen;
+      std::vector<std::size_t> points;
+      tiles_from_files(files).for_each([&](std::size_t i, const TNModel& m) {
+        seen.push_back(i);
+        points.push_back(m.points.size());
+      });
+      ASSERT_EQ(seen.size(), files.size());
+      for (std::size_t i = 0; i < seen.size(); ++i) {
+        EXPECT_EQ(seen[i], i);
+        EXPECT_EQ(points[i], test::two_tile(static_cast<int>(i % 2)).points.size());
+      }
+    });
+  }
+  // Tiles 5 and 9 are not tile files: 5 throws, after 0..4 were handed over.
+  write_file_atomic(files[5], "not a tile");
+  write_file_atomic(files[9], "not a tile either");
+  for (const int threads : {1, 2, 4}) {
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+      std::vector<std::size_t> seen;
+      const std::string msg = test::error_of<RuntimeError>(
+          [&] { tiles_from_files(files).for_each([&](std::size_t i, const TNModel&) { seen.push_back(i); }); });
+      EXPECT_THAT(msg, ::testing::HasSubstr("5_0.tnt: not a tnm tile file")) << threads;
+      EXPECT_EQ(seen, (std::vector<std::size_t>{0, 1, 2, 3, 4})) << threads;
+    });
+  }
   std::filesystem::remove_all(dir);
 }
 

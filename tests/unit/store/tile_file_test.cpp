@@ -120,7 +120,7 @@ TEST(TileFile, LayoutMatchesTheReadme) {
   double tol = 0;
   const std::uint64_t bits = get_u64(b, at);
   std::memcpy(&tol, &bits, 8);
-  EXPECT_EQ(tol, 0.5);                 // level 0 tolerance
+  EXPECT_EQ(tol, 0.5);                  // level 0 tolerance
   EXPECT_EQ(get_u64(b, at + 32), 16u);  // level 0 vertices
   EXPECT_EQ(get_u64(b, at + 40), 18u);  // level 0 triangles
 }
@@ -187,11 +187,13 @@ TEST(TileFile, HeadSummaryThatDisagreesWithTheSectionsIsRefused) {
   std::string b = good;
   put_u64(b, levels_at + 40, 17);  // level 0 triangles
   reseal(b);
-  EXPECT_THAT(decode_error(b), HasSubstr("tiles/3_4.tnt: section HEAD declares 17 level 0 triangles, section LEVL holds 18"));
+  EXPECT_THAT(decode_error(b),
+              HasSubstr("tiles/3_4.tnt: section HEAD declares 17 level 0 triangles, section LEVL holds 18"));
   b = good;
   put_u64(b, levels_at + 24, 0);  // level 0 rmse: +0.0 instead of 0.1875
   reseal(b);
-  EXPECT_THAT(decode_error(b), HasSubstr("section HEAD's level 0 tolerances or errors differ from section LEVL's"));
+  EXPECT_THAT(decode_error(b),
+              HasSubstr("section HEAD's level 0 tolerances or errors differ from section LEVL's"));
   b = good;
   put_u64(b, levels_at - 8, 5);  // samples snapped
   reseal(b);
