@@ -35,11 +35,28 @@ if [[ -n "$tnm" && -x "$tnm" ]]; then
         "$tnm" run "$1" --threads "$2" --progress none >"$d/run$2.log" 2>&1 || return 1
         e=$(date +%s.%N); echo "$e - $s" | bc; }
   peak() { sed -n 's/.*peak memory \([0-9.]*\) MiB.*/\1/p' "$1" | tail -1; }
-  if t1=$(t "$cfg" 1) && m16=$(peak "$work/tiled/run1.log") && t2=$(t "$cfg" 2) && t "$cfg1" 1 >/dev/null; then
+  # Each thread count's time is the minimum of `reps` runs, 1 and 2 threads alternating:
+  # a VM's timings drift by 20-35 % between minutes, and the minimum is the run least
+  # disturbed by its neighbours (the quick run does one of each).
+  reps=$([[ $quick == 1 ]] && echo 1 || echo 3)
+  min() { echo "if ($1 < $2) $1 else $2" | bc -l; }
+  ok=1; t1=1000000; t2=1000000; all1=""; all2=""
+  for ((i = 0; i < reps && ok; ++i)); do
+    if a=$(t "$cfg" 1) && m16=$(peak "$work/tiled/run1.log") && b=$(t "$cfg" 2); then
+      t1=$(min "$a" "$t1"); t2=$(min "$b" "$t2")
+      all1+=$(printf ' %.2f' "$a"); all2+=$(printf ' %.2f' "$b")
+    else
+      ok=0
+    fi
+  done
+  if [[ $ok == 1 ]] && t "$cfg1" 1 >/dev/null; then
     m1=$(peak "$work/tile1/run1.log")
     tiles=$(ls "$work/tiled/out/tiles" 2>/dev/null | grep -c '\.tnt$' || true)
-    tiled=$(printf '%s cells, %s tiles: 1 thread %.2f s, 2 threads %.2f s, speed-up %.2fx; peak memory 1 thread: 16 tiles %s MiB, 1 tile %s MiB (ratio %.2f)' \
-      "$cells" "$tiles" "$t1" "$t2" "$(echo "$t1 / $t2" | bc -l)" "$m16" "$m1" "$(echo "$m16 / $m1" | bc -l)")
+    speedup=$(echo "$t1 / $t2" | bc -l); ratio=$(echo "$m16 / $m1" | bc -l)
+    verdict() { [[ $(echo "$1" | bc -l) == 1 ]] && echo met || echo MISSED; }
+    tiled=$(printf '%s cells, %s tiles, min of %s runs: 1 thread %.2f s (%s), 2 threads %.2f s (%s), speed-up %.2fx (%s >= 1.9); peak memory 1 thread: 16 tiles %s MiB, 1 tile %s MiB (ratio %.2f, %s <= 1.15)' \
+      "$cells" "$tiles" "$reps" "$t1" "${all1# }" "$t2" "${all2# }" "$speedup" "$(verdict "$speedup >= 1.9")" \
+      "$m16" "$m1" "$ratio" "$(verdict "$ratio <= 1.15")")
   else
     tiled="n/a (tiled pipeline not available: tnm run failed, see log)"
     tail -5 "$work"/tiled/run*.log "$work"/tile1/run*.log >&2 || true
