@@ -296,12 +296,14 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
     const bool resumed = checkpoint && checkpoint->resumed;
     LatticeStart start;
     if (bulk_start && !resumed) {
+      const Timer bulk_timer;
       std::vector<std::uint8_t> keep(locked);
       for (const LinkChains& c : model.finest().chains)
         for (const VertexId v : c.vertices) keep[v] = 1;
       start = lattice_start(model.finest().mesh, model.points.points(), model.lattice, keep,
                             kBulkShare * levels.tolerances[0], levels.tolerances[0]);
-      spdlog::debug("decimate: bulk start removed {} of {} vertices", start.removed, finest_vertices);
+      spdlog::debug("decimate: bulk start removed {} of {} vertices in {:.3f} s", start.removed,
+                    finest_vertices, bulk_timer.seconds());
     }
     model.lattice = LatticeVertices{};
     const double min_len2 = shortest_edge2(model.finest().mesh.origins(), model.points.points());

@@ -150,7 +150,9 @@ std::optional<BorderVetoes> ResumeState::known_vetoes(const TileKey& key,
 }
 
 void ResumeState::record(const TileKey& key, const TileRecord& r) const {
-  write_file_atomic(tile_record_path(store_, key), to_json(r).dump(1) + "\n");
+  // Made durable with the tiles before the manifest (sync_store_files); one lost or
+  // torn in a crash is ignored or fails its tile's checksum, and the tile is built again.
+  write_file_atomic(tile_record_path(store_, key), to_json(r).dump(1) + "\n", Durability::deferred);
 }
 
 const TileRecord* ResumeState::find(const TileKey& key) const {

@@ -554,6 +554,7 @@ TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const TileKey& 
       {box.min_x, box.min_y}, {box.max_x, box.min_y}, {box.max_x, box.max_y}, {box.min_x, box.max_y}};
   TNModel model = build_finest_level(std::move(terrain), nets, cfg.rules, plan.wkt);
   terrain = TerrainSamples{};
+  const double construct_s = t.seconds();
   // min_level m (coarsest level keeping the point, 0 = coarsest) is removed in level
   // m - 1, which is built step (levels - m) counted from the finest.
   const std::size_t count = cfg.levels.tolerances.size();
@@ -575,6 +576,7 @@ TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const TileKey& 
     if (auto c = read_checkpoint(ckpt_file)) ckpt = std::move(*c);
   std::vector<Vec3> vetoed;
   build_levels(model, cfg.levels, remove_at, &vetoed, use_ckpt ? &ckpt : nullptr);
+  const double levels_s = t.seconds();
   res.first_level_resumed = use_ckpt && ckpt.resumed;
   if (use_ckpt && !ckpt.resumed && ckpt.key != 0) {
     try {  // a cache: without it a later round builds the tile in full
@@ -585,6 +587,7 @@ TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const TileKey& 
     }
   }
   ckpt = LevelCheckpoint{};
+  const double checkpoint_s = t.seconds();
   std::set<std::pair<double, double>> vetoed_xy;
   for (const Vec3& p : vetoed) {
     const BorderRef& r = seen.at({p.x, p.y});
@@ -603,10 +606,13 @@ TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const TileKey& 
   // Streamed to the file (the model freed as it goes): a tile and its bytes are never
   // both in memory.
   const fs::path rel = fs::path("tiles") / (key.name() + ".tnt");
-  const WrittenFile written = write_tile(store / rel, std::move(model));
+  const WrittenFile written = write_tile(store / rel, std::move(model), Durability::deferred);
   res.entry = {key.col, key.row, rel.string(), written.crc32, written.bytes, ""};
   res.content_hash = written.content_hash;
   res.seconds = t.seconds();
+  spdlog::debug("built in {:.3f} s: construct {:.3f}, levels {:.3f}, checkpoint {:.3f}, write {:.3f}",
+                res.seconds, construct_s, levels_s - construct_s, checkpoint_s - levels_s,
+                res.seconds - checkpoint_s);
   return res;
 }
 
@@ -683,8 +689,10 @@ TileResult evaluate_tile(const RoundContext& c, const TileKey& k, bool first_rou
     InputReport qa;
     const SampleQa sq{k, k == c.first_tile, &qa};
     TerrainSamples own = tile_samples(c.cfg, c.plan, c.lakes, k, first_round ? &sq : nullptr);
+    const double read_s = t.seconds();
     const auto& nets = c.cut.tiles.at(k);
     const std::string hash = tile_input_hash(c.config_hash, c.plan, k, own, nets, bs);
+    spdlog::debug("samples read in {:.3f} s, input hashed in {:.3f} s", read_s, t.seconds() - read_s);
     const auto known = c.resume.known_vetoes(k, hash);
     std::string file_hash;
     if (const auto prev = known ? c.resume.reusable(k, hash, &file_hash) : std::nullopt) {
@@ -914,6 +922,7 @@ void throw_if_failed(const std::vector<TileResult>& results, RunSummary& sum) {
 
 // manifest.json and the outputs from the shards' tiles (no shard vetoed anything).
 RunSummary finalize_from_parts(const JobConfig& cfg, const JobPlan& plan, const ShardParts& parts);
+void sync_store_files(const fs::path& store, const JobPlan& plan);
 
 }  // namespace
 
@@ -1112,7 +1121,7 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
       } catch (const Error&) {
       }
     }
-    write_file_atomic(file, bytes);
+    write_file_atomic(file, bytes, Durability::deferred);
   });
   stage("tiles");
 
@@ -1150,6 +1159,7 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
     part.tiles = entries;
     part.summary = prepass;
     part.summary["qa_input"] = to_json(qa);
+    sync_store_files(store, plan);
     write_manifest_file(store / fmt::format("manifest.shard-{}-of-{}.json", opt.shard.index, opt.shard.count),
                         part);
     stage("shard");
@@ -1183,6 +1193,23 @@ void remove_unlisted_files(const fs::path& store, const JobPlan& plan, const Man
       std::error_code rm;
       if (fs::remove(f.path(), rm)) spdlog::info("removed {} (not part of this job any more)", rel);
     }
+  }
+}
+
+// The tile files, tile records and border files of the plan, written with deferred
+// durability, fsynced (in parallel) with their directories: called before a manifest
+// (the commit point) that relies on them.
+void sync_store_files(const fs::path& store, const JobPlan& plan) {
+  std::vector<fs::path> files;
+  for (const auto& tp : plan.tiles) {
+    files.push_back(store / "tiles" / (tp.key.name() + ".tnt"));
+    files.push_back(tile_record_path(store, tp.key));
+  }
+  for (const BorderKey& b : plan.borders) files.push_back(store / "borders" / (b.name() + ".tnb"));
+  tbb::parallel_for(std::size_t{0}, files.size(), [&](std::size_t i) { sync_file(files[i]); });
+  for (const char* dir : {"tiles", "borders"}) {
+    std::error_code ec;
+    if (fs::is_directory(store / dir, ec)) sync_directory(store / dir);
   }
 }
 
@@ -1270,6 +1297,7 @@ void finalize_store(const JobConfig& cfg, const JobPlan& plan, std::vector<Manif
   man.summary["samples_snapped"] = snapped;
   write_input_report(store, qa);
   write_file_atomic(store / "config.yaml", config_to_yaml(cfg));
+  sync_store_files(store, plan);
   write_manifest(store, man);  // the commit point: the store is now this run's
   remove_unlisted_files(store, plan, man);
   remove_stale_temporaries(store);

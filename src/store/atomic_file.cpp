@@ -1,7 +1,8 @@
 // write_file_atomic and read_file (declared in store/tile_file.hpp).
 //
 // Guarantee: after write_file_atomic returns, `path` holds exactly `bytes` and survives
-// a crash (data and directory entry fsynced); if it throws, `path` is unchanged and no
+// a crash (data and directory entry fsynced; with Durability::deferred once the caller
+// has called sync_file and sync_directory); if it throws, `path` is unchanged and no
 // temporary file is left behind. A reader never sees a half-written file because the
 // new content only becomes visible through rename(2), which is atomic on POSIX.
 #include <fcntl.h>
@@ -33,11 +34,13 @@ bool injected_disk_full(const std::filesystem::path& path) {
 
 }  // namespace
 
-void write_file_atomic(const std::filesystem::path& path, const std::string& bytes) {
-  write_file_atomic(path, [&](const FileOut& out) { out(bytes); });
+void write_file_atomic(const std::filesystem::path& path, const std::string& bytes, Durability durability) {
+  write_file_atomic(
+      path, [&](const FileOut& out) { out(bytes); }, durability);
 }
 
-void write_file_atomic(const std::filesystem::path& path, const std::function<void(const FileOut&)>& produce) {
+void write_file_atomic(const std::filesystem::path& path, const std::function<void(const FileOut&)>& produce,
+                       Durability durability) {
   const std::string tmp = path.string() + ".tmp." + std::to_string(::getpid());
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
   if (fd < 0) fail_write(path, "create " + tmp, errno);
@@ -75,20 +78,48 @@ void write_file_atomic(const std::filesystem::path& path, const std::function<vo
     }
     throw;
   }
-  if (::fsync(fd) != 0) abandon("fsync " + tmp, errno, true);
+  const bool now = durability == Durability::now;
+  if (now && ::fsync(fd) != 0) abandon("fsync " + tmp, errno, true);
+  // Deferred: the write-back starts now, without waiting for it, so that the disk works
+  // while the job computes and the fsync before the commit point finds little to do.
+  if (!now) ::sync_file_range(fd, 0, 0, SYNC_FILE_RANGE_WRITE);
   if (::close(fd) != 0) abandon("close " + tmp, errno, false);
   if (::rename(tmp.c_str(), path.c_str()) != 0) abandon("rename " + tmp, errno, false);
+  if (!now) return;
 
-  // Make the rename itself durable. Some file systems cannot fsync a directory
-  // (EINVAL); the file is in place by then, so that alone is not an error.
+  // Make the rename itself durable.
   std::filesystem::path dir = path.parent_path();
   if (dir.empty()) dir = ".";
+  try {
+    sync_directory(dir);
+  } catch (const RuntimeError& e) {
+    throw RuntimeError(path.string() + ": cannot write (" + e.what() + ")");
+  }
+}
+
+void sync_file(const std::filesystem::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) {
+    if (errno == ENOENT) return;
+    throw RuntimeError(path.string() + ": cannot sync (open: " + std::strerror(errno) + ")");
+  }
+  if (::fsync(fd) != 0) {
+    const int err = errno;
+    ::close(fd);
+    throw RuntimeError(path.string() + ": cannot sync (fsync: " + std::strerror(err) + ")");
+  }
+  ::close(fd);
+}
+
+// Some file systems cannot fsync a directory (EINVAL); the files are in place by then,
+// so that alone is not an error.
+void sync_directory(const std::filesystem::path& dir) {
   const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd < 0) fail_write(path, "open directory " + dir.string(), errno);
+  if (dfd < 0) throw RuntimeError("open directory " + dir.string() + ": " + std::strerror(errno));
   if (::fsync(dfd) != 0 && errno != EINVAL && errno != ENOTSUP) {
     const int err = errno;
     ::close(dfd);
-    fail_write(path, "fsync directory " + dir.string(), err);
+    throw RuntimeError("fsync directory " + dir.string() + ": " + std::strerror(err));
   }
   ::close(dfd);
 }

@@ -83,7 +83,8 @@ LevelCheckpoint decode_checkpoint(const std::string& bytes, const std::string& w
 }
 
 void write_checkpoint(const std::filesystem::path& path, const LevelCheckpoint& c) {
-  write_file_atomic(path, encode_checkpoint(c));
+  // A cache: one lost in a crash is built again, so it is never fsynced.
+  write_file_atomic(path, encode_checkpoint(c), Durability::deferred);
 }
 
 std::optional<LevelCheckpoint> read_checkpoint(const std::filesystem::path& path) {

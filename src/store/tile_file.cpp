@@ -444,7 +444,7 @@ void write_tile(const std::filesystem::path& path, const TNModel& model) {
   write_file_atomic(path, encode_tile(model));
 }
 
-WrittenFile write_tile(const std::filesystem::path& path, TNModel&& m) {
+WrittenFile write_tile(const std::filesystem::path& path, TNModel&& m, Durability durability) {
   if (auto problem = structural_problem(m)) throw RuntimeError("encode_tile: invalid model: " + *problem);
   std::vector<std::uint64_t> sizes;  // measured without the owner: nothing freed yet
   for_each_section(m, nullptr, [&](const char*, auto&& encode) {
@@ -456,15 +456,18 @@ WrittenFile write_tile(const std::filesystem::path& path, TNModel&& m) {
   info.bytes = store_detail::FramedStream::file_size(kTileKind, sizes);
   Hash64 h;  // as content_hash(bytes) hashes a string: its length, then its bytes
   h.add_u64(info.bytes);
-  write_file_atomic(path, [&](const FileOut& out) {
-    store_detail::FramedStream f(kTileKind, [&](std::string_view b) {
-      h.add(b.data(), b.size());
-      out(b);
-    });
-    std::size_t i = 0;
-    for_each_section(m, &m, [&](const char* tag, auto&& encode) { f.section(tag, sizes[i++], encode); });
-    info.crc32 = f.finish();
-  });
+  write_file_atomic(
+      path,
+      [&](const FileOut& out) {
+        store_detail::FramedStream f(kTileKind, [&](std::string_view b) {
+          h.add(b.data(), b.size());
+          out(b);
+        });
+        std::size_t i = 0;
+        for_each_section(m, &m, [&](const char* tag, auto&& encode) { f.section(tag, sizes[i++], encode); });
+        info.crc32 = f.finish();
+      },
+      durability);
   info.content_hash = h.hex();
   m = TNModel{};
   return info;

@@ -41,13 +41,28 @@ std::string encode_tile(TNModel&& model);
 // truncation or checksum mismatch.
 TNModel decode_tile(const std::string& bytes, const std::string& what);
 
-// Writes to "<path>.tmp.<pid>", fsyncs, renames over path. Throws RuntimeError on failure
-// (leaving any previous file at path intact).
-void write_file_atomic(const std::filesystem::path& path, const std::string& bytes);
+// When a written file survives a crash of the machine (a killed process loses nothing
+// either way: the bytes are in the page cache).
+enum class Durability {
+  now,       // the file and its directory entry are fsynced before the write returns
+  deferred,  // not yet: the caller fsyncs it (sync_file, sync_directory) before a commit
+             // point that relies on it (a store's manifest), or it is a cache
+};
+
+// Writes to "<path>.tmp.<pid>", fsyncs (Durability::now), renames over path. Throws
+// RuntimeError on failure (leaving any previous file at path intact).
+void write_file_atomic(const std::filesystem::path& path, const std::string& bytes,
+                       Durability durability = Durability::now);
 // The same for bytes made on the way: produce(out) calls out(chunk) for each piece, in
 // order. An exception from produce also leaves path intact and no temporary file.
 using FileOut = std::function<void(std::string_view)>;
-void write_file_atomic(const std::filesystem::path& path, const std::function<void(const FileOut&)>& produce);
+void write_file_atomic(const std::filesystem::path& path, const std::function<void(const FileOut&)>& produce,
+                       Durability durability = Durability::now);
+// fsync of a file written with Durability::deferred (a missing file is skipped), and of a
+// directory, so that the renames into it survive a crash (file systems that cannot fsync
+// a directory are let be). Throw RuntimeError naming the path.
+void sync_file(const std::filesystem::path& path);
+void sync_directory(const std::filesystem::path& dir);
 std::string read_file(const std::filesystem::path& path);
 
 void write_tile(const std::filesystem::path& path, const TNModel& model);
@@ -61,7 +76,8 @@ struct WrittenFile {
 // Writes encode_tile(std::move(model))'s bytes to path atomically without holding them:
 // each section's size is measured first, then the section is streamed to the file in
 // chunks while the model's points and meshes are freed. The model is left empty.
-WrittenFile write_tile(const std::filesystem::path& path, TNModel&& model);
+WrittenFile write_tile(const std::filesystem::path& path, TNModel&& model,
+                       Durability durability = Durability::now);
 TNModel read_tile(const std::filesystem::path& path);
 // The summary in a tile file's HEAD section, reading only that section (its CRC is
 // checked, not the rest of the file: decode_tile checks everything). *file_size: the

@@ -61,6 +61,34 @@ TEST_F(AtomicFile, WritesReplacesAndLeavesNoTemp) {
   EXPECT_THAT(temp_files(), ::testing::IsEmpty());
 }
 
+TEST_F(AtomicFile, DeferredDurabilityWritesTheSameAndSyncsLater) {
+  const fs::path p = dir_ / "t.bin";
+  write_file_atomic(p, "old", Durability::deferred);
+  write_file_atomic(p, std::string("new\0bytes", 9), Durability::deferred);
+  EXPECT_EQ(read_file(p), std::string("new\0bytes", 9));
+  EXPECT_TRUE(temp_files().empty());
+  sync_file(p);
+  sync_file(dir_ / "missing.bin");  // nothing to sync
+  sync_directory(dir_);
+  try {
+    sync_directory(dir_ / "missing");
+    ADD_FAILURE() << "no error for a missing directory";
+  } catch (const RuntimeError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("missing"));
+  }
+  // A failed deferred write keeps the old file, as a durable one does.
+  EXPECT_THROW(write_file_atomic(
+                   p,
+                   [](const FileOut& out) {
+                     out("half of it");
+                     throw RuntimeError("the encoder gave up");
+                   },
+                   Durability::deferred),
+               RuntimeError);
+  EXPECT_EQ(read_file(p), std::string("new\0bytes", 9));
+  EXPECT_TRUE(temp_files().empty());
+}
+
 TEST_F(AtomicFile, ParentIsARegularFile) {
   const fs::path blocker = dir_ / "not_a_dir";
   write_file_atomic(blocker, "x");
