@@ -103,12 +103,37 @@ std::vector<std::uint32_t> hull_vertices(std::span<const Vec3> s) {
   for (int d = 0; d < 8; ++d)
     if (oct.empty() || !(oct.back() == s[ext[d]].xy())) oct.push_back(s[ext[d]].xy());
   while (oct.size() > 1 && oct.back() == oct.front()) oct.pop_back();
-  std::vector<std::uint32_t> cand;
-  for (std::uint32_t i = 0; i < n; ++i) {
+  // A box strictly inside the octagon (its corners are, by exact orientation, and both
+  // are convex) answers the test for most points with four comparisons: a raster
+  // window's octagon is nearly its bounding rectangle.
+  const auto in_octagon = [&](Vec2 p) {
     bool inside = oct.size() >= 3;
     for (std::size_t e = 0; e < oct.size() && inside; ++e)
-      inside = orient2d_filtered(oct[e], oct[(e + 1) % oct.size()], s[i].xy()) > 0;
-    if (!inside) cand.push_back(i);
+      inside = orient2d_filtered(oct[e], oct[(e + 1) % oct.size()], p) > 0;
+    return inside;
+  };
+  Box2 inner;
+  if (oct.size() >= 3) {
+    const auto x = [&](int d) { return s[ext[d]].x; };
+    const auto y = [&](int d) { return s[ext[d]].y; };
+    Box2 b{std::max({x(5), x(6), x(7)}), std::max({y(7), y(0), y(1)}), std::min({x(1), x(2), x(3)}),
+           std::min({y(3), y(4), y(5)})};
+    for (const double shrink : {1e-9, 1e-6, 1e-3, 0.05}) {
+      const double dx = b.width() * shrink, dy = b.height() * shrink;
+      const Box2 c{b.min_x + dx, b.min_y + dy, b.max_x - dx, b.max_y - dy};
+      if (!c.empty() && in_octagon({c.min_x, c.min_y}) && in_octagon({c.max_x, c.min_y}) &&
+          in_octagon({c.max_x, c.max_y}) && in_octagon({c.min_x, c.max_y})) {
+        inner = c;
+        break;
+      }
+    }
+  }
+  std::vector<std::uint32_t> cand;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const Vec3& p = s[i];
+    const bool in_box = !inner.empty() && inner.min_x <= p.x && p.x <= inner.max_x && inner.min_y <= p.y &&
+                        p.y <= inner.max_y;
+    if (!in_box && !in_octagon(p.xy())) cand.push_back(i);
   }
   std::sort(cand.begin(), cand.end(), [&](std::uint32_t a, std::uint32_t b) {
     return s[a].x != s[b].x ? s[a].x < s[b].x : s[a].y < s[b].y;
