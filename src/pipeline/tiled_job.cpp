@@ -771,8 +771,13 @@ std::vector<TileResult> evaluate_tiles(const RoundContext& c, const std::vector<
                                        const std::map<TileKey, const TileResult*>& adopt = {}) {
   std::vector<TileResult> results;
   std::size_t next = 0;
+  // Results are taken in tile order, so a token stays in flight from a tile's start until
+  // every tile before it is done. With as many tokens as tiles, a thread that finishes
+  // goes on to the next tile while a slower one before it runs (with threads + 1 it
+  // waited). At most `threads` tiles are built at once; a finished one waiting for its
+  // turn holds only its small TileResult.
   tbb::parallel_pipeline(
-      static_cast<std::size_t>(c.threads + 1),
+      std::max<std::size_t>(static_cast<std::size_t>(c.threads) + 1, keys.size()),
       tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order,
                                           [&](tbb::flow_control& fc) -> std::size_t {
                                             if (next >= keys.size()) {
