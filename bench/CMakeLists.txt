@@ -11,3 +11,13 @@ target_include_directories(tnm_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJE
 target_link_libraries(tnm_bench PRIVATE tnm_pipeline CGAL::CGAL GDAL::GDAL tnm_compile_options)
 target_compile_definitions(tnm_bench PRIVATE TNM_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
                                              TNM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The bench's smoke test (issue 8): `bench/run.sh --quick` on the targets as built; it
+# checks nothing about speed, only that every case and the tiled runs go through and the
+# summary is printed. Its run goes to the build tree, not to bench/RESULTS.md.
+add_test(NAME bench.quick
+         COMMAND ${CMAKE_COMMAND} -E env TNM_BENCH_NO_BUILD=1 TNM_BENCH_BUILD=${CMAKE_BINARY_DIR}
+                 TNM_BENCH_RESULTS=${CMAKE_CURRENT_BINARY_DIR}/RESULTS.quick.md
+                 TNM_BENCH_WORK=${CMAKE_CURRENT_BINARY_DIR}/quick
+                 bash ${PROJECT_SOURCE_DIR}/bench/run.sh --quick)
+set_tests_properties(bench.quick PROPERTIES LABELS integration TIMEOUT 900
+                     PASS_REGULAR_EXPRESSION "\\*\\*summary:\\*\\* .*tiled: [0-9]+ cells")

@@ -2,7 +2,9 @@
 # bench/run.sh [--quick] [extra tnm_bench args]: builds tnm_bench (build-bench), times
 # the tiled `tnm run` at 1 and 2 threads when the tiled pipeline works, runs the bench
 # (one Markdown table + a one-line summary on stdout) and appends the run to
-# bench/RESULTS.md with the machine, date and git commit.
+# bench/RESULTS.md with the machine, date and git commit. ctest runs it with --quick as
+# a smoke test (bench.quick): TNM_BENCH_NO_BUILD=1 uses the targets as built,
+# TNM_BENCH_RESULTS names the file the run is appended to.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="${TNM_BENCH_BUILD:-$root/build-bench}"
@@ -13,7 +15,9 @@ for a in "$@"; do [[ "$a" == "--quick" ]] && quick=1; done
 if [[ ! -f "$build/build.ninja" ]]; then
   cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >&2
 fi
-cmake --build "$build" --target tnm_bench -j"$(nproc)" >&2
+no_build="${TNM_BENCH_NO_BUILD:-0}"
+results="${TNM_BENCH_RESULTS:-$root/bench/RESULTS.md}"
+[[ $no_build == 1 ]] || cmake --build "$build" --target tnm_bench -j"$(nproc)" >&2
 bench="$build/bench/tnm_bench"
 mkdir -p "$work"
 trap 'rm -rf "$work"' EXIT
@@ -23,7 +27,7 @@ trap 'rm -rf "$work"' EXIT
 tiled="n/a (tiled pipeline not available)"
 tnm="${TNM_BIN:-}"
 if [[ -z "$tnm" ]]; then
-  if cmake --build "$build" --target tnm -j"$(nproc)" >&2 2>/dev/null; then tnm="$build/src/app/tnm"; fi
+  if [[ $no_build == 1 ]] || cmake --build "$build" --target tnm -j"$(nproc)" >&2 2>/dev/null; then tnm="$build/src/app/tnm"; fi
 fi
 if [[ -n "$tnm" && -x "$tnm" ]]; then
   per_tile=$([[ $quick == 1 ]] && echo 16384 || echo 262144)
@@ -77,4 +81,4 @@ echo "$table"
   echo "- args: ${*:-(none)}; bench wall time ${elapsed} s"
   echo
   echo "$table"
-} >> "$root/bench/RESULTS.md"
+} >> "$results"

@@ -9,9 +9,24 @@
 // in EPSG:32633, written as GeoTIFF and read back through io/, rivers that follow the
 // terrain downhill (steepest descent on the posts), one lake, roads crossing both.
 // Peak RSS per stage: VmHWM after resetting it ("5" > /proc/self/clear_refs).
+#include <CGAL/Constrained_Delaunay_triangulation_2.h>
+#include <CGAL/Constrained_triangulation_plus_2.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/Constrained_placement.h>
+#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/Count_stop_predicate.h>
+#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/LindstromTurk_cost.h>
+#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/LindstromTurk_placement.h>
+#include <CGAL/Surface_mesh_simplification/edge_collapse.h>
+#include <gdal_priv.h>
+#include <malloc.h>
+#include <spdlog/sinks/base_sink.h>
+#include <spdlog/sinks/stdout_sinks.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
-#include <malloc.h>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -23,20 +38,6 @@
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <CGAL/Constrained_Delaunay_triangulation_2.h>
-#include <CGAL/Constrained_triangulation_plus_2.h>
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Surface_mesh.h>
-#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/Constrained_placement.h>
-#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/Count_stop_predicate.h>
-#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/LindstromTurk_cost.h>
-#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/LindstromTurk_placement.h>
-#include <CGAL/Surface_mesh_simplification/edge_collapse.h>
-#include <gdal_priv.h>
-#include <spdlog/spdlog.h>
-#include <spdlog/sinks/base_sink.h>
-#include <spdlog/sinks/stdout_sinks.h>
 
 #include "config/job_config.hpp"
 #include "config/load_config.hpp"
@@ -543,6 +544,110 @@ void print_table() {
                 r.ratio_t.c_str(), r.ratio_e.c_str(), r.note.c_str());
 }
 
+// One case by name: its inputs (generated into work, or the shared data) and its run.
+CaseResult run_named_case(const std::string& name, std::size_t cgal_max, const fs::path& work) {
+  const fs::path src = TNM_SOURCE_DIR;
+  for (int m : {0, 1, 4, 16}) {
+    const int side = m == 0 ? 500 : static_cast<int>(std::lround(std::sqrt(m * 1e6)));
+    const std::string size = m == 0 ? "0.25M" : std::to_string(m) + "M";
+    if (name == "fractal " + size) {
+      JobConfig cfg =
+          write_synthetic(make_synthetic(side, 1000 + m, false), work / ("in" + std::to_string(m)), name);
+      return run_case(name, cfg, cgal_max, work);
+    }
+    if (name == "flat lake " + size && m <= 1) {
+      JobConfig cfg = write_synthetic(make_synthetic(side, 1000 + m, true), work / "lake", name);
+      return run_case(name, cfg, cgal_max, work);
+    }
+  }
+  if (name == "jacksboro") {  // no networks, certified 1, 5, 20 m
+    JobConfig cfg = load_config(src / "configs/ci-smoke.yaml");
+    cfg.tiling.tile_size = 0;
+    cfg.networks.clear();
+    cfg.levels.tolerances = {1, 5, 20};
+    return run_case("jacksboro", cfg, cgal_max, work, {23845, 112427, 227342});
+  }
+  if (name == "rockies_north") {
+    JobConfig cfg = load_config(src / "configs/demo.yaml");
+    cfg.tiling.tile_size = 0;
+    return run_case("rockies_north", cfg, cgal_max, work);
+  }
+  throw ConfigError("tnm_bench: no case named '" + name + "'");
+}
+
+// Each case runs in a process of its own (this program with --case NAME), as tnm runs
+// one job per process: its peak memory then owes nothing to the heap an earlier case
+// left behind. The child sends its rows and result back as tab-separated lines.
+std::string one_line(std::string s) {
+  for (char& c : s)
+    if (c == '\t' || c == '\n') c = ' ';
+  return s;
+}
+
+void print_case(const CaseResult& r) {
+  for (const Row& w : g_rows)
+    std::printf("ROW\t%s\t%s\t%.17g\t%.17g\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n", one_line(w.cs).c_str(),
+                one_line(w.stage).c_str(), w.s, w.cells_s, one_line(w.vertices).c_str(),
+                one_line(w.triangles).c_str(), one_line(w.err).c_str(), one_line(w.rss).c_str(),
+                one_line(w.ratio_t).c_str(), one_line(w.ratio_e).c_str(), one_line(w.note).c_str());
+  std::printf("RESULT\t%.17g\t%.17g\t%.17g", r.cells, r.total_s, r.peak_mb);
+  for (std::size_t t : r.triangles) std::printf("\t%zu", t);
+  std::printf("\n");
+}
+
+CaseResult run_case_in_child(const std::string& name, std::size_t cgal_max, const fs::path& work) {
+  char self[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", self, sizeof self - 1);
+  if (n <= 0) throw RuntimeError("tnm_bench: cannot find its own executable");
+  self[n] = '\0';
+  const auto quote = [](const std::string& a) {
+    std::string q = "'";
+    for (char c : a) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+  };
+  const std::string cmd = quote(self) + " --case " + quote(name) + " --work " + quote(work.string()) +
+                          " --cgal-max-cells " + std::to_string(cgal_max);
+  FILE* f = ::popen(cmd.c_str(), "r");
+  if (!f) throw RuntimeError("tnm_bench: cannot run " + cmd);
+  std::string out;
+  char buf[65536];
+  for (std::size_t got; (got = std::fread(buf, 1, sizeof buf, f)) > 0;) out.append(buf, got);
+  const int status = ::pclose(f);
+  if (status != 0) throw RuntimeError("tnm_bench: case '" + name + "' failed (" + cmd + ")");
+  CaseResult r;
+  bool have = false;
+  std::istringstream lines(out);
+  for (std::string line; std::getline(lines, line);) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, '\t');) f.push_back(x);
+    if (!f.empty() && f[0] == "ROW" && f.size() >= 12) {
+      Row w;
+      w.cs = f[1];
+      w.stage = f[2];
+      w.s = std::strtod(f[3].c_str(), nullptr);
+      w.cells_s = std::strtod(f[4].c_str(), nullptr);
+      w.vertices = f[5];
+      w.triangles = f[6];
+      w.err = f[7];
+      w.rss = f[8];
+      w.ratio_t = f[9];
+      w.ratio_e = f[10];
+      w.note = f[11];
+      g_rows.push_back(w);
+    } else if (!f.empty() && f[0] == "RESULT" && f.size() >= 4) {
+      r.cells = std::strtod(f[1].c_str(), nullptr);
+      r.total_s = std::strtod(f[2].c_str(), nullptr);
+      r.peak_mb = std::strtod(f[3].c_str(), nullptr);
+      for (std::size_t i = 4; i < f.size(); ++i)
+        r.triangles.push_back(std::strtoull(f[i].c_str(), nullptr, 10));
+      have = true;
+    }
+  }
+  if (!have) throw RuntimeError("tnm_bench: case '" + name + "' gave no result");
+  return r;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -553,6 +658,7 @@ int main(int argc, char** argv) {
   fs::path work = fs::temp_directory_path() / "tnm_bench";
   std::string tiled = "n/a (tiled pipeline not run)";
   std::optional<std::pair<fs::path, double>> gen_tiled;
+  std::string one_case;  // --case NAME: run that case alone and print it for the parent
   int gen_tiles_per_side = 3;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -563,6 +669,8 @@ int main(int argc, char** argv) {
       while (std::getline(ss, x, ',')) sizes.push_back(std::atoi(x.c_str()));
     } else if (a == "--cgal-max-cells" && i + 1 < argc) cgal_max = std::strtoull(argv[++i], nullptr, 10);
     else if (a == "--work" && i + 1 < argc) work = argv[++i];
+    else if (a == "--case" && i + 1 < argc)
+      one_case = argv[++i];
     else if (a == "--tiled" && i + 1 < argc) tiled = argv[++i];
     else if (a == "--gen-tiled" && i + 2 < argc) {
       gen_tiled = {{argv[i + 1], std::atof(argv[i + 2])}};
@@ -595,46 +703,35 @@ int main(int argc, char** argv) {
       std::printf("%s\n", (dir / "job.yaml").c_str());
       return 0;
     }
-    if (sizes.empty()) sizes = quick ? std::vector<int>{0} : std::vector<int>{1, 4, 16};
     fs::create_directories(work);
+    if (!one_case.empty()) {
+      print_case(run_named_case(one_case, cgal_max, work));
+      return 0;
+    }
+    if (sizes.empty()) sizes = quick ? std::vector<int>{0} : std::vector<int>{1, 4, 16};
     std::map<std::string, CaseResult> R;
     for (int m : sizes) {
-      const int side = m == 0 ? 500 : static_cast<int>(std::lround(std::sqrt(m * 1e6)));
       const std::string name = m == 0 ? "fractal 0.25M" : "fractal " + std::to_string(m) + "M";
-      JobConfig cfg = write_synthetic(make_synthetic(side, 1000 + m, false), work / ("in" + std::to_string(m)), name);
-      R[name] = run_case(name, cfg, cgal_max, work);
+      R[name] = run_case_in_child(name, cgal_max, work);
     }
     {
-      const int m = quick ? 0 : 1;
-      const int side = m == 0 ? 500 : 1000;
-      const std::string name = m == 0 ? "flat lake 0.25M" : "flat lake 1M";
-      JobConfig cfg = write_synthetic(make_synthetic(side, 1000 + m, true), work / "lake", name);
-      R[name] = run_case(name, cfg, cgal_max, work);
-      const std::string ref = m == 0 ? "fractal 0.25M" : "fractal 1M";
+      const std::string name = quick ? "flat lake 0.25M" : "flat lake 1M";
+      R[name] = run_case_in_child(name, cgal_max, work);
+      const std::string ref = quick ? "fractal 0.25M" : "fractal 1M";
       if (R.count(ref)) {
         const double speed = (R[name].cells / R[name].total_s) / (R[ref].cells / R[ref].total_s);
         g_summary.push_back("flat lake speed " + fmtd("%.2f", speed) + "x of fractal (" + (speed >= 0.5 ? "met" : "MISSED") + " >= 0.5)");
       }
     }
-    const fs::path data = TNM_SHARED_DATA;
-    const fs::path src = TNM_SOURCE_DIR;
-    {  // jacksboro: no networks, certified 1, 5, 20 m
-      JobConfig cfg = load_config(src / "configs/ci-smoke.yaml");
-      cfg.tiling.tile_size = 0;
-      cfg.networks.clear();
-      cfg.levels.tolerances = {1, 5, 20};
-      const CaseResult r = run_case("jacksboro", cfg, cgal_max, work, {23845, 112427, 227342});
+    {
+      const CaseResult r = run_case_in_child("jacksboro", cgal_max, work);
       bool ok = r.triangles.size() == 3;
       const std::size_t ref[3] = {23845, 112427, 227342};
       double worst = 0;
       for (std::size_t k = 0; ok && k < 3; ++k) worst = std::max(worst, double(r.triangles[k]) / ref[k]);
       g_summary.push_back("jacksboro triangles / greedy worst " + fmtd("%.3f", worst) + (worst <= 1.0 ? " (met)" : " (MISSED <= 1.00)"));
     }
-    {
-      JobConfig cfg = load_config(src / "configs/demo.yaml");
-      cfg.tiling.tile_size = 0;
-      run_case("rockies_north", cfg, cgal_max, work);
-    }
+    run_case_in_child("rockies_north", cgal_max, work);
     // Scaling: seconds per cell relative to the smallest synthetic size vs log n.
     std::vector<std::pair<double, double>> sc;
     for (auto& [n, r] : R)
