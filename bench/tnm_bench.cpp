@@ -651,7 +651,8 @@ CaseResult run_case_in_child(const std::string& name, std::size_t cgal_max, cons
 }  // namespace
 
 int main(int argc, char** argv) {
-  tnm::reexec_with_huge_pages(argv, tnm::HeapUse::many_sizes);  // as tnm does, but for cases of many sizes
+  // As tnm does: each case runs in a process of its own (--case), one job per process.
+  tnm::reexec_with_huge_pages(argv, tnm::HeapUse::one_job);
   bool quick = false;
   std::vector<int> sizes;  // millions of cells (0 = 0.25M)
   std::size_t cgal_max = 4200000;

@@ -30,8 +30,9 @@ void reexec_with_huge_pages(char** argv, HeapUse use) {
   changed |= add("glibc.malloc.mmap_threshold", "33554432");
   // A trim threshold of 4 GiB keeps freed heap for the next tile: on that job at two
   // threads 114,000 -> 21,000 page faults, 6.3 -> 5.9 s (peak 197 -> 188 MiB). In a
-  // process that builds cases of different sizes the kept heap fragments (the bench's
-  // 4M case peaked at 632 MiB after a 1M case, 540 alone), so the benches do not set it.
+  // process that builds cases of different sizes the kept heap fragments (a 4M case
+  // peaked at 632 MiB after a 1M case, 540 alone), so decimate_bench does not set it
+  // (tnm_bench runs each case in a process of its own, as tnm).
   if (use == HeapUse::one_job) changed |= add("glibc.malloc.trim_threshold", "4294967296");
   if (!changed) return;
   ::setenv("TNM_HUGEPAGES_TRIED", "1", 1);

@@ -16,8 +16,8 @@ enum class HeapUse {
   // One job (tnm): freed heap is kept for the next tile instead of being returned and
   // faulted in again. Its tiles are of one size (a tiling's), so the kept heap is reused.
   one_job,
-  // Cases of different sizes one after another (the benches): freed heap is returned,
-  // since a small case's kept heap fragments a large one's.
+  // Cases of different sizes one after another in one process (decimate_bench): freed
+  // heap is returned, since a small case's kept heap fragments a large one's.
   many_sizes,
 };
 
