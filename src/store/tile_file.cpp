@@ -226,14 +226,16 @@ TileSummary decode_head(ByteReader& r, std::string* crs_wkt) {
   TileSummary h;
   h.points = r.u64();
   h.networks = r.u64();
-  h.levels.resize(r.u64());
+  const std::uint64_t levels = r.u64();
   h.bridges = r.u64();
   h.nodes = r.u64();
   h.links = r.u64();
   h.samples_snapped = r.u64();
-  if (h.levels.size() > r.remaining() / kLevelSummaryBytes)
-    r.fail("declares " + std::to_string(h.levels.size()) + " levels, " + std::to_string(r.remaining()) +
+  // Checked before anything is allocated for them (a corrupt count sizes nothing).
+  if (levels > r.remaining() / kLevelSummaryBytes)
+    r.fail("declares " + std::to_string(levels) + " levels, " + std::to_string(r.remaining()) +
            " bytes remain");
+  h.levels.resize(levels);
   for (TileLevelSummary& l : h.levels) {
     l.tolerance = r.f64();
     l.horizontal = r.f64();

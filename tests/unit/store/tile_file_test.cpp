@@ -195,6 +195,10 @@ TEST(TileFile, HeadSummaryThatDisagreesWithTheSectionsIsRefused) {
   EXPECT_THAT(decode_error(b),
               HasSubstr("section HEAD's level 0 tolerances or errors differ from section LEVL's"));
   b = good;
+  put_u64(b, levels_at - 40, 1ull << 62);  // the level count, with valid checksums
+  reseal(b);
+  EXPECT_THAT(decode_error(b), HasSubstr("section HEAD: declares 4611686018427387904 levels"));
+  b = good;
   put_u64(b, levels_at - 8, 5);  // samples snapped
   reseal(b);
   EXPECT_THAT(decode_error(b), HasSubstr("section HEAD declares 5 snapped samples, section REPT holds 0"));
