@@ -44,11 +44,12 @@ if [[ -n "$tnm" && -x "$tnm" ]]; then
   # disturbed by its neighbours (the quick run does one of each).
   reps=$([[ $quick == 1 ]] && echo 1 || echo 3)
   min() { echo "if ($1 < $2) $1 else $2" | bc -l; }
-  ok=1; t1=1000000; t2=1000000; all1=""; all2=""
+  ok=1; t1=1000000; t2=1000000; all1=""; all2=""; pairs=""
   for ((i = 0; i < reps && ok; ++i)); do
     if a=$(t "$cfg" 1) && m16=$(peak "$work/tiled/run1.log") && b=$(t "$cfg" 2); then
       t1=$(min "$a" "$t1"); t2=$(min "$b" "$t2")
       all1+=$(printf ' %.2f' "$a"); all2+=$(printf ' %.2f' "$b")
+      pairs+=$(printf ' %.2f' "$(echo "$a / $b" | bc -l)")
     else
       ok=0
     fi
@@ -57,9 +58,13 @@ if [[ -n "$tnm" && -x "$tnm" ]]; then
     m1=$(peak "$work/tile1/run1.log")
     tiles=$(ls "$work/tiled/out/tiles" 2>/dev/null | grep -c '\.tnt$' || true)
     speedup=$(echo "$t1 / $t2" | bc -l); ratio=$(echo "$m16 / $m1" | bc -l)
+    # Also each 1-thread run over the 2-thread run after it, and their median: a pair
+    # shares its minute, so a drift through the run cancels (the verdict stays on the
+    # minimums).
+    median=$(tr ' ' '\n' <<<"${pairs# }" | sort -g | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}')
     verdict() { [[ $(echo "$1" | bc -l) == 1 ]] && echo met || echo MISSED; }
-    tiled=$(printf '%s cells, %s tiles, min of %s runs: 1 thread %.2f s (%s), 2 threads %.2f s (%s), speed-up %.2fx (%s >= 1.9); peak memory 1 thread: 16 tiles %s MiB, 1 tile %s MiB (ratio %.2f, %s <= 1.15)' \
-      "$cells" "$tiles" "$reps" "$t1" "${all1# }" "$t2" "${all2# }" "$speedup" "$(verdict "$speedup >= 1.9")" \
+    tiled=$(printf '%s cells, %s tiles, min of %s runs: 1 thread %.2f s (%s), 2 threads %.2f s (%s), speed-up %.2fx (%s >= 1.9; paired runs %s, median %.2fx); peak memory 1 thread: 16 tiles %s MiB, 1 tile %s MiB (ratio %.2f, %s <= 1.15)' \
+      "$cells" "$tiles" "$reps" "$t1" "${all1# }" "$t2" "${all2# }" "$speedup" "$(verdict "$speedup >= 1.9")" "${pairs# }" "$median" \
       "$m16" "$m1" "$ratio" "$(verdict "$ratio <= 1.15")")
   else
     tiled="n/a (tiled pipeline not available: tnm run failed, see log)"
