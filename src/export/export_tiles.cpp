@@ -16,10 +16,7 @@ ExportTiles tiles_from_files(std::vector<std::filesystem::path> files) {
   for (const auto& f : files) t.names.push_back(f.stem().string());
   auto shared = std::make_shared<const std::vector<std::filesystem::path>>(std::move(files));
   t.load = [shared](std::size_t i) { return read_tile(shared->at(i)); };
-  t.visit = [shared](std::size_t i, const std::function<void(const TNModel&)>& fn) {
-    const TNModel model = read_tile(shared->at(i));
-    fn(model);
-  };
+  t.visit = [load = t.load](std::size_t i, const std::function<void(const TNModel&)>& fn) { fn(load(i)); };
   return t;
 }
 

@@ -48,9 +48,9 @@ void check_magic_and_version(std::string_view all, const std::string& what, cons
   if (std::memcmp(all.data(), kind.magic.data(), kind.magic.size()) != 0) throw RuntimeError(bad_magic);
   if (all.size() < kind.magic.size() + 4)
     throw RuntimeError(what + ": truncated at byte " + std::to_string(all.size()));
-  std::uint32_t version = 0;
-  for (int i = 3; i >= 0; --i)
-    version = version << 8 | static_cast<unsigned char>(all[kind.magic.size() + i]);
+  ByteReader r(all, 0, what);
+  r.bytes(kind.magic.size());
+  const std::uint32_t version = r.u32();
   if (version != kind.version)
     throw RuntimeError(what + ": format version " + std::to_string(version) + ", this tnm reads " +
                        std::to_string(kind.version));
@@ -215,8 +215,9 @@ std::string read_leading_section(const std::filesystem::path& path, const std::s
   std::string payload = read_at(payload_at, len + 4);
   if (payload.size() != len + 4)
     throw RuntimeError(what + ": truncated at byte " + std::to_string(payload_at + payload.size()));
-  std::uint32_t stored = 0;
-  for (int i = 3; i >= 0; --i) stored = stored << 8 | static_cast<unsigned char>(payload[len + i]);
+  ByteReader tail(payload, payload_at, what);
+  tail.bytes(len);
+  const std::uint32_t stored = tail.u32();
   payload.resize(len);
   if (crc32(payload.data(), payload.size()) != stored)
     throw RuntimeError(what + ": section " + kind.tags[0] + " checksum mismatch (at byte " +
