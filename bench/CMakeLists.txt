@@ -21,3 +21,9 @@ add_test(NAME bench.quick
                  bash ${PROJECT_SOURCE_DIR}/bench/run.sh --quick)
 set_tests_properties(bench.quick PROPERTIES LABELS integration TIMEOUT 900
                      PASS_REGULAR_EXPRESSION "\\*\\*summary:\\*\\* .*tiled: [0-9]+ cells")
+# QA on the bench's generated tiled job (sampled roads bridging rivers on a fractal
+# DEM): `tnm qa` passes, every deck at or above its water.
+add_test(NAME cli.qa_generated_job
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tests/integration/check_qa_generated.sh $<TARGET_FILE:tnm>
+                 $<TARGET_FILE:tnm_bench> ${CMAKE_CURRENT_BINARY_DIR}/qa_generated)
+set_tests_properties(cli.qa_generated_job PROPERTIES LABELS integration TIMEOUT 300)

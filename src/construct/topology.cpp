@@ -180,6 +180,15 @@ Topology build_topology(const NetworkParts& net, const CdtResult& cdt, const std
     // A fixed point (a tile's border or corner point, a locked point) keeps its own z:
     // its neighbour tile has the same point with that z, but maybe not this network.
     if (!points.caller_fixed || !(points.flags[g.vertex] & kFixedPointFlags)) points.xyz[g.vertex].z = nets[best].z;
+    // A deck sampled from the terrain is the ground under the road, interpolated along
+    // the road's segment, while the water is interpolated along the river's: the two
+    // differ by the terrain's curvature, and a sampled deck may come out a little below
+    // the water. Such a deck is lifted to the water. A deck the input gives (geometry or
+    // attribute z) is kept as given; QA reports one below its water.
+    for (std::uint32_t k = g.first_pair; k < g.first_pair + g.pairs; ++k) {
+      NetAtVertex& up = nets[pairs[k].first];
+      if (networks[up.network].input.z == ZSource::sample) up.z = std::max(up.z, points.xyz[g.vertex].z);
+    }
     std::uint8_t fl = kPointNetwork;
     if (nets[best].lake) fl |= kPointLake;
     if (g.is_node) fl |= kPointNode;

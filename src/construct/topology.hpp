@@ -28,10 +28,12 @@ struct Topology {
 // vertex) the linear interpolation between its neighbouring input vertices by length
 // along the part. Within a network the input z wins; between networks the class
 // priority lake > river > coast > rail > road > other decides, except that at a bridge
-// the lower network's z is the vertex z and the upper network's node keeps its own z.
+// the lower network's z is the vertex z and the upper network's node keeps its own z
+// (a deck of a network with z: sample is at least the water's z: see topology.cpp).
 // A vertex is a node if it ends an open part or appears twice or more on the parts
 // (of any network). Node kind per network: part end not shared -> end (border where
-// clipped, or on a caller-fixed border/corner point); shared only within the network -> junction; shared with another network
+// clipped, or on a caller-fixed border/corner point); shared only within the network -> junction; shared with
+// another network
 // -> crossing, or bridge when (this class, other class) or the reverse is in
 // rules.bridges (same class both ways: the earlier network is the upper one). Chains
 // are split at nodes into links; a ring without a node is one closed link with an end

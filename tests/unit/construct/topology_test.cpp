@@ -65,6 +65,50 @@ TEST(Topology, BridgeGivesNodesInBothNetworksAndARecord) {
   EXPECT_DOUBLE_EQ(plain.points[v].z, 6.0);
 }
 
+// A saddle: the road runs over the crest (x), the river through the pass (y). Both are
+// sampled at their ends only, so at the crossing the road's interpolated ground is far
+// below the river's. A sampled deck is lifted to the water; a deck the input gives is
+// kept as given (QA reports it below its water).
+TEST(Topology, SampledDeckIsNeverBelowTheWater) {
+  test::Grid g = test::fractal_grid(21, 21, 10.0, 3);
+  for (int r = 0; r < g.rows; ++r)
+    for (int c = 0; c < g.cols; ++c) {
+      const double dx = c * g.spacing - 100, dy = r * g.spacing - 100;
+      g.z[static_cast<std::size_t>(r) * g.cols + c] = 100 + (dy * dy - dx * dx) / 100;
+    }
+  const double nan = std::nan("");
+  RulesSection rules = test::plain_rules();
+  rules.bridges = {{NetworkClass::road, NetworkClass::river}};
+  const auto river = make_network("rivers", NetworkClass::river, {{{100.5, 190.5, nan}, {100.5, 10.5, nan}}},
+                                  false, ZSource::sample);
+  {
+    const std::vector<NetworkData> nets = {
+        make_network("roads", NetworkClass::road, {{{10.5, 100.5, nan}, {190.5, 100.5, nan}}}, false,
+                     ZSource::sample),
+        river};
+    const TNModel m = build_finest_level(test::grid_terrain(g), nets, rules, "WKT");
+    ASSERT_EQ(test::model_problems(m), "");
+    ASSERT_EQ(m.bridges.size(), 1u);
+    const Bridge& b = m.bridges[0];
+    EXPECT_GT(b.water_z, 150.0);  // the river's ends are high on the saddle
+    EXPECT_DOUBLE_EQ(b.deck_z, b.water_z);
+    EXPECT_DOUBLE_EQ(m.points[b.vertex].z, b.water_z);
+    const Node& up = m.networks[0].nodes.at(b.upper_node);
+    ASSERT_TRUE(up.has_own_z);
+    EXPECT_DOUBLE_EQ(up.own_z, b.deck_z);
+  }
+  {
+    // A deck given below the water (a ford or a tunnel drawn as a bridge) is the
+    // input's, and is kept.
+    const std::vector<NetworkData> nets = {
+        make_network("roads", NetworkClass::road, {{{10.5, 100.5, 30}, {190.5, 100.5, 30}}}), river};
+    const TNModel m = build_finest_level(test::grid_terrain(g), nets, rules, "WKT");
+    ASSERT_EQ(m.bridges.size(), 1u);
+    EXPECT_DOUBLE_EQ(m.bridges[0].deck_z, 30.0);
+    EXPECT_GT(m.bridges[0].water_z, 150.0);
+  }
+}
+
 // A tributary ending on the middle of a river segment, and a second river that
 // continues the first at its end: junctions, links split there.
 TEST(Topology, JunctionsSplitLinksWithinANetwork) {
