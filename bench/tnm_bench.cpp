@@ -3,7 +3,8 @@
 // one-line summary. Driven by bench/run.sh.
 //
 //   tnm_bench [--quick] [--sizes 1,4,16] [--cgal-max-cells N] [--work DIR] [--tiled TEXT]
-//   tnm_bench --gen-tiled DIR CELLS [K]  writes a synthetic DEM + networks + a config of K x K tiles (K = 3)
+//   tnm_bench --gen-tiled DIR CELLS [K] [--seed N]  writes a synthetic DEM + networks + a config
+//                                        of K x K tiles (K = 3; seed 4242, the bench's)
 //
 // Synthetic inputs are a pure function of the seed: a fractal DEM (tests/support) at 10 m
 // in EPSG:32633, written as GeoTIFF and read back through io/, rivers that follow the
@@ -661,6 +662,7 @@ int main(int argc, char** argv) {
   std::optional<std::pair<fs::path, double>> gen_tiled;
   std::string one_case;  // --case NAME: run that case alone and print it for the parent
   int gen_tiles_per_side = 3;
+  std::uint32_t gen_seed = 4242;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--quick") quick = true;
@@ -673,12 +675,16 @@ int main(int argc, char** argv) {
     else if (a == "--case" && i + 1 < argc)
       one_case = argv[++i];
     else if (a == "--tiled" && i + 1 < argc) tiled = argv[++i];
+    else if (a == "--seed" && i + 1 < argc)
+      gen_seed = static_cast<std::uint32_t>(std::strtoul(argv[++i], nullptr, 10));
     else if (a == "--gen-tiled" && i + 2 < argc) {
       gen_tiled = {{argv[i + 1], std::atof(argv[i + 2])}};
       i += 2;
       if (i + 1 < argc && argv[i + 1][0] != '-') gen_tiles_per_side = std::max(1, std::atoi(argv[++i]));
     } else {
-      std::fprintf(stderr, "usage: tnm_bench [--quick] [--sizes 1,4,16] [--cgal-max-cells N] [--work DIR] [--tiled TEXT] | --gen-tiled DIR CELLS\n");
+      std::fprintf(stderr,
+                   "usage: tnm_bench [--quick] [--sizes 1,4,16] [--cgal-max-cells N] [--work DIR] [--tiled "
+                   "TEXT] | --gen-tiled DIR CELLS [K] [--seed N]\n");
       return 2;
     }
   }
@@ -690,7 +696,7 @@ int main(int argc, char** argv) {
     if (gen_tiled) {  // files + a YAML config with tiles for `tnm run` (run.sh times it)
       const int side = static_cast<int>(std::lround(std::sqrt(gen_tiled->second)));
       const fs::path dir = fs::absolute(gen_tiled->first);
-      JobConfig cfg = write_synthetic(make_synthetic(side, 4242, false), dir, "tiled");
+      JobConfig cfg = write_synthetic(make_synthetic(side, gen_seed, false), dir, "tiled");
       std::ofstream y(dir / "job.yaml");
       // K x K tiles (K = gen_tiles_per_side; 3 unless given).
       const double tile = (side - 1) * 10.0 / gen_tiles_per_side + 1;

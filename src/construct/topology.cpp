@@ -47,7 +47,34 @@ struct Appearance {
   std::uint32_t vertex, part, pos;
 };
 
+bool is_bridge(const RulesSection& rules, NetworkClass upper, NetworkClass lower) {
+  return std::find(rules.bridges.begin(), rules.bridges.end(), std::pair{upper, lower}) !=
+         rules.bridges.end();
+}
+
 }  // namespace
+
+std::size_t height_network(std::span<const NetworkClass> classes, const RulesSection& rules) {
+  const std::size_t n = classes.size();
+  if (n < 2) return 0;
+  auto deck = [&](std::size_t a) {
+    for (std::size_t b = 0; b < n; ++b) {
+      if (b == a) continue;
+      const std::size_t lo = std::min(a, b), hi = std::max(a, b);
+      // build_topology's pairing: (earlier, later) is tried first, then the reverse.
+      const bool fwd = is_bridge(rules, classes[lo], classes[hi]);
+      if (fwd ? lo == a : (is_bridge(rules, classes[hi], classes[lo]) && hi == a)) return true;
+    }
+    return false;
+  };
+  std::size_t best = n;
+  for (int pass = 0; pass < 2 && best == n; ++pass)
+    for (std::size_t a = 0; a < n; ++a) {
+      if (pass == 0 && deck(a)) continue;
+      if (best == n || class_rank(classes[a]) < class_rank(classes[best])) best = a;
+    }
+  return best;
+}
 
 Topology build_topology(const NetworkParts& net, const CdtResult& cdt, const std::vector<NetworkData>& networks,
                         const RulesSection& rules, WorkPoints& points) {
@@ -119,9 +146,8 @@ Topology build_topology(const NetworkParts& net, const CdtResult& cdt, const std
   std::vector<VertexGroup> groups;
   std::vector<NetAtVertex> nets;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;  // (upper, lower) indices into nets
-  auto bridge_rule = [&](NetworkClass upper, NetworkClass lower) {
-    return std::find(rules.bridges.begin(), rules.bridges.end(), std::pair{upper, lower}) != rules.bridges.end();
-  };
+  std::vector<NetworkClass> classes;
+  auto bridge_rule = [&](NetworkClass upper, NetworkClass lower) { return is_bridge(rules, upper, lower); };
   for (std::size_t i = 0; i < app.size();) {
     std::size_t j = i;
     while (j < app.size() && app[j].vertex == app[i].vertex) ++j;
@@ -169,14 +195,13 @@ Topology build_topology(const NetworkParts& net, const CdtResult& cdt, const std
     g.pairs = static_cast<std::uint32_t>(pairs.size()) - g.first_pair;
 
     // The vertex z: the best class among the networks that are not a bridge deck here.
-    std::uint32_t best = kNone;
-    for (int pass = 0; pass < 2 && best == kNone; ++pass)
-      for (std::uint32_t a = g.first; a < g.first + g.count; ++a) {
-        if (pass == 0 && nets[a].deck) continue;
-        if (best == kNone || class_rank(networks[nets[a].network].input.cls) <
-                                 class_rank(networks[nets[best].network].input.cls))
-          best = a;
-      }
+    std::uint32_t best = g.first;
+    if (g.count > 1) {
+      classes.clear();
+      for (std::uint32_t a = g.first; a < g.first + g.count; ++a)
+        classes.push_back(networks[nets[a].network].input.cls);
+      best += static_cast<std::uint32_t>(height_network(classes, rules));
+    }
     // A fixed point (a tile's border or corner point, a locked point) keeps its own z:
     // its neighbour tile has the same point with that z, but maybe not this network.
     if (!points.caller_fixed || !(points.flags[g.vertex] & kFixedPointFlags)) points.xyz[g.vertex].z = nets[best].z;

@@ -2,7 +2,9 @@
 // Nodes, links and heights of the networks in the triangulation (DESIGN.md section 3):
 // where constraints meet, nodes in every network involved (crossings, bridges per
 // rules.bridges, junctions), links between them, and one z per vertex.
+#include <cstddef>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "config/job_config.hpp"
@@ -41,6 +43,16 @@ struct Topology {
 // points: z and flags (kPointNetwork, kPointNode, kPointLake) of chain vertices set;
 // caller-fixed points (work_points.hpp) keep their z, so a tile border stays
 // watertight even where only one tile's network touches it.
+// The network that gives a vertex its z where several networks meet (build_topology's
+// rule): `classes` are the classes of the networks there, in network order; a network is
+// a deck where rules.bridges makes it the upper network over another one there (same
+// pairing as build_topology); of the others the best class by the priority above wins,
+// the earlier one on a tie; when every one is a deck, the best of all. Returns an index
+// into classes (0 for a single network). The tiled job resolves its border points by it,
+// so that a border point where a road crosses a river lying along the border takes the
+// river's height, as the tile's own vertex would.
+std::size_t height_network(std::span<const NetworkClass> classes, const RulesSection& rules);
+
 Topology build_topology(const NetworkParts& net, const CdtResult& cdt, const std::vector<NetworkData>& networks,
                         const RulesSection& rules, WorkPoints& points);
 

@@ -17,12 +17,14 @@
 #include <mutex>
 #include <set>
 #include <span>
+#include <tuple>
 #include <unordered_map>
 
 #include "config/config_to_yaml.hpp"
 #include "construct/build_finest_level.hpp"
 #include "construct/sample_heights.hpp"
 #include "construct/tile_support.hpp"
+#include "construct/topology.hpp"
 #include "core/checksum.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
@@ -206,14 +208,90 @@ std::vector<BorderKey> borders_of_point(const TilingScheme& s, Vec2 p) {
   return out;
 }
 
-// Networks cut into per-tile pieces, and the network points each border must carry.
-struct CutNetworks {
-  std::map<TileKey, std::vector<NetworkData>> tiles;
-  std::map<BorderKey, std::vector<BorderPoint>> border_points;
+// A network's point on a border, and a network's segment lying along a border.
+struct NetOnBorder {
+  Vec3 p;
+  std::uint32_t network;
+};
+struct NetAlongBorder {
+  Vec3 a, b;  // a before b along the border
+  std::uint32_t network;
 };
 
-CutNetworks cut_networks(const std::vector<NetworkData>& nets, const TilingScheme& s) {
+// What the networks give a border: the points it must carry (heights resolved), and the
+// network segments lying along it (its terrain points on them give way, build_border).
+struct BorderNetworks {
+  std::vector<BorderPoint> points;
+  std::vector<NetAlongBorder> along;
+};
+
+// Networks cut into per-tile pieces, and what they give each border.
+struct CutNetworks {
+  std::map<TileKey, std::vector<NetworkData>> tiles;
+  std::map<BorderKey, BorderNetworks> borders;
+};
+
+// The heights of a border's network points as the tiles' topology gives their vertices
+// (construct/topology.hpp, height_network): where networks meet at a point (their own
+// points there, or a segment of one lying along the border through it), the point takes
+// the height of the network the rule picks, e.g. the river's where a road crosses a
+// river that runs along the border. Each network's z there is its own point's, or its
+// segment's linear interpolation by length.
+BorderNetworks resolve_border_heights(const BorderKey& key, std::vector<NetOnBorder> pts,
+                                      std::vector<NetAlongBorder> along, const std::vector<NetworkData>& nets,
+                                      const RulesSection& rules) {
+  const bool vertical = key.axis == BorderAxis::vertical;
+  auto at = [&](const Vec3& p) { return vertical ? p.y : p.x; };
+  std::stable_sort(pts.begin(), pts.end(), [&](const NetOnBorder& u, const NetOnBorder& v) {
+    return std::tuple(at(u.p), u.network) < std::tuple(at(v.p), v.network);
+  });
+  for (NetAlongBorder& g : along)
+    if (at(g.b) < at(g.a)) std::swap(g.a, g.b);
+  std::stable_sort(along.begin(), along.end(),
+                   [&](const NetAlongBorder& u, const NetAlongBorder& v) { return at(u.a) < at(v.a); });
+  BorderNetworks out;
+  out.points.reserve(pts.size());
+  std::vector<std::pair<std::uint32_t, double>> present;  // (network, its z here), network order
+  std::vector<NetworkClass> classes;
+  for (std::size_t i = 0; i < pts.size();) {
+    std::size_t j = i;
+    while (j < pts.size() && pts[j].p.xy() == pts[i].p.xy()) ++j;
+    present.clear();
+    for (std::size_t k = i; k < j; ++k)  // own points: the first of each network
+      if (present.empty() || present.back().first != pts[k].network)
+        present.push_back({pts[k].network, pts[k].p.z});
+    const double s = at(pts[i].p);
+    for (const NetAlongBorder& g : along) {
+      if (at(g.a) >= s) break;
+      if (at(g.b) <= s) continue;
+      if (std::any_of(present.begin(), present.end(), [&](const auto& x) { return x.first == g.network; }))
+        continue;
+      const double t = (s - at(g.a)) / (at(g.b) - at(g.a));
+      present.push_back({g.network, g.a.z + t * (g.b.z - g.a.z)});
+    }
+    double z = pts[i].p.z;
+    if (present.size() > 1) {
+      std::sort(present.begin(), present.end());
+      classes.clear();
+      for (const auto& x : present) classes.push_back(nets[x.first].input.cls);
+      z = present[height_network(classes, rules)].second;
+    }
+    for (std::size_t k = i; k < j; ++k) {
+      Vec3 p = pts[k].p;
+      p.z = z;
+      out.points.push_back({p, static_cast<std::uint8_t>(kPointBorder | kPointLocked)});
+    }
+    i = j;
+  }
+  out.along = std::move(along);
+  return out;
+}
+
+CutNetworks cut_networks(const std::vector<NetworkData>& nets, const TilingScheme& s,
+                         const RulesSection& rules) {
   CutNetworks out;
+  std::map<BorderKey, std::vector<NetOnBorder>> on_border;
+  std::map<BorderKey, std::vector<NetAlongBorder>> along_border;
   auto tile_nets = [&](const TileKey& k) -> std::vector<NetworkData>& {
     auto [it, inserted] = out.tiles.try_emplace(k);
     if (inserted)
@@ -248,12 +326,30 @@ CutNetworks cut_networks(const std::vector<NetworkData>& nets, const TilingSchem
           fp.clipped_start = pc.starts_at_border || (pi == 0 && part.clipped_start);
           fp.clipped_end = pc.ends_at_border || (pi + 1 == pieces.size() && part.clipped_end);
           layer.features.back().parts.push_back(std::move(fp));
-          // Network points on grid lines are locked border points of every border they touch.
-          for (const Vec3& p : pc.points)
-            for (const BorderKey& b : borders_of_point(s, p.xy()))
-              out.border_points[b].push_back({p, static_cast<std::uint8_t>(kPointBorder | kPointLocked)});
+          // Network points on grid lines are locked border points of every border they
+          // touch; a segment between two points of one border lies along it.
+          std::vector<BorderKey> prev, here;
+          for (std::size_t i = 0; i <= pc.points.size(); ++i) {
+            const bool wrap = i == pc.points.size();
+            if (wrap && !(pc.closed && pc.points.size() > 2)) break;
+            const Vec3& p = pc.points[wrap ? 0 : i];
+            here = borders_of_point(s, p.xy());
+            if (!wrap)
+              for (const BorderKey& b : here) on_border[b].push_back({p, static_cast<std::uint32_t>(ni)});
+            if (i > 0)
+              for (const BorderKey& b : here)
+                if (std::find(prev.begin(), prev.end(), b) != prev.end())
+                  along_border[b].push_back({pc.points[i - 1], p, static_cast<std::uint32_t>(ni)});
+            std::swap(prev, here);
+          }
         }
       }
+  for (auto& [b, pts] : on_border) {
+    auto it = along_border.find(b);
+    out.borders[b] = resolve_border_heights(
+        b, std::move(pts), it == along_border.end() ? std::vector<NetAlongBorder>{} : std::move(it->second),
+        nets, rules);
+  }
   return out;
 }
 
@@ -293,7 +389,7 @@ struct BorderInputs {
 BorderInputs border_inputs(const JobConfig& cfg, const JobPlan& plan, const LakeLevels& lakes,
                            const BorderKey& key,
                            const std::map<std::pair<int, int>, std::optional<Vec3>>& corners,
-                           const std::vector<BorderPoint>& net_points, const std::string& config_hash) {
+                           const BorderNetworks& nets, const std::string& config_hash) {
   BorderInputs in;
   const auto [a, b] = border_segment(plan.scheme, key);
   const bool vertical = key.axis == BorderAxis::vertical;
@@ -313,10 +409,16 @@ BorderInputs border_inputs(const JobConfig& cfg, const JobPlan& plan, const Lake
     h.add_double(p.y);
   }
   hash_points(h, in.samples);
-  h.add_u64(net_points.size());
-  for (const BorderPoint& p : net_points) {
+  h.add_u64(nets.points.size());
+  for (const BorderPoint& p : nets.points) {
     hash_points(h, std::span<const Vec3>(&p.p, 1));
     h.add_u64(p.flags);
+  }
+  h.add_u64(nets.along.size());
+  for (const NetAlongBorder& g : nets.along) {
+    hash_points(h, std::span<const Vec3>(&g.a, 1));
+    hash_points(h, std::span<const Vec3>(&g.b, 1));
+    h.add_u64(g.network);
   }
   for (const auto& e : in.ends) {
     h.add_u64(e ? 1 : 0);
@@ -369,8 +471,66 @@ void drop_close_crossings(BorderData& b, bool vertical) {
   b.flags = std::move(flags);
 }
 
+// A border's terrain points (flags kPointBorder alone, not its ends) give way to its
+// networks as a tile's samples do (construct/snap.hpp, topology.hpp): one closer than
+// rules.snap to a network point on the border or on a network segment lying along it is
+// dropped; with snap 0 one on such a segment is a vertex of the network and takes the
+// network's height there (height_network among the segments through it). The tiles
+// cannot do this themselves: a border point is fixed, never snapped.
+void give_way_to_networks(BorderData& b, bool vertical, const BorderNetworks& nets, const JobConfig& cfg) {
+  const std::size_t n = b.points.size();
+  if (n < 3 || (nets.along.empty() && (nets.points.empty() || cfg.rules.snap <= 0))) return;
+  auto at = [&](const Vec3& p) { return vertical ? p.y : p.x; };
+  std::vector<double> net_s;
+  for (const BorderPoint& p : nets.points) net_s.push_back(at(p.p));
+  std::sort(net_s.begin(), net_s.end());
+  std::vector<NetAlongBorder> along = nets.along;  // by start; max_end[k] = max end of along[0..k]
+  std::stable_sort(along.begin(), along.end(),
+                   [&](const NetAlongBorder& u, const NetAlongBorder& v) { return at(u.a) < at(v.a); });
+  std::vector<double> max_end(along.size());
+  for (std::size_t k = 0; k < along.size(); ++k)
+    max_end[k] = std::max(k ? max_end[k - 1] : -HUGE_VAL, at(along[k].b));
+  const double snap = cfg.rules.snap;
+  std::vector<std::pair<std::uint32_t, double>> on;  // (network, its z) of segments through a point
+  std::vector<NetworkClass> classes;
+  std::vector<Vec3> points;
+  std::vector<std::uint8_t> flags;
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec3 p = b.points[i];
+    if (b.flags[i] == kPointBorder && i != 0 && i + 1 != n) {
+      const double s = at(p);
+      on.clear();
+      std::size_t k = static_cast<std::size_t>(
+          std::lower_bound(along.begin(), along.end(), s,
+                           [&](const NetAlongBorder& g, double v) { return at(g.a) < v; }) -
+          along.begin());
+      while (k-- > 0 && max_end[k] > s)
+        if (at(along[k].b) > s) {
+          const NetAlongBorder& g = along[k];
+          const double t = (s - at(g.a)) / (at(g.b) - at(g.a));
+          on.push_back({g.network, g.a.z + t * (g.b.z - g.a.z)});
+        }
+      double d = on.empty() ? HUGE_VAL : 0.0;
+      const auto it = std::lower_bound(net_s.begin(), net_s.end(), s);
+      if (it != net_s.end()) d = std::min(d, *it - s);
+      if (it != net_s.begin()) d = std::min(d, s - *(it - 1));
+      if (d < snap) continue;
+      if (!on.empty()) {
+        std::sort(on.begin(), on.end());
+        classes.clear();
+        for (const auto& x : on) classes.push_back(cfg.networks[x.first].cls);
+        p.z = on[height_network(classes, cfg.rules)].second;
+      }
+    }
+    points.push_back(p);
+    flags.push_back(b.flags[i]);
+  }
+  b.points = std::move(points);
+  b.flags = std::move(flags);
+}
+
 BorderData build_border(const JobConfig& cfg, const JobPlan& plan, const BorderKey& key,
-                        const BorderInputs& in, const std::vector<BorderPoint>& net_points) {
+                        const BorderInputs& in, const BorderNetworks& nets) {
   const auto [a, b] = border_segment(plan.scheme, key);
   const bool vertical = key.axis == BorderAxis::vertical;
   const std::vector<Vec3>& samples = in.samples;
@@ -382,7 +542,7 @@ BorderData build_border(const JobConfig& cfg, const JobPlan& plan, const BorderK
     if (s <= eps || s >= len - eps) continue;  // the ends are the corners'
     pts.push_back({p, kPointBorder});
   }
-  for (const auto& np : net_points) pts.push_back(np);
+  for (const auto& np : nets.points) pts.push_back(np);
   // The corners at the two ends.
   for (const auto& e : in.ends)
     if (e) pts.push_back({*e, static_cast<std::uint8_t>(kPointBorder | kPointCorner | kPointLocked)});
@@ -402,6 +562,7 @@ BorderData build_border(const JobConfig& cfg, const JobPlan& plan, const BorderK
     out.points.push_back(p.p);
     out.flags.push_back(p.flags);
   }
+  give_way_to_networks(out, vertical, nets, cfg);
   drop_close_crossings(out, vertical);
   if (!out.points.empty()) {  // the ends of the border's data are locked
     out.flags.front() |= kPointLocked;
@@ -981,7 +1142,7 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   spdlog::debug("networks: heights in {:.3f} s", part.seconds());
   part.reset();
   const LakeLevels lakes(nets);
-  CutNetworks cut = cut_networks(nets, plan.scheme);
+  CutNetworks cut = cut_networks(nets, plan.scheme, cfg.rules);
   spdlog::debug("networks: lakes and cut at the tile borders in {:.3f} s", part.seconds());
   nets.clear();
   stage("networks");
@@ -1009,14 +1170,14 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   for (std::size_t i = 0; i < corner_keys.size(); ++i) corners[corner_keys[i]] = corner_values[i];
   std::vector<BorderData> borders(plan.borders.size());
   std::vector<char> border_unchanged(plan.borders.size(), 0);
-  static const std::vector<BorderPoint> kNoPoints;
+  static const BorderNetworks kNoNetworks;
   tbb::parallel_for(std::size_t{0}, plan.borders.size(), [&](std::size_t i) {
     const LogScope scope("border " + plan.borders[i].name());
-    const auto it = cut.border_points.find(plan.borders[i]);
-    const auto& net_points = it == cut.border_points.end() ? kNoPoints : it->second;
+    const auto it = cut.borders.find(plan.borders[i]);
+    const BorderNetworks& border_nets = it == cut.borders.end() ? kNoNetworks : it->second;
     const BorderInputs in =
-        border_inputs(cfg, plan, lakes, plan.borders[i], corners, net_points, config_hash);
-    borders[i] = build_border(cfg, plan, plan.borders[i], in, net_points);
+        border_inputs(cfg, plan, lakes, plan.borders[i], corners, border_nets, config_hash);
+    borders[i] = build_border(cfg, plan, plan.borders[i], in, border_nets);
     border_unchanged[i] =
         resume && same_border_inputs(store / "borders" / (borders[i].name + ".tnb"), in.hash);
   });

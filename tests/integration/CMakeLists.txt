@@ -110,3 +110,10 @@ tnm_cli_case(good_export_landxml 0 "exported level 3" export out/good --level 3 
 tnm_cli_case(good_export_geotiff_needs_resolution 2 "--resolution" export out/good --level 3 --format geotiff -o good.tif)
 set_tests_properties(cli.good_export_landxml cli.good_export_geotiff_needs_resolution PROPERTIES
                      FIXTURES_REQUIRED "cli_inputs;good_store")
+
+# Networks along a tile border: a river lying on a border line and roads bridging it
+# there; the border's posts give way to the river and its bridge points take the
+# river's height (tnm qa passes, with snap 2 and 0).
+add_test(NAME cli.border_networks
+         COMMAND bash ${HERE}/check_border_networks.sh $<TARGET_FILE:tnm> ${CMAKE_CURRENT_BINARY_DIR}/border_networks)
+set_tests_properties(cli.border_networks PROPERTIES LABELS integration)

@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# check_border_networks.sh TNM WORK: networks lying along a tile border. A river runs
+# exactly along a vertical tile border and a road crosses it between two of the river's
+# vertices (a bridge on the border). The border point there must take the river's
+# height, as a tile's own vertex would (construct/topology.hpp, height_network): the
+# river stays downhill, the deck stays above the water, and `tnm qa` passes.
+set -euo pipefail
+TNM=$1; WORK=$2
+HERE=$(cd "$(dirname "$0")" && pwd)
+rm -rf "$WORK"; mkdir -p "$WORK"; cd "$WORK"
+python3 "$HERE/synthetic_job.py" . --tile-size 300 --threads 2 --output out/first > /dev/null
+gdal_translate -q -a_srs EPSG:32633 -of GTiff dem.asc dem.tif
+"$TNM" run job.yaml > first.txt
+# The tiling's first vertical border, from the first run's manifest.
+read -r X Y0 < <(python3 -c "
+import json; t = json.load(open('out/first/manifest.json'))['tiling']
+print(repr(t['x0'] + t['size_x']), repr(t['y0']))")
+python3 - "$X" "$Y0" <<'PY'
+import json, sys
+X, Y0 = float(sys.argv[1]), float(sys.argv[2])
+CRS = {"type": "name", "properties": {"name": "urn:ogc:def:crs:EPSG::32633"}}
+def fc(lines):
+    return {"type": "FeatureCollection", "crs": CRS, "features": [
+        {"type": "Feature", "id": i + 1, "properties": {"name": "f%d" % (i + 1)},
+         "geometry": {"type": "LineString", "coordinates": c}} for i, c in enumerate(lines)]}
+river = [[X, Y0 + 40 + 20 * k] for k in range(0, 40)]       # along the border, a vertex every 20 m
+roads = [[[X - 160, Y0 + 297], [X + 160, Y0 + 311]],          # crosses it at y0 + 304 (no river vertex)
+         [[X - 120, Y0 + 533.3], [X + 140, Y0 + 527.1]]]
+json.dump(fc([river]), open("rivers.geojson", "w"))
+json.dump(fc(roads), open("roads.geojson", "w"))
+PY
+sed -i 's#output: out/first#output: out/job#' job.yaml
+"$TNM" run job.yaml > run.txt
+"$TNM" qa out/job -o qa --no-render | tee qa.txt
+FINEST=$(python3 -c "import json; print(len(json.load(open('out/job/manifest.json'))['levels']) - 1)")
+"$TNM" export out/job --level "$FINEST" --format gpkg -o finest.gpkg > /dev/null
+python3 - "$X" <<'PY'
+import json, sys, subprocess
+X = float(sys.argv[1])
+r = json.load(open("qa/report.json"))
+hy = r["hydrology"]
+assert r["status"] == "PASS", r["status_line"]
+assert hy["bridges"]["count"] >= 2, hy["bridges"]
+# Every bridge on the border: its water is the river's interpolation between the
+# river's vertices either side (the river's own height), not the road's.
+def layer(name):
+    return json.loads(subprocess.run(["ogr2ogr", "-f", "GeoJSON", "/vsistdout/", "finest.gpkg", name],
+                                     capture_output=True, text=True, check=True).stdout)["features"]
+river = sorted({tuple(p) for f in layer("rivers") for p in f["geometry"]["coordinates"] if p[0] == X},
+               key=lambda p: p[1])
+bridges = [(f["geometry"]["coordinates"][0], f["geometry"]["coordinates"][1], f["properties"]["water_z"])
+           for f in layer("bridges") if f["geometry"]["coordinates"][0] == X]
+assert len(bridges) >= 2, bridges
+for bx, by, bz in bridges:
+    below = max((p for p in river if p[1] < by), key=lambda p: p[1])
+    above = min((p for p in river if p[1] > by), key=lambda p: p[1])
+    t = (by - below[1]) / (above[1] - below[1])
+    water = below[2] + t * (above[2] - below[2])
+    assert min(below[2], above[2]) - 1e-6 <= bz <= max(below[2], above[2]) + 1e-6, (bz, below, above)
+    print("bridge at y %.3f: water %.4f m between %.4f and %.4f (interpolated %.4f)" % (by, bz, below[2], above[2], water))
+deck_ok = all(b["clearance"] >= 0 for b in hy["bridges"]["list"])
+assert deck_ok, hy["bridges"]["list"]
+print("border networks ok:", r["status_line"])
+PY
+
+# With snap 0 the border's posts on the river stay, as vertices of the river at its
+# height: the river is still downhill.
+sed -e 's#snap: 2#snap: 0#' -e 's#output: out/job#output: out/snap0#' job.yaml > snap0.yaml
+grep -q "snap: 0" snap0.yaml
+"$TNM" run snap0.yaml > snap0.txt
+"$TNM" qa out/snap0 -o qa_snap0 --no-render | tee qa_snap0.txt
+head -1 qa_snap0.txt | grep -qx "PASS"
