@@ -30,7 +30,7 @@ constexpr std::size_t kNodeBytes = 4 + 4 + 1 + 1 + 8;
 constexpr std::size_t kMinLink = 4 + 4 + 4 + 8 + 4 + 8;
 constexpr std::size_t kMinNetwork = 8 + 1 + 8 + 8 + 8;
 constexpr std::size_t kMinChains = 8 + 8;
-constexpr std::size_t kMinLevel = 4 * 8 + 4 * 8;
+constexpr std::size_t kMinLevel = 4 * 8 + 3 * 8;
 constexpr std::size_t kBridgeBytes = 5 * 4 + 2 * 8;
 constexpr std::size_t kLevelSummaryBytes = 4 * 8 + 3 * 8;
 
@@ -68,8 +68,11 @@ std::optional<std::string> structural_problem(const TNModel& m) {
       if (!in_points(lv.mesh.origin(h)))
         return where + ": half-edge " + std::to_string(h) + " origin " + std::to_string(lv.mesh.origin(h)) +
                " out of range";
-      if (lv.mesh.twin(h) != kNone && lv.mesh.twin(h) >= nh)
-        return where + ": half-edge " + std::to_string(h) + " twin out of range";
+      const HalfEdgeId t = lv.mesh.twin(h);
+      if (t != kNone && t >= nh) return where + ": half-edge " + std::to_string(h) + " twin out of range";
+      if (t != kNone && (t == h || lv.mesh.twin(t) != h))
+        return where + ": half-edge " + std::to_string(h) + "'s twin " + std::to_string(t) +
+               " is not its pair";
     }
     if (lv.chains.size() != m.networks.size())
       return where + ": " + std::to_string(lv.chains.size()) + " chain sets for " +
@@ -171,7 +174,115 @@ void encode_networks(ByteWriter& w, const std::vector<CurveNetwork>& nets) {
   }
 }
 
-void encode_levels(ByteWriter& w, const std::vector<Level>& levels, std::vector<Level>* owner) {
+// A level's half-edges, packed (README.md, "Packed mesh"): LEB128 varints of the
+// origins as zigzag deltas from the same corner of the triangle before (neighbouring
+// triangles share vertices: 8 B per raster cell, against 10 from the previous origin);
+// of the twins, one entry per pair
+// or boundary half-edge in half-edge order (0 = boundary, else the distance up to the
+// twin); the flags as runs (u8 value, varint length). A raster tile's meshes take about
+// 12 B per cell instead of 54. Requires symmetric twins (structural_problem).
+void put_varint(std::string& out, std::uint64_t v) {
+  while (v >= 0x80) {
+    out.push_back(static_cast<char>((v & 0x7F) | 0x80));
+    v >>= 7;
+  }
+  out.push_back(static_cast<char>(v));
+}
+
+std::string pack_mesh(const Mesh& m) {
+  const auto org = m.origins();
+  const auto twin = m.twins();
+  const auto flags = m.all_flags();
+  const std::size_t nh = org.size();
+  std::string out;
+  out.reserve(nh * 2 + 16);
+  for (std::size_t h = 0; h < nh; ++h) {
+    const std::int64_t d =
+        static_cast<std::int64_t>(org[h]) - (h >= 3 ? static_cast<std::int64_t>(org[h - 3]) : 0);
+    put_varint(out, (static_cast<std::uint64_t>(d) << 1) ^ static_cast<std::uint64_t>(d >> 63));
+  }
+  for (HalfEdgeId h = 0; h < nh; ++h) {
+    if (twin[h] == kNone)
+      put_varint(out, 0);
+    else if (twin[h] > h)
+      put_varint(out, twin[h] - h);
+  }
+  for (std::size_t i = 0; i < nh;) {
+    std::size_t j = i + 1;
+    while (j < nh && flags[j] == flags[i]) ++j;
+    out.push_back(static_cast<char>(flags[i]));
+    put_varint(out, j - i);
+    i = j;
+  }
+  return out;
+}
+
+// The inverse of pack_mesh over exactly `packed`; nh half-edges. Refuses what no
+// pack_mesh writes: a varint too long or out of range, a twin beyond the mesh or
+// already paired, runs that do not cover the flags, bytes left over.
+void unpack_mesh(std::string_view packed, std::size_t base, std::size_t nh, Mesh& m, const ByteReader& r) {
+  const auto* p = reinterpret_cast<const unsigned char*>(packed.data());
+  const auto* const end = p + packed.size();
+  auto fail = [&](const std::string& what) {
+    r.fail("packed mesh: " + what + " at byte " +
+           std::to_string(base + (p - reinterpret_cast<const unsigned char*>(packed.data()))));
+  };
+  auto varint = [&]() -> std::uint64_t {
+    std::uint64_t v = 0;
+    for (int shift = 0; shift < 64; shift += 7) {
+      if (p == end) fail("truncated");
+      const unsigned char b = *p++;
+      v |= static_cast<std::uint64_t>(b & 0x7F) << shift;
+      if (!(b & 0x80)) return v;
+    }
+    fail("varint longer than 10 bytes");
+    return 0;
+  };
+  std::vector<VertexId>& org = m.origin_array();
+  std::vector<HalfEdgeId>& twin = m.twin_array();
+  std::vector<std::uint8_t>& flags = m.flag_array();
+  org.resize(nh);
+  for (std::size_t h = 0; h < nh; ++h) {
+    std::uint64_t z;
+    if (p != end && *p < 0x80)  // one byte: most deltas
+      z = *p++;
+    else
+      z = varint();
+    const std::int64_t v = (h >= 3 ? static_cast<std::int64_t>(org[h - 3]) : 0) +
+                           (static_cast<std::int64_t>(z >> 1) ^ -static_cast<std::int64_t>(z & 1));
+    if (v < 0 || v > std::int64_t{0xFFFFFFFF}) fail("origin out of range");
+    org[h] = static_cast<VertexId>(v);
+  }
+  constexpr HalfEdgeId kUnset = kNone - 1;  // never a valid twin: nh <= kUnset
+  twin.assign(nh, kUnset);
+  for (std::size_t h = 0; h < nh; ++h) {
+    if (twin[h] != kUnset) continue;  // paired with an earlier half-edge
+    const std::uint64_t d = varint();
+    if (d == 0) {
+      twin[h] = kNone;
+      continue;
+    }
+    if (d >= nh - h || twin[h + d] != kUnset)
+      fail("twin of half-edge " + std::to_string(h) + " is not a free half-edge");
+    twin[h] = static_cast<HalfEdgeId>(h + d);
+    twin[h + d] = static_cast<HalfEdgeId>(h);
+  }
+  flags.resize(nh);
+  for (std::size_t i = 0; i < nh;) {
+    if (p == end) fail("truncated");
+    const std::uint8_t f = *p++;
+    const std::uint64_t n = varint();
+    if (n == 0 || n > nh - i) fail("flag run beyond the half-edges");
+    std::fill_n(flags.begin() + static_cast<std::ptrdiff_t>(i), n, f);
+    i += n;
+  }
+  if (p != end) fail(std::to_string(end - p) + " bytes left over");
+}
+
+// packed: the levels' pack_mesh, when already made (write_tile packs once for both of
+// its passes); null to pack here.
+void encode_levels(ByteWriter& w, const std::vector<Level>& levels, std::vector<Level>* owner,
+                   const std::vector<std::string>* packed = nullptr) {
   w.u64(levels.size());
   for (std::size_t i = 0; i < levels.size(); ++i) {
     const Level& lv = levels[i];
@@ -180,12 +291,12 @@ void encode_levels(ByteWriter& w, const std::vector<Level>& levels, std::vector<
     w.f64(lv.horizontal);
     w.f64(lv.max_error);
     w.f64(lv.rmse);
-    w.array(lv.mesh.origins());
-    release(own ? &own->origin_array() : nullptr);
-    w.array(lv.mesh.twins());
-    release(own ? &own->twin_array() : nullptr);
-    w.array(lv.mesh.all_flags());
-    release(own ? &own->flag_array() : nullptr);
+    w.u64(lv.mesh.num_half_edges());
+    if (packed)
+      w.str((*packed)[i]);
+    else
+      w.str(pack_mesh(lv.mesh));
+    if (own) *own = Mesh{};
     w.u64(lv.chains.size());
     for (const LinkChains& c : lv.chains) {
       w.array(std::span<const std::uint32_t>(c.offsets));
@@ -334,9 +445,12 @@ void decode_levels(ByteReader& r, std::vector<Level>& levels) {
     lv.horizontal = r.f64();
     lv.max_error = r.f64();
     lv.rmse = r.f64();
-    r.array(lv.mesh.origin_array());
-    r.array(lv.mesh.twin_array());
-    r.array(lv.mesh.flag_array());
+    // Every half-edge takes at least a byte (its origin).
+    const std::uint64_t nh = r.count(1);
+    if (nh % 3) r.fail("packed mesh: " + std::to_string(nh) + " half-edges, not a multiple of 3");
+    const std::size_t at = r.offset() + 8;
+    const std::string_view packed = r.bytes(r.count(1));
+    unpack_mesh(packed, at, nh, lv.mesh, r);
     lv.chains.resize(r.count(kMinChains));
     for (LinkChains& c : lv.chains) {
       r.array(c.offsets);
@@ -377,12 +491,15 @@ namespace {
 // owner: m itself, to be freed while it is written (the rvalue encode_tile), or null.
 // Calls section(tag, encoder) for each section of the tile file, in file order; the
 // encoder is fn(ByteWriter&). With an owner, the encoders free what they have written.
+// packed: the levels' packed meshes when made already (see encode_levels).
 template <class Section>
-void for_each_section(const TNModel& m, TNModel* owner, Section&& section) {
+void for_each_section(const TNModel& m, TNModel* owner, Section&& section,
+                      const std::vector<std::string>* packed = nullptr) {
   section("HEAD", [&](ByteWriter& s) { encode_head(s, m); });
   section("PNTS", [&](ByteWriter& s) { encode_points(s, m.points, owner ? &owner->points : nullptr); });
   section("NETW", [&](ByteWriter& s) { encode_networks(s, m.networks); });
-  section("LEVL", [&](ByteWriter& s) { encode_levels(s, m.levels, owner ? &owner->levels : nullptr); });
+  section("LEVL",
+          [&](ByteWriter& s) { encode_levels(s, m.levels, owner ? &owner->levels : nullptr, packed); });
   section("BRDG", [&](ByteWriter& s) { encode_bridges(s, m.bridges); });
   section("REPT", [&](ByteWriter& s) { encode_report(s, m.report); });
 }
@@ -394,7 +511,7 @@ std::string encode_tile_from(const TNModel& m, TNModel* owner) {
   // networks' fixed-size records are bounded by 64 bytes each.
   std::size_t estimate = 4096 + m.points.size() * 25;
   for (const Level& lv : m.levels) {
-    estimate += 64 + lv.mesh.num_half_edges() * 9;
+    estimate += 64 + lv.mesh.num_half_edges() * 4;
     for (const LinkChains& c : lv.chains) estimate += 16 + 4 * (c.offsets.size() + c.vertices.size());
   }
   for (const CurveNetwork& n : m.networks) {
@@ -448,12 +565,18 @@ void write_tile(const std::filesystem::path& path, const TNModel& model) {
 
 WrittenFile write_tile(const std::filesystem::path& path, TNModel&& m, Durability durability) {
   if (auto problem = structural_problem(m)) throw RuntimeError("encode_tile: invalid model: " + *problem);
+  // The meshes are packed once, for the counting pass and the writing pass.
+  std::vector<std::string> packed;
+  for (const Level& lv : m.levels) packed.push_back(pack_mesh(lv.mesh));
   std::vector<std::uint64_t> sizes;  // measured without the owner: nothing freed yet
-  for_each_section(m, nullptr, [&](const char*, auto&& encode) {
-    ByteWriter c = ByteWriter::counter();
-    encode(c);
-    sizes.push_back(c.size());
-  });
+  for_each_section(
+      m, nullptr,
+      [&](const char*, auto&& encode) {
+        ByteWriter c = ByteWriter::counter();
+        encode(c);
+        sizes.push_back(c.size());
+      },
+      &packed);
   WrittenFile info;
   info.bytes = store_detail::FramedStream::file_size(kTileKind, sizes);
   Hash64 h;  // as content_hash(bytes) hashes a string: its length, then its bytes
@@ -466,7 +589,8 @@ WrittenFile write_tile(const std::filesystem::path& path, TNModel&& m, Durabilit
           out(b);
         });
         std::size_t i = 0;
-        for_each_section(m, &m, [&](const char* tag, auto&& encode) { f.section(tag, sizes[i++], encode); });
+        for_each_section(
+            m, &m, [&](const char* tag, auto&& encode) { f.section(tag, sizes[i++], encode); }, &packed);
         info.crc32 = f.finish();
       },
       durability);

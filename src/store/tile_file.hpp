@@ -12,7 +12,7 @@
 
 namespace tnm {
 
-inline constexpr std::uint32_t kTileFormatVersion = 2;
+inline constexpr std::uint32_t kTileFormatVersion = 3;
 
 // What a tile's HEAD section says of it: its counts and each level's figures, enough to
 // sum a store's figures (the manifest) without reading the rest of the file. The

@@ -46,6 +46,12 @@ using test::put_u64;
 using test::reseal;
 using test::sections_of;
 
+// What a reader says of a file one format version ahead of it.
+std::string version_refused() {
+  return "format version " + std::to_string(kTileFormatVersion + 1) + ", this tnm reads " +
+         std::to_string(kTileFormatVersion);
+}
+
 std::string decode_error(const std::string& bytes) {
   try {
     decode_tile(bytes, "tiles/3_4.tnt");
@@ -175,7 +181,7 @@ TEST(TileFile, HeadSummaryIsTheTilesFiguresAndIsReadAlone) {
   EXPECT_THAT(summary_error("PK\3\4 a zip file"), HasSubstr("t.tnt: not a tnm tile file (bad magic)"));
   b = good;
   put_u32(b, 8, kTileFormatVersion + 1);
-  EXPECT_THAT(summary_error(b), HasSubstr("format version 3, this tnm reads 2"));
+  EXPECT_THAT(summary_error(b), HasSubstr(version_refused()));
   EXPECT_THROW(read_tile_summary(dir / "missing.tnt"), RuntimeError);
   std::filesystem::remove_all(dir);
 }
@@ -265,10 +271,19 @@ TNModel random_model(std::uint64_t seed) {
     lv.rmse = value();
     const std::size_t nt = pick(50);
     for (std::size_t t = 0; t < nt; ++t) lv.mesh.add_triangle(vertex(), vertex(), vertex());
-    for (HalfEdgeId h = 0; h < lv.mesh.num_half_edges(); ++h) {
-      lv.mesh.set_twin(h, pick(3) ? static_cast<HalfEdgeId>(pick(lv.mesh.num_half_edges())) : kNone);
-      lv.mesh.set_flags(h, static_cast<std::uint8_t>(rng.next()));
-    }
+    // Twins: a random pairing of the half-edges (any two may pair), the rest boundary;
+    // flags in runs of random lengths.
+    std::vector<HalfEdgeId> order(lv.mesh.num_half_edges());
+    for (HalfEdgeId h = 0; h < order.size(); ++h) order[h] = h;
+    for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[pick(i)]);
+    for (std::size_t i = 0; i + 1 < order.size(); i += 2)
+      if (pick(3)) {
+        lv.mesh.set_twin(order[i], order[i + 1]);
+        lv.mesh.set_twin(order[i + 1], order[i]);
+      }
+    for (HalfEdgeId h = 0; h < lv.mesh.num_half_edges(); ++h)
+      lv.mesh.set_flags(
+          h, pick(3) == 0 || h == 0 ? static_cast<std::uint8_t>(rng.next()) : lv.mesh.flags(h - 1));
     for (const auto& net : m.networks) {
       LinkChains c;
       for (std::size_t l = 0; l < net.links.size(); ++l) {
@@ -400,7 +415,7 @@ TEST(TileFile, FutureVersionIsRefused) {
   std::string b = encode_tile(test::tiny_model());
   put_u32(b, 8, kTileFormatVersion + 1);
   reseal(b);
-  EXPECT_THAT(decode_error(b), HasSubstr("tiles/3_4.tnt: format version 3, this tnm reads 2"));
+  EXPECT_THAT(decode_error(b), HasSubstr("tiles/3_4.tnt: " + version_refused()));
 }
 
 TEST(TileFile, FlippedByteInEachSectionNamesTheSection) {
@@ -465,13 +480,74 @@ TEST(TileFile, OutOfRangeIndicesAreRefusedEvenWithValidChecksums) {
   const std::string good = encode_tile(test::tiny_model());
   const auto secs = sections_of(good);
   std::string b = good;
-  put_u32(b, secs[3].payload + 8 + 32 + 8, 999);  // first origin of level 0
+  // Level 0's packed mesh follows its 4 figures, half-edge count and byte count; its
+  // first byte is the first origin's zigzag delta: 0x7E is +63, beyond the 20 points.
+  b[secs[3].payload + 8 + 32 + 8 + 8] = 0x7E;
   reseal(b);
-  EXPECT_THAT(decode_error(b), HasSubstr("inconsistent tile: level 0: half-edge 0 origin 999 out of range"));
+  EXPECT_THAT(decode_error(b), HasSubstr("inconsistent tile: level 0: half-edge 0 origin 63 out of range"));
   b = good;
   b[secs[2].payload + 8 + 8 + 6] = 9;  // class byte of network "rivers"
   reseal(b);
   EXPECT_THAT(decode_error(b), HasSubstr("section NETW: unknown network class 9"));
+}
+
+// The packed meshes (README.md): origins, twins once per pair, flag runs. A raster
+// tile's mesh takes well under a fifth of its 54 raw bytes per cell, and a packed mesh
+// that no encoder writes is refused with checksums intact.
+TEST(TileFile, MeshesArePackedAndBadPackingIsRefused) {
+  const TNModel grid = grid_tile(300, 7);
+  const std::string big = encode_tile(grid);
+  const auto gsecs = sections_of(big);
+  const double cells = 299.0 * 299.0;
+  EXPECT_LT(gsecs[3].length / cells, 14.0) << gsecs[3].length << " LEVL bytes";
+  EXPECT_LT(big.size() / cells, 40.0) << big.size() << " bytes";
+
+  // A long strip of triangles packs to under 2 bytes per half-edge, and reads back.
+  TNModel strip;
+  for (int i = 0; i < 3000; ++i) strip.points.add({i * 0.5, (i % 2) * 1.0, 0.0}, kPointTerrain);
+  Level sl;
+  for (VertexId i = 0; i + 2 < 3000; ++i)
+    if (i % 2 == 0)
+      sl.mesh.add_triangle(i, i + 1, i + 2);
+    else
+      sl.mesh.add_triangle(i, i + 2, i + 1);
+  sl.mesh.build_twins();
+  strip.levels.push_back(sl);
+  strip.points.set_level_sizes({3000});
+  const std::string sb = encode_tile(strip);
+  EXPECT_LT(static_cast<double>(sections_of(sb)[3].length) / sl.mesh.num_half_edges(), 2.0);
+  expect_same_model(decode_tile(sb, "strip"), strip);
+
+  const TNModel tiny = test::tiny_model();
+  const std::string good = encode_tile(tiny);
+  const auto secs = sections_of(good);
+  const std::size_t lv0 = secs[3].payload + 8 + 32;  // level 0: half-edge count, then the packed bytes
+  EXPECT_EQ(get_u64(good, lv0), tiny.levels[0].mesh.num_half_edges());
+  const std::size_t packed = get_u64(good, lv0 + 8), at = lv0 + 16;
+  // The first origin's zigzag delta (from 0), then after every origin the twins.
+  EXPECT_EQ(static_cast<std::uint8_t>(good[at]), 2 * tiny.levels[0].mesh.origin(0));
+  const auto with = [&](std::size_t i, char v) {
+    std::string b = good;
+    b[i] = v;
+    reseal(b);
+    return decode_error(b);
+  };
+  const std::size_t twins = at + tiny.levels[0].mesh.num_half_edges();  // origins are one byte each here
+  ASSERT_LT(tiny.levels[0].mesh.num_half_edges(), 64u);
+  EXPECT_THAT(with(twins, 0x7F), HasSubstr("twin of half-edge 0 is not a free half-edge"));
+  EXPECT_THAT(with(at + packed - 1, static_cast<char>(0x80)), HasSubstr("packed mesh: truncated"));
+  EXPECT_THAT(with(at + packed - 1, 0x7F), HasSubstr("flag run beyond the half-edges"));
+  // Asymmetric twins are no mesh: refused before anything is written.
+  TNModel bad = tiny;
+  HalfEdgeId inner = 0;
+  while (tiny.levels[0].mesh.twin(inner) == kNone) ++inner;
+  bad.levels[0].mesh.set_twin(inner, kNone);
+  try {
+    encode_tile(bad);
+    FAIL() << "no error";
+  } catch (const RuntimeError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("is not its pair"));
+  }
 }
 
 TEST(TileFile, UnknownSectionsAreSkippedAndMissingOnesRefused) {
