@@ -1,10 +1,11 @@
-// tnm: the one binary. Subcommands are thin: parse arguments, call the library, print.
-// This is the only place where errors become exit codes (DESIGN.md section 5):
-// 0 ok, 1 runtime failure, 2 usage or config error, 3 bad input data.
+// tnm-core: the program (started by the tnm launcher, launcher.cpp). Subcommands are thin: parse arguments,
+// call the library, print. This is the only place where errors become exit codes (DESIGN.md section 5): 0 ok,
+// 1 runtime failure, 2 usage or config error, 3 bad input data.
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 
 #include "app/commands.hpp"
@@ -28,6 +29,8 @@ int main(int argc, char** argv) {
   }
   try {
     init_logging(log_level);
+    const char* tunables = std::getenv("GLIBC_TUNABLES");
+    spdlog::debug("allocator tunables: {}", tunables ? tunables : "none");
     return run_selected_command(app);
   } catch (const Error& e) {
     std::fprintf(stderr, "tnm: error: %s\n", e.what());

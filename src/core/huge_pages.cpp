@@ -7,11 +7,15 @@
 #include <string>
 
 namespace tnm {
+namespace {
 
-// Re-executes at most once (TNM_HUGEPAGES_TRIED), before anything else has run.
-void reexec_with_huge_pages(char** argv, HeapUse use) {
-  if (std::getenv("TNM_NO_HUGEPAGES") || std::getenv("TNM_HUGEPAGES_TRIED")) return;
+// Sets GLIBC_TUNABLES (and TNM_HUGEPAGES_TRIED) for a program about to be executed;
+// false when nothing is to change. old: GLIBC_TUNABLES as it was, for a failed exec.
+bool set_tunables(HeapUse use, std::string* old_value, bool* had_old) {
+  if (std::getenv("TNM_NO_HUGEPAGES") || std::getenv("TNM_HUGEPAGES_TRIED")) return false;
   const char* old = std::getenv("GLIBC_TUNABLES");
+  *had_old = old != nullptr;
+  if (old) *old_value = old;
   std::string tunables = old ? old : "";
   auto add = [&](const std::string& name, const std::string& value) {
     if (tunables.find(name) != std::string::npos) return false;
@@ -34,9 +38,27 @@ void reexec_with_huge_pages(char** argv, HeapUse use) {
   // peaked at 632 MiB after a 1M case, 540 alone), so decimate_bench does not set it
   // (tnm_bench runs each case in a process of its own, as tnm).
   if (use == HeapUse::one_job) changed |= add("glibc.malloc.trim_threshold", "4294967296");
-  if (!changed) return;
+  if (!changed) return false;
   ::setenv("TNM_HUGEPAGES_TRIED", "1", 1);
   ::setenv("GLIBC_TUNABLES", tunables.c_str(), 1);
+  return true;
+}
+
+void restore_tunables(const std::string& old_value, bool had_old) {
+  ::unsetenv("TNM_HUGEPAGES_TRIED");
+  if (had_old)
+    ::setenv("GLIBC_TUNABLES", old_value.c_str(), 1);
+  else
+    ::unsetenv("GLIBC_TUNABLES");
+}
+
+}  // namespace
+
+// Re-executes at most once (TNM_HUGEPAGES_TRIED), before anything else has run.
+void reexec_with_huge_pages(char** argv, HeapUse use) {
+  std::string old;
+  bool had_old = false;
+  if (!set_tunables(use, &old, &had_old)) return;
   // The binary's own path (not /proc/self/exe, which would rename the process "exe").
   char self[4096];
   const ssize_t n = ::readlink("/proc/self/exe", self, sizeof self - 1);
@@ -45,10 +67,15 @@ void reexec_with_huge_pages(char** argv, HeapUse use) {
     ::execv(self, argv);
   }
   // exec failed: run as we are, with the environment as it was.
-  if (old)
-    ::setenv("GLIBC_TUNABLES", old, 1);
-  else
-    ::unsetenv("GLIBC_TUNABLES");
+  restore_tunables(old, had_old);
+}
+
+void exec_with_huge_pages(const char* path, char** argv, HeapUse use) {
+  std::string old;
+  bool had_old = false;
+  const bool set = set_tunables(use, &old, &had_old);
+  ::execv(path, argv);
+  if (set) restore_tunables(old, had_old);
 }
 
 }  // namespace tnm

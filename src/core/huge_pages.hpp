@@ -24,4 +24,10 @@ enum class HeapUse {
 // Call first thing in main(), with main's argv.
 void reexec_with_huge_pages(char** argv, HeapUse use);
 
+// Executes the program at path with argv and the tunables set (as reexec_with_huge_pages
+// would have them), so that it need not execute itself again: the `tnm` launcher starts
+// tnm-core this way (src/app/launcher.cpp). Returns only when exec fails (errno set),
+// with the environment as it was.
+void exec_with_huge_pages(const char* path, char** argv, HeapUse use);
+
 }  // namespace tnm

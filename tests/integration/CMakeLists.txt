@@ -117,3 +117,17 @@ set_tests_properties(cli.good_export_landxml cli.good_export_geotiff_needs_resol
 add_test(NAME cli.border_networks
          COMMAND bash ${HERE}/check_border_networks.sh $<TARGET_FILE:tnm> ${CMAKE_CURRENT_BINARY_DIR}/border_networks)
 set_tests_properties(cli.border_networks PROPERTIES LABELS integration)
+
+# The tnm launcher starts tnm-core with the allocator's tunables (one start of the core,
+# not two), passes the exit code through, and says so when the core is missing.
+tnm_cli_case(launcher_sets_tunables 0 "allocator tunables: .*glibc.malloc.mmap_threshold=33554432"
+             --log-level debug validate good.yaml)
+add_test(NAME cli.launcher_without_tunables
+         COMMAND ${CMAKE_COMMAND} -E env TNM_NO_HUGEPAGES=1
+                 bash ${HERE}/expect.sh 0 "allocator tunables: none" $<TARGET_FILE:tnm> --log-level debug validate good.yaml
+         WORKING_DIRECTORY ${WORK})
+set_tests_properties(cli.launcher_without_tunables PROPERTIES FIXTURES_REQUIRED cli_inputs LABELS integration)
+add_test(NAME cli.launcher_without_core
+         COMMAND bash -c "mkdir -p lonely && cp '$<TARGET_FILE:tnm>' lonely/tnm && bash '${HERE}/expect.sh' 1 'tnm: cannot start .*lonely/tnm-core: No such file' ./lonely/tnm info x"
+         WORKING_DIRECTORY ${WORK})
+set_tests_properties(cli.launcher_without_core PROPERTIES FIXTURES_REQUIRED cli_inputs LABELS integration)
