@@ -9,6 +9,8 @@ target_compile_definitions(decimate_bench PRIVATE TNM_SHARED_DATA="${PROJECT_SOU
 add_executable(tnm_bench tnm_bench.cpp ${PROJECT_SOURCE_DIR}/tests/support/synthetic.cpp)
 target_include_directories(tnm_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(tnm_bench PRIVATE tnm_pipeline CGAL::CGAL GDAL::GDAL tnm_compile_options)
+# Rows are designated initializers that name only the fields they fill.
+target_compile_options(tnm_bench PRIVATE -Wno-missing-field-initializers)
 target_compile_definitions(tnm_bench PRIVATE TNM_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
                                              TNM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The bench's smoke test (issue 8): `bench/run.sh --quick` on the targets as built; it

@@ -76,6 +76,12 @@ start=$(date +%s)
 table="$("$bench" --work "$work/bench" --tiled "$tiled" "$@")"
 elapsed=$(( $(date +%s) - start ))
 echo "$table"
+# Every case has its level rows (they carry the CGAL ratios): a table without them is a
+# bench failure, not a result.
+if ! grep -q '| level eps ' <<<"$table" || ! grep -q '| decimate (all levels) |' <<<"$table"; then
+  echo "bench/run.sh: the table has no level rows" >&2
+  exit 1
+fi
 
 {
   echo

@@ -622,6 +622,9 @@ CaseResult run_case_in_child(const std::string& name, std::size_t cgal_max, cons
     std::vector<std::string> f;
     std::stringstream ss(line);
     for (std::string x; std::getline(ss, x, '\t');) f.push_back(x);
+    // getline gives no field after a trailing tab: a row without a note (the level,
+    // decimate and export rows) would otherwise be dropped.
+    if (!line.empty() && line.back() == '\t') f.emplace_back();
     if (!f.empty() && f[0] == "ROW" && f.size() >= 12) {
       Row w;
       w.cs = f[1];
