@@ -350,6 +350,21 @@ CutNetworks cut_networks(const std::vector<NetworkData>& nets, const TilingSchem
         b, std::move(pts), it == along_border.end() ? std::vector<NetAlongBorder>{} : std::move(it->second),
         nets, rules);
   }
+  // The pieces' own points on the grid lines take the resolved heights too: a tile
+  // interpolates a network's z between its piece's points, and a piece end that kept its
+  // cut height (e.g. a river leaving a lake across a shore that lies on the border) would
+  // bend the river between its border vertex and the next. Every border a point lies on
+  // resolves it alike (its own points go to each of them; a segment along a border
+  // passes through no corner).
+  std::map<std::pair<double, double>, double> resolved;
+  for (const auto& [b, bn] : out.borders)
+    for (const BorderPoint& p : bn.points) resolved.emplace(std::pair{p.p.x, p.p.y}, p.p.z);
+  for (auto& [k, tile_nets] : out.tiles)
+    for (NetworkData& n : tile_nets)
+      for (Feature& f : n.layer.features)
+        for (FeaturePart& part : f.parts)
+          for (Vec3& p : part.points)
+            if (const auto it = resolved.find({p.x, p.y}); it != resolved.end()) p.z = it->second;
   return out;
 }
 

@@ -70,3 +70,36 @@ grep -q "snap: 0" snap0.yaml
 "$TNM" run snap0.yaml > snap0.txt
 "$TNM" qa out/snap0 -o qa_snap0 --no-render | tee qa_snap0.txt
 head -1 qa_snap0.txt | grep -qx "PASS"
+
+# A lake whose shores lie on a vertical and a horizontal border (a corner on the grid
+# corner), a river through it crossing the shore on the border, a road over both, and a
+# second lake west of the border: flat lakes and a downhill river with snap 2 and 0.
+read -r XC YC < <(python3 -c "
+import json; t = json.load(open('out/first/manifest.json'))['tiling']
+print(repr(t['x0'] + t['size_x']), repr(t['y0'] + t['size_y']))")
+python3 - "$XC" "$YC" <<'PY'
+import json, sys
+X, Y = float(sys.argv[1]), float(sys.argv[2])
+CRS = {"type": "name", "properties": {"name": "urn:ogc:def:crs:EPSG::32633"}}
+def fc(geoms):
+    return {"type": "FeatureCollection", "crs": CRS, "features": [
+        {"type": "Feature", "id": i + 1, "properties": {"name": "f%d" % (i + 1)}, "geometry": g}
+        for i, g in enumerate(geoms)]}
+lakes = [[[X, Y], [X + 120, Y], [X + 120, Y + 90], [X, Y + 90], [X, Y]],
+         [[X - 100, Y - 200], [X, Y - 200], [X, Y - 120], [X - 100, Y - 120], [X - 100, Y - 200]]]
+json.dump(fc([{"type": "Polygon", "coordinates": [r]} for r in lakes]), open("lakes.geojson", "w"))
+json.dump(fc([{"type": "LineString", "coordinates": [[X + 60, Y + 250], [X + 60, Y + 91], [X + 60, Y + 45],
+                                                      [X + 60, Y - 150]]}]), open("rivers.geojson", "w"))
+json.dump(fc([{"type": "LineString", "coordinates": [[X - 150, Y + 40], [X + 200, Y + 47]]}]),
+          open("roads.geojson", "w"))
+PY
+for snap in 2 0; do
+  sed -e "s#snap: 2#snap: $snap#" -e "s#output: out/job#output: out/lake$snap#" job.yaml > lake$snap.yaml
+  "$TNM" run lake$snap.yaml > lake$snap.txt
+  "$TNM" qa out/lake$snap -o qa_lake$snap --no-render | tee qa_lake$snap.txt
+  head -1 qa_lake$snap.txt | grep -qx "PASS"
+  python3 -c "
+import json; h = json.load(open('qa_lake$snap/report.json'))['hydrology']
+assert h['lakes']['links'] >= 2 and h['lakes']['not_flat'] == 0 and h['bridges']['count'] >= 1, h
+print('lakes on the borders, snap $snap: flat,', h['bridges']['count'], 'bridge(s)')"
+done
