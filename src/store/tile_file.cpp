@@ -177,10 +177,10 @@ void encode_networks(ByteWriter& w, const std::vector<CurveNetwork>& nets) {
 // A level's half-edges, packed (README.md, "Packed mesh"): LEB128 varints of the
 // origins as zigzag deltas from the same corner of the triangle before (neighbouring
 // triangles share vertices: 8 B per raster cell, against 10 from the previous origin);
-// of the twins, one entry per pair
-// or boundary half-edge in half-edge order (0 = boundary, else the distance up to the
-// twin); the flags as runs (u8 value, varint length). A raster tile's meshes take about
-// 12 B per cell instead of 54. Requires symmetric twins (structural_problem).
+// of the twins, one entry per pair or boundary half-edge in half-edge order (0 =
+// boundary, else the distance up to the twin); the flags as runs (u8 value, varint
+// length). A raster tile's meshes take about 12 B per cell instead of 54. Requires
+// symmetric twins (structural_problem).
 void put_varint(std::string& out, std::uint64_t v) {
   while (v >= 0x80) {
     out.push_back(static_cast<char>((v & 0x7F) | 0x80));
