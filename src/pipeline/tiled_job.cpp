@@ -231,6 +231,57 @@ struct CutNetworks {
   std::map<BorderKey, BorderNetworks> borders;
 };
 
+// A border's network segments lying along it (a before b, sorted by a), for the
+// networks through a position of the border and their heights there.
+class AlongBorder {
+ public:
+  AlongBorder(std::vector<NetAlongBorder> along, bool vertical)
+      : along_(std::move(along)), vertical_(vertical) {
+    for (NetAlongBorder& g : along_)
+      if (at(g.b) < at(g.a)) std::swap(g.a, g.b);
+    std::stable_sort(along_.begin(), along_.end(),
+                     [&](const NetAlongBorder& u, const NetAlongBorder& v) { return at(u.a) < at(v.a); });
+    max_end_.resize(along_.size());
+    for (std::size_t k = 0; k < along_.size(); ++k)
+      max_end_[k] = std::max(k ? max_end_[k - 1] : -HUGE_VAL, at(along_[k].b));
+  }
+  double at(const Vec3& p) const { return vertical_ ? p.y : p.x; }
+  // Appends (network, its z at s: linear by length) for every network with a segment
+  // strictly through position s that `present` does not hold yet.
+  void add_networks_at(double s, std::vector<std::pair<std::uint32_t, double>>& present) const {
+    auto k = static_cast<std::size_t>(
+        std::lower_bound(along_.begin(), along_.end(), s,
+                         [&](const NetAlongBorder& g, double v) { return at(g.a) < v; }) -
+        along_.begin());
+    while (k-- > 0 && max_end_[k] > s) {
+      const NetAlongBorder& g = along_[k];
+      if (at(g.b) <= s ||
+          std::any_of(present.begin(), present.end(), [&](const auto& x) { return x.first == g.network; }))
+        continue;
+      const double t = (s - at(g.a)) / (at(g.b) - at(g.a));
+      present.push_back({g.network, g.a.z + t * (g.b.z - g.a.z)});
+    }
+  }
+  const std::vector<NetAlongBorder>& segments() const { return along_; }
+  std::vector<NetAlongBorder> take() { return std::move(along_); }
+
+ private:
+  std::vector<NetAlongBorder> along_;
+  std::vector<double> max_end_;  // max_end_[k]: the furthest end of along_[0..k]
+  bool vertical_;
+};
+
+// Of the networks at a point ((network, its z) pairs, at least one), the z that
+// height_network picks; classes[n] is network n's class.
+double picked_height(std::vector<std::pair<std::uint32_t, double>>& present,
+                     std::span<const NetworkClass> classes, const RulesSection& rules) {
+  if (present.size() == 1) return present[0].second;
+  std::sort(present.begin(), present.end());
+  std::vector<NetworkClass> here;
+  for (const auto& x : present) here.push_back(classes[x.first]);
+  return present[height_network(here, rules)].second;
+}
+
 // The heights of a border's network points as the tiles' topology gives their vertices
 // (construct/topology.hpp, height_network): where networks meet at a point (their own
 // points there, or a segment of one lying along the border through it), the point takes
@@ -238,21 +289,16 @@ struct CutNetworks {
 // river that runs along the border. Each network's z there is its own point's, or its
 // segment's linear interpolation by length.
 BorderNetworks resolve_border_heights(const BorderKey& key, std::vector<NetOnBorder> pts,
-                                      std::vector<NetAlongBorder> along, const std::vector<NetworkData>& nets,
-                                      const RulesSection& rules) {
-  const bool vertical = key.axis == BorderAxis::vertical;
-  auto at = [&](const Vec3& p) { return vertical ? p.y : p.x; };
+                                      std::vector<NetAlongBorder> along,
+                                      std::span<const NetworkClass> classes, const RulesSection& rules) {
+  AlongBorder index(std::move(along), key.axis == BorderAxis::vertical);
+  auto at = [&](const Vec3& p) { return index.at(p); };
   std::stable_sort(pts.begin(), pts.end(), [&](const NetOnBorder& u, const NetOnBorder& v) {
     return std::tuple(at(u.p), u.network) < std::tuple(at(v.p), v.network);
   });
-  for (NetAlongBorder& g : along)
-    if (at(g.b) < at(g.a)) std::swap(g.a, g.b);
-  std::stable_sort(along.begin(), along.end(),
-                   [&](const NetAlongBorder& u, const NetAlongBorder& v) { return at(u.a) < at(v.a); });
   BorderNetworks out;
   out.points.reserve(pts.size());
-  std::vector<std::pair<std::uint32_t, double>> present;  // (network, its z here), network order
-  std::vector<NetworkClass> classes;
+  std::vector<std::pair<std::uint32_t, double>> present;  // (network, its z here)
   for (std::size_t i = 0; i < pts.size();) {
     std::size_t j = i;
     while (j < pts.size() && pts[j].p.xy() == pts[i].p.xy()) ++j;
@@ -260,22 +306,8 @@ BorderNetworks resolve_border_heights(const BorderKey& key, std::vector<NetOnBor
     for (std::size_t k = i; k < j; ++k)  // own points: the first of each network
       if (present.empty() || present.back().first != pts[k].network)
         present.push_back({pts[k].network, pts[k].p.z});
-    const double s = at(pts[i].p);
-    for (const NetAlongBorder& g : along) {
-      if (at(g.a) >= s) break;
-      if (at(g.b) <= s) continue;
-      if (std::any_of(present.begin(), present.end(), [&](const auto& x) { return x.first == g.network; }))
-        continue;
-      const double t = (s - at(g.a)) / (at(g.b) - at(g.a));
-      present.push_back({g.network, g.a.z + t * (g.b.z - g.a.z)});
-    }
-    double z = pts[i].p.z;
-    if (present.size() > 1) {
-      std::sort(present.begin(), present.end());
-      classes.clear();
-      for (const auto& x : present) classes.push_back(nets[x.first].input.cls);
-      z = present[height_network(classes, rules)].second;
-    }
+    index.add_networks_at(at(pts[i].p), present);
+    const double z = picked_height(present, classes, rules);
     for (std::size_t k = i; k < j; ++k) {
       Vec3 p = pts[k].p;
       p.z = z;
@@ -283,7 +315,7 @@ BorderNetworks resolve_border_heights(const BorderKey& key, std::vector<NetOnBor
     }
     i = j;
   }
-  out.along = std::move(along);
+  out.along = index.take();
   return out;
 }
 
@@ -344,11 +376,13 @@ CutNetworks cut_networks(const std::vector<NetworkData>& nets, const TilingSchem
           }
         }
       }
+  std::vector<NetworkClass> classes;
+  for (const NetworkData& n : nets) classes.push_back(n.input.cls);
   for (auto& [b, pts] : on_border) {
     auto it = along_border.find(b);
     out.borders[b] = resolve_border_heights(
         b, std::move(pts), it == along_border.end() ? std::vector<NetAlongBorder>{} : std::move(it->second),
-        nets, rules);
+        classes, rules);
   }
   // The pieces' own points on the grid lines take the resolved heights too: a tile
   // interpolates a network's z between its piece's points, and a piece end that kept its
@@ -495,47 +529,27 @@ void drop_close_crossings(BorderData& b, bool vertical) {
 void give_way_to_networks(BorderData& b, bool vertical, const BorderNetworks& nets, const JobConfig& cfg) {
   const std::size_t n = b.points.size();
   if (n < 3 || (nets.along.empty() && (nets.points.empty() || cfg.rules.snap <= 0))) return;
-  auto at = [&](const Vec3& p) { return vertical ? p.y : p.x; };
+  const AlongBorder index(nets.along, vertical);
   std::vector<double> net_s;
-  for (const BorderPoint& p : nets.points) net_s.push_back(at(p.p));
+  for (const BorderPoint& p : nets.points) net_s.push_back(index.at(p.p));
   std::sort(net_s.begin(), net_s.end());
-  std::vector<NetAlongBorder> along = nets.along;  // by start; max_end[k] = max end of along[0..k]
-  std::stable_sort(along.begin(), along.end(),
-                   [&](const NetAlongBorder& u, const NetAlongBorder& v) { return at(u.a) < at(v.a); });
-  std::vector<double> max_end(along.size());
-  for (std::size_t k = 0; k < along.size(); ++k)
-    max_end[k] = std::max(k ? max_end[k - 1] : -HUGE_VAL, at(along[k].b));
-  const double snap = cfg.rules.snap;
-  std::vector<std::pair<std::uint32_t, double>> on;  // (network, its z) of segments through a point
   std::vector<NetworkClass> classes;
+  for (const NetworkInput& ni : cfg.networks) classes.push_back(ni.cls);
+  std::vector<std::pair<std::uint32_t, double>> on;  // (network, its z) of segments through a point
   std::vector<Vec3> points;
   std::vector<std::uint8_t> flags;
   for (std::size_t i = 0; i < n; ++i) {
     Vec3 p = b.points[i];
     if (b.flags[i] == kPointBorder && i != 0 && i + 1 != n) {
-      const double s = at(p);
+      const double s = index.at(p);
       on.clear();
-      std::size_t k = static_cast<std::size_t>(
-          std::lower_bound(along.begin(), along.end(), s,
-                           [&](const NetAlongBorder& g, double v) { return at(g.a) < v; }) -
-          along.begin());
-      while (k-- > 0 && max_end[k] > s)
-        if (at(along[k].b) > s) {
-          const NetAlongBorder& g = along[k];
-          const double t = (s - at(g.a)) / (at(g.b) - at(g.a));
-          on.push_back({g.network, g.a.z + t * (g.b.z - g.a.z)});
-        }
+      index.add_networks_at(s, on);
       double d = on.empty() ? HUGE_VAL : 0.0;
       const auto it = std::lower_bound(net_s.begin(), net_s.end(), s);
       if (it != net_s.end()) d = std::min(d, *it - s);
       if (it != net_s.begin()) d = std::min(d, s - *(it - 1));
-      if (d < snap) continue;
-      if (!on.empty()) {
-        std::sort(on.begin(), on.end());
-        classes.clear();
-        for (const auto& x : on) classes.push_back(cfg.networks[x.first].cls);
-        p.z = on[height_network(classes, cfg.rules)].second;
-      }
+      if (d < cfg.rules.snap) continue;
+      if (!on.empty()) p.z = picked_height(on, classes, cfg.rules);
     }
     points.push_back(p);
     flags.push_back(b.flags[i]);
