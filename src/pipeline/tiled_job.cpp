@@ -5,6 +5,7 @@
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_pipeline.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <atomic>
@@ -1012,34 +1013,173 @@ std::vector<TileKey> apply_vetoes(const JobPlan& plan, std::vector<BorderData>& 
   return out;
 }
 
-// The tiles of the next round whose last build stays valid: every point that changed
-// on their borders is one they vetoed themselves in the round just done (built or
-// reused, so that file is the build of that round). Such a tile tried the removal,
-// failed, changed nothing and kept the point locked at every coarser level, which is
-// exactly what the new keep-set (the point kept at every level) asks: its build from
-// the new keep-sets is the same file and vetoes nothing. TNM_TEST_NO_ADOPT=1 builds
-// them again instead (the test that both give the same store).
+// Whether a tile of the next round keeps its last build: every point that changed on
+// its borders is one it vetoed itself in the round just done (built or reused, so that
+// file is the build of that round). Such a tile tried the removal, failed, changed
+// nothing and kept the point locked at every coarser level, which is exactly what the
+// new keep-set (the point kept at every level) asks: its build from the new keep-sets
+// is the same file and vetoes nothing.
+bool keeps_its_build(const TileKey& k, const TileResult& last,
+                     const std::set<std::pair<std::size_t, std::size_t>>& changed,
+                     const std::map<BorderKey, std::size_t>& border_index) {
+  if (last.entry.file.empty() ||
+      (last.status != TileResult::Status::built && last.status != TileResult::Status::reused))
+    return false;
+  const std::set<std::pair<std::size_t, std::size_t>> own(last.vetoes.begin(), last.vetoes.end());
+  for (const BorderKey& b : tile_borders(k)) {
+    const std::size_t bi = border_index.at(b);
+    for (auto p = changed.lower_bound({bi, 0}); p != changed.end() && p->first == bi; ++p)
+      if (!own.count(*p)) return false;
+  }
+  return true;
+}
+
+// The tiles of `todo` that keep their last build. TNM_TEST_NO_ADOPT=1 builds them
+// again instead (the test that both give the same store).
 std::map<TileKey, const TileResult*> adoptable_tiles(
     const std::vector<TileKey>& todo, const std::map<TileKey, TileResult>& last,
     const std::set<std::pair<std::size_t, std::size_t>>& changed,
     const std::map<BorderKey, std::size_t>& border_index) {
   std::map<TileKey, const TileResult*> out;
   if (env_is("TNM_TEST_NO_ADOPT", "1")) return out;
-  for (const TileKey& k : todo) {
-    const auto it = last.find(k);
-    if (it == last.end() || it->second.entry.file.empty() ||
-        (it->second.status != TileResult::Status::built && it->second.status != TileResult::Status::reused))
-      continue;
-    const std::set<std::pair<std::size_t, std::size_t>> own(it->second.vetoes.begin(),
-                                                            it->second.vetoes.end());
-    bool ok = true;
-    for (const BorderKey& b : tile_borders(k)) {
-      const std::size_t bi = border_index.at(b);
-      for (auto p = changed.lower_bound({bi, 0}); ok && p != changed.end() && p->first == bi; ++p)
-        ok = own.count(*p) != 0;
+  for (const TileKey& k : todo)
+    if (const auto it = last.find(k);
+        it != last.end() && keeps_its_build(k, it->second, changed, border_index))
+      out[k] = &it->second;
+  return out;
+}
+
+// The first two rounds, the second overlapped with the first: a tile is evaluated
+// again as soon as it and every tile sharing a border with it are done with the first
+// round. Its borders' keep-sets are then final for the second round (a border changes
+// only by the vetoes of its own tiles), so the evaluation is exactly the one rounds run
+// one after the other give; a thread that would wait for the first round's slowest
+// tile takes a second-round tile instead. At most `threads` tiles are evaluated at once,
+// the first round's in `keys` order, then the second's as they become ready (they are
+// the shorter ones: they start from the first level's checkpoint).
+// With second = false (a shard) only the first round runs. A failed tile stops the
+// second round from starting (the run ends after the first: throw_if_failed).
+struct FirstRounds {
+  std::vector<TileResult> first;   // in `keys` order
+  std::vector<TileResult> second;  // in canonical order (row-major from the south-west)
+  std::size_t adopted = 0;         // second-round tiles that kept their build
+};
+
+FirstRounds evaluate_first_rounds(const RoundContext& c, const std::vector<TileKey>& keys, bool second,
+                                  const std::set<TileKey>& planned, std::vector<BorderData>& borders,
+                                  std::map<TileKey, std::vector<TileEvaluation>>& history,
+                                  const std::function<void(std::size_t)>& more_tiles,
+                                  const std::function<void(const TileResult&)>& done) {
+  FirstRounds out;
+  out.first.resize(keys.size());
+  for (const TileKey& k : keys) history[k];  // no insertion while evaluations read it
+  std::map<TileKey, std::size_t> index;
+  for (std::size_t i = 0; i < keys.size(); ++i) index[keys[i]] = i;
+  // Tiles of the first round still running on each border, and borders still open
+  // around each tile (a border with no tile evaluated here never changes).
+  std::vector<int> open_on_border(borders.size(), 0);
+  std::vector<int> open_borders(keys.size(), 0);
+  for (std::size_t i = 0; i < keys.size(); ++i)
+    for (const BorderKey& b : tile_borders(keys[i])) ++open_on_border[c.border_index.at(b)];
+  for (std::size_t i = 0; i < keys.size(); ++i)
+    open_borders[i] = static_cast<int>(tile_borders(keys[i]).size());
+  std::set<std::pair<std::size_t, std::size_t>> changed;  // points the first round's vetoes changed
+  const bool no_adopt = env_is("TNM_TEST_NO_ADOPT", "1");
+
+  struct Job {
+    std::size_t tile;  // index in keys
+    const TileResult* adopt = nullptr;
+  };
+  std::mutex m;
+  std::size_t next_first = 0, runners = 0;
+  std::vector<Job> ready;  // second-round tiles whose borders are final
+  std::map<TileKey, TileResult> second_results;
+  bool failed = false;
+  const std::size_t threads = static_cast<std::size_t>(std::max(1, c.threads));
+  tbb::task_group group;
+
+  // A tile's first round is done (under m): its borders whose tiles are all done take
+  // their vetoes, and a tile whose borders are all final goes to the second round if
+  // one of them changed.
+  const auto first_done = [&](std::size_t i) {
+    const TileResult& r = out.first[i];
+    if (r.status == TileResult::Status::failed) failed = true;
+    if (!second || failed) return;
+    for (const BorderKey& b : tile_borders(keys[i])) {
+      const std::size_t bi = c.border_index.at(b);
+      if (--open_on_border[bi] > 0) continue;
+      std::vector<std::pair<std::size_t, std::size_t>> on_b;
+      std::vector<std::size_t> around;
+      for (const TileKey& t : border_tiles(c.plan.scheme, b))
+        if (const auto it = index.find(t); it != index.end()) {
+          around.push_back(it->second);
+          for (const auto& v : out.first[it->second].vetoes)
+            if (v.first == bi) on_b.push_back(v);
+        }
+      std::set<std::pair<std::size_t, std::size_t>> now;
+      apply_vetoes(c.plan, borders, on_b, &now);
+      changed.insert(now.begin(), now.end());
+      for (const std::size_t t : around) {
+        if (--open_borders[t] > 0) continue;
+        bool touched = false;
+        for (const BorderKey& tb : tile_borders(keys[t])) {
+          const std::size_t tbi = c.border_index.at(tb);
+          const auto p = changed.lower_bound({tbi, 0});
+          touched = touched || (p != changed.end() && p->first == tbi);
+        }
+        if (!touched || !planned.count(keys[t])) continue;
+        const bool keeps = !no_adopt && keeps_its_build(keys[t], out.first[t], changed, c.border_index);
+        ready.push_back({t, keeps ? &out.first[t] : nullptr});
+        out.adopted += keeps;
+        more_tiles(1);
+      }
     }
-    if (ok) out[k] = &it->second;
-  }
+  };
+  // A runner takes the next first-round tile, else a ready second-round one, and ends
+  // when there is none; a tile that makes others ready starts runners up to `threads`.
+  std::function<void()> runner = [&] {
+    for (;;) {
+      Job job;
+      bool first_round = false;
+      {
+        const std::lock_guard lock(m);
+        if (next_first < keys.size()) {
+          job.tile = next_first++;
+          first_round = true;
+        } else if (!ready.empty() && !failed) {
+          job = ready.front();
+          ready.erase(ready.begin());
+        } else {
+          --runners;
+          return;
+        }
+      }
+      TileResult r = evaluate_tile(c, keys[job.tile], first_round, false, job.adopt);
+      std::size_t start = 0;
+      {
+        const std::lock_guard lock(m);
+        done(r);
+        if (first_round) {
+          history[r.key].push_back({r.input_hash, veto_names(c, r.vetoes)});
+          out.first[job.tile] = std::move(r);
+          first_done(job.tile);
+        } else {
+          second_results[r.key] = std::move(r);
+        }
+        const std::size_t waiting = ready.size() + (keys.size() - next_first);
+        start = std::min(waiting, threads - runners);
+        runners += start;
+      }
+      for (std::size_t k = 0; k < start; ++k) group.run(runner);
+    }
+  };
+  runners = std::min(threads, keys.size());
+  for (std::size_t k = 0; k < runners; ++k) group.run(runner);
+  group.wait();
+  for (auto& [k, r] : second_results) out.second.push_back(std::move(r));
+  std::stable_sort(out.second.begin(), out.second.end(), [](const TileResult& a, const TileResult& b) {
+    return std::tie(a.key.row, a.key.col) < std::tie(b.key.row, b.key.col);
+  });
   return out;
 }
 
@@ -1251,31 +1391,41 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
     for (TileResult& r : results) {
       if (r.status == TileResult::Status::built) built.insert(r.key);
       vetoes.insert(vetoes.end(), r.vetoes.begin(), r.vetoes.end());
-      history[r.key].push_back({r.input_hash, veto_names(ctx, r.vetoes)});
+      if (!first_round) history[r.key].push_back({r.input_hash, veto_names(ctx, r.vetoes)});
       if (first_round) qa.merge_samples(r.qa);
       r.qa = InputReport{};
       last[r.key] = std::move(r);
     }
   };
-  std::vector<TileKey> todo = keys;
-  std::map<TileKey, const TileResult*> adopt;
-  std::map<TileKey, TileResult> previous;  // the round before's results, for adopt
-  for (bool first_round = true; !todo.empty(); first_round = false) {
+  tiles_total = keys.size();
+  FirstRounds rounds = evaluate_first_rounds(
+      ctx, keys, whole, planned, borders, history, [&](std::size_t n) { tiles_total += n; }, tile_done);
+  take(std::move(rounds.first), true);  // (the first round's history is recorded as it goes)
+  first_vetoes = vetoes;
+  if (!vetoes.empty() && whole) {
+    sum.border_vetoes += vetoes.size();
+    ++sum.border_rounds;
+    spdlog::info("border vetoes: {} points kept, {} tiles to evaluate again ({} keep their build)",
+                 vetoes.size(), rounds.second.size(), rounds.adopted);
     vetoes.clear();
-    tiles_total += todo.size();
-    take(evaluate_tiles(ctx, todo, first_round, false, tile_done, adopt), first_round);
-    if (first_round) first_vetoes = vetoes;
-    if (vetoes.empty() || !whole) break;
-    todo.clear();
+    take(std::move(rounds.second), false);
+  }
+  // Later rounds (rare), one after the other.
+  std::map<TileKey, TileResult> previous;  // the round before's results, for adopt
+  while (!vetoes.empty() && whole) {
+    std::vector<TileKey> todo;
     std::set<std::pair<std::size_t, std::size_t>> changed;
     for (const TileKey& k : apply_vetoes(plan, borders, vetoes, &changed))
       if (planned.count(k)) todo.push_back(k);
     previous = last;
-    adopt = adoptable_tiles(todo, previous, changed, border_index);
+    const auto adopt = adoptable_tiles(todo, previous, changed, border_index);
     sum.border_vetoes += vetoes.size();
     ++sum.border_rounds;
     spdlog::info("border vetoes: {} points kept, {} tiles to evaluate again ({} keep their build)",
                  vetoes.size(), todo.size(), adopt.size());
+    vetoes.clear();
+    tiles_total += todo.size();
+    take(evaluate_tiles(ctx, todo, false, false, tile_done, adopt), false);
   }
   // A tile whose last evaluation only took the vetoes an earlier run recorded is built
   // now (deterministically: the same file and vetoes). The history keeps one entry.
