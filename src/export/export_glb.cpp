@@ -63,7 +63,7 @@ void export_glb(const TNModel& model, const ExportOptions& opt, const std::files
 
 void export_glb(const std::vector<std::filesystem::path>& tile_files, const ExportOptions& opt,
                 const std::filesystem::path& out, GltfFrame::Kind frame) {
-  export_glb(tiles_from_files(tile_files), opt, out, frame);
+  export_glb(tiles_from_files(tile_files, opt.level), opt, out, frame);
 }
 
 void export_glb(const std::vector<const TNModel*>& tiles, const ExportOptions& opt,

@@ -423,7 +423,7 @@ void export_gpkg(const ExportTiles& tiles, const ExportOptions& opt, const std::
 
 void export_gpkg(const std::vector<std::filesystem::path>& tile_files, const ExportOptions& opt,
                  const std::filesystem::path& out) {
-  export_gpkg(tiles_from_files(tile_files), opt, out);
+  export_gpkg(tiles_from_files(tile_files, opt.level), opt, out);
 }
 
 void export_gpkg(const std::vector<const TNModel*>& tiles, const ExportOptions& opt,

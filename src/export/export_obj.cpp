@@ -37,7 +37,7 @@ void export_obj(const ExportTiles& tiles, const ExportOptions& opt, const std::f
 
 void export_obj(const std::vector<std::filesystem::path>& tile_files, const ExportOptions& opt,
                 const std::filesystem::path& out) {
-  export_obj(tiles_from_files(tile_files), opt, out);
+  export_obj(tiles_from_files(tile_files, opt.level), opt, out);
 }
 
 void export_obj(const std::vector<const TNModel*>& tiles, const ExportOptions& opt,

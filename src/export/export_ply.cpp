@@ -54,7 +54,7 @@ void export_ply(const ExportTiles& tiles, const ExportOptions& opt, const std::f
 
 void export_ply(const std::vector<std::filesystem::path>& tile_files, const ExportOptions& opt,
                 const std::filesystem::path& out) {
-  export_ply(tiles_from_files(tile_files), opt, out);
+  export_ply(tiles_from_files(tile_files, opt.level), opt, out);
 }
 
 void export_ply(const std::vector<const TNModel*>& tiles, const ExportOptions& opt,

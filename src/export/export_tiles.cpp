@@ -11,11 +11,11 @@
 
 namespace tnm {
 
-ExportTiles tiles_from_files(std::vector<std::filesystem::path> files) {
+ExportTiles tiles_from_files(std::vector<std::filesystem::path> files, std::optional<std::size_t> level) {
   ExportTiles t;
   for (const auto& f : files) t.names.push_back(f.stem().string());
   auto shared = std::make_shared<const std::vector<std::filesystem::path>>(std::move(files));
-  t.load = [shared](std::size_t i) { return read_tile(shared->at(i)); };
+  t.load = [shared, level](std::size_t i) { return read_tile(shared->at(i), level); };
   t.visit = [load = t.load](std::size_t i, const std::function<void(const TNModel&)>& fn) { fn(load(i)); };
   return t;
 }

@@ -4,6 +4,7 @@
 // (tiles read from files are read ahead in parallel), never the whole store.
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,8 +31,10 @@ struct ExportTiles {
 };
 
 // Tile files (tiles/C_R.tnt), each read with read_tile when visited; a tile's name is
-// its file name without the extension ("3_4").
-ExportTiles tiles_from_files(std::vector<std::filesystem::path> files);
+// its file name without the extension ("3_4"). level: an export of that level only,
+// whose tiles have only its mesh decoded (read_tile); nullopt: every level.
+ExportTiles tiles_from_files(std::vector<std::filesystem::path> files,
+                             std::optional<std::size_t> level = std::nullopt);
 
 // Models in memory (the pointers must outlive the ExportTiles). `names` gives one name
 // per model; empty means "0", "1", ... (their positions).

@@ -113,7 +113,7 @@ StoreExportReport export_store(const StoreExport& r) {
   if (target_text.empty() && networks_only && r.format == "geojson") target_text = "EPSG:4326";
   const std::string target_wkt = target_text.empty() ? std::string() : resolve_crs(target_text, "--crs");
 
-  StoreTiles st = store_tiles(r.store, r.aoi ? std::optional<Box2>(r.aoi->bounds()) : std::nullopt);
+  StoreTiles st = store_tiles(r.store, r.aoi ? std::optional<Box2>(r.aoi->bounds()) : std::nullopt, r.level);
   StoreExportReport rep;
   rep.tiles_total = st.total;
   rep.tiles_read = st.tiles.size();

@@ -4,7 +4,8 @@
 
 namespace tnm {
 
-StoreTiles store_tiles(const std::filesystem::path& store, const std::optional<Box2>& bounds) {
+StoreTiles store_tiles(const std::filesystem::path& store, const std::optional<Box2>& bounds,
+                       std::optional<std::size_t> level) {
   const Manifest m = read_manifest(store);
   StoreTiles out;
   out.total = m.tiles.size();
@@ -20,7 +21,7 @@ StoreTiles store_tiles(const std::filesystem::path& store, const std::optional<B
     }
     files.push_back(store / t.file);
   }
-  out.tiles = tiles_from_files(std::move(files));
+  out.tiles = tiles_from_files(std::move(files), level);
   return out;
 }
 

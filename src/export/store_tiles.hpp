@@ -19,7 +19,9 @@ struct StoreTiles {
 // Tile (col, row)'s box is [x0 + col*size_x, next line] x [y0 + row*size_y, next line],
 // the last line being x_end / y_end; a tile is read when its closed box meets the closed
 // `bounds`. A store without a tiling section (one tile) is always read whole.
-// RuntimeError if the store has no readable manifest.
-StoreTiles store_tiles(const std::filesystem::path& store, const std::optional<Box2>& bounds = std::nullopt);
+// RuntimeError if the store has no readable manifest. level: an export of that level
+// only (tiles_from_files).
+StoreTiles store_tiles(const std::filesystem::path& store, const std::optional<Box2>& bounds = std::nullopt,
+                       std::optional<std::size_t> level = std::nullopt);
 
 }  // namespace tnm

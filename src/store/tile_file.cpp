@@ -438,9 +438,12 @@ void decode_networks(ByteReader& r, std::vector<CurveNetwork>& nets) {
   }
 }
 
-void decode_levels(ByteReader& r, std::vector<Level>& levels) {
+// only_level: unpack that level's mesh only (the others' stay empty, their bytes
+// checked by the section's checksum but not decoded); nullopt: every level.
+void decode_levels(ByteReader& r, std::vector<Level>& levels, std::optional<std::size_t> only_level) {
   levels.resize(r.count(kMinLevel));
-  for (Level& lv : levels) {
+  for (std::size_t k = 0; k < levels.size(); ++k) {
+    Level& lv = levels[k];
     lv.tolerance = r.f64();
     lv.horizontal = r.f64();
     lv.max_error = r.f64();
@@ -450,7 +453,7 @@ void decode_levels(ByteReader& r, std::vector<Level>& levels) {
     if (nh % 3) r.fail("packed mesh: " + std::to_string(nh) + " half-edges, not a multiple of 3");
     const std::size_t at = r.offset() + 8;
     const std::string_view packed = r.bytes(r.count(1));
-    unpack_mesh(packed, at, nh, lv.mesh, r);
+    if (!only_level || *only_level == k) unpack_mesh(packed, at, nh, lv.mesh, r);
     lv.chains.resize(r.count(kMinChains));
     for (LinkChains& c : lv.chains) {
       r.array(c.offsets);
@@ -535,8 +538,8 @@ std::string encode_tile(TNModel&& m) {
   return bytes;
 }
 
-
-TNModel decode_tile(const std::string& bytes, const std::string& what) {
+TNModel decode_tile(const std::string& bytes, const std::string& what,
+                    std::optional<std::size_t> only_level) {
   // Pass 1 (read_sections): frame every section and check its checksum.
   const std::vector<store_detail::SectionView> sections = store_detail::read_sections(bytes, what, kTileKind);
 
@@ -549,13 +552,17 @@ TNModel decode_tile(const std::string& bytes, const std::string& what) {
   decode(0, [&](ByteReader& r) { head = decode_head(r, &m.crs_wkt); });
   decode(1, [&](ByteReader& r) { decode_points(r, m.points); });
   decode(2, [&](ByteReader& r) { decode_networks(r, m.networks); });
-  decode(3, [&](ByteReader& r) { decode_levels(r, m.levels); });
+  decode(3, [&](ByteReader& r) { decode_levels(r, m.levels, only_level); });
   decode(4, [&](ByteReader& r) { decode_bridges(r, m.bridges); });
   decode(5, [&](ByteReader& r) { decode_report(r, m.report); });
 
   // The structure first: summarize_tile indexes level_sizes by level.
   if (auto problem = structural_problem(m)) throw RuntimeError(what + ": inconsistent tile: " + *problem);
-  if (auto problem = summary_mismatch(head, summarize_tile(m))) throw RuntimeError(what + ": " + *problem);
+  TileSummary found = summarize_tile(m);
+  if (only_level)  // the levels not decoded have the triangles the head says
+    for (std::size_t k = 0; k < found.levels.size() && k < head.levels.size(); ++k)
+      if (k != *only_level) found.levels[k].triangles = head.levels[k].triangles;
+  if (auto problem = summary_mismatch(head, found)) throw RuntimeError(what + ": " + *problem);
   return m;
 }
 
@@ -599,7 +606,9 @@ WrittenFile write_tile(const std::filesystem::path& path, TNModel&& m, Durabilit
   return info;
 }
 
-TNModel read_tile(const std::filesystem::path& path) { return decode_tile(read_file(path), path.string()); }
+TNModel read_tile(const std::filesystem::path& path, std::optional<std::size_t> only_level) {
+  return decode_tile(read_file(path), path.string(), only_level);
+}
 
 TileSummary summarize_tile(const TNModel& m) {
   TileSummary t;

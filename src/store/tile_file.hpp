@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -38,8 +39,11 @@ std::string encode_tile(const TNModel& model);
 // is left empty): a large tile and its encoding are not both whole in memory.
 std::string encode_tile(TNModel&& model);
 // Parses bytes; throws RuntimeError naming `what` (the file) on a bad magic, version,
-// truncation or checksum mismatch.
-TNModel decode_tile(const std::string& bytes, const std::string& what);
+// truncation or checksum mismatch. only_level: the mesh of that level only is unpacked
+// (an export of one level); the other levels keep their tolerances, errors and chains
+// and an empty mesh. Every section's checksum is checked either way.
+TNModel decode_tile(const std::string& bytes, const std::string& what,
+                    std::optional<std::size_t> only_level = std::nullopt);
 
 // When a written file survives a crash of the machine (a killed process loses nothing
 // either way: the bytes are in the page cache).
@@ -78,7 +82,7 @@ struct WrittenFile {
 // chunks while the model's points and meshes are freed. The model is left empty.
 WrittenFile write_tile(const std::filesystem::path& path, TNModel&& model,
                        Durability durability = Durability::now);
-TNModel read_tile(const std::filesystem::path& path);
+TNModel read_tile(const std::filesystem::path& path, std::optional<std::size_t> only_level = std::nullopt);
 // The summary in a tile file's HEAD section, reading only that section (its CRC is
 // checked, not the rest of the file: decode_tile checks everything). *file_size: the
 // file's size.

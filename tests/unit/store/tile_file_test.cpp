@@ -322,6 +322,38 @@ TEST(TileFile, RandomModelsRoundTripBitExactly) {
   }
 }
 
+// An export of one level decodes only that level's mesh: the same mesh as a full read,
+// the other levels with their figures and chains but no mesh, and a byte flipped
+// anywhere (the levels skipped included) still refused.
+TEST(TileFile, OneLevelReadDecodesThatMeshOnlyAndChecksEverything) {
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const TNModel m = random_model(seed);
+    const std::string bytes = encode_tile(m);
+    for (std::size_t k = 0; k <= m.levels.size(); ++k) {
+      const TNModel one = decode_tile(bytes, "random", k);
+      ASSERT_EQ(one.levels.size(), m.levels.size());
+      EXPECT_EQ(one.points.level_sizes(), m.points.level_sizes());
+      EXPECT_EQ(one.networks, m.networks);
+      for (std::size_t j = 0; j < m.levels.size(); ++j) {
+        EXPECT_EQ(one.levels[j].tolerance, m.levels[j].tolerance);
+        EXPECT_EQ(one.levels[j].chains, m.levels[j].chains);
+        if (j == k)
+          EXPECT_EQ(one.levels[j].mesh, m.levels[j].mesh);
+        else
+          EXPECT_EQ(one.levels[j].mesh.num_half_edges(), 0u);
+      }
+    }
+    if (::testing::Test::HasFailure()) break;
+  }
+  const std::string good = encode_tile(test::tiny_model());
+  for (std::size_t at = 0; at < good.size(); at += 7) {
+    std::string b = good;
+    b[at] = static_cast<char>(b[at] ^ 0x01);
+    EXPECT_THROW(decode_tile(b, "tiny", 0), RuntimeError) << "byte " << at;
+  }
+}
+
 // One level over an n x n fractal grid, two triangles per cell.
 TNModel grid_tile(int n, std::uint32_t seed) {
   const auto grid = test::fractal_grid(n, n, 2.0, seed);
