@@ -320,7 +320,7 @@ BorderNetworks resolve_border_heights(const BorderKey& key, std::vector<NetOnBor
   return out;
 }
 
-CutNetworks cut_networks(const std::vector<NetworkData>& nets, const TilingScheme& s,
+CutNetworks cut_networks(const std::vector<NetworkData>& nets, const TilingScheme& s, const LakeLevels& lakes,
                          const RulesSection& rules) {
   CutNetworks out;
   std::map<BorderKey, std::vector<NetOnBorder>> on_border;
@@ -353,8 +353,19 @@ CutNetworks cut_networks(const std::vector<NetworkData>& nets, const TilingSchem
             nf.values = f.values;
             layer.features.push_back(std::move(nf));
           }
+          std::vector<Vec3> pts = pc.points;
+          // A cut point inside a lake takes the lake's level, as the pre-pass gave the
+          // network's own vertices there (flatten_vertices_in_lakes: rivers, and sampled
+          // heights of the other classes): the cut interpolated between the vertices
+          // either side of the lake, below or above its level.
+          const ZSource zs = nets[ni].input.z;
+          if (nets[ni].input.cls == NetworkClass::river ||
+              (nets[ni].input.cls != NetworkClass::lake && zs == ZSource::sample))
+            for (Vec3& p : pts)
+              if (!borders_of_point(s, p.xy()).empty())
+                if (const auto lv = lakes.level_at(p.xy())) p.z = *lv;
           FeaturePart fp;
-          fp.points = pc.points;
+          fp.points = pts;
           fp.closed = pc.closed || (pieces.size() == 1 && part.closed);
           fp.clipped_start = pc.starts_at_border || (pi == 0 && part.clipped_start);
           fp.clipped_end = pc.ends_at_border || (pi + 1 == pieces.size() && part.clipped_end);
@@ -362,17 +373,17 @@ CutNetworks cut_networks(const std::vector<NetworkData>& nets, const TilingSchem
           // Network points on grid lines are locked border points of every border they
           // touch; a segment between two points of one border lies along it.
           std::vector<BorderKey> prev, here;
-          for (std::size_t i = 0; i <= pc.points.size(); ++i) {
-            const bool wrap = i == pc.points.size();
-            if (wrap && !(pc.closed && pc.points.size() > 2)) break;
-            const Vec3& p = pc.points[wrap ? 0 : i];
+          for (std::size_t i = 0; i <= pts.size(); ++i) {
+            const bool wrap = i == pts.size();
+            if (wrap && !(pc.closed && pts.size() > 2)) break;
+            const Vec3& p = pts[wrap ? 0 : i];
             here = borders_of_point(s, p.xy());
             if (!wrap)
               for (const BorderKey& b : here) on_border[b].push_back({p, static_cast<std::uint32_t>(ni)});
             if (i > 0)
               for (const BorderKey& b : here)
                 if (std::find(prev.begin(), prev.end(), b) != prev.end())
-                  along_border[b].push_back({pc.points[i - 1], p, static_cast<std::uint32_t>(ni)});
+                  along_border[b].push_back({pts[i - 1], p, static_cast<std::uint32_t>(ni)});
             std::swap(prev, here);
           }
         }
@@ -559,17 +570,21 @@ void give_way_to_networks(BorderData& b, bool vertical, const BorderNetworks& ne
   b.flags = std::move(flags);
 }
 
-BorderData build_border(const JobConfig& cfg, const JobPlan& plan, const BorderKey& key,
-                        const BorderInputs& in, const BorderNetworks& nets) {
+BorderData build_border(const JobConfig& cfg, const JobPlan& plan, const LakeLevels& lakes,
+                        const BorderKey& key, const BorderInputs& in, const BorderNetworks& nets) {
   const auto [a, b] = border_segment(plan.scheme, key);
   const bool vertical = key.axis == BorderAxis::vertical;
   const std::vector<Vec3>& samples = in.samples;
   std::vector<BorderPoint> pts;
   const double len = vertical ? b.y - a.y : b.x - a.x;
   const double eps = 1e-9 * std::max(len, 1.0);
-  for (const Vec3& p : line_vertices(samples, a, b, snap_eps(plan))) {
+  for (Vec3 p : line_vertices(samples, a, b, snap_eps(plan))) {
     const double s = vertical ? p.y - a.y : p.x - a.x;
     if (s <= eps || s >= len - eps) continue;  // the ends are the corners'
+    // The strip's samples in a lake are at its level, but a crossing of an edge from
+    // one of them to a sample outside interpolates between the level and the ground:
+    // inside the lake the border is at the level, as the tile's own points are.
+    if (const auto lv = lakes.level_at(p.xy())) p.z = *lv;
     pts.push_back({p, kPointBorder});
   }
   for (const auto& np : nets.points) pts.push_back(np);
@@ -1311,7 +1326,7 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   spdlog::debug("networks: heights in {:.3f} s", part.seconds());
   part.reset();
   const LakeLevels lakes(nets);
-  CutNetworks cut = cut_networks(nets, plan.scheme, cfg.rules);
+  CutNetworks cut = cut_networks(nets, plan.scheme, lakes, cfg.rules);
   spdlog::debug("networks: lakes and cut at the tile borders in {:.3f} s", part.seconds());
   nets.clear();
   stage("networks");
@@ -1346,7 +1361,7 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
     const BorderNetworks& border_nets = it == cut.borders.end() ? kNoNetworks : it->second;
     const BorderInputs in =
         border_inputs(cfg, plan, lakes, plan.borders[i], corners, border_nets, config_hash);
-    borders[i] = build_border(cfg, plan, plan.borders[i], in, border_nets);
+    borders[i] = build_border(cfg, plan, lakes, plan.borders[i], in, border_nets);
     border_unchanged[i] =
         resume && same_border_inputs(store / "borders" / (borders[i].name + ".tnb"), in.hash);
   });

@@ -103,3 +103,46 @@ import json; h = json.load(open('qa_lake$snap/report.json'))['hydrology']
 assert h['lakes']['links'] >= 2 and h['lakes']['not_flat'] == 0 and h['bridges']['count'] >= 1, h
 print('lakes on the borders, snap $snap: flat,', h['bridges']['count'], 'bridge(s)')"
 done
+
+# A lake over a grid corner, straddling both borders, with a river through the corner
+# (its two vertices outside the lake): inside the lake every vertex of the finest level
+# is at the lake's level, the border's crossings of the strip's edges and the river's
+# cut at the corner included (they used to interpolate between the level and the
+# ground, and the river dipped at the corner and rose out of it).
+python3 - "$XC" "$YC" <<'PY'
+import json, sys
+X, Y = float(sys.argv[1]), float(sys.argv[2])
+CRS = {"type": "name", "properties": {"name": "urn:ogc:def:crs:EPSG::32633"}}
+def fc(geoms):
+    return {"type": "FeatureCollection", "crs": CRS, "features": [
+        {"type": "Feature", "id": i + 1, "properties": {"name": "f%d" % (i + 1)}, "geometry": g}
+        for i, g in enumerate(geoms)]}
+ring = [[X - 73, Y - 47], [X + 67, Y - 47], [X + 67, Y + 53], [X - 73, Y + 53], [X - 73, Y - 47]]
+json.dump(fc([{"type": "Polygon", "coordinates": [ring]}]), open("lakes.geojson", "w"))
+json.dump(fc([{"type": "LineString", "coordinates": [[X - 150, Y + 150], [X + 150, Y - 150]]}]),
+          open("rivers.geojson", "w"))
+json.dump(fc([{"type": "LineString", "coordinates": [[X - 150, Y - 160], [X + 150, Y - 170]]}]),
+          open("roads.geojson", "w"))
+PY
+sed -e "s#output: out/job#output: out/corner#" job.yaml > corner.yaml
+"$TNM" run corner.yaml > corner.txt
+FINEST=$(python3 -c "import json; print(len(json.load(open('out/corner/manifest.json'))['levels']) - 1)")
+for level in 0 "$FINEST"; do
+  "$TNM" export out/corner --level "$level" --format obj -o corner$level.obj > /dev/null
+  python3 - "$XC" "$YC" corner$level.obj <<'PY'
+import sys
+X, Y = float(sys.argv[1]), float(sys.argv[2])
+zs = []
+for line in open(sys.argv[3]):
+    if line.startswith("v "):
+        x, y, z = map(float, line.split()[1:4])
+        if X - 73 + 1e-6 < x < X + 67 - 1e-6 and Y - 47 + 1e-6 < y < Y + 53 - 1e-6:
+            zs.append((z, x, y))
+assert zs, "no vertex inside the lake"
+levels = {z for z, _, _ in zs}
+assert len(levels) == 1, sorted(zs)[:3] + sorted(zs)[-3:]
+print("%s: %d vertices inside the lake over the corner, all at %.4f m" % (sys.argv[3], len(zs), zs[0][0]))
+PY
+done
+"$TNM" qa out/corner -o qa_corner --no-render | tee qa_corner.txt
+head -1 qa_corner.txt | grep -qx "PASS"
