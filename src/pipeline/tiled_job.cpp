@@ -23,6 +23,7 @@
 
 #include "config/config_to_yaml.hpp"
 #include "construct/build_finest_level.hpp"
+#include "construct/orient.hpp"
 #include "construct/sample_heights.hpp"
 #include "construct/tile_support.hpp"
 #include "construct/topology.hpp"
@@ -653,6 +654,15 @@ struct TileResult {
   InputReport qa;  // the bad samples this tile owns (first round only)
 };
 
+// Whether the points span no triangle (fewer than 3, or all on one line; exact).
+bool all_collinear(std::span<const Vec3> p) {
+  std::size_t b = 1;
+  while (b < p.size() && p[b].xy() == p[0].xy()) ++b;
+  for (std::size_t c = b + 1; c < p.size(); ++c)
+    if (orient2d_filtered(p[0].xy(), p[b].xy(), p[c].xy()) != 0) return false;
+  return true;
+}
+
 // The tile's own terrain samples: those strictly inside its rectangle (the ones on a
 // grid line are border points), lake interiors at their level (or dropped).
 TerrainSamples tile_samples(const JobConfig& cfg, const JobPlan& plan, const LakeLevels& lakes,
@@ -755,7 +765,10 @@ TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const TileKey& 
   TileResult res;
   res.key = key;
   res.samples = terrain.points.size();
-  if (terrain.points.size() < 3) return res;  // a tile without data: nothing to write
+  // A tile without data: nothing to write. So is one whose points all lie on a line:
+  // only the points of a border it shares with a tile that has data (a sliver of the
+  // tiling beyond the curved edge of a geographic DEM's footprint).
+  if (all_collinear(terrain.points)) return res;
   terrain.domain = {
       {box.min_x, box.min_y}, {box.max_x, box.min_y}, {box.max_x, box.max_y}, {box.min_x, box.max_y}};
   TNModel model = build_finest_level(std::move(terrain), nets, cfg.rules, plan.wkt);

@@ -131,3 +131,10 @@ add_test(NAME cli.launcher_without_core
          COMMAND bash -c "mkdir -p lonely && cp '$<TARGET_FILE:tnm>' lonely/tnm && bash '${HERE}/expect.sh' 1 'tnm: cannot start .*lonely/tnm-core: No such file' ./lonely/tnm info x"
          WORKING_DIRECTORY ${WORK})
 set_tests_properties(cli.launcher_without_core PROPERTIES FIXTURES_REQUIRED cli_inputs LABELS integration)
+
+# A tile of the tiling holding only the collinear points of one border (a sliver beyond
+# the curved edge of a geographic DEM's footprint) is a tile without data.
+add_test(NAME cli.sliver_tile
+         COMMAND bash ${HERE}/check_sliver_tile.sh $<TARGET_FILE:tnm> ${CMAKE_CURRENT_BINARY_DIR}/sliver_tile
+                 ${TNM_SHARED_DATA})
+set_tests_properties(cli.sliver_tile PROPERTIES LABELS integration)
