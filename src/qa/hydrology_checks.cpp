@@ -160,7 +160,16 @@ void check_lakes(const TNModel& m, const std::string& tile, LakeLevelMap& lake_l
   }
 
   // Interior regions of the finest level (qa/lake_regions.hpp): the shore is checked
-  // with its link above, the vertices inside here.
+  // with its link above, the vertices inside here: every vertex of the region's
+  // triangles (tile border and corner vertices and rivers inside a lake are at its
+  // level too), except those of roads and other networks, which may keep heights of
+  // their own across a lake (a causeway).
+  std::vector<std::uint8_t> own_height(P.size(), 0);
+  for (std::uint32_t n = 0; n < m.networks.size(); ++n) {
+    const NetworkClass cls = m.networks[n].cls;
+    if (cls == NetworkClass::lake || cls == NetworkClass::river) continue;
+    for (const VertexId v : fin.chains[n].vertices) own_height[v] = 1;
+  }
   const LakeRegions lr = find_lake_regions(m, m.levels.size() - 1);
   const Mesh& mesh = fin.mesh;
   std::vector<std::vector<VertexId>> verts(lr.count);
@@ -168,7 +177,7 @@ void check_lakes(const TNModel& m, const std::string& tile, LakeLevelMap& lake_l
     if (lr.region[t] != kNone)
       for (int i = 0; i < 3; ++i) {
         const VertexId v = mesh.vertex(t, i);
-        if ((P.flags(v) & kPointLake) || on_lake_link[v]) verts[lr.region[t]].push_back(v);
+        if (!own_height[v] || on_lake_link[v]) verts[lr.region[t]].push_back(v);
       }
   for (auto& vs : verts) {
     std::sort(vs.begin(), vs.end());

@@ -357,6 +357,35 @@ TEST_F(QaPlantedFaults, EachPlantedFaultIsNamedAtItsPlace) {
   EXPECT_EQ(html.find("https://"), std::string::npos);
 }
 
+// Every vertex inside a lake is at its level, not only those with the lake flag: a
+// network vertex without it (as the tile border and corner vertices and the river
+// vertices in a lake are) 7 m off the level fails lake_flat at it.
+TEST_F(QaPlantedFaults, AnyVertexInsideALakeOffItsLevelFails) {
+  const fs::path store = dir_->path() / "unflagged";
+  fs::copy(clean_->store, store, fs::copy_options::recursive);
+  Vec3 moved{};
+  test::rewrite_tile(store, "1_0", [&](TNModel& m) {
+    const std::uint32_t ln = network_index(m, "lakes");
+    std::vector<std::uint8_t> shore(m.points.size(), 0);
+    for (const VertexId v : m.finest().chains[ln].vertices) shore[v] = 1;
+    for (VertexId v = 0; v < m.points.size(); ++v)
+      if ((m.points.flags(v) & kPointLake) && !shore[v] && plain(m, v)) {
+        m.points.set_flags(v, kPointNetwork);
+        m.points[v].z -= 7;
+        moved = m.points[v];
+        break;
+      }
+    ASSERT_NE(moved.x, 0) << "no lake interior vertex in tile 1_0";
+  });
+  const QaReport r = inspect_store(store);
+  const auto fs = of_check(r, "lake_flat");
+  ASSERT_EQ(fs.size(), 1u);
+  EXPECT_EQ(fs[0].tile, "1_0");
+  EXPECT_DOUBLE_EQ(fs[0].x, moved.x);
+  EXPECT_DOUBLE_EQ(fs[0].y, moved.y);
+  EXPECT_NEAR(fs[0].value, 7, 1e-6);
+}
+
 TEST_F(QaPlantedFaults, ChangedTileFileIsAChecksumFailure) {
   const fs::path store = dir_->path() / "changed";
   fs::copy(clean_->store, store, fs::copy_options::recursive);
