@@ -31,10 +31,16 @@ using HeightSampler = std::function<std::vector<double>(std::span<const Vec2>)>;
 // links are the river parts split where a vertex (exact coordinates) appears on two or
 // more parts of any network; a vertex shared with a lake takes the lake level and is
 // pinned, like lake-interior river vertices. Bridges are not known here (no crossings
-// are computed), so nothing else is pinned. Throws RuntimeError if the sampler leaves
+// with other classes are computed), so nothing else is pinned. Throws RuntimeError if the sampler leaves
 // a NaN.
+// River junctions: where two river parts cross between their vertices, or a vertex of
+// one lies on the other's segment, the point is inserted into both (one point where
+// several rivers meet; its z what the triangulation gives a vertex a part passes
+// through), so the river fix sees the junction the tiles will make; junctions for which
+// skip_junction is true (near a tile border line) are left to the tiles.
 void prepare_network_heights(std::vector<NetworkData>& networks, const HeightSampler& sampler,
-                             const RulesSection& rules, ConstructionReport* report);
+                             const RulesSection& rules, ConstructionReport* report,
+                             const std::function<bool(Vec2)>& skip_junction = {});
 
 // Point-in-lake over the (prepared) lake networks: the level of the lake that strictly
 // contains p, or nullopt.

@@ -1334,7 +1334,17 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   const auto sampler = make_sampler(cfg, plan);
   spdlog::debug("networks: terrain sampler in {:.3f} s", part.seconds());
   part.reset();
-  prepare_network_heights(nets, sampler, cfg.rules, &net_report);
+  // Junctions near a grid line are left to the tiles and borders (their cut points).
+  const double line_eps = std::max(cfg.rules.snap, snap_eps(plan));
+  const auto near_grid_line = [&](Vec2 p) {
+    const TilingScheme& g = plan.scheme;
+    for (int c = 1; c < g.cols; ++c)
+      if (std::abs(p.x - g.line_x(c)) <= line_eps) return true;
+    for (int r = 1; r < g.rows; ++r)
+      if (std::abs(p.y - g.line_y(r)) <= line_eps) return true;
+    return false;
+  };
+  prepare_network_heights(nets, sampler, cfg.rules, &net_report, near_grid_line);
   sum.warnings.insert(sum.warnings.end(), net_report.warnings.begin(), net_report.warnings.end());
   spdlog::debug("networks: heights in {:.3f} s", part.seconds());
   part.reset();
@@ -1364,7 +1374,19 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
     const auto [c, r] = corner_keys[i];
     corner_values[i] = corner_vertex(cfg, plan, lakes, {plan.scheme.line_x(c), plan.scheme.line_y(r)});
   });
-  for (std::size_t i = 0; i < corner_keys.size(); ++i) corners[corner_keys[i]] = corner_values[i];
+  // A network through a corner gives the corner its height, as it gives every border
+  // point it passes (resolve_border_heights): the tiles' topology gives that vertex the
+  // network's z, and a corner left at the ground's z under a river lowered below it
+  // made the four tiles and their borders disagree there.
+  std::map<std::pair<double, double>, double> network_z;
+  for (const auto& [b, bn] : cut.borders)
+    for (const BorderPoint& p : bn.points) network_z.emplace(std::pair{p.p.x, p.p.y}, p.p.z);
+  for (std::size_t i = 0; i < corner_keys.size(); ++i) {
+    if (corner_values[i])
+      if (const auto it = network_z.find({corner_values[i]->x, corner_values[i]->y}); it != network_z.end())
+        corner_values[i]->z = it->second;
+    corners[corner_keys[i]] = corner_values[i];
+  }
   std::vector<BorderData> borders(plan.borders.size());
   std::vector<char> border_unchanged(plan.borders.size(), 0);
   static const BorderNetworks kNoNetworks;

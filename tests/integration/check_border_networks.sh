@@ -146,3 +146,48 @@ PY
 done
 "$TNM" qa out/corner -o qa_corner --no-render | tee qa_corner.txt
 head -1 qa_corner.txt | grep -qx "PASS"
+
+# A tributary joining a lower river just before it crosses a tile border: the junction
+# (between the vertices of both rivers) is made in the pre-pass, so the river fix on
+# whole features lowers the tributary below it, and its border crossing takes the
+# lowered height (it was interpolated between the tributary's own vertices and pinned:
+# the tributary ran from the junction uphill into the border). Heights given (z:
+# geometry) so the conflict does not depend on the terrain.
+python3 - "$XC" "$YC" <<'PY'
+import json, sys
+X, Y = float(sys.argv[1]), float(sys.argv[2])
+CRS = {"type": "name", "properties": {"name": "urn:ogc:def:crs:EPSG::32633"}}
+def fc(lines):
+    return {"type": "FeatureCollection", "crs": CRS, "features": [
+        {"type": "Feature", "id": i + 1, "properties": {"name": "f%d" % (i + 1)},
+         "geometry": {"type": "LineString", "coordinates": c}} for i, c in enumerate(lines)]}
+main = [[X - 140, Y + 40, 100.0], [X + 120, Y + 40, 90.0]]     # west to east, above the border y = Y
+trib = [[X - 55, Y + 180, 200.0], [X - 55, Y - 150, 150.0]]    # north to south, crosses main at Y + 40, then the border
+json.dump(fc([main, trib]), open("rivers.geojson", "w"))
+json.dump(fc([[[X + 200, Y - 140], [X + 260, Y - 120]]]), open("roads.geojson", "w"))
+json.dump({"type": "FeatureCollection", "crs": CRS, "features": []}, open("lakes.geojson", "w"))
+PY
+sed -e "s#output: out/job#output: out/junction#" -e "s#name: rivers, path: rivers.geojson, class: river, z: sample#name: rivers, path: rivers.geojson, class: river, z: geometry#" \
+  job.yaml > junction.yaml
+grep -q "z: geometry" junction.yaml
+"$TNM" run junction.yaml > junction.txt
+"$TNM" qa out/junction -o qa_junction --no-render | tee qa_junction.txt
+head -1 qa_junction.txt | grep -qx "PASS"
+FINEST=$(python3 -c "import json; print(len(json.load(open('out/junction/manifest.json'))['levels']) - 1)")
+"$TNM" export out/junction --level "$FINEST" --format gpkg -o junction.gpkg > /dev/null
+python3 - "$XC" "$YC" <<'PY'
+import json, subprocess, sys
+X, Y = float(sys.argv[1]), float(sys.argv[2])
+feats = json.loads(subprocess.run(["ogr2ogr", "-f", "GeoJSON", "/vsistdout/", "junction.gpkg", "rivers"],
+                                  capture_output=True, text=True, check=True).stdout)["features"]
+# The tributary's vertices from north to south (its links, any tile): never rising.
+pts = sorted({tuple(p) for f in feats if f["properties"]["feature"] == 2 for p in f["geometry"]["coordinates"]},
+             key=lambda p: -p[1])
+assert len(pts) >= 4, pts
+for a, b in zip(pts, pts[1:]):
+    assert b[2] <= a[2] + 1e-6, ("uphill", a, b)
+border = [p for p in pts if p[1] == Y]
+junction = 100.0 + (90.0 - 100.0) * ((X - 55) - (X - 140)) / 260.0  # the main river's height there
+assert border and border[0][2] <= junction + 1e-6, (border, junction)
+print("tributary downhill through the junction and the border:", ["%.2f" % p[2] for p in pts])
+PY
