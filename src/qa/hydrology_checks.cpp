@@ -182,6 +182,13 @@ void check_lakes(const TNModel& m, const std::string& tile, LakeLevelMap& lake_l
   for (auto& vs : verts) {
     std::sort(vs.begin(), vs.end());
     vs.erase(std::unique(vs.begin(), vs.end()), vs.end());
+    // Only a region with a lake sample of its own (not on the shore) is surely water:
+    // one of shore and border vertices alone may be an island that a tile border
+    // crosses, whose border vertices have the island's heights.
+    const bool water = std::any_of(
+        vs.begin(), vs.end(), [&](VertexId v) { return (P.flags(v) & kPointLake) != 0 && !on_lake_link[v]; });
+    if (!water)
+      std::erase_if(vs, [&](VertexId v) { return (P.flags(v) & kPointLake) == 0 && !on_lake_link[v]; });
     if (std::all_of(vs.begin(), vs.end(), [&](VertexId v) { return on_lake_link[v] != 0; })) continue;
     ++hy.lake_regions;
     std::vector<double> z;
