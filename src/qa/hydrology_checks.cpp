@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numeric>
 
 #include "qa/lake_regions.hpp"
@@ -45,15 +46,29 @@ void check_rivers(const TNModel& m, const std::string& tile, const QaRules& rule
     const CurveNetwork& net = m.networks[n];
     if (net.cls != NetworkClass::river) continue;
     hy.river_links += net.links.size();
+    // With flow auto a river part runs from its higher end to its lower end, as the
+    // construction orients it: its links (in order along it) are checked in that
+    // direction, so a rise at a node between two links counts too.
+    std::map<std::pair<std::int64_t, std::uint32_t>, std::vector<LinkId>> parts;
+    for (LinkId l = 0; l < net.links.size(); ++l)
+      parts[{net.links[l].feature, net.links[l].part}].push_back(l);
     for (std::size_t k = 0; k < nlev; ++k) {
       const LinkChains& ch = m.levels[k].chains[n];
+      std::vector<std::uint8_t> reverse(ch.num_links(), 0);
+      for (const auto& [key, links] : parts) {
+        std::vector<LinkId> open;
+        for (const LinkId l : links)
+          if (l < ch.num_links() && ch.chain(l).size() >= 2 && ch.chain(l).front() != ch.chain(l).back())
+            open.push_back(l);
+        if (open.empty()) continue;
+        const bool down = P[ch.chain(open.front()).front()].z >= P[ch.chain(open.back()).back()].z;
+        for (const LinkId l : open) reverse[l] = rules.flow != "digitized" && !down;
+      }
       for (LinkId l = 0; l < ch.num_links(); ++l) {
         const auto c = ch.chain(l);
         if (c.size() < 2) continue;
         std::vector<VertexId> seq(c.begin(), c.end());
-        const bool ring = seq.front() == seq.back();
-        if (rules.flow != "digitized" && !ring && P[seq.front()].z < P[seq.back()].z)
-          std::reverse(seq.begin(), seq.end());
+        if (reverse[l]) std::reverse(seq.begin(), seq.end());
         std::uint64_t steps = 0;
         double rise = 0;
         std::size_t at = 0;
@@ -78,10 +93,12 @@ void check_rivers(const TNModel& m, const std::string& tile, const QaRules& rule
                  std::any_of(m.bridges.begin(), m.bridges.end(),
                              [&](const Bridge& b) { return b.vertex == v; });
         };
+        // (A rise between two fixed heights is what the construction guarantees to
+        // report and leave: a warning, the guarantee holds.)
         const bool pinned = fixed(seq[at - 1]) && fixed(seq[at]);
         r.findings.add(
             QaFinding::make(
-                "river_uphill", sev,
+                "river_uphill", pinned ? QaSeverity::warn : sev,
                 fmt::format("tile {}: river {} link {} (feature {}) runs uphill downstream: {} step(s), "
                             "the largest +{:.3f} m to {:.3f} m at ({:.3f}, {:.3f}){}",
                             tile, net.name, l, net.links[l].feature, steps, rise, p.z, p.x, p.y,

@@ -386,6 +386,49 @@ TEST_F(QaPlantedFaults, AnyVertexInsideALakeOffItsLevelFails) {
   EXPECT_NEAR(fs[0].value, 7, 1e-6);
 }
 
+// A river part runs one way through its nodes: a node raised above both its links (each
+// link on its own then looks downhill, read from the node) is a rise where the part
+// reaches the node.
+TEST_F(QaPlantedFaults, ARiverRisingAtANodeBetweenItsLinksFails) {
+  const fs::path store = dir_->path() / "node_rise";
+  fs::copy(clean_->store, store, fs::copy_options::recursive);
+  const Manifest man = read_manifest(store);
+  Vec3 raised{};
+  std::string in_tile;
+  for (const ManifestTile& t : man.tiles) {
+    if (in_tile.size()) break;
+    const std::string name = TileKey{t.col, t.row}.name();
+    test::rewrite_tile(store, name, [&](TNModel& m) {
+      const std::uint32_t rn = network_index(m, "rivers");
+      const CurveNetwork& net = m.networks[rn];
+      const LinkChains& rc = m.finest().chains[rn];
+      for (LinkId l = 0; l + 1 < rc.num_links(); ++l) {
+        const auto a = rc.chain(l), b = rc.chain(l + 1);
+        if (net.links[l].feature != net.links[l + 1].feature || net.links[l].part != net.links[l + 1].part ||
+            a.size() < 2 || b.size() < 2 || a.back() != b.front())
+          continue;
+        double top = -1e300;
+        for (const auto& c : {a, b})
+          for (const VertexId v : c) top = std::max(top, m.points[v].z);
+        m.points[a.back()].z = top + 25;
+        raised = m.points[a.back()];
+        in_tile = name;
+        return;
+      }
+    });
+  }
+  ASSERT_FALSE(in_tile.empty()) << "no river part of two links in any tile";
+  const QaReport r = inspect_store(store);
+  const auto fs = of_check(r, "river_uphill");
+  const auto at_node = std::find_if(fs.begin(), fs.end(), [&](const QaFinding& f) {
+    return f.tile == in_tile && f.x == raised.x && f.y == raised.y &&
+           f.level == static_cast<int>(man.levels.size()) - 1;
+  });
+  ASSERT_NE(at_node, fs.end()) << fs.size() << " river_uphill findings, none at the raised node";
+  EXPECT_EQ(at_node->severity, QaSeverity::fail);
+  EXPECT_GT(at_node->value, 25.0);
+}
+
 TEST_F(QaPlantedFaults, ChangedTileFileIsAChecksumFailure) {
   const fs::path store = dir_->path() / "changed";
   fs::copy(clean_->store, store, fs::copy_options::recursive);
