@@ -393,6 +393,15 @@ class NetworkReader {
         }
         continue;
       }
+      // A line that ends where it starts with one point between (A -> B -> A) returns
+      // along itself: it overlaps itself, as a ring of two points would.
+      if (p.kind == RawPart::Kind::closed_line && p.pts.size() == 2) {
+        bad(f.fid,
+            fmt::format("self-intersecting link at ({}, {}) (the line returns along itself)", p.pts[1].x,
+                        p.pts[1].y),
+            p.pts[1].xy());
+        continue;
+      }
       if (p.kind == RawPart::Kind::closed_line && p.pts.size() < 3) p.kind = RawPart::Kind::line;
       if (!check(f.fid, p.pts, p.kind == RawPart::Kind::closed_line)) continue;
       if (p.kind == RawPart::Kind::closed_line)

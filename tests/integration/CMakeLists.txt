@@ -26,6 +26,8 @@ tnm_cli_case(all_nodata_without_networks 3 "nodata\\.tif: no valid sample in the
 tnm_cli_case(unclosed_lake 3 "unclosed_lake\\.geojson.*7.*(unclosed|not closed)" run unclosed_lake.yaml)
 tnm_cli_case(zero_length_link 3 "zero_length\\.geojson.*5.*zero-length" run zero_length.yaml)
 tnm_cli_case(self_intersecting_link 3 "self_intersecting\\.geojson.*9.*self-intersect" run self_intersecting.yaml)
+# A line that returns along itself (A -> B -> A) overlaps itself (it was kept as A -> B).
+tnm_cli_case(returning_line 3 "returning_line\\.geojson.*fid 4: self-intersecting link at .*returns along itself" run returning_line.yaml)
 tnm_cli_case(info_not_a_store 1 "not a tnm store" info ${WORK})
 set_tests_properties(cli.good_run PROPERTIES FIXTURES_SETUP good_store)
 tnm_cli_case(good_info 0 "level" info out/good)

@@ -29,6 +29,7 @@ open("lakes.geojson", "w").write(fc([poly(1, "[[-104.99,43.02],[-104.986,43.02],
 open("unclosed_lake.geojson", "w").write(fc([line(7, "[[-104.99,43.02],[-104.986,43.02],[-104.986,43.024]]")]))
 open("zero_length.geojson", "w").write(fc([line(5, "[[-105.0,43.01],[-105.0,43.01]]")]))
 open("self_intersecting.geojson", "w").write(fc([line(9, "[[-105.01,43.01],[-104.99,43.02],[-104.99,43.01],[-105.01,43.02]]")]))
+open("returning_line.geojson", "w").write(fc([line(4, "[[-105.01,43.01],[-104.99,43.02],[-105.01,43.01]]")]))
 PY
 gdal_translate -q -a_srs EPSG:4326 -of GTiff grid.asc grid.tif
 gdal_translate -q -of GTiff grid.asc nocrs.tif
@@ -60,6 +61,7 @@ config missing_layer grid.tif '  - {name: rivers, path: rivers.geojson, layer: n
 config unclosed_lake grid.tif '  - {name: lakes, path: unclosed_lake.geojson, class: lake}'
 config zero_length grid.tif '  - {name: rivers, path: zero_length.geojson, class: river}'
 config self_intersecting grid.tif '  - {name: rivers, path: self_intersecting.geojson, class: river}'
+config returning_line grid.tif '  - {name: roads, path: returning_line.geojson, class: road}'
 config unknown_key grid.tif "$NETS" 'colour: blue'
 # The demo, with its output here instead of the source tree, twice for determinism.
 for n in 1 2; do
