@@ -195,7 +195,7 @@ void find_junctions(const RiverSegment& s, const RiverSegment& t, Insertions& ou
 // Where several rivers cross at one place, each pair's rounded crossing may differ in
 // the last bits: points within eps of each other become one, a vertex of a segment
 // involved if one is that close (no point is inserted beside it), else the first in
-// (x, y) order.
+// (x, y) order with the x of a vertical and the y of a horizontal segment involved.
 void unify_junctions(Insertions& ins, const std::vector<NetworkData>& networks, double eps) {
   struct Candidate {
     Vec2 p;
@@ -219,7 +219,21 @@ void unify_junctions(Insertions& ins, const std::vector<NetworkData>& networks, 
     std::vector<std::size_t> cluster{i};
     for (std::size_t j = i + 1; j < all.size() && all[j].p.x - all[i].p.x <= eps; ++j)
       if (!done[j] && std::abs(all[j].p.y - all[i].p.y) <= eps) cluster.push_back(j);
+    // A vertical or horizontal segment involved keeps its x or y exactly.
     Vec2 rep = all[i].p;
+    bool fixed_x = false, fixed_y = false;
+    for (const std::size_t c : cluster) {
+      const auto& pts = points_of(*all[c].part);
+      const std::uint32_t seg = ins[*all[c].part][all[c].at].first;
+      if (!fixed_x && pts[seg].x == pts[seg + 1].x) {
+        rep.x = pts[seg].x;
+        fixed_x = true;
+      }
+      if (!fixed_y && pts[seg].y == pts[seg + 1].y) {
+        rep.y = pts[seg].y;
+        fixed_y = true;
+      }
+    }
     for (const std::size_t c : cluster) {
       const auto& pts = points_of(*all[c].part);
       const std::uint32_t seg = ins[*all[c].part][all[c].at].first;
