@@ -42,6 +42,16 @@ bool plain(const TNModel& m, VertexId v) {
   return (m.points.flags(v) & (kPointNode | kPointBorder | kPointCorner | kPointLocked)) == 0;
 }
 
+// The first plain lake-interior vertex (lake flag, not on a shore), or kNone.
+VertexId lake_interior_vertex(const TNModel& m) {
+  const std::uint32_t ln = network_index(m, "lakes");
+  std::vector<std::uint8_t> shore(m.points.size(), 0);
+  for (const VertexId v : m.finest().chains[ln].vertices) shore[v] = 1;
+  for (VertexId v = 0; v < m.points.size(); ++v)
+    if ((m.points.flags(v) & kPointLake) && !shore[v] && plain(m, v)) return v;
+  return kNone;
+}
+
 class QaPlantedFaults : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -194,15 +204,10 @@ TEST_F(QaPlantedFaults, EachPlantedFaultIsNamedAtItsPlace) {
 
   test::rewrite_tile(store, "1_0", [&](TNModel& m) {
     // 4. A lake with a spike: an interior lake vertex 50 m up.
-    const std::uint32_t ln = network_index(m, "lakes");
-    std::vector<std::uint8_t> shore(m.points.size(), 0);
-    for (const VertexId v : m.finest().chains[ln].vertices) shore[v] = 1;
-    for (VertexId v = 0; v < m.points.size(); ++v)
-      if ((m.points.flags(v) & kPointLake) && !shore[v] && plain(m, v)) {
-        m.points[v].z += 50;
-        p.spike = m.points[v];
-        break;
-      }
+    if (const VertexId v = lake_interior_vertex(m); v != kNone) {
+      m.points[v].z += 50;
+      p.spike = m.points[v];
+    }
     ASSERT_NE(p.spike.x, 0) << "no lake interior vertex in tile 1_0";
 
     // 5. A self-intersecting river link: two interior vertices of its chain swapped.
@@ -365,16 +370,11 @@ TEST_F(QaPlantedFaults, AnyVertexInsideALakeOffItsLevelFails) {
   fs::copy(clean_->store, store, fs::copy_options::recursive);
   Vec3 moved{};
   test::rewrite_tile(store, "1_0", [&](TNModel& m) {
-    const std::uint32_t ln = network_index(m, "lakes");
-    std::vector<std::uint8_t> shore(m.points.size(), 0);
-    for (const VertexId v : m.finest().chains[ln].vertices) shore[v] = 1;
-    for (VertexId v = 0; v < m.points.size(); ++v)
-      if ((m.points.flags(v) & kPointLake) && !shore[v] && plain(m, v)) {
-        m.points.set_flags(v, kPointNetwork);
-        m.points[v].z -= 7;
-        moved = m.points[v];
-        break;
-      }
+    if (const VertexId v = lake_interior_vertex(m); v != kNone) {
+      m.points.set_flags(v, kPointNetwork);
+      m.points[v].z -= 7;
+      moved = m.points[v];
+    }
     ASSERT_NE(moved.x, 0) << "no lake interior vertex in tile 1_0";
   });
   const QaReport r = inspect_store(store);
