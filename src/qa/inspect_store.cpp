@@ -13,6 +13,7 @@
 #include "core/timer.hpp"
 #include "partition/tile_key.hpp"
 #include "qa/border_match.hpp"
+#include "qa/river_courses.hpp"
 #include "store/manifest.hpp"
 #include "store/tile_file.hpp"
 
@@ -131,6 +132,7 @@ QaReport inspect_store(const fs::path& store, std::size_t keep_per_check, const 
   std::optional<BorderMatch> borders;
   if (man.tiling) borders.emplace(*man.tiling, man.borders);
   LakeLevelMap lake_levels;
+  RiverCourses courses(rules);
   std::uint64_t tile_violations = 0, tile_fixed = 0;
   double tile_max_change = 0;
   for (const ManifestTile& t : man.tiles) {
@@ -158,6 +160,7 @@ QaReport inspect_store(const fs::path& store, std::size_t keep_per_check, const 
     check_link_topology(model, name, r);
     check_hydrology(model, name, rules, lake_levels, r);
     if (borders) borders->add_tile(model, t.col, t.row);
+    courses.add_tile(model, name);
     const ConstructionReport& rep = model.report;
     QaInput& in = r.input;
     in.samples_read += rep.samples_read;
@@ -174,6 +177,7 @@ QaReport inspect_store(const fs::path& store, std::size_t keep_per_check, const 
     if (visit) visit(model, name);
   }
   if (borders) borders->finish(store, r);
+  courses.finish(r);
 
   // Levels: the manifest against what was measured here.
   for (QaLevel& L : r.levels) {

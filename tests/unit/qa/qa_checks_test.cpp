@@ -5,6 +5,7 @@
 
 #include "model/checks.hpp"
 #include "qa/qa_report.hpp"
+#include "qa/river_courses.hpp"
 #include "qa/tile_checks.hpp"
 #include "unit/store/tiny_model.hpp"
 
@@ -199,6 +200,40 @@ TEST(QaHydrology, UphillStepFollowsTheFlowRule) {
   // Non-increasing downstream: nothing.
   m.points[4].z = 9;
   EXPECT_EQ(hydrology(m).findings.count("river_uphill"), 0u);
+}
+
+// A river cut by a tile border: each tile's piece is downhill from its own higher end,
+// but the whole river, from its higher end (10 m, west), rises again east of the border.
+TEST(QaHydrology, ARiverRisingAcrossTilesIsFoundByItsWholeCourse) {
+  TNModel west = grid3(), east = grid3();
+  for (VertexId v = 0; v < east.points.size(); ++v) east.points[v].x += 20;  // x 20..40, sharing x = 20
+  add_network(west, "rivers", NetworkClass::river, {{3, 4, 5}});
+  add_network(east, "rivers", NetworkClass::river, {{3, 4, 5}});
+  west.points[3].z = 10, west.points[4].z = 8, west.points[5].z = 5;
+  east.points[3].z = 5, east.points[4].z = 7, east.points[5].z = 9;
+  EXPECT_EQ(hydrology(west).findings.count("river_uphill"), 0u);
+  EXPECT_EQ(hydrology(east).findings.count("river_uphill"), 0u);
+  QaReport r;
+  r.levels.resize(1);
+  RiverCourses courses{QaRules{}};
+  courses.add_tile(west, "0_0");
+  courses.add_tile(east, "1_0");
+  courses.finish(r);
+  ASSERT_EQ(r.findings.count("river_uphill"), 1u);
+  const QaFinding f = r.findings.kept().front();
+  EXPECT_EQ(f.severity, QaSeverity::fail);
+  EXPECT_EQ(f.tile, "1_0");
+  EXPECT_DOUBLE_EQ(f.value, 2);
+  EXPECT_EQ(r.hydrology.uphill_links, 1u);
+  // Downhill all the way east: nothing.
+  east.points[4].z = 4, east.points[5].z = 3;
+  QaReport ok;
+  ok.levels.resize(1);
+  RiverCourses again{QaRules{}};
+  again.add_tile(west, "0_0");
+  again.add_tile(east, "1_0");
+  again.finish(ok);
+  EXPECT_EQ(ok.findings.count("river_uphill"), 0u);
 }
 
 TEST(QaHydrology, LakeShoreAndInteriorMustBeFlat) {
