@@ -37,7 +37,7 @@ using HeightSampler = std::function<std::vector<double>(std::span<const Vec2>)>;
 // one lies on the other's segment, the point is inserted into both (one point where
 // several rivers meet; its z what the triangulation gives a vertex a part passes
 // through), so the river fix sees the junction the tiles will make; junctions for which
-// skip_junction is true (near a tile border line) are left to the tiles.
+// skip_junction is true (on a tile border line) are left to the tiles.
 void prepare_network_heights(std::vector<NetworkData>& networks, const HeightSampler& sampler,
                              const RulesSection& rules, ConstructionReport* report,
                              const std::function<bool(Vec2)>& skip_junction = {});

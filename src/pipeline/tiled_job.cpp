@@ -1334,8 +1334,8 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   const auto sampler = make_sampler(cfg, plan);
   spdlog::debug("networks: terrain sampler in {:.3f} s", part.seconds());
   part.reset();
-  // Junctions near a grid line are left to the tiles and borders (their cut points).
-  const double line_eps = std::max(cfg.rules.snap, snap_eps(plan));
+  // Junctions on a grid line (within rounding) are left to the tiles and borders.
+  const double line_eps = snap_eps(plan);
   const auto near_grid_line = [&](Vec2 p) {
     const TilingScheme& g = plan.scheme;
     for (int c = 1; c < g.cols; ++c)
