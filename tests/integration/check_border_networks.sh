@@ -15,14 +15,10 @@ gdal_translate -q -a_srs EPSG:32633 -of GTiff dem.asc dem.tif
 read -r X Y0 < <(python3 -c "
 import json; t = json.load(open('out/first/manifest.json'))['tiling']
 print(repr(t['x0'] + t['size_x']), repr(t['y0']))")
-python3 - "$X" "$Y0" <<'PY'
+PYTHONPATH="$HERE" python3 - "$X" "$Y0" <<'PY'
 import json, sys
 X, Y0 = float(sys.argv[1]), float(sys.argv[2])
-CRS = {"type": "name", "properties": {"name": "urn:ogc:def:crs:EPSG::32633"}}
-def fc(lines):
-    return {"type": "FeatureCollection", "crs": CRS, "features": [
-        {"type": "Feature", "id": i + 1, "properties": {"name": "f%d" % (i + 1)},
-         "geometry": {"type": "LineString", "coordinates": c}} for i, c in enumerate(lines)]}
+from geojson_util import lines_fc as fc, CRS
 river = [[X, Y0 + 40 + 20 * k] for k in range(0, 40)]       # along the border, a vertex every 20 m
 roads = [[[X - 160, Y0 + 297], [X + 160, Y0 + 311]],          # crosses it at y0 + 304 (no river vertex)
          [[X - 120, Y0 + 533.3], [X + 140, Y0 + 527.1]]]
@@ -77,14 +73,10 @@ head -1 qa_snap0.txt | grep -qx "PASS"
 read -r XC YC < <(python3 -c "
 import json; t = json.load(open('out/first/manifest.json'))['tiling']
 print(repr(t['x0'] + t['size_x']), repr(t['y0'] + t['size_y']))")
-python3 - "$XC" "$YC" <<'PY'
+PYTHONPATH="$HERE" python3 - "$XC" "$YC" <<'PY'
 import json, sys
 X, Y = float(sys.argv[1]), float(sys.argv[2])
-CRS = {"type": "name", "properties": {"name": "urn:ogc:def:crs:EPSG::32633"}}
-def fc(geoms):
-    return {"type": "FeatureCollection", "crs": CRS, "features": [
-        {"type": "Feature", "id": i + 1, "properties": {"name": "f%d" % (i + 1)}, "geometry": g}
-        for i, g in enumerate(geoms)]}
+from geojson_util import geoms_fc as fc, CRS
 lakes = [[[X, Y], [X + 120, Y], [X + 120, Y + 90], [X, Y + 90], [X, Y]],
          [[X - 100, Y - 200], [X, Y - 200], [X, Y - 120], [X - 100, Y - 120], [X - 100, Y - 200]]]
 json.dump(fc([{"type": "Polygon", "coordinates": [r]} for r in lakes]), open("lakes.geojson", "w"))
@@ -109,14 +101,10 @@ done
 # is at the lake's level, the border's crossings of the strip's edges and the river's
 # cut at the corner included (they used to interpolate between the level and the
 # ground, and the river dipped at the corner and rose out of it).
-python3 - "$XC" "$YC" <<'PY'
+PYTHONPATH="$HERE" python3 - "$XC" "$YC" <<'PY'
 import json, sys
 X, Y = float(sys.argv[1]), float(sys.argv[2])
-CRS = {"type": "name", "properties": {"name": "urn:ogc:def:crs:EPSG::32633"}}
-def fc(geoms):
-    return {"type": "FeatureCollection", "crs": CRS, "features": [
-        {"type": "Feature", "id": i + 1, "properties": {"name": "f%d" % (i + 1)}, "geometry": g}
-        for i, g in enumerate(geoms)]}
+from geojson_util import geoms_fc as fc, CRS
 ring = [[X - 73, Y - 47], [X + 67, Y - 47], [X + 67, Y + 53], [X - 73, Y + 53], [X - 73, Y - 47]]
 json.dump(fc([{"type": "Polygon", "coordinates": [ring]}]), open("lakes.geojson", "w"))
 json.dump(fc([{"type": "LineString", "coordinates": [[X - 150, Y + 150], [X + 150, Y - 150]]}]),
@@ -153,14 +141,10 @@ head -1 qa_corner.txt | grep -qx "PASS"
 # lowered height (it was interpolated between the tributary's own vertices and pinned:
 # the tributary ran from the junction uphill into the border). Heights given (z:
 # geometry) so the conflict does not depend on the terrain.
-python3 - "$XC" "$YC" <<'PY'
+PYTHONPATH="$HERE" python3 - "$XC" "$YC" <<'PY'
 import json, sys
 X, Y = float(sys.argv[1]), float(sys.argv[2])
-CRS = {"type": "name", "properties": {"name": "urn:ogc:def:crs:EPSG::32633"}}
-def fc(lines):
-    return {"type": "FeatureCollection", "crs": CRS, "features": [
-        {"type": "Feature", "id": i + 1, "properties": {"name": "f%d" % (i + 1)},
-         "geometry": {"type": "LineString", "coordinates": c}} for i, c in enumerate(lines)]}
+from geojson_util import lines_fc as fc, CRS
 main = [[X - 140, Y + 40, 100.0], [X + 120, Y + 40, 90.0]]     # west to east, above the border y = Y
 trib = [[X - 55, Y + 180, 200.0], [X - 55, Y - 150, 150.0]]    # north to south, crosses main at Y + 40, then the border
 json.dump(fc([main, trib]), open("rivers.geojson", "w"))

@@ -213,12 +213,16 @@ TEST(QaHydrology, ARiverRisingAcrossTilesIsFoundByItsWholeCourse) {
   east.points[3].z = 5, east.points[4].z = 7, east.points[5].z = 9;
   EXPECT_EQ(hydrology(west).findings.count("river_uphill"), 0u);
   EXPECT_EQ(hydrology(east).findings.count("river_uphill"), 0u);
-  QaReport r;
-  r.levels.resize(1);
-  RiverCourses courses{QaRules{}};
-  courses.add_tile(west, "0_0");
-  courses.add_tile(east, "1_0");
-  courses.finish(r);
+  const auto courses = [&] {
+    QaReport out;
+    out.levels.resize(1);
+    RiverCourses c{QaRules{}};
+    c.add_tile(west, "0_0");
+    c.add_tile(east, "1_0");
+    c.finish(out);
+    return out;
+  };
+  const QaReport r = courses();
   ASSERT_EQ(r.findings.count("river_uphill"), 1u);
   const QaFinding f = r.findings.kept().front();
   EXPECT_EQ(f.severity, QaSeverity::fail);
@@ -227,13 +231,7 @@ TEST(QaHydrology, ARiverRisingAcrossTilesIsFoundByItsWholeCourse) {
   EXPECT_EQ(r.hydrology.uphill_links, 1u);
   // Downhill all the way east: nothing.
   east.points[4].z = 4, east.points[5].z = 3;
-  QaReport ok;
-  ok.levels.resize(1);
-  RiverCourses again{QaRules{}};
-  again.add_tile(west, "0_0");
-  again.add_tile(east, "1_0");
-  again.finish(ok);
-  EXPECT_EQ(ok.findings.count("river_uphill"), 0u);
+  EXPECT_EQ(courses().findings.count("river_uphill"), 0u);
 }
 
 TEST(QaHydrology, LakeShoreAndInteriorMustBeFlat) {
