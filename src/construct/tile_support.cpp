@@ -255,7 +255,7 @@ void unify_junctions(Insertions& ins, const std::vector<NetworkData>& networks, 
 // Inserts the junction points into the river features; marks (per part, per point) the
 // points inserted.
 std::map<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t>, std::vector<std::uint8_t>>
-insert_river_junctions(std::vector<NetworkData>& networks, const std::function<bool(Vec2)>& skip) {
+insert_river_junctions(std::vector<NetworkData>& networks) {
   std::vector<RiverSegment> segs;
   Box2 box;
   for (std::uint32_t n = 0; n < networks.size(); ++n) {
@@ -314,8 +314,6 @@ insert_river_junctions(std::vector<NetworkData>& networks, const std::function<b
         }
     }
   unify_junctions(ins, networks, 1e-9 * std::max(box.width(), box.height()));
-  if (skip)
-    for (auto& [key, pts] : ins) std::erase_if(pts, [&](const auto& e) { return skip(e.second); });
   for (auto& [key, pts] : ins) {
     const auto [n, f, k] = key;
     std::vector<Vec3>& part = networks[n].layer.features[f].parts[k].points;
@@ -391,11 +389,10 @@ void set_junction_heights(NetworkParts& net,
 }  // namespace
 
 void prepare_network_heights(std::vector<NetworkData>& networks, const HeightSampler& sampler,
-                             const RulesSection& rules, ConstructionReport* report,
-                             const std::function<bool(Vec2)>& skip_junction) {
+                             const RulesSection& rules, ConstructionReport* report) {
   ConstructionReport local;
   if (!report) report = &local;
-  const auto junctions = insert_river_junctions(networks, skip_junction);
+  const auto junctions = insert_river_junctions(networks);
   NetworkParts net = gather_network_parts(networks, nullptr, /*keep_every_point=*/true);
   const std::vector<Lake> lakes = resolve_network_heights(net, networks, sampler, &report->warnings);
   set_junction_heights(net, junctions);

@@ -36,11 +36,10 @@ using HeightSampler = std::function<std::vector<double>(std::span<const Vec2>)>;
 // River junctions: where two river parts cross between their vertices, or a vertex of
 // one lies on the other's segment, the point is inserted into both (one point where
 // several rivers meet; its z what the triangulation gives a vertex a part passes
-// through), so the river fix sees the junction the tiles will make; junctions for which
-// skip_junction is true (on a tile border line) are left to the tiles.
+// through), so the river fix sees the junction the tiles will make, on a tile border
+// line too.
 void prepare_network_heights(std::vector<NetworkData>& networks, const HeightSampler& sampler,
-                             const RulesSection& rules, ConstructionReport* report,
-                             const std::function<bool(Vec2)>& skip_junction = {});
+                             const RulesSection& rules, ConstructionReport* report);
 
 // Point-in-lake over the (prepared) lake networks: the level of the lake that strictly
 // contains p, or nullopt.

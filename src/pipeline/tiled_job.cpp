@@ -1334,17 +1334,7 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   const auto sampler = make_sampler(cfg, plan);
   spdlog::debug("networks: terrain sampler in {:.3f} s", part.seconds());
   part.reset();
-  // Junctions on a grid line (within rounding) are left to the tiles and borders.
-  const double line_eps = snap_eps(plan);
-  const auto near_grid_line = [&](Vec2 p) {
-    const TilingScheme& g = plan.scheme;
-    for (int c = 1; c < g.cols; ++c)
-      if (std::abs(p.x - g.line_x(c)) <= line_eps) return true;
-    for (int r = 1; r < g.rows; ++r)
-      if (std::abs(p.y - g.line_y(r)) <= line_eps) return true;
-    return false;
-  };
-  prepare_network_heights(nets, sampler, cfg.rules, &net_report, near_grid_line);
+  prepare_network_heights(nets, sampler, cfg.rules, &net_report);
   sum.warnings.insert(sum.warnings.end(), net_report.warnings.begin(), net_report.warnings.end());
   spdlog::debug("networks: heights in {:.3f} s", part.seconds());
   part.reset();
