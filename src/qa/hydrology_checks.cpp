@@ -36,6 +36,33 @@ double mode(std::vector<double> z) {
 
 constexpr double kFlatSlack = 1e-6;  // m: lake levels are set exactly; this only absorbs printing
 
+}  // namespace
+
+std::vector<std::uint8_t> river_links_reversed(const TNModel& m, std::uint32_t network, std::size_t level,
+                                               const QaRules& rules) {
+  const CurveNetwork& net = m.networks[network];
+  const LinkChains& ch = m.levels[level].chains[network];
+  std::vector<std::uint8_t> reverse(ch.num_links(), 0);
+  if (rules.flow == "digitized") return reverse;
+  std::map<std::pair<std::int64_t, std::uint32_t>, std::vector<LinkId>> parts;
+  for (LinkId l = 0; l < net.links.size() && l < ch.num_links(); ++l)
+    if (ch.chain(l).size() >= 2 && ch.chain(l).front() != ch.chain(l).back())
+      parts[{net.links[l].feature, net.links[l].part}].push_back(l);
+  const auto& P = m.points;
+  for (const auto& [key, links] : parts) {
+    const bool down = P[ch.chain(links.front()).front()].z >= P[ch.chain(links.back()).back()].z;
+    for (const LinkId l : links) reverse[l] = !down;
+  }
+  return reverse;
+}
+
+bool fixed_height(const TNModel& m, VertexId v) {
+  return (m.points.flags(v) & kPointLake) != 0 ||
+         std::any_of(m.bridges.begin(), m.bridges.end(), [&](const Bridge& b) { return b.vertex == v; });
+}
+
+namespace {
+
 void check_rivers(const TNModel& m, const std::string& tile, const QaRules& rules, QaReport& r) {
   QaHydrology& hy = r.hydrology;
   const std::size_t nlev = m.levels.size();
@@ -46,24 +73,9 @@ void check_rivers(const TNModel& m, const std::string& tile, const QaRules& rule
     const CurveNetwork& net = m.networks[n];
     if (net.cls != NetworkClass::river) continue;
     hy.river_links += net.links.size();
-    // With flow auto a river part runs from its higher end to its lower end, as the
-    // construction orients it: its links (in order along it) are checked in that
-    // direction, so a rise at a node between two links counts too.
-    std::map<std::pair<std::int64_t, std::uint32_t>, std::vector<LinkId>> parts;
-    for (LinkId l = 0; l < net.links.size(); ++l)
-      parts[{net.links[l].feature, net.links[l].part}].push_back(l);
     for (std::size_t k = 0; k < nlev; ++k) {
       const LinkChains& ch = m.levels[k].chains[n];
-      std::vector<std::uint8_t> reverse(ch.num_links(), 0);
-      for (const auto& [key, links] : parts) {
-        std::vector<LinkId> open;
-        for (const LinkId l : links)
-          if (l < ch.num_links() && ch.chain(l).size() >= 2 && ch.chain(l).front() != ch.chain(l).back())
-            open.push_back(l);
-        if (open.empty()) continue;
-        const bool down = P[ch.chain(open.front()).front()].z >= P[ch.chain(open.back()).back()].z;
-        for (const LinkId l : open) reverse[l] = rules.flow != "digitized" && !down;
-      }
+      const std::vector<std::uint8_t> reverse = river_links_reversed(m, n, k, rules);
       for (LinkId l = 0; l < ch.num_links(); ++l) {
         const auto c = ch.chain(l);
         if (c.size() < 2) continue;
@@ -87,15 +99,9 @@ void check_rivers(const TNModel& m, const std::string& tile, const QaRules& rule
         hy.uphill_max_rise = std::max(hy.uphill_max_rise, rise);
         const Vec3& p = P[seq[at]];
         // Construction leaves a rise between two fixed heights (lake levels, bridge
-        // water) and warns; say so, since the fix is then in the data, not the run.
-        auto fixed = [&](VertexId v) {
-          return (P.flags(v) & kPointLake) != 0 ||
-                 std::any_of(m.bridges.begin(), m.bridges.end(),
-                             [&](const Bridge& b) { return b.vertex == v; });
-        };
-        // (A rise between two fixed heights is what the construction guarantees to
-        // report and leave: a warning, the guarantee holds.)
-        const bool pinned = fixed(seq[at - 1]) && fixed(seq[at]);
+        // water) and warns; say so, since the fix is then in the data, not the run
+        // (what the construction guarantees to report and leave: a warning).
+        const bool pinned = fixed_height(m, seq[at - 1]) && fixed_height(m, seq[at]);
         r.findings.add(
             QaFinding::make(
                 "river_uphill", pinned ? QaSeverity::warn : sev,

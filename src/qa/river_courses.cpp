@@ -11,46 +11,34 @@ void RiverCourses::add_tile(const TNModel& m, const std::string& tile) {
   if (rules_.flow == "digitized" || m.levels.empty()) return;
   const auto& P = m.points;
   const Level& fin = m.finest();
-  auto fixed = [&](VertexId v) {
-    return (P.flags(v) & kPointLake) != 0 ||
-           std::any_of(m.bridges.begin(), m.bridges.end(), [&](const Bridge& b) { return b.vertex == v; });
-  };
+  const std::size_t finest = m.levels.size() - 1;
   for (std::uint32_t n = 0; n < m.networks.size(); ++n) {
     const CurveNetwork& net = m.networks[n];
     if (net.cls != NetworkClass::river) continue;
     const LinkChains& ch = fin.chains[n];
-    // The tile check's reading of each part: from its first link's first vertex if that
-    // is not lower than its last link's last vertex (hydrology_checks.cpp).
-    std::map<std::pair<std::int64_t, std::uint32_t>, std::vector<LinkId>> parts;
+    const std::vector<std::uint8_t> reversed = river_links_reversed(m, n, finest, rules_);
     for (LinkId l = 0; l < ch.num_links(); ++l) {
       const auto c = ch.chain(l);
-      if (c.size() >= 2 && c.front() != c.back())
-        parts[{net.links[l].feature, net.links[l].part}].push_back(l);
-    }
-    for (const auto& [key, links] : parts) {
-      const bool down = P[ch.chain(links.front()).front()].z >= P[ch.chain(links.back()).back()].z;
-      for (const LinkId l : links) {
-        const auto c = ch.chain(l);
-        LinkRecord rec;
-        rec.tile = tile;
-        rec.link = l;
-        rec.a = {P[c.front()].x, P[c.front()].y, P[c.front()].z};
-        rec.b = {P[c.back()].x, P[c.back()].y, P[c.back()].z};
-        rec.tile_forward = down;
-        for (std::size_t i = 0; i + 1 < c.size(); ++i) {
-          const double d = P[c[i + 1]].z - P[c[i]].z;
-          Rise& r = d > 0 ? rec.forward : rec.back;
-          const VertexId from = d > 0 ? c[i] : c[i + 1], to = d > 0 ? c[i + 1] : c[i];
-          if (d == 0) continue;
-          ++r.steps;
-          if (std::abs(d) > r.value) {
-            r.value = std::abs(d);
-            r.at = P[to];
-            r.pinned = fixed(from) && fixed(to);
-          }
+      if (c.size() < 2 || c.front() == c.back()) continue;
+      LinkRecord rec;
+      rec.tile = tile;
+      rec.link = l;
+      rec.a = {P[c.front()].x, P[c.front()].y, P[c.front()].z};
+      rec.b = {P[c.back()].x, P[c.back()].y, P[c.back()].z};
+      rec.tile_forward = !reversed[l];
+      for (std::size_t i = 0; i + 1 < c.size(); ++i) {
+        const double d = P[c[i + 1]].z - P[c[i]].z;
+        if (d == 0) continue;
+        Rise& r = d > 0 ? rec.forward : rec.back;
+        const VertexId from = d > 0 ? c[i] : c[i + 1], to = d > 0 ? c[i + 1] : c[i];
+        ++r.steps;
+        if (std::abs(d) > r.value) {
+          r.value = std::abs(d);
+          r.at = P[to];
+          r.pinned = fixed_height(m, from) && fixed_height(m, to);
         }
-        features_[{net.name, key.first}].push_back(rec);
       }
+      features_[{net.name, net.links[l].feature}].push_back(rec);
     }
   }
 }

@@ -47,4 +47,13 @@ using LakeLevelMap = std::map<std::pair<std::string, std::int64_t>, std::pair<do
 void check_hydrology(const TNModel& m, const std::string& tile, const QaRules& rules,
                      LakeLevelMap& lake_levels, QaReport& r);
 
+// How the river check reads river network `network`'s links at `level`: per link, 1
+// when against its chain order. With flow auto each river part of the tile (its links
+// in order along it, rings aside) runs from its higher end to its lower end, as the
+// construction orients it; digitized: chain order.
+std::vector<std::uint8_t> river_links_reversed(const TNModel& m, std::uint32_t network, std::size_t level,
+                                               const QaRules& rules);
+// A fixed height the river fix pins: a lake level or a bridge's water.
+bool fixed_height(const TNModel& m, VertexId v);
+
 }  // namespace tnm
