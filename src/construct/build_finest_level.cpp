@@ -33,11 +33,7 @@ void validate_terrain(const TerrainSamples& terrain) {
   for (std::size_t i = 0; i < p.size(); ++i)
     if (!std::isfinite(p[i].x) || !std::isfinite(p[i].y) || !std::isfinite(p[i].z))
       throw InputError(fmt::format("terrain: sample {} ({}, {}, {}) is not finite", i, p[i].x, p[i].y, p[i].z));
-  std::size_t b = 1;
-  while (b < p.size() && p[b].xy() == p[0].xy()) ++b;
-  std::size_t c = b + 1;
-  while (c < p.size() && orient2d_filtered(p[0].xy(), p[b].xy(), p[c].xy()) == 0) ++c;
-  if (c >= p.size())
+  if (all_collinear(p))
     throw InputError(fmt::format("terrain: {} samples, fewer than 3 of them non-collinear; nothing to triangulate",
                                  p.size()));
   if (terrain.grid_cols > 0 &&

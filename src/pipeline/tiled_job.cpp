@@ -654,15 +654,6 @@ struct TileResult {
   InputReport qa;  // the bad samples this tile owns (first round only)
 };
 
-// Whether the points span no triangle (fewer than 3, or all on one line; exact).
-bool all_collinear(std::span<const Vec3> p) {
-  std::size_t b = 1;
-  while (b < p.size() && p[b].xy() == p[0].xy()) ++b;
-  for (std::size_t c = b + 1; c < p.size(); ++c)
-    if (orient2d_filtered(p[0].xy(), p[b].xy(), p[c].xy()) != 0) return false;
-  return true;
-}
-
 // The tile's own terrain samples: those strictly inside its rectangle (the ones on a
 // grid line are border points), lake interiors at their level (or dropped).
 TerrainSamples tile_samples(const JobConfig& cfg, const JobPlan& plan, const LakeLevels& lakes,
