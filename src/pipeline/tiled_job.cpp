@@ -231,6 +231,8 @@ struct BorderNetworks {
 struct CutNetworks {
   std::map<TileKey, std::vector<NetworkData>> tiles;
   std::map<BorderKey, BorderNetworks> borders;
+  // The resolved height of every network point on a grid line, by position (x, y).
+  std::map<std::pair<double, double>, double> heights;
 };
 
 // A border's network segments lying along it (a before b, sorted by a), for the
@@ -403,15 +405,14 @@ CutNetworks cut_networks(const std::vector<NetworkData>& nets, const TilingSchem
   // bend the river between its border vertex and the next. Every border a point lies on
   // resolves it alike (its own points go to each of them; a segment along a border
   // passes through no corner).
-  std::map<std::pair<double, double>, double> resolved;
   for (const auto& [b, bn] : out.borders)
-    for (const BorderPoint& p : bn.points) resolved.emplace(std::pair{p.p.x, p.p.y}, p.p.z);
+    for (const BorderPoint& p : bn.points) out.heights.emplace(std::pair{p.p.x, p.p.y}, p.p.z);
   for (auto& [k, tile_nets] : out.tiles)
     for (NetworkData& n : tile_nets)
       for (Feature& f : n.layer.features)
         for (FeaturePart& part : f.parts)
           for (Vec3& p : part.points)
-            if (const auto it = resolved.find({p.x, p.y}); it != resolved.end()) p.z = it->second;
+            if (const auto it = out.heights.find({p.x, p.y}); it != out.heights.end()) p.z = it->second;
   return out;
 }
 
@@ -1359,12 +1360,10 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   // point it passes (resolve_border_heights): the tiles' topology gives that vertex the
   // network's z, and a corner left at the ground's z under a river lowered below it
   // made the four tiles and their borders disagree there.
-  std::map<std::pair<double, double>, double> network_z;
-  for (const auto& [b, bn] : cut.borders)
-    for (const BorderPoint& p : bn.points) network_z.emplace(std::pair{p.p.x, p.p.y}, p.p.z);
   for (std::size_t i = 0; i < corner_keys.size(); ++i) {
     if (corner_values[i])
-      if (const auto it = network_z.find({corner_values[i]->x, corner_values[i]->y}); it != network_z.end())
+      if (const auto it = cut.heights.find({corner_values[i]->x, corner_values[i]->y});
+          it != cut.heights.end())
         corner_values[i]->z = it->second;
     corners[corner_keys[i]] = corner_values[i];
   }
