@@ -80,7 +80,9 @@ void print_run_summary(const RunSummary& s, double seconds) {
                              s.border_rounds);
   for (const auto& e : s.exports) std::cout << fmt::format("  export        {}\n", e.string());
   if (!s.warnings.empty()) {
-    std::cout << fmt::format("  warnings      {} (first: {})\n", s.warnings.size(), s.warnings.front());
+    std::cout << fmt::format("  warnings      {} (first: {}; all with --log-level debug)\n",
+                             s.warnings.size(), s.warnings.front());
+    for (const auto& w : s.warnings) spdlog::debug("warning: {}", w);
   }
 }
 

@@ -154,6 +154,19 @@ void fix_river_sequences(const std::vector<RiverSequence>& input, std::vector<Ve
       }
   }
 
+  // A rise left into a pinned vertex from a free one: the free vertex is held below by
+  // a lower pin upstream, through another link (a confluence between a low bridge
+  // upstream and a higher one downstream). No profile avoids it; say so.
+  for (const RiverLink& rl : links)
+    for (std::size_t i = 1; i < rl.seq.size(); ++i) {
+      const VertexId a = rl.seq[i - 1], v = rl.seq[i];
+      if (z[v].z > z[a].z && pinned(v) && !pinned(a) && !is_frozen(a))
+        report->warnings.push_back(
+            fmt::format("{}: rises from {:.3f} to {:.3f} m into a fixed height (lake or "
+                        "bridge) below a lower one upstream, left as is",
+                        label(rl), z[a].z, z[v].z));
+    }
+
   std::vector<VertexId> touched;
   touched.reserve(original.size());
   for (const auto& [v, z0] : original) touched.push_back(v);

@@ -9,7 +9,9 @@
 // and left. Vertices shared by several river links take the lowest of their fits, then
 // running minima are applied downstream until every link is non-increasing (values
 // only go down, so this terminates). Guarantee: with monotone: fix every river link is
-// non-increasing downstream except across reported pinned spans.
+// non-increasing downstream except across reported pinned spans and, reported too, at
+// a rise into a pin from a vertex a lower pin upstream holds below it (through a
+// confluence: no profile avoids that rise; `tnm qa` tells it by the same rule).
 #include <cstdint>
 #include <functional>
 #include <string>

@@ -29,13 +29,20 @@ namespace {
 // coordinates are one vertex (group); a group with a lake vertex has the lake's level
 // and is pinned, as the lake wins a shared vertex in the triangulation. Links are the
 // river parts split at nodes: groups that appear twice or more over all networks' parts
-// (a ring's closing repeat excluded) and open part ends.
-void fix_rivers_on_features(NetworkParts& net, const std::vector<NetworkData>& networks, const RulesSection& rules,
-                            ConstructionReport* report) {
-  if (rules.rivers_monotone == MonotoneRule::off) return;
+// (a ring's closing repeat excluded) and open part ends. Returns, for the steps after
+// it, per part whether it flows against its point order and per vertex whether its
+// height is pinned (empty without a fix).
+struct RiverFlow {
+  std::vector<std::uint8_t> reversed;  // per part of net
+  std::vector<std::uint8_t> pinned;    // per vertex of net
+};
+RiverFlow fix_rivers_on_features(NetworkParts& net, const std::vector<NetworkData>& networks,
+                                 const RulesSection& rules, ConstructionReport* report) {
+  RiverFlow flow;
+  if (rules.rivers_monotone == MonotoneRule::off) return flow;
   bool any_river = false;
   for (const NetworkPart& part : net.parts) any_river |= part.cls == NetworkClass::river && part.end > part.begin;
-  if (!any_river) return;
+  if (!any_river) return flow;
 
   const auto V = static_cast<std::uint32_t>(net.size());
   std::vector<std::uint8_t> counted(V, 1);  // 0 = a ring's closing repeat
@@ -74,6 +81,7 @@ void fix_rivers_on_features(NetworkParts& net, const std::vector<NetworkData>& n
 
   std::vector<RiverSequence> links;
   std::vector<std::uint32_t> pos;  // distinct consecutive groups of one part
+  flow.reversed.assign(net.parts.size(), 0);
   for (const NetworkPart& part : net.parts) {
     if (part.cls != NetworkClass::river || part.end == part.begin) continue;
     pos.clear();
@@ -88,6 +96,7 @@ void fix_rivers_on_features(NetworkParts& net, const std::vector<NetworkData>& n
     const std::string label = fmt::format("river {} feature {}", networks[part.network].input.name, part.fid);
     const bool reverse = rules.rivers_flow == FlowDirection::auto_detect && !part.closed &&
                          net.xyz[rep[pos.front()]].z < net.xyz[rep[pos.back()]].z;
+    flow.reversed[static_cast<std::size_t>(&part - net.parts.data())] = reverse;
     std::size_t start = 0;
     if (part.closed) {
       start = m;
@@ -117,6 +126,9 @@ void fix_rivers_on_features(NetworkParts& net, const std::vector<NetworkData>& n
   fix_river_sequences(links, net.xyz, [&](std::uint32_t v) { return pin[v] != 0; }, rules.rivers_monotone, report);
   for (std::uint32_t v = 0; v < V; ++v)
     if (cls[v] == NetworkClass::river) net.xyz[v].z = net.xyz[rep[v]].z;
+  flow.pinned.resize(V);
+  for (std::uint32_t v = 0; v < V; ++v) flow.pinned[v] = pin[rep[v]];
+  return flow;
 }
 
 // ---- river junctions between vertices ----
@@ -130,14 +142,23 @@ void fix_rivers_on_features(NetworkParts& net, const std::vector<NetworkData>& n
 // inserted into the features as vertices of every river part through them; their z is
 // what the triangulation gives a vertex a part only passes through (set_junction_heights).
 
-struct RiverSegment {
-  std::uint32_t network, feature, part, index;  // points[index] -> points[index + 1]
+struct Segment {
+  std::uint32_t network, feature, part, index;  // points[index] -> points[index + 1] (or [0])
   Vec2 a, b;
+  bool lake = false;
+  double level = std::numeric_limits<double>::quiet_NaN();  // a lake's level
 };
 
-// Points to insert per part: (network, feature, part) -> (segment index, point).
-using Insertions = std::map<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t>,
-                            std::vector<std::pair<std::uint32_t, Vec2>>>;
+// A point to insert after points[index] of a part, with its z (NaN: set later).
+struct Insertion {
+  std::uint32_t index;
+  Vec2 p;
+  double z;
+  bool operator==(const Insertion&) const = default;
+};
+using PartKey = std::tuple<std::uint32_t, std::uint32_t, std::uint32_t>;  // network, feature, part
+using Insertions = std::map<PartKey, std::vector<Insertion>>;
+using InsertedMarks = std::map<PartKey, std::vector<std::uint8_t>>;  // 1 = an inserted point
 
 // Whether p lies strictly inside segment a-b (exactly on its line, between its ends).
 bool strictly_on(Vec2 a, Vec2 b, Vec2 p) {
@@ -146,20 +167,24 @@ bool strictly_on(Vec2 a, Vec2 b, Vec2 p) {
          p.y <= std::max(a.y, b.y);
 }
 
-void find_junctions(const RiverSegment& s, const RiverSegment& t, Insertions& out) {
+// The points where segments s and t of two parts meet, for both parts: a proper
+// crossing, or a vertex of one strictly inside the other. Their z is the level of the
+// lake involved (the lake wins a shared vertex), else NaN.
+void find_junctions(const Segment& s, const Segment& t, Insertions& out) {
   if (s.network == t.network && s.feature == t.feature && s.part == t.part) return;  // not between parts
   const int o1 = orient2d(s.a, s.b, t.a), o2 = orient2d(s.a, s.b, t.b);
   const int o3 = orient2d(t.a, t.b, s.a), o4 = orient2d(t.a, t.b, s.b);
-  auto add = [&](const RiverSegment& g, Vec2 p) {
-    out[{g.network, g.feature, g.part}].push_back({g.index, p});
+  const double z = s.lake ? s.level : t.level;
+  auto add = [&](const Segment& g, Vec2 p) {
+    out[{g.network, g.feature, g.part}].push_back({g.index, p, z});
   };
   if (o1 * o2 < 0 && o3 * o4 < 0) {  // a proper crossing: one rounded point for both
     // On a vertical or horizontal segment (a river along a tile border line) the point
     // keeps that segment's x or y exactly, so the river stays on the line.
-    const auto along = [](const RiverSegment& g, double x) {  // g's y at x
+    const auto along = [](const Segment& g, double x) {  // g's y at x
       return g.a.y + (x - g.a.x) * (g.b.y - g.a.y) / (g.b.x - g.a.x);
     };
-    const auto across = [](const RiverSegment& g, double y) {  // g's x at y
+    const auto across = [](const Segment& g, double y) {  // g's x at y
       return g.a.x + (y - g.a.y) * (g.b.x - g.a.x) / (g.b.y - g.a.y);
     };
     Vec2 p;
@@ -199,18 +224,24 @@ void find_junctions(const RiverSegment& s, const RiverSegment& t, Insertions& ou
 void unify_junctions(Insertions& ins, const std::vector<NetworkData>& networks, double eps) {
   struct Candidate {
     Vec2 p;
-    const std::tuple<std::uint32_t, std::uint32_t, std::uint32_t>* part;
+    const PartKey* part;
     std::size_t at;  // in ins[*part]
   };
   std::vector<Candidate> all;
   for (auto& [key, pts] : ins)
-    for (std::size_t i = 0; i < pts.size(); ++i) all.push_back({pts[i].second, &key, i});
+    for (std::size_t i = 0; i < pts.size(); ++i) all.push_back({pts[i].p, &key, i});
   std::sort(all.begin(), all.end(), [](const Candidate& a, const Candidate& b) {
     return std::tie(a.p.x, a.p.y) < std::tie(b.p.x, b.p.y);
   });
-  const auto points_of = [&](const auto& key) -> const std::vector<Vec3>& {
+  const auto points_of = [&](const PartKey& key) -> const std::vector<Vec3>& {
     const auto [n, f, k] = key;
     return networks[n].layer.features[f].parts[k].points;
+  };
+  // The end points of an insertion's segment (a ring's last segment closes it).
+  const auto ends_of = [&](const Candidate& c) {
+    const auto& pts = points_of(*c.part);
+    const std::uint32_t seg = ins[*c.part][c.at].index;
+    return std::pair{pts[seg].xy(), pts[seg + 1 < pts.size() ? seg + 1 : 0].xy()};
   };
   constexpr Vec2 kDrop{std::numeric_limits<double>::infinity(), 0};
   std::vector<std::uint8_t> done(all.size(), 0);
@@ -223,57 +254,70 @@ void unify_junctions(Insertions& ins, const std::vector<NetworkData>& networks, 
     Vec2 rep = all[i].p;
     bool fixed_x = false, fixed_y = false;
     for (const std::size_t c : cluster) {
-      const auto& pts = points_of(*all[c].part);
-      const std::uint32_t seg = ins[*all[c].part][all[c].at].first;
-      if (!fixed_x && pts[seg].x == pts[seg + 1].x) {
-        rep.x = pts[seg].x;
+      const auto [a, b] = ends_of(all[c]);
+      if (!fixed_x && a.x == b.x) {
+        rep.x = a.x;
         fixed_x = true;
       }
-      if (!fixed_y && pts[seg].y == pts[seg + 1].y) {
-        rep.y = pts[seg].y;
+      if (!fixed_y && a.y == b.y) {
+        rep.y = a.y;
         fixed_y = true;
       }
     }
     for (const std::size_t c : cluster) {
-      const auto& pts = points_of(*all[c].part);
-      const std::uint32_t seg = ins[*all[c].part][all[c].at].first;
-      for (const std::uint32_t e : {seg, seg + 1})
-        if (std::abs(pts[e].x - all[i].p.x) <= eps && std::abs(pts[e].y - all[i].p.y) <= eps)
-          rep = pts[e].xy();
+      const auto [a, b] = ends_of(all[c]);
+      for (const Vec2 e : {a, b})
+        if (std::abs(e.x - all[i].p.x) <= eps && std::abs(e.y - all[i].p.y) <= eps) rep = e;
     }
     for (const std::size_t c : cluster) {
       done[c] = 1;
-      auto& entry = ins[*all[c].part][all[c].at];
-      const auto& pts = points_of(*all[c].part);
-      const bool is_end = pts[entry.first].xy() == rep || pts[entry.first + 1].xy() == rep;
-      entry.second = is_end ? kDrop : rep;
+      const auto [a, b] = ends_of(all[c]);
+      ins[*all[c].part][all[c].at].p = a == rep || b == rep ? kDrop : rep;
     }
   }
-  for (auto& [key, pts] : ins) std::erase_if(pts, [&](const auto& e) { return std::isinf(e.second.x); });
+  for (auto& [key, pts] : ins) std::erase_if(pts, [&](const Insertion& e) { return std::isinf(e.p.x); });
 }
 
-// Inserts the junction points into the river features; marks (per part, per point) the
-// points inserted.
-std::map<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t>, std::vector<std::uint8_t>>
-insert_river_junctions(std::vector<NetworkData>& networks) {
-  std::vector<RiverSegment> segs;
-  Box2 box;
+// The segments of every part of the given classes (a ring's closing one included). A
+// lake's segments carry its level (its points' z, resolved); those of a lake without
+// one are left out.
+std::vector<Segment> part_segments(const std::vector<NetworkData>& networks, bool rivers, bool lakes) {
+  std::vector<Segment> segs;
   for (std::uint32_t n = 0; n < networks.size(); ++n) {
-    if (networks[n].input.cls != NetworkClass::river) continue;
+    const NetworkClass cls = networks[n].input.cls;
+    const bool lake = cls == NetworkClass::lake;
+    if (!(rivers && cls == NetworkClass::river) && !(lakes && lake)) continue;
     const auto& feats = networks[n].layer.features;
     for (std::uint32_t f = 0; f < feats.size(); ++f)
       for (std::uint32_t k = 0; k < feats[f].parts.size(); ++k) {
-        const auto& pts = feats[f].parts[k].points;
-        for (std::uint32_t i = 0; i + 1 < pts.size(); ++i) {
-          if (pts[i].xy() == pts[i + 1].xy()) continue;
-          segs.push_back({n, f, k, i, pts[i].xy(), pts[i + 1].xy()});
-          box.expand(pts[i].x, pts[i].y);
-          box.expand(pts[i + 1].x, pts[i + 1].y);
+        const FeaturePart& part = feats[f].parts[k];
+        const auto& pts = part.points;
+        const auto m = static_cast<std::uint32_t>(pts.size());
+        if (m < 2 || (lake && !std::isfinite(pts[0].z))) continue;
+        const std::uint32_t last = part.closed && m > 2 && pts.back().xy() != pts.front().xy() ? m : m - 1;
+        for (std::uint32_t i = 0; i < last; ++i) {
+          const Vec2 a = pts[i].xy(), b = pts[(i + 1) % m].xy();
+          if (a == b) continue;
+          Segment s{n, f, k, i, a, b, lake};
+          if (lake) s.level = pts[0].z;
+          segs.push_back(s);
         }
       }
   }
-  std::map<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t>, std::vector<std::uint8_t>> inserted;
-  if (segs.size() < 2) return inserted;
+  return segs;
+}
+
+// The junctions between the segments' parts (find_junctions) of the pairs `wanted`
+// accepts, unified (unify_junctions).
+Insertions junctions_between(const std::vector<Segment>& segs, const std::vector<NetworkData>& networks,
+                             bool (*wanted)(const Segment&, const Segment&)) {
+  Insertions ins;
+  if (segs.size() < 2) return ins;
+  Box2 box;
+  for (const Segment& g : segs) {
+    box.expand(g.a.x, g.a.y);
+    box.expand(g.b.x, g.b.y);
+  }
   // A uniform grid of about one segment per cell; a pair is tested in the first cell
   // (in scan order) both its boxes cover.
   const double area = std::max(box.width() * box.height(), 1e-300);
@@ -295,14 +339,13 @@ insert_river_junctions(std::vector<NetworkData>& networks) {
   };
   std::vector<Cells> span(segs.size());
   for (std::uint32_t i = 0; i < segs.size(); ++i) {
-    const RiverSegment& g = segs[i];
+    const Segment& g = segs[i];
     span[i] = {col(std::min(g.a.x, g.b.x)), row(std::min(g.a.y, g.b.y)), col(std::max(g.a.x, g.b.x)),
                row(std::max(g.a.y, g.b.y))};
     for (std::int64_t r = span[i].r0; r <= span[i].r1; ++r)
       for (std::int64_t c = span[i].c0; c <= span[i].c1; ++c)
         grid[static_cast<std::size_t>(r * cols + c)].push_back(i);
   }
-  Insertions ins;
   for (std::int64_t r = 0; r < rows; ++r)
     for (std::int64_t c = 0; c < cols; ++c) {
       const auto& in_cell = grid[static_cast<std::size_t>(r * cols + c)];
@@ -310,30 +353,40 @@ insert_river_junctions(std::vector<NetworkData>& networks) {
         for (std::size_t y = x + 1; y < in_cell.size(); ++y) {
           const Cells &p = span[in_cell[x]], &q = span[in_cell[y]];
           if (std::max(p.c0, q.c0) != c || std::max(p.r0, q.r0) != r) continue;  // tested in an earlier cell
-          find_junctions(segs[in_cell[x]], segs[in_cell[y]], ins);
+          if (wanted(segs[in_cell[x]], segs[in_cell[y]]))
+            find_junctions(segs[in_cell[x]], segs[in_cell[y]], ins);
         }
     }
   unify_junctions(ins, networks, 1e-9 * std::max(box.width(), box.height()));
+  return ins;
+}
+
+// Inserts the points into their parts (along each segment by distance from its start,
+// one point once); marks, per part and point, the points inserted.
+InsertedMarks insert_points(std::vector<NetworkData>& networks, Insertions& ins) {
+  InsertedMarks inserted;
   for (auto& [key, pts] : ins) {
     const auto [n, f, k] = key;
     std::vector<Vec3>& part = networks[n].layer.features[f].parts[k].points;
-    // Along each segment by distance from its start; one point once.
-    std::sort(pts.begin(), pts.end(), [&](const auto& u, const auto& v) {
-      if (u.first != v.first) return u.first < v.first;
-      const Vec2 a = part[u.first].xy();
-      const double du = (u.second.x - a.x) * (u.second.x - a.x) + (u.second.y - a.y) * (u.second.y - a.y);
-      const double dv = (v.second.x - a.x) * (v.second.x - a.x) + (v.second.y - a.y) * (v.second.y - a.y);
-      return du != dv ? du < dv : std::tie(u.second.x, u.second.y) < std::tie(v.second.x, v.second.y);
+    std::sort(pts.begin(), pts.end(), [&](const Insertion& u, const Insertion& v) {
+      if (u.index != v.index) return u.index < v.index;
+      const Vec2 a = part[u.index].xy();
+      const double du = (u.p.x - a.x) * (u.p.x - a.x) + (u.p.y - a.y) * (u.p.y - a.y);
+      const double dv = (v.p.x - a.x) * (v.p.x - a.x) + (v.p.y - a.y) * (v.p.y - a.y);
+      return du != dv ? du < dv : std::tie(u.p.x, u.p.y) < std::tie(v.p.x, v.p.y);
     });
-    pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
+    pts.erase(
+        std::unique(pts.begin(), pts.end(),
+                    [](const Insertion& u, const Insertion& v) { return u.index == v.index && u.p == v.p; }),
+        pts.end());
     std::vector<Vec3> out;
     std::vector<std::uint8_t> mark;
     std::size_t next = 0;
     for (std::uint32_t i = 0; i < part.size(); ++i) {
       out.push_back(part[i]);
       mark.push_back(0);
-      for (; next < pts.size() && pts[next].first == i; ++next) {
-        out.push_back({pts[next].second.x, pts[next].second.y, std::numeric_limits<double>::quiet_NaN()});
+      for (; next < pts.size() && pts[next].index == i; ++next) {
+        out.push_back({pts[next].p.x, pts[next].p.y, pts[next].z});
         mark.push_back(1);
       }
     }
@@ -343,13 +396,32 @@ insert_river_junctions(std::vector<NetworkData>& networks) {
   return inserted;
 }
 
+// Junctions between river parts (their z set later, set_junction_heights).
+InsertedMarks insert_river_junctions(std::vector<NetworkData>& networks) {
+  Insertions ins = junctions_between(part_segments(networks, true, false), networks,
+                                     [](const Segment&, const Segment&) { return true; });
+  return insert_points(networks, ins);
+}
+
+// Where a river crosses a lake's shore between their vertices, a tile's triangulation
+// makes a vertex of both at the lake's level, pinned, and the river's links end there.
+// The river fix on whole features must see it too: a border crossing upstream of the
+// shore otherwise kept the river's own interpolation, below the level, and the river
+// rose from the border into the lake (Jacksboro river 1003 in some tilings, +2.4 m).
+// The point goes into both the river and the shore ring, at the lake's level (the
+// levels are resolved by now, so the ring's new vertex never alters one). Returns
+// whether any point was inserted.
+bool insert_shore_crossings(std::vector<NetworkData>& networks) {
+  Insertions ins = junctions_between(part_segments(networks, true, true), networks,
+                                     [](const Segment& s, const Segment& t) { return s.lake != t.lake; });
+  return !insert_points(networks, ins).empty();
+}
+
 // The inserted junctions' z: at a point where some part has a vertex of its own, that
 // vertex's z (the first such river part in network, fid, part order); else the first part's
 // linear interpolation by length between its own vertices either side; every part
 // through the point takes it.
-void set_junction_heights(NetworkParts& net,
-                          const std::map<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t>,
-                                         std::vector<std::uint8_t>>& inserted) {
+void set_junction_heights(NetworkParts& net, const InsertedMarks& inserted) {
   if (inserted.empty()) return;
   std::vector<std::uint8_t> mark(net.size(), 0);
   for (const NetworkPart& part : net.parts)
@@ -386,6 +458,40 @@ void set_junction_heights(NetworkParts& net,
   }
 }
 
+// A rise the fix leaves (into a pinned height above a pin upstream that holds the river
+// below it) becomes a step at its pinned end: a vertex kStep before it on the segment,
+// at the height before. The points the tiles interpolate on the segment (border
+// crossings, bridges) then stay at the lower height; each took a share of the rise
+// before, and was a rise of its own into a fixed height. A vertical or horizontal
+// segment keeps its x or y.
+void insert_river_steps(const NetworkParts& net, const RiverFlow& flow, std::vector<NetworkData>& networks) {
+  constexpr double kStep = 0.01;  // m
+  if (flow.pinned.empty()) return;
+  Insertions ins;
+  for (std::size_t p = 0; p < net.parts.size(); ++p) {
+    const NetworkPart& part = net.parts[p];
+    if (part.cls != NetworkClass::river || part.closed) continue;
+    for (std::uint32_t i = part.begin; i + 1 < part.end; ++i) {
+      const std::uint32_t a = flow.reversed[p] ? i + 1 : i, b = flow.reversed[p] ? i : i + 1;  // a -> b
+      const Vec3 &pa = net.xyz[a], &pb = net.xyz[b];
+      if (!(pb.z > pa.z) || !flow.pinned[b]) continue;
+      const double t = std::min(0.5, kStep / std::hypot(pb.x - pa.x, pb.y - pa.y));
+      const Vec2 w{pb.x + (pa.x - pb.x) * t, pb.y + (pa.y - pb.y) * t};
+      if (!std::isfinite(t) || w == pa.xy() || w == pb.xy()) continue;
+      ins[{part.network, part.feature, part.part}].push_back({i - part.begin, w, pa.z});
+    }
+  }
+  insert_points(networks, ins);
+}
+
+// Writes the resolved z back into the features (vertex begin + i is point i).
+void write_heights(const NetworkParts& net, std::vector<NetworkData>& networks) {
+  for (const NetworkPart& part : net.parts) {
+    FeaturePart& fp = networks[part.network].layer.features[part.feature].parts[part.part];
+    for (std::uint32_t v = part.begin; v < part.end; ++v) fp.points[v - part.begin].z = net.xyz[v].z;
+  }
+}
+
 }  // namespace
 
 void prepare_network_heights(std::vector<NetworkData>& networks, const HeightSampler& sampler,
@@ -396,19 +502,26 @@ void prepare_network_heights(std::vector<NetworkData>& networks, const HeightSam
   NetworkParts net = gather_network_parts(networks, nullptr, /*keep_every_point=*/true);
   const std::vector<Lake> lakes = resolve_network_heights(net, networks, sampler, &report->warnings);
   set_junction_heights(net, junctions);
-  const LakeIndex lake_index(lake_rings(net, lakes));
-  flatten_vertices_in_lakes(net, lake_index, lakes);
-  fix_rivers_on_features(net, networks, rules, report);
-  for (const NetworkPart& part : net.parts) {
-    FeaturePart& fp = networks[part.network].layer.features[part.feature].parts[part.part];
-    for (std::uint32_t v = part.begin; v < part.end; ++v) {
+  flatten_vertices_in_lakes(net, LakeIndex(lake_rings(net, lakes)), lakes);
+  write_heights(net, networks);
+  if (insert_shore_crossings(networks)) {
+    // The same parts with the shore crossings: lake vertices and river vertices inside
+    // a lake are at a level again (the rest keep the z just written).
+    net = gather_network_parts(networks, nullptr, /*keep_every_point=*/true);
+    for (const NetworkPart& part : net.parts)
+      if (part.cls == NetworkClass::lake)
+        std::fill(net.lake.begin() + part.begin, net.lake.begin() + part.end, 1);
+    flatten_vertices_in_lakes(net, LakeIndex(lake_rings(net, lakes)), lakes);
+  }
+  const RiverFlow flow = fix_rivers_on_features(net, networks, rules, report);
+  for (const NetworkPart& part : net.parts)
+    for (std::uint32_t v = part.begin; v < part.end; ++v)
       if (!std::isfinite(net.xyz[v].z))
         throw RuntimeError(fmt::format("network {} feature {} part {}: no height at ({}, {}) after sampling",
                                        networks[part.network].input.name, part.fid, part.part, net.xyz[v].x,
                                        net.xyz[v].y));
-      fp.points[v - part.begin].z = net.xyz[v].z;
-    }
-  }
+  write_heights(net, networks);
+  if (rules.rivers_monotone == MonotoneRule::fix) insert_river_steps(net, flow, networks);
 }
 
 struct LakeLevels::Impl {

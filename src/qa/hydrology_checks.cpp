@@ -8,8 +8,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numeric>
+#include <queue>
 
 #include "qa/lake_regions.hpp"
 #include "qa/tile_checks.hpp"
@@ -63,12 +65,62 @@ bool fixed_height(const TNModel& m, VertexId v) {
 
 namespace {
 
+// The highest z each vertex of the rivers at `level` could take with every river link
+// downhill: at a fixed height its own z, else the lowest ceiling of the vertices
+// upstream of it (+inf where no fixed height is upstream). A rise into a fixed height
+// from a vertex whose ceiling is below it cannot be fixed by any profile: the
+// construction reports and leaves it, like a rise between two adjacent fixed heights
+// (a confluence between a bridge low upstream and one higher downstream).
+std::vector<double> river_ceilings(const TNModel& m, std::size_t level, const QaRules& rules,
+                                   const std::vector<std::uint8_t>& fixed) {
+  const auto& P = m.points;
+  std::vector<double> ceiling(P.size(), std::numeric_limits<double>::infinity());
+  std::vector<std::vector<VertexId>> down(P.size());
+  using Entry = std::pair<double, VertexId>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
+  for (std::uint32_t n = 0; n < m.networks.size(); ++n) {
+    if (m.networks[n].cls != NetworkClass::river) continue;
+    const LinkChains& ch = m.levels[level].chains[n];
+    const std::vector<std::uint8_t> reverse = river_links_reversed(m, n, level, rules);
+    for (LinkId l = 0; l < ch.num_links(); ++l) {
+      const auto c = ch.chain(l);
+      for (std::size_t i = 0; i + 1 < c.size(); ++i) {
+        const VertexId a = reverse[l] ? c[i + 1] : c[i], b = reverse[l] ? c[i] : c[i + 1];
+        down[a].push_back(b);
+        for (const VertexId v : {a, b})
+          if (fixed[v] && ceiling[v] != P[v].z) {
+            ceiling[v] = P[v].z;
+            queue.push({ceiling[v], v});
+          }
+      }
+    }
+  }
+  // Lowest first, as Dijkstra's algorithm with min for sum: each value is final when popped.
+  while (!queue.empty()) {
+    const auto [c, v] = queue.top();
+    queue.pop();
+    if (c != ceiling[v]) continue;
+    for (const VertexId w : down[v])
+      if (!fixed[w] && c < ceiling[w]) {
+        ceiling[w] = c;
+        queue.push({c, w});
+      }
+  }
+  return ceiling;
+}
+
 void check_rivers(const TNModel& m, const std::string& tile, const QaRules& rules, QaReport& r) {
   QaHydrology& hy = r.hydrology;
   const std::size_t nlev = m.levels.size();
   if (hy.uphill_after.size() < nlev) hy.uphill_after.resize(nlev, 0);
   const auto& P = m.points;
   const QaSeverity sev = rules.monotone == "fix" ? QaSeverity::fail : QaSeverity::warn;
+  std::vector<std::uint8_t> fixed(P.size(), 0);
+  for (VertexId v = 0; v < P.size(); ++v) fixed[v] = (P.flags(v) & kPointLake) != 0;
+  for (const Bridge& b : m.bridges)
+    if (b.vertex < P.size()) fixed[b.vertex] = 1;
+  const std::vector<double> ceiling =
+      nlev ? river_ceilings(m, nlev - 1, rules, fixed) : std::vector<double>{};
   for (std::uint32_t n = 0; n < m.networks.size(); ++n) {
     const CurveNetwork& net = m.networks[n];
     if (net.cls != NetworkClass::river) continue;
@@ -98,17 +150,20 @@ void check_rivers(const TNModel& m, const std::string& tile, const QaRules& rule
         ++hy.uphill_links;
         hy.uphill_max_rise = std::max(hy.uphill_max_rise, rise);
         const Vec3& p = P[seq[at]];
-        // Construction leaves a rise between two fixed heights (lake levels, bridge
-        // water) and warns; say so, since the fix is then in the data, not the run
-        // (what the construction guarantees to report and leave: a warning).
-        const bool pinned = fixed_height(m, seq[at - 1]) && fixed_height(m, seq[at]);
+        // Construction leaves a rise into a fixed height (lake level, bridge water)
+        // from a lower fixed one, next to it or upstream, and warns; say so, since the
+        // fix is then in the data, not the run (what the construction guarantees to
+        // report and leave: a warning).
+        const bool pinned = fixed[seq[at]] && ceiling[seq[at - 1]] < p.z;
         r.findings.add(
             QaFinding::make(
                 "river_uphill", pinned ? QaSeverity::warn : sev,
                 fmt::format("tile {}: river {} link {} (feature {}) runs uphill downstream: {} step(s), "
                             "the largest +{:.3f} m to {:.3f} m at ({:.3f}, {:.3f}){}",
                             tile, net.name, l, net.links[l].feature, steps, rise, p.z, p.x, p.y,
-                            pinned ? " between two fixed heights (lake or bridge water levels)" : ""))
+                            pinned ? " into a fixed height above a lower one upstream (lake or bridge water "
+                                     "levels)"
+                                   : ""))
                 .on_tile(tile)
                 .on_level(static_cast<int>(k))
                 .on_link(net.name, l, net.links[l].feature)

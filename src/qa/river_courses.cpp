@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 
 namespace tnm {
@@ -26,17 +27,28 @@ void RiverCourses::add_tile(const TNModel& m, const std::string& tile) {
       rec.a = {P[c.front()].x, P[c.front()].y, P[c.front()].z};
       rec.b = {P[c.back()].x, P[c.back()].y, P[c.back()].z};
       rec.tile_forward = !reversed[l];
-      for (std::size_t i = 0; i + 1 < c.size(); ++i) {
-        const double d = P[c[i + 1]].z - P[c[i]].z;
-        if (d == 0) continue;
-        Rise& r = d > 0 ? rec.forward : rec.back;
-        const VertexId from = d > 0 ? c[i] : c[i + 1], to = d > 0 ? c[i + 1] : c[i];
-        ++r.steps;
-        if (std::abs(d) > r.value) {
-          r.value = std::abs(d);
-          r.at = P[to];
-          r.pinned = fixed_height(m, from) && fixed_height(m, to);
+      for (const bool forward : {true, false}) {
+        Rise& r = forward ? rec.forward : rec.back;
+        double last = std::numeric_limits<double>::quiet_NaN();
+        for (std::size_t k = 0; k < c.size(); ++k) {
+          const VertexId v = forward ? c[k] : c[c.size() - 1 - k];
+          const bool fixed = fixed_height(m, v);
+          if (k > 0) {
+            const VertexId u = forward ? c[k - 1] : c[c.size() - k];
+            const double d = P[v].z - P[u].z;
+            if (d > 0) {
+              ++r.steps;
+              if (d > r.value) {
+                r.value = d;
+                r.at = P[v];
+                r.into_fixed = fixed;
+                r.fixed_before = last;
+              }
+            }
+          }
+          if (fixed) last = P[v].z;
         }
+        r.last_fixed = last;
       }
       features_[{net.name, net.links[l].feature}].push_back(rec);
     }
@@ -87,6 +99,7 @@ void RiverCourses::finish(QaReport& r) const {
       if (ends.size() != 2 || ends[0].second == ends[1].second) continue;  // a ring, or no way down
       Pos here = ends[0].second > ends[1].second ? ends[0].first : ends[1].first;
       std::size_t prev = links.size();
+      double ceiling = std::numeric_limits<double>::infinity();  // the last fixed height passed
       for (std::size_t step = 0; step < course.size(); ++step) {
         const auto& there = at.at(here);
         std::size_t i = links.size();
@@ -96,6 +109,11 @@ void RiverCourses::finish(QaReport& r) const {
         const LinkRecord& l = links[i];
         const bool forward = Pos{l.a.x, l.a.y} == here;
         const Rise& rise = forward ? l.forward : l.back;
+        // A rise into a fixed height above the last one before it: the construction's
+        // reported rise (hydrology_checks.cpp, river_ceilings), a warning.
+        const bool forced =
+            rise.into_fixed && (std::isnan(rise.fixed_before) ? ceiling : rise.fixed_before) < rise.at.z;
+        if (!std::isnan(rise.last_fixed)) ceiling = rise.last_fixed;
         if (rise.steps && forward != l.tile_forward) {
           const std::size_t finest = r.levels.empty() ? 0 : r.levels.size() - 1;
           if (hy.uphill_after.size() <= finest) hy.uphill_after.resize(finest + 1, 0);
@@ -104,12 +122,16 @@ void RiverCourses::finish(QaReport& r) const {
           hy.uphill_max_rise = std::max(hy.uphill_max_rise, rise.value);
           r.findings.add(
               QaFinding::make(
-                  "river_uphill", rise.pinned ? QaSeverity::warn : sev,
+                  "river_uphill", forced ? QaSeverity::warn : sev,
                   fmt::format("tile {}: river {} link {} (feature {}) runs uphill downstream of the whole "
                               "river (from its higher end, across tiles): {} step(s), the largest +{:.3f} m "
-                              "to {:.3f} m at ({:.3f}, {:.3f})",
+                              "to {:.3f} m at ({:.3f}, {:.3f}){}",
                               l.tile, key.first, l.link, key.second, rise.steps, rise.value, rise.at.z,
-                              rise.at.x, rise.at.y))
+                              rise.at.x, rise.at.y,
+                              forced
+                                  ? " into a fixed height above a lower one upstream (lake or bridge water "
+                                    "levels)"
+                                  : ""))
                   .on_tile(l.tile)
                   .on_level(static_cast<int>(finest))
                   .on_link(key.first, l.link, key.second)

@@ -10,6 +10,7 @@
 // a link that its tile read the other way. Tiles are added one at a time; of each only
 // a few numbers per river link are kept.
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <string>
 #include <tuple>
@@ -35,7 +36,12 @@ class RiverCourses {
     double value = 0;
     std::uint64_t steps = 0;
     Vec3 at{};
-    bool pinned = false;  // between two fixed heights (lake level, bridge water)
+    bool into_fixed = false;  // its upper vertex is a fixed height (lake level, bridge water)
+    // The last fixed height before it in the link (NaN: none), and the link's last
+    // one reading this way: what holds the vertex before the rise below (the ceiling
+    // of hydrology_checks.cpp along the course).
+    double fixed_before = std::numeric_limits<double>::quiet_NaN();
+    double last_fixed = std::numeric_limits<double>::quiet_NaN();
   };
   struct LinkRecord {
     std::string tile;

@@ -175,3 +175,42 @@ junction = 100.0 + (90.0 - 100.0) * ((X - 55) - (X - 140)) / 260.0  # the main r
 assert border and border[0][2] <= junction + 1e-6, (border, junction)
 print("tributary downhill through the junction and the border:", ["%.2f" % p[2] for p in pts])
 PY
+
+# A river crossing a border, then a lake's shore between its own vertices, with the
+# lake's level above the river's straight profile there: the pre-pass inserts the
+# shore crossing (pinned at the level, as a tile's triangulation makes it), so the
+# river fix on whole features keeps the border crossing above the level (it was
+# interpolated below it and pinned, and the river rose from the border into the lake).
+PYTHONPATH="$HERE" python3 - "$XC" "$YC" <<'PY'
+import json, sys
+X, Y = float(sys.argv[1]), float(sys.argv[2])
+from geojson_util import geoms_fc, lines_fc, CRS
+ring = [[X + 110, Y - 60, 180.0], [X + 110, Y - 140, 180.0], [X + 190, Y - 140, 180.0], [X + 190, Y - 60, 180.0],
+        [X + 110, Y - 60, 180.0]]
+json.dump(geoms_fc([{"type": "Polygon", "coordinates": [ring]}]), open("lakes.geojson", "w"))
+json.dump(lines_fc([[[X + 150, Y + 250, 200.0], [X + 150, Y - 250, 100.0]]]), open("rivers.geojson", "w"))
+json.dump(lines_fc([[[X + 200, Y - 240], [X + 260, Y - 220]]]), open("roads.geojson", "w"))
+PY
+sed -e "s#output: out/job#output: out/shore#" \
+  -e "s#name: rivers, path: rivers.geojson, class: river, z: sample#name: rivers, path: rivers.geojson, class: river, z: geometry#" \
+  -e "s#name: lakes, path: lakes.geojson, class: lake, z: sample#name: lakes, path: lakes.geojson, class: lake, z: geometry#" \
+  job.yaml > shore.yaml
+test "$(grep -c "z: geometry" shore.yaml)" = 2
+"$TNM" run shore.yaml > shore.txt
+"$TNM" qa out/shore -o qa_shore --no-render | tee qa_shore.txt
+head -1 qa_shore.txt | grep -qx "PASS"
+FINEST=$(python3 -c "import json; print(len(json.load(open('out/shore/manifest.json'))['levels']) - 1)")
+"$TNM" export out/shore --level "$FINEST" --format gpkg -o shore.gpkg > /dev/null
+python3 - "$XC" "$YC" <<'PY'
+import json, subprocess, sys
+X, Y = float(sys.argv[1]), float(sys.argv[2])
+feats = json.loads(subprocess.run(["ogr2ogr", "-f", "GeoJSON", "/vsistdout/", "shore.gpkg", "rivers"],
+                                  capture_output=True, text=True, check=True).stdout)["features"]
+pts = sorted({tuple(p) for f in feats for p in f["geometry"]["coordinates"]}, key=lambda p: -p[1])
+for a, b in zip(pts, pts[1:]):
+    assert b[2] <= a[2] + 1e-6, ("uphill", a, b)
+at = {p[1]: p[2] for p in pts}
+assert Y in at and at[Y] >= 180.0 - 1e-6, (Y, at.get(Y))         # the border crossing, above the level
+assert abs(at.get(Y - 60, 0) - 180.0) < 1e-6, at.get(Y - 60)        # the shore crossing, at the level
+print("river downhill from the border into the lake:", ["%.2f" % p[2] for p in pts])
+PY

@@ -145,5 +145,24 @@ TEST(RiverProfile, BridgeVertexIsPinned) {
   EXPECT_DOUBLE_EQ(deck.own_z, 50);
 }
 
+// On sequences: a confluence (4) that a pin upstream (1, 5 m) holds at 5 m, then a pin
+// downstream at 6 m. No profile avoids the rise into the higher pin; it is left and
+// reported.
+TEST(RiverProfile, ARiseIntoAPinForcedThroughAConfluenceIsReported) {
+  std::vector<Vec3> xyz(8);
+  xyz[0].z = 20, xyz[1].z = 5, xyz[4].z = 7, xyz[7].z = 6, xyz[3].z = 30;
+  const std::vector<RiverSequence> links{{{0, 1}, "a"}, {{1, 4}, "b"}, {{4, 7}, "c"}, {{3, 4}, "d"}};
+  ConstructionReport report;
+  fix_river_sequences(
+      links, xyz, [](std::uint32_t v) { return v == 1 || v == 7; }, MonotoneRule::fix, &report);
+  EXPECT_EQ(xyz[4].z, 5.0);  // held by the pin upstream
+  EXPECT_EQ(xyz[1].z, 5.0);
+  EXPECT_EQ(xyz[7].z, 6.0);
+  std::size_t reported = 0;
+  for (const auto& w : report.warnings)
+    reported += w.rfind("c: rises from 5.000 to 6.000 m into a fixed height", 0) == 0;
+  EXPECT_EQ(reported, 1u);
+}
+
 }  // namespace
 }  // namespace tnm

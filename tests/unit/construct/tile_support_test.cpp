@@ -68,10 +68,14 @@ TEST(PrepareNetworkHeights, LakeLevelIsLowestShoreAndInteriorVerticesTakeIt) {
   prepare_network_heights(nets, plane_sampler(), test::plain_rules(), &report);
   const double level = plane({10, 10});  // the lowest shore height of the plane
   for (const Vec3& q : nets[0].layer.features[0].parts[0].points) EXPECT_EQ(q.z, level);
+  // The river gains its shore crossings (10, 15) and (30, 15), at the level.
   const auto& river = nets[1].layer.features[0].parts[0].points;
+  ASSERT_EQ(river.size(), 5u);
   EXPECT_EQ(river[0].z, plane({0, 15}));
-  EXPECT_EQ(river[1].z, level);  // inside the lake
-  EXPECT_EQ(river[2].z, plane({40, 15}));
+  EXPECT_EQ(river[1], (Vec3{10, 15, level}));
+  EXPECT_EQ(river[2].z, level);  // inside the lake
+  EXPECT_EQ(river[3], (Vec3{30, 15, level}));
+  EXPECT_EQ(river[4].z, plane({40, 15}));
   const auto& road = nets[2].layer.features[0].parts[0].points;
   EXPECT_EQ(road[0].z, 99.0);   // own z over the lake: a causeway, kept
   EXPECT_EQ(road[1].z, level);  // sampled inside the lake: the level
@@ -160,6 +164,66 @@ TEST(PrepareNetworkHeights, RiverThroughLakeIsPinnedAtTheLevel) {
   const auto& river = nets[1].layer.features[0].parts[0].points;
   EXPECT_EQ(river[1].z, 3.0);
   EXPECT_TRUE(non_increasing(river));
+}
+
+TEST(PrepareNetworkHeights, RiverCrossingALakeShoreGetsThePointInBothAtTheLevel) {
+  // A river with its own heights across a lake's shore between its vertices, its
+  // straight profile below the level at the shore (6.67 at x = 10 against 8): the tiles
+  // make a pinned vertex of both there, and the whole-feature fix must see it.
+  std::vector<NetworkData> nets{
+      make_network("lakes", NetworkClass::lake, {square_ring(10, -5, 20, 5, 8.0)}, true),
+      make_network("rivers", NetworkClass::river, {{{0, 0, 10}, {30, 0, 0}}})};
+  ConstructionReport report;
+  prepare_network_heights(nets, plane_sampler(), fix_rules(), &report);
+  const std::vector<Vec3> river{{0, 0, 10}, {10, 0, 8}, {20, 0, 8}, {30, 0, 0}};
+  EXPECT_EQ(nets[1].layer.features[0].parts[0].points, river);
+  const std::vector<Vec3> ring{{10, -5, 8}, {20, -5, 8}, {20, 0, 8}, {20, 5, 8}, {10, 5, 8}, {10, 0, 8}};
+  EXPECT_EQ(nets[0].layer.features[0].parts[0].points, ring);  // the closing edge's point last
+
+  // A lake sampled from the terrain: its new shore vertex is never sampled (it could
+  // lower the level), and the level is the lowest of its own vertices.
+  std::vector<NetworkData> sampled{
+      make_network("lakes", NetworkClass::lake, {square_ring(10, -5, 20, 5)}, true, ZSource::sample),
+      make_network("rivers", NetworkClass::river, {{{0, 0, 100}, {30, 0, 0}}})};
+  std::vector<Vec2> seen;
+  prepare_network_heights(sampled, plane_sampler(nullptr, &seen), fix_rules(), &report);
+  const std::vector<Vec2> shore{{10, -5}, {20, -5}, {20, 5}, {10, 5}};
+  EXPECT_EQ(seen, shore);
+  const double level = plane({10, -5});
+  for (const Vec3& q : sampled[0].layer.features[0].parts[0].points) EXPECT_EQ(q.z, level);
+  EXPECT_EQ(sampled[0].layer.features[0].parts[0].points.size(), 6u);
+  const auto& through = sampled[1].layer.features[0].parts[0].points;
+  ASSERT_EQ(through.size(), 4u);
+  EXPECT_EQ(through[1], (Vec3{10, 0, level}));
+  EXPECT_EQ(through[2], (Vec3{20, 0, level}));
+  EXPECT_EQ(LakeLevels(sampled).level_at({15, 0}), level);
+}
+
+TEST(PrepareNetworkHeights, ARiseLeftBetweenPinsBecomesAStepAtTheHigherPin) {
+  // From lake A (level 5) to lake B (level 8): no profile avoids the rise. It becomes a
+  // step 1 cm before B's shore, so the points the tiles interpolate between the shores
+  // (border crossings, bridges) stay at 5 m instead of each rising.
+  std::vector<NetworkData> nets{
+      make_network("lakes", NetworkClass::lake,
+                   {square_ring(-5, -5, 5, 5, 5.0), square_ring(20, -5, 30, 5, 8.0)}, true),
+      make_network("rivers", NetworkClass::river, {{{0, 0, 10}, {25, 0, 7}, {40, 0, 1}}})};
+  ConstructionReport report;
+  prepare_network_heights(nets, plane_sampler(), fix_rules(), &report);
+  const auto& river = nets[1].layer.features[0].parts[0].points;
+  ASSERT_EQ(river.size(), 7u) << "the river, its three shore crossings and the step";
+  EXPECT_EQ(river[1], (Vec3{5, 0, 5}));
+  EXPECT_NEAR(river[2].x, 19.99, 1e-9);
+  EXPECT_EQ(river[2].y, 0.0);
+  EXPECT_EQ(river[2].z, 5.0);
+  EXPECT_EQ(river[3], (Vec3{20, 0, 8}));
+  EXPECT_EQ(river[6], (Vec3{40, 0, 1}));
+  // With monotone: report nothing is inserted.
+  std::vector<NetworkData> again{
+      nets[0], make_network("rivers", NetworkClass::river, {{{0, 0, 10}, {25, 0, 7}, {40, 0, 1}}})};
+  RulesSection rules = fix_rules();
+  rules.rivers_monotone = MonotoneRule::report;
+  prepare_network_heights(again, plane_sampler(), rules, &report);
+  EXPECT_EQ(again[1].layer.features[0].parts[0].points.size(), 6u);
 }
 
 // ---- line_vertices against a brute-force Delaunay triangulation ------------------------

@@ -202,6 +202,28 @@ TEST(QaHydrology, UphillStepFollowsTheFlowRule) {
   EXPECT_EQ(hydrology(m).findings.count("river_uphill"), 0u);
 }
 
+// A rise into a fixed height from a confluence that a lower fixed height upstream holds
+// below it: no profile avoids it, so the construction leaves and reports it, and qa
+// warns. Without the fixed height upstream the confluence could have been raised: a
+// failure. Digitized flow, each chain one link: 0 -> 1 (fixed, 5 m) -> 4 -> 7 (fixed,
+// 6 m), and 3 -> 4.
+TEST(QaHydrology, ARiseIntoAFixedHeightForcedByALowerOneUpstreamWarns) {
+  TNModel m = grid3();
+  add_network(m, "rivers", NetworkClass::river, {{0, 1}, {1, 4}, {4, 7}, {3, 4}});
+  m.points[0].z = 20, m.points[1].z = 5, m.points[4].z = 5, m.points[7].z = 6, m.points[3].z = 30;
+  m.points.add_flags(1, kPointLake);
+  m.points.add_flags(7, kPointLake);
+  QaRules rules;
+  rules.flow = "digitized";
+  QaReport r = hydrology(m, rules);
+  ASSERT_EQ(r.findings.count("river_uphill"), 1u);
+  EXPECT_EQ(r.findings.count("river_uphill", QaSeverity::warn), 1u);
+  m.points.set_flags(1, m.points.flags(1) & ~kPointLake);
+  r = hydrology(m, rules);
+  ASSERT_EQ(r.findings.count("river_uphill"), 1u);
+  EXPECT_EQ(r.findings.count("river_uphill", QaSeverity::fail), 1u);
+}
+
 // A river cut by a tile border: each tile's piece is downhill from its own higher end,
 // but the whole river, from its higher end (10 m, west), rises again east of the border.
 TEST(QaHydrology, ARiverRisingAcrossTilesIsFoundByItsWholeCourse) {
