@@ -4,15 +4,17 @@
 // (x, y, index) order before insertion, each edge is oriented from its lower to its
 // higher coordinate across the line before the crossing is computed, and the result is
 // sorted with a total order, so both tiles of a border get bit-identical vertices.
-#include <algorithm>
-#include <cmath>
-#include <numeric>
-#include <tuple>
-
 #include <CGAL/Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 #include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <optional>
+#include <tuple>
 
 #include "construct/tile_support.hpp"
 #include "core/error.hpp"
@@ -24,6 +26,44 @@ using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Vb = CGAL::Triangulation_vertex_base_with_info_2<std::uint32_t, K>;
 using Tds = CGAL::Triangulation_data_structure_2<Vb>;
 using Dt = CGAL::Delaunay_triangulation_2<K, Tds>;
+
+// The answer without a triangulation, when no Delaunay edge can cross the line: every
+// sample within snap_eps of the line lies exactly on it, the nearest of the others is
+// h away, and the samples on it cover [w_lo, w_hi] with gaps under 2h (a line through a
+// row of posts). Proof: an edge crossing the line joins samples at least h away on
+// either side, so every circle through its ends cuts the line in a chord of length
+// >= 2 sqrt(h * h) = 2h (the power of the line's points: the chord's halves multiply to
+// the product of the circle's extents either side, each >= h); the chord holds the
+// crossing, so it holds a sample on the line in its interior, inside the circle: the
+// edge is not Delaunay. Then the result is those samples, one per position (the first
+// in index order, as the deduplication below keeps), and nullopt otherwise.
+std::optional<std::vector<Vec3>> on_line_samples(std::span<const Vec3> samples, bool vertical, double u0,
+                                                 double w_lo, double w_hi, double snap_eps) {
+  double h = std::numeric_limits<double>::infinity();
+  std::vector<std::pair<double, std::uint32_t>> on;  // (w, index)
+  for (std::uint32_t i = 0; i < samples.size(); ++i) {
+    const Vec3& p = samples[i];
+    const double d = std::abs((vertical ? p.x : p.y) - u0);
+    if (d == 0)
+      on.push_back({vertical ? p.y : p.x, i});
+    else if (d <= snap_eps)
+      return std::nullopt;
+    else
+      h = std::min(h, d);
+  }
+  if (on.size() < 2 || !std::isfinite(h)) return std::nullopt;
+  std::sort(on.begin(), on.end());
+  on.erase(std::unique(on.begin(), on.end(), [](const auto& x, const auto& y) { return x.first == y.first; }),
+           on.end());
+  if (on.front().first > w_lo || on.back().first < w_hi) return std::nullopt;
+  for (std::size_t k = 0; k + 1 < on.size(); ++k)
+    if (on[k + 1].first > w_lo && on[k].first < w_hi && !(on[k + 1].first - on[k].first < 2 * h))
+      return std::nullopt;
+  std::vector<Vec3> out;
+  for (const auto& [w, i] : on)
+    if (w_lo <= w && w <= w_hi) out.push_back(samples[i]);
+  return out;
+}
 
 }  // namespace
 
@@ -38,6 +78,11 @@ std::vector<Vec3> line_vertices(std::span<const Vec3> samples, Vec2 a, Vec2 b, d
   const double wa = vertical ? a.y : a.x, wb = vertical ? b.y : b.x;
   const double w_lo = std::min(wa, wb), w_hi = std::max(wa, wb);
   auto make = [&](double w, double z) { return vertical ? Vec3{u0, w, z} : Vec3{w, u0, z}; };
+  if (auto on = on_line_samples(samples, vertical, u0, w_lo, w_hi, snap_eps)) {
+    // (Two samples on the line and one off it span a triangle, as the DT path needs.)
+    if (wb < wa) std::reverse(on->begin(), on->end());
+    return std::move(*on);
+  }
 
   std::vector<std::uint32_t> order(samples.size());
   std::iota(order.begin(), order.end(), 0u);

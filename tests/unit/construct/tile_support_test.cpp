@@ -2,11 +2,13 @@
 // against a brute-force Delaunay triangulation.
 #include "construct/tile_support.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 
 #include "construct_fixtures.hpp"
 
@@ -313,6 +315,69 @@ TEST(LineVertices, MatchBruteForceOnRandomPoints) {
     // Deterministic: the same answer from the samples in another order.
     std::vector<Vec3> rev(s.rbegin(), s.rend());
     EXPECT_EQ(line_vertices(rev, line.a, line.b, eps), got);
+  }
+}
+
+// A post grid with the line on a post column or row: the closed form (the posts on the
+// line, no crossing) must agree with the triangulation's answer, forced by one more
+// sample within snap_eps of the line far beyond the segment (it disables the closed form
+// and adds no vertex or crossing in range), with and without posts missing (nodata)
+// beside the line or on it, with spacing along the line over twice the spacing across
+// (crossings possible), and with a duplicate post; and, on whole grids, with the
+// brute-force Delaunay edges.
+TEST(LineVertices, PostGridClosedFormAgreesWithTheTriangulation) {
+  test::Rng rng(77);
+  for (int round = 0; round < 16; ++round) {
+    std::vector<Vec3> s;
+    const double dx = 10, dy = round % 4 == 0 ? 10 : (round % 4 == 1 ? 7 : (round % 4 == 2 ? 18 : 25));
+    const bool holes = round >= 8;
+    for (int r = 0; r < 7; ++r)
+      for (int c = 0; c < 7; ++c) {
+        if (holes && rng.uniform(0, 1) < 0.15) continue;
+        const double x = 100 + c * dx, y = 200 + r * dy;
+        s.push_back({x, y, plane({x, y}) + rng.uniform(-3, 3)});
+      }
+    const bool duplicate = round % 5 == 2;
+    if (duplicate) s.push_back({130, 200 + 3 * dy, 999.0});  // a second height at a post on both lines
+    const std::vector<Edge> edges = brute_force_delaunay_edges(s);
+    const double eps = 1e-9;
+    for (const bool vertical : {true, false}) {
+      const double u0 = vertical ? 130 : 200 + 3 * dy;
+      const Vec2 a = vertical ? Vec2{u0, 200 + dy} : Vec2{100 + dx, u0};
+      const Vec2 b = vertical ? Vec2{u0, 200 + 5 * dy} : Vec2{100 + 5 * dx, u0};
+      const std::string what = fmt::format("round {} {}", round, vertical ? "vertical" : "horizontal");
+      const std::vector<Vec3> got = line_vertices(s, a, b, eps);
+      std::vector<Vec3> forced_in = s;
+      forced_in.push_back(vertical ? Vec3{u0 + eps / 2, 1e4, 0} : Vec3{1e4, u0 + eps / 2, 0});
+      const std::vector<Vec3> forced = line_vertices(forced_in, a, b, eps);
+      ASSERT_EQ(got.size(), forced.size()) << what;
+      for (std::size_t k = 0; k < got.size(); ++k) {
+        EXPECT_EQ(got[k].x, forced[k].x) << what;
+        EXPECT_EQ(got[k].y, forced[k].y) << what;
+        EXPECT_EQ(got[k].z, forced[k].z) << what;
+      }
+      if (holes || duplicate) continue;  // brute force lists every diagonal of cocircular posts
+      auto u = [&](const Vec3& p) { return vertical ? p.x : p.y; };
+      auto w = [&](const Vec3& p) { return vertical ? p.y : p.x; };
+      const double lo = vertical ? a.y : a.x, hi = vertical ? b.y : b.x;
+      std::map<double, double> expect;  // w -> z: the samples on the line, then crossings
+      for (const Vec3& p : s)
+        if (u(p) == u0 && w(p) >= lo && w(p) <= hi) expect.emplace(w(p), p.z);
+      for (const Edge& e : edges) {
+        const Vec3 &p = s[e.a], &q = s[e.b];
+        if (!((u(p) < u0 - eps && u(q) > u0 + eps) || (u(q) < u0 - eps && u(p) > u0 + eps))) continue;
+        const double t = (u0 - u(p)) / (u(q) - u(p));
+        const double ww = w(p) + t * (w(q) - w(p));
+        if (ww >= lo && ww <= hi) expect.emplace(ww, p.z + t * (q.z - p.z));
+      }
+      ASSERT_EQ(got.size(), expect.size()) << what;
+      std::size_t k = 0;
+      for (const auto& [ww, z] : expect) {
+        EXPECT_EQ(w(got[k]), ww) << what;
+        EXPECT_EQ(got[k].z, z) << what;
+        ++k;
+      }
+    }
   }
 }
 
