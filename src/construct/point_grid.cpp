@@ -6,7 +6,9 @@
 
 namespace tnm {
 
-PointGrid::PointGrid(std::span<const Vec3> points, double cell) {
+PointGrid::PointGrid(std::span<const Vec3> points, double cell) : PointGrid(points, cell, {}, -1) {}
+
+PointGrid::PointGrid(std::span<const Vec3> points, double cell, std::span<const Vec2> near, int reach) {
   for (const Vec3& p : points) box_.expand(p.x, p.y);
   if (points.empty()) {
     start_.assign(2, 0);
@@ -20,18 +22,43 @@ PointGrid::PointGrid(std::span<const Vec3> points, double cell) {
   nx_ = static_cast<int>(std::floor(w / cell_)) + 1;
   ny_ = static_cast<int>(std::floor(h / cell_)) + 1;
   const std::size_t cells = static_cast<std::size_t>(nx_) * ny_;
+  // reach < 0: every cell; else the cells near the `near` points.
+  std::vector<std::uint8_t> wanted;
+  if (reach >= 0) {
+    wanted.assign(cells, 0);
+    for (const Vec2& q : near) {
+      const int x = cx(q.x), y = cy(q.y);
+      for (int j = std::max(y - reach, 0); j <= std::min(y + reach, ny_ - 1); ++j)
+        std::fill(wanted.begin() + static_cast<std::ptrdiff_t>(j) * nx_ + std::max(x - reach, 0),
+                  wanted.begin() + static_cast<std::ptrdiff_t>(j) * nx_ + std::min(x + reach, nx_ - 1) + 1,
+                  1);
+    }
+  }
   // Counting sort by cell, filled backwards from each cell's end so that a cell lists
   // its points in ascending order; cells are recomputed rather than stored (fresh
   // memory costs more than the arithmetic).
   auto cell_of = [&](const Vec3& p) { return static_cast<std::size_t>(cy(p.y)) * nx_ + cx(p.x); };
   start_.reserve(cells + 1);
   start_.assign(cells + 1, 0);
-  for (const Vec3& p : points) ++start_[cell_of(p)];
-  for (std::size_t c = 1; c < cells; ++c) start_[c] += start_[c - 1];
-  items_.reserve(points.size());
-  items_.resize(points.size());
-  for (std::size_t i = points.size(); i-- > 0;) items_[--start_[cell_of(points[i])]] = static_cast<std::uint32_t>(i);
-  start_[cells] = static_cast<std::uint32_t>(points.size());
+  if (wanted.empty()) {
+    for (const Vec3& p : points) ++start_[cell_of(p)];
+    for (std::size_t c = 1; c < cells; ++c) start_[c] += start_[c - 1];
+    items_.reserve(points.size());
+    items_.resize(points.size());
+    for (std::size_t i = points.size(); i-- > 0;)
+      items_[--start_[cell_of(points[i])]] = static_cast<std::uint32_t>(i);
+  } else {                                                      // few points kept: their cells are stored
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> kept;  // (cell, point)
+    for (std::uint32_t i = 0; i < points.size(); ++i)
+      if (const std::size_t c = cell_of(points[i]); wanted[c]) {
+        ++start_[c];
+        kept.push_back({static_cast<std::uint32_t>(c), i});
+      }
+    for (std::size_t c = 1; c < cells; ++c) start_[c] += start_[c - 1];
+    items_.resize(kept.size());
+    for (std::size_t k = kept.size(); k-- > 0;) items_[--start_[kept[k].first]] = kept[k].second;
+  }
+  start_[cells] = static_cast<std::uint32_t>(items_.size());
 }
 
 Box2 PointGrid::cells_region(int x0, int x1, int y0, int y1) const {

@@ -15,6 +15,10 @@ class PointGrid {
   // cell: edge length of a bucket (> 0); it is enlarged if the grid would get far
   // more cells than points.
   PointGrid(std::span<const Vec3> points, double cell);
+  // The same grid (bounds, cell size, cell indices) with only the points of the cells
+  // within `reach` cells of those of the `near` points in it: the others' cells are
+  // empty. For a few neighbourhoods of a large point set.
+  PointGrid(std::span<const Vec3> points, double cell, std::span<const Vec2> near, int reach);
 
   const Box2& bounds() const { return box_; }
   double cell() const { return cell_; }

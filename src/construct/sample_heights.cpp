@@ -96,9 +96,19 @@ std::vector<std::uint32_t> hull_vertices(std::span<const Vec3> s) {
       default: return -p.x - p.y;
     }
   };
-  for (std::uint32_t i = 1; i < n; ++i)
+  // The first point of greatest key in each direction, the keys of the best so far kept
+  // (one pass; the same points as comparing key(i, d) > key(ext[d], d)).
+  std::array<double, 8> best{};
+  for (int d = 0; d < 8; ++d) best[d] = key(0, d);
+  for (std::uint32_t i = 1; i < n; ++i) {
+    const double x = s[i].x, y = s[i].y;
+    const std::array<double, 8> k{-y, x - y, x, x + y, y, y - x, -x, -x - y};
     for (int d = 0; d < 8; ++d)
-      if (key(i, d) > key(ext[d], d)) ext[d] = i;
+      if (k[d] > best[d]) {
+        best[d] = k[d];
+        ext[d] = i;
+      }
+  }
   std::vector<Vec2> oct;
   for (int d = 0; d < 8; ++d)
     if (oct.empty() || !(oct.back() == s[ext[d]].xy())) oct.push_back(s[ext[d]].xy());
@@ -169,8 +179,8 @@ std::vector<double> sample_heights(std::span<const Vec3> samples, std::span<cons
     Box2 box;
     for (const Vec3& s : samples) box.expand(s.x, s.y);
     const double spacing = std::sqrt(std::max(box.width() * box.height(), 1e-18) / samples.size());
-    const PointGrid grid(samples, 2 * spacing);
     constexpr int kReach = 2;  // cells gathered on each side of a query's cell
+    const PointGrid grid(samples, 2 * spacing, queries, kReach);
     std::vector<std::uint8_t> taken(samples.size(), 0);
     // The hull vertices make the subset's hull the full one: a query outside it is
     // outside the full hull too.

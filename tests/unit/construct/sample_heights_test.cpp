@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "construct/point_grid.hpp"
 #include "construct_fixtures.hpp"
 
 namespace tnm {
@@ -61,6 +62,37 @@ TEST(SampleHeights, SparseQueriesOnClusteredData) {
     s.push_back({cx + rng.uniform(0, 100), rng.uniform(0, 100), rng.uniform(0, 50)});
   }
   expect_same(s, {{2500, 50}, {50, 50}, {5050, 20}, {2500, 3000}, {-100, -100}});
+}
+
+// The grid of a few neighbourhoods is the full grid with only those cells filled: the
+// same cells, the same points in them in the same order, the same regions.
+TEST(PointGrid, NeighbourhoodsOnlyMatchTheFullGridThere) {
+  test::Rng rng(31);
+  std::vector<Vec3> pts;
+  for (int i = 0; i < 5000; ++i) pts.push_back({rng.uniform(0, 500), rng.uniform(0, 300), 0});
+  const std::vector<Vec2> near{{10, 10}, {250, 150}, {499, 299}, {-50, 100}};
+  const int reach = 2;
+  const PointGrid full(pts, 12), part(pts, 12, near, reach);
+  ASSERT_EQ(part.cells_x(), full.cells_x());
+  ASSERT_EQ(part.cells_y(), full.cells_y());
+  EXPECT_EQ(part.cell(), full.cell());
+  std::size_t listed = 0;
+  for (int y = 0; y < full.cells_y(); ++y)
+    for (int x = 0; x < full.cells_x(); ++x) {
+      bool wanted = false;
+      for (const Vec2& q : near)
+        wanted |= std::abs(full.cell_x(q.x) - x) <= reach && std::abs(full.cell_y(q.y) - y) <= reach;
+      std::vector<std::uint32_t> a, b;
+      full.for_each_in_cells(x, x, y, y, [&](std::uint32_t i) { a.push_back(i); });
+      part.for_each_in_cells(x, x, y, y, [&](std::uint32_t i) { b.push_back(i); });
+      EXPECT_EQ(b, wanted ? a : std::vector<std::uint32_t>{}) << x << "," << y;
+      listed += b.size();
+      const Box2 ra = full.cells_region(x, x, y, y), rb = part.cells_region(x, x, y, y);
+      EXPECT_TRUE(ra.min_x == rb.min_x && ra.max_x == rb.max_x && ra.min_y == rb.min_y &&
+                  ra.max_y == rb.max_y);
+    }
+  EXPECT_GT(listed, 50u);
+  EXPECT_LT(listed, pts.size() / 4);
 }
 
 }  // namespace
