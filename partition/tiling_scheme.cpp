@@ -1,5 +1,7 @@
 #include "partition/tiling_scheme.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -55,8 +57,16 @@ TilingScheme make_tiling(const Box2& domain, double tile_size, const std::option
   s.size_x = sx;
   s.size_y = sy;
   // A last sliver thinner than 1e-6 of a tile is merged into the previous tile.
-  s.cols = std::max(1, static_cast<int>(std::ceil(w / sx - 1e-6)));
-  s.rows = std::max(1, static_cast<int>(std::ceil(h / sy - 1e-6)));
+  const double cols = std::max(1.0, std::ceil(w / sx - 1e-6)), rows = std::max(1.0, std::ceil(h / sy - 1e-6));
+  constexpr double kMaxTiles = 1e7;
+  if (!(cols * rows <= kMaxTiles))
+    throw ConfigError(
+        fmt::format("tiling.tile_size {}: the {:.6g} x {:.6g} domain would be cut into {} tiles "
+                    "(at most {:.0e}; expected a larger tile_size, or 0 for one tile)",
+                    tile_size, w, h,
+                    std::isfinite(cols * rows) ? fmt::format("{:.3g}", cols * rows) : "too many", kMaxTiles));
+  s.cols = static_cast<int>(cols);
+  s.rows = static_cast<int>(rows);
   return s;
 }
 

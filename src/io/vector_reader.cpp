@@ -529,6 +529,16 @@ VectorLayer read_network(const NetworkInput& in, const std::filesystem::path& ba
   }
   std::stable_sort(out.features.begin(), out.features.end(),
                    [](const Feature& a, const Feature& b) { return a.fid < b.fid; });
+  // A layer with features of which none reaches the terrain is most likely in another
+  // CRS than it says (or than networks[].crs says): say so rather than drop it quietly.
+  if (out.features.empty() && out.skipped.empty() && warnings) {
+    layer->SetSpatialFilter(nullptr);
+    if (const GIntBig total = layer->GetFeatureCount(TRUE); total > 0)
+      warnings->push_back(
+          fmt::format("{}: none of its {} feature(s) reaches the terrain domain, so network {} is "
+                      "empty (is its CRS right? set networks[{}].crs if the file's is wrong)",
+                      where, total, in.name, in.name));
+  }
   return out;
 }
 

@@ -36,7 +36,11 @@ JobPlan make_plan(const JobConfig& cfg, int threads) {
   const double area = std::max(plan.domain.width() * plan.domain.height(), 1e-9);
   plan.post_spacing = lattice ? std::max(lattice->dx, lattice->dy)
                               : std::sqrt(area / std::max<double>(1.0, static_cast<double>(plan.total_samples)));
-  plan.scheme = make_tiling(plan.domain, cfg.tiling.tile_size, lattice);
+  try {
+    plan.scheme = make_tiling(plan.domain, cfg.tiling.tile_size, lattice);
+  } catch (const ConfigError& e) {
+    throw ConfigError(fmt::format("{}: {}", cfg.file.string(), e.what()));
+  }
   plan.borders = all_borders(plan.scheme);
   std::uint64_t largest = 0;
   for (const TileKey& k : plan.scheme.tiles()) {

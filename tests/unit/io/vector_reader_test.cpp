@@ -230,6 +230,24 @@ TEST(VectorReader, LakeCutByTheDomainStaysAClosedRing) {
   EXPECT_EQ(inner[1].points.size(), 3u);
 }
 
+// A layer wholly off the terrain (a wrong CRS, typically) is an empty network, with a
+// warning that says so; one partly on it is clipped quietly.
+TEST(VectorReader, ALayerWhollyOffTheTerrainWarns) {
+  Synthetic s;
+  test::write_layer(s.path, "roads", test::epsg_wkt(32613), wkbLineString, {},
+                    {{"LINESTRING (5000 5000, 5100 5050)", {}}, {"LINESTRING (7000 5000, 7100 5050)", {}}});
+  const VectorLayer off = s.read("roads", NetworkClass::road);
+  EXPECT_TRUE(off.features.empty());
+  ASSERT_EQ(s.warnings.size(), 1u);
+  EXPECT_THAT(s.warnings[0], HasSubstr("none of its 2 feature(s) reaches the terrain domain"));
+  EXPECT_THAT(s.warnings[0], HasSubstr("networks[roads].crs"));
+  Synthetic t;
+  test::write_layer(t.path, "roads", test::epsg_wkt(32613), wkbLineString, {},
+                    {{"LINESTRING (5000 5000, 5100 5050)", {}}, {"LINESTRING (10 10, 20 20)", {}}});
+  EXPECT_EQ(t.read("roads", NetworkClass::road).features.size(), 1u);
+  EXPECT_TRUE(t.warnings.empty());
+}
+
 TEST(VectorReader, ClosedLinesInALakeLayerAreRings) {
   Synthetic s;
   test::write_layer(s.path, "shores", test::epsg_wkt(32613), wkbLineString, {},

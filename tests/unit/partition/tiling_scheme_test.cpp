@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/error.hpp"
 #include "partition/border_key.hpp"
 
 namespace tnm {
@@ -10,6 +11,18 @@ TEST(TilingScheme, OneTileWhenSizeIsZero) {
   const auto s = make_tiling({0, 0, 100, 50}, 0, std::nullopt);
   EXPECT_EQ(s.num_tiles(), 1u);
   EXPECT_EQ(s.tile_box({0, 0}), (Box2{0, 0, 100, 50}));
+}
+
+// A tile edge so small that the tiles could not be counted (1e-300 m: the count
+// overflowed and became one tile) is a config error naming the key.
+TEST(TilingScheme, AbsurdlySmallTilesAreAConfigError) {
+  try {
+    make_tiling({0, 0, 100, 50}, 1e-300, std::nullopt);
+    ADD_FAILURE() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("tiling.tile_size 1e-300"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(make_tiling({0, 0, 100, 50}, 0.05, std::nullopt).num_tiles(), 2000u * 1000u);
 }
 
 TEST(TilingScheme, HalfOpenOwnershipAndSharedLines) {
