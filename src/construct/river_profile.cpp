@@ -12,6 +12,9 @@
 
 namespace tnm {
 namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+}  // namespace
+namespace {
 
 // Pool-adjacent-violators: replaces h by its least-squares non-increasing fit.
 void isotonic_nonincreasing(std::span<double> h) {
@@ -96,7 +99,9 @@ void fix_river_sequences(const std::vector<RiverSequence>& input, std::vector<Ve
   }
 
   std::unordered_map<VertexId, double> original, fitted;
-  std::vector<VertexId> frozen;  // vertices of spans that cannot be made monotone
+  // Vertices of spans between pins that rise (no profile is monotone there), with the
+  // height they are held at: the upstream pin's, so the river rises once, at the pin.
+  std::vector<std::pair<VertexId, double>> frozen;
   std::vector<double> h;
   for (const RiverLink& rl : links) {
     const std::size_t m = rl.seq.size();
@@ -116,9 +121,14 @@ void fix_river_sequences(const std::vector<RiverSequence>& input, std::vector<Ve
         const double upper = i > 0 ? h[i - 1] : std::numeric_limits<double>::infinity();
         const double lower = j < m ? h[j] : -std::numeric_limits<double>::infinity();
         if (upper < lower) {
-          report->warnings.push_back(fmt::format("{}: rises from {:.3f} to {:.3f} m between fixed heights "
-                                                 "(lake or bridge), left as is", label(rl), upper, lower));
-          for (std::size_t k = i; k < j; ++k) frozen.push_back(rl.seq[k]);
+          report->warnings.push_back(
+              fmt::format("{}: rises from {:.3f} to {:.3f} m between fixed heights "
+                          "(lake or bridge): held at {:.3f} m up to the higher one",
+                          label(rl), upper, lower, upper));
+          for (std::size_t k = i; k < j; ++k) {
+            h[k] = upper;
+            frozen.push_back({rl.seq[k], upper});
+          }
         } else {
           isotonic_nonincreasing(std::span<double>(h.data() + i, j - i));
           for (std::size_t k = i; k < j; ++k) h[k] = std::clamp(h[k], lower, upper);
@@ -135,11 +145,18 @@ void fix_river_sequences(const std::vector<RiverSequence>& input, std::vector<Ve
       if (!fresh) it->second = std::min(it->second, h[k]);
     }
   }
-  std::sort(frozen.begin(), frozen.end());
-  auto is_frozen = [&](VertexId v) { return std::binary_search(frozen.begin(), frozen.end(), v); };
+  std::sort(frozen.begin(), frozen.end());  // by vertex, its lowest hold first
+  const auto held = [&](VertexId v) {
+    const auto it = std::lower_bound(frozen.begin(), frozen.end(), std::pair{v, -kInf});
+    return it != frozen.end() && it->first == v ? &it->second : nullptr;
+  };
+  auto is_frozen = [&](VertexId v) { return held(v) != nullptr; };
   for (const RiverLink& rl : links)
     for (const VertexId v : rl.seq)
-      if (!pinned(v) && !is_frozen(v)) z[v].z = fitted.at(v);
+      if (const double* hz = held(v); hz && !pinned(v))
+        z[v].z = *hz;
+      else if (!pinned(v))
+        z[v].z = fitted.at(v);
 
   // Shared vertices may now step up into another link: running minima downstream.
   for (bool changed = true; changed;) {

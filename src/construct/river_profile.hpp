@@ -5,8 +5,10 @@
 // Least-squares isotonic regression (pool-adjacent-violators, Ayer et al. 1955; Barlow
 // et al. 1972) along each link in flow order, with lake and bridge vertices pinned:
 // between two pins the fit is clamped to the pins' range, which is the exact
-// constrained least-squares solution; a span whose pins themselves rise is reported
-// and left. Vertices shared by several river links take the lowest of their fits, then
+// constrained least-squares solution; a span whose pins themselves rise is reported,
+// and its free vertices are held at the upstream pin's height, so the river rises once,
+// into the higher pin (no profile avoids that rise; this one has no other). Vertices
+// shared by several river links take the lowest of their fits, then
 // running minima are applied downstream until every link is non-increasing (values
 // only go down, so this terminates). Guarantee: with monotone: fix every river link is
 // non-increasing downstream except across reported pinned spans and, reported too, at

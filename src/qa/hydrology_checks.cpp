@@ -174,7 +174,7 @@ void check_rivers(const TNModel& m, const std::string& tile, const QaRules& rule
   }
 }
 
-void check_lakes(const TNModel& m, const std::string& tile, LakeLevelMap& lake_levels, QaReport& r) {
+void check_lakes(const TNModel& m, const std::string& tile, LakeState& lakes, QaReport& r) {
   QaHydrology& hy = r.hydrology;
   if (m.levels.empty()) return;
   const Level& fin = m.finest();
@@ -219,7 +219,7 @@ void check_lakes(const TNModel& m, const std::string& tile, LakeLevelMap& lake_l
                 .with_value(dev));
       }
       // The same lake, cut into several tiles, has one level.
-      const auto [it, fresh] = lake_levels.try_emplace({net.name, fid}, level, tile);
+      const auto [it, fresh] = lakes.levels.try_emplace({net.name, fid}, level, tile);
       if (!fresh && std::abs(it->second.first - level) > kFlatSlack && dev <= kFlatSlack) {
         ++hy.lakes_not_flat;
         hy.lake_max_deviation = std::max(hy.lake_max_deviation, std::abs(it->second.first - level));
@@ -246,7 +246,10 @@ void check_lakes(const TNModel& m, const std::string& tile, LakeLevelMap& lake_l
   for (std::uint32_t n = 0; n < m.networks.size(); ++n) {
     const NetworkClass cls = m.networks[n].cls;
     if (cls == NetworkClass::lake || cls == NetworkClass::river) continue;
-    for (const VertexId v : fin.chains[n].vertices) own_height[v] = 1;
+    for (const VertexId v : fin.chains[n].vertices) {
+      own_height[v] = 1;
+      if (P.flags(v) & kPointBorder) lakes.own_height_on_borders.insert({P[v].x, P[v].y});
+    }
   }
   const LakeRegions lr = find_lake_regions(m, m.levels.size() - 1);
   const Mesh& mesh = fin.mesh;
@@ -274,11 +277,18 @@ void check_lakes(const TNModel& m, const std::string& tile, LakeLevelMap& lake_l
     const double level = mode(z);
     double dev = 0;
     VertexId worst = vs.front();
-    for (const VertexId v : vs)
-      if (!on_lake_link[v] && std::abs(P[v].z - level) > dev) {
+    for (const VertexId v : vs) {
+      if (on_lake_link[v] || std::abs(P[v].z - level) <= kFlatSlack) continue;
+      // A border vertex may be on a road of the neighbouring tile: decided at the end.
+      if (P.flags(v) & kPointBorder) {
+        lakes.border_off_level.push_back({tile, P[v], level, static_cast<int>(m.levels.size() - 1)});
+        continue;
+      }
+      if (std::abs(P[v].z - level) > dev) {
         dev = std::abs(P[v].z - level);
         worst = v;
       }
+    }
     hy.lake_max_deviation = std::max(hy.lake_max_deviation, dev);
     if (dev > kFlatSlack) {
       ++hy.lakes_not_flat;
@@ -376,12 +386,42 @@ void check_bridges(const TNModel& m, const std::string& tile, QaReport& r) {
 
 }  // namespace
 
-void check_hydrology(const TNModel& m, const std::string& tile, const QaRules& rules,
-                     LakeLevelMap& lake_levels, QaReport& r) {
+void finish_lake_checks(const LakeState& lakes, QaReport& r) {
+  QaHydrology& hy = r.hydrology;
+  // The worst vertex per tile, in tile order of arrival.
+  std::vector<std::string> order;
+  std::map<std::string, const LakeState::Pending*> worst;
+  for (const LakeState::Pending& p : lakes.border_off_level) {
+    if (lakes.own_height_on_borders.count({p.at.x, p.at.y})) continue;  // a causeway along a border
+    const auto [it, fresh] = worst.try_emplace(p.tile, &p);
+    if (fresh)
+      order.push_back(p.tile);
+    else if (std::abs(p.at.z - p.level) > std::abs(it->second->at.z - it->second->level))
+      it->second = &p;
+  }
+  for (const std::string& tile : order) {
+    const LakeState::Pending& p = *worst.at(tile);
+    const double dev = std::abs(p.at.z - p.level);
+    ++hy.lakes_not_flat;
+    hy.lake_max_deviation = std::max(hy.lake_max_deviation, dev);
+    r.findings.add(
+        QaFinding::fail("lake_flat", fmt::format("tile {}: a lake interior is not flat: a tile border vertex "
+                                                 "at {:.3f} m, {:+.3f} m from the lake level {:.3f} m, at "
+                                                 "({:.3f}, {:.3f})",
+                                                 tile, p.at.z, p.at.z - p.level, p.level, p.at.x, p.at.y))
+            .on_tile(tile)
+            .on_level(p.finest)
+            .at(p.at.x, p.at.y)
+            .with_value(dev));
+  }
+}
+
+void check_hydrology(const TNModel& m, const std::string& tile, const QaRules& rules, LakeState& lakes,
+                     QaReport& r) {
   r.hydrology.monotone_rule = rules.monotone;
   r.hydrology.flow = rules.flow;
   check_rivers(m, tile, rules, r);
-  check_lakes(m, tile, lake_levels, r);
+  check_lakes(m, tile, lakes, r);
   check_bridges(m, tile, r);
 }
 

@@ -131,7 +131,7 @@ QaReport inspect_store(const fs::path& store, std::size_t keep_per_check, const 
 
   std::optional<BorderMatch> borders;
   if (man.tiling) borders.emplace(*man.tiling, man.borders);
-  LakeLevelMap lake_levels;
+  LakeState lakes;
   RiverCourses courses(rules);
   std::uint64_t tile_violations = 0, tile_fixed = 0;
   double tile_max_change = 0;
@@ -158,7 +158,7 @@ QaReport inspect_store(const fs::path& store, std::size_t keep_per_check, const 
     spdlog::debug("qa: tile {}: {} points, {} levels", name, model.points.size(), model.levels.size());
     check_level_errors(model, name, rules, r);
     check_link_topology(model, name, r);
-    check_hydrology(model, name, rules, lake_levels, r);
+    check_hydrology(model, name, rules, lakes, r);
     if (borders) borders->add_tile(model, t.col, t.row);
     courses.add_tile(model, name);
     const ConstructionReport& rep = model.report;
@@ -178,6 +178,7 @@ QaReport inspect_store(const fs::path& store, std::size_t keep_per_check, const 
   }
   if (borders) borders->finish(store, r);
   courses.finish(r);
+  finish_lake_checks(lakes, r);
 
   // Levels: the manifest against what was measured here.
   for (QaLevel& L : r.levels) {

@@ -4,6 +4,7 @@
 // time and only the report grows). run_qa (qa/run_qa.hpp) calls them in this order for
 // every tile; tests call them on hand-built models.
 #include <map>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -41,11 +42,28 @@ void check_link_topology(const TNModel& m, const std::string& tile, QaReport& r)
 // uphill downstream at any level (downstream: from the higher end with flow auto, the
 // chain order with digitized), bridges (deck not below water, heights equal to the
 // nodes' and the vertex's), road/rail nodes on river nodes without a bridge.
-// `lake_levels` carries each lake's level from tile to tile: (network, feature) ->
-// (level, tile).
-using LakeLevelMap = std::map<std::pair<std::string, std::int64_t>, std::pair<double, std::string>>;
-void check_hydrology(const TNModel& m, const std::string& tile, const QaRules& rules,
-                     LakeLevelMap& lake_levels, QaReport& r);
+// `lakes` carries from tile to tile each lake's level and what the interior check of a
+// tile border vertex waits for (finish_lake_checks, after the last tile).
+struct LakeState {
+  // (network, feature) -> (level, tile)
+  std::map<std::pair<std::string, std::int64_t>, std::pair<double, std::string>> levels;
+  // Tile border vertices of roads, rails and other networks (heights of their own across
+  // a lake): a road lying along a border belongs to one of its tiles, and the other has
+  // the vertex at the road's height without the road.
+  std::set<std::pair<double, double>> own_height_on_borders;
+  struct Pending {  // a border vertex of a lake interior off the level
+    std::string tile;
+    Vec3 at;
+    double level;
+    int finest;  // the level index
+  };
+  std::vector<Pending> border_off_level;
+};
+void check_hydrology(const TNModel& m, const std::string& tile, const QaRules& rules, LakeState& lakes,
+                     QaReport& r);
+// The border vertices of lake interiors off the level that no tile has on a road, rail
+// or other network: lake_flat findings.
+void finish_lake_checks(const LakeState& lakes, QaReport& r);
 
 // How the river check reads river network `network`'s links at `level`: per link, 1
 // when against its chain order. With flow auto each river part of the tile (its links

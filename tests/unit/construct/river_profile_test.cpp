@@ -164,5 +164,25 @@ TEST(RiverProfile, ARiseIntoAPinForcedThroughAConfluenceIsReported) {
   EXPECT_EQ(reported, 1u);
 }
 
+// Between a pin at 5 m and a higher one at 8 m downstream no profile is monotone: the
+// free vertices (bumps of 9 and 12 m) are held at 5 m, and the river rises once, into
+// the higher pin, reported.
+TEST(RiverProfile, ASpanBetweenRisingPinsIsHeldAtTheUpstreamPin) {
+  std::vector<Vec3> xyz(5);
+  xyz[0].z = 5, xyz[1].z = 9, xyz[2].z = 12, xyz[3].z = 8, xyz[4].z = 3;
+  const std::vector<RiverSequence> links{{{0, 1, 2, 3, 4}, "r"}};
+  ConstructionReport report;
+  fix_river_sequences(
+      links, xyz, [](std::uint32_t v) { return v == 0 || v == 3; }, MonotoneRule::fix, &report);
+  EXPECT_EQ(xyz[1].z, 5.0);
+  EXPECT_EQ(xyz[2].z, 5.0);
+  EXPECT_EQ(xyz[3].z, 8.0);
+  EXPECT_EQ(xyz[4].z, 3.0);
+  std::size_t reported = 0;
+  for (const auto& w : report.warnings)
+    reported += w.rfind("r: rises from 5.000 to 8.000 m between fixed heights", 0) == 0;
+  EXPECT_EQ(reported, 1u);
+}
+
 }  // namespace
 }  // namespace tnm

@@ -1,4 +1,5 @@
 // The per-tile checks on tiny hand-built models, where every expected finding is known.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -170,8 +171,9 @@ TEST(QaTopology, MissingNodeVertexAtALevelIsALinkCountFinding) {
 
 QaReport hydrology(const TNModel& m, const QaRules& rules = {}) {
   QaReport r;
-  LakeLevelMap lakes;
+  LakeState lakes;
   check_hydrology(m, "0_0", rules, lakes, r);
+  finish_lake_checks(lakes, r);
   return r;
 }
 
@@ -275,6 +277,32 @@ TEST(QaHydrology, LakeShoreAndInteriorMustBeFlat) {
   ASSERT_EQ(r.findings.count("lake_flat"), 1u);
   EXPECT_EQ(r.findings.kept()[0].network, "lakes");
   EXPECT_DOUBLE_EQ(r.findings.kept()[0].y, 20);
+}
+
+// A tile border vertex inside a lake off its level fails, unless a road of another tile
+// runs through it (a causeway along the border: the road belongs to one tile, and the
+// other has the vertex at the road's height without the road).
+TEST(QaHydrology, ABorderVertexOffTheLevelIsACausewayOnlyOnARoad) {
+  TNModel west = grid3();
+  add_network(west, "lakes", NetworkClass::lake, {{0, 1, 2, 5, 8, 7, 6, 3, 0}});
+  west.points.add_flags(4, kPointLake | kPointBorder);
+  west.points[4].z = 12.5;
+  const auto lake_flat = [](const std::vector<const TNModel*>& tiles) {
+    QaReport r;
+    LakeState lakes;
+    for (std::size_t i = 0; i < tiles.size(); ++i)
+      check_hydrology(*tiles[i], fmt::format("{}_0", i), {}, lakes, r);
+    finish_lake_checks(lakes, r);
+    return r.findings.count("lake_flat");
+  };
+  EXPECT_EQ(lake_flat({&west}), 1u);
+  TNModel east = grid3();  // the road through the same position, in the other tile
+  add_network(east, "roads", NetworkClass::road, {{1, 4, 7}});
+  east.points.add_flags(4, kPointBorder);
+  east.points[4].z = 12.5;
+  EXPECT_EQ(lake_flat({&west, &east}), 0u);
+  east.points[4].x += 1;  // elsewhere: no help
+  EXPECT_EQ(lake_flat({&west, &east}), 1u);
 }
 
 TEST(QaHydrology, BridgesAndCrossingsAtWaterLevel) {
