@@ -1,21 +1,15 @@
-#!/ usr / bin / env python3
-""
-    "check_random_networks.py TNM WORK [SEEDS]: random networks over the synthetic DEM in
-    a tiled job,
-    checked by `tnm qa` and by checks of its own on the exports.
+#!/usr/bin/env python3
+"""check_random_networks.py TNM WORK [SEEDS]: random networks over the synthetic DEM in
+a tiled job, checked by `tnm qa` and by checks of its own on the exports.
 
-    Per seed(default 1, 2, 3)
-    : a tiling,
-a snap distance and random
-    rivers(running roughly downhill, some along a tile border line or through a grid corner),
-roads(crossing the rivers
-      : bridges) and
-    lakes(some over a border or a corner, crossed by rivers) are drawn;
-the job runs at 2 threads and at 1 thread,
-    and-the two stores' tiles and borders are byte-identical; - `tnm qa` passes(warnings allowed);
-- the finest level,
-    exported as PLY and GPKG, has no edge used more than twice,
-    no open edge on an interior tile border(watertight), one z per(x, y);
+Per seed (default 1,2,3): a tiling, a snap distance and random rivers (running roughly
+downhill, some along a tile border line or through a grid corner), roads (crossing the
+rivers: bridges) and lakes (some over a border or a corner, crossed by rivers) are drawn;
+the job runs at 2 threads and at 1 thread, and
+- the two stores' tiles and borders are byte-identical;
+- `tnm qa` passes (warnings allowed);
+- the finest level, exported as PLY and GPKG, has no edge used more than twice, no open
+  edge on an interior tile border (watertight), one z per (x, y);
 - every vertex strictly inside an input lake (not on a road or rail, which keep their own
   heights) is at the lake's level, the shore too;
 - each river feature that is a simple path, read from its higher end, never rises except
@@ -39,8 +33,7 @@ TNM, WORK = os.path.abspath(sys.argv[1]), os.path.abspath(sys.argv[2])
 SEEDS = [int(s) for s in (sys.argv[3] if len(sys.argv) > 3 else "1,2,3").split(",")]
 HERE = os.path.dirname(os.path.abspath(__file__))
 X0, Y0 = 500000.0, 5000000.0  # synthetic_job.py's origin; posts at +5, every 10 m, 1200 x 900 m
-CRS = {
-  "type" : "name", "properties" : { "name" : "urn:ogc:def:crs:EPSG::32633" }}
+CRS = {"type": "name", "properties": {"name": "urn:ogc:def:crs:EPSG::32633"}}
 
 
 def run(*args, **kw):
@@ -52,8 +45,7 @@ def run(*args, **kw):
 
 def fc(geoms):
     return {"type": "FeatureCollection", "crs": CRS, "features": [
-        {
-    "type" : "Feature", "id" : i + 1, "properties" : {"name" : "f%d" % (i + 1)}, "geometry" : g}
+        {"type": "Feature", "id": i + 1, "properties": {"name": "f%d" % (i + 1)}, "geometry": g}
         for i, g in enumerate(geoms)]}
 
 
@@ -75,15 +67,15 @@ def draw(rnd, tile, lines_x, lines_y):
             if any(not (b[2] + 15 < o[0] or o[2] + 15 < b[0] or b[3] + 15 < o[1] or o[3] + 15 < b[1]) for o in boxes):
                 continue
             boxes.append(b)
-#a convex hexagon in the box
+            # a convex hexagon in the box
             x0, y0_, x1, y1 = b
             ring = [(x0, (y0_ + y1) / 2), (x0 + 0.3 * (x1 - x0), y0_), (x1 - 0.25 * (x1 - x0), y0_), (x1, (y0_ + y1) / 2),
                     (x1 - 0.3 * (x1 - x0), y1), (x0 + 0.2 * (x1 - x0), y1)]
             lakes.append(ring + ring[:1])
             break
     rivers = []
-#The terrain falls towards the west and the north(z = 200 + 0.05 x - 0.03 y + waves):
-#rivers run from east to west, monotone in x so they never cross themselves.
+    # The terrain falls towards the west and the north (z = 200 + 0.05 x - 0.03 y + waves):
+    # rivers run from east to west, monotone in x so they never cross themselves.
     for k in range(4):
         pts = []
         if k == 0:  # along a horizontal border line for a while, then off it
@@ -183,19 +175,16 @@ def check_seed(seed):
         "--output", "out/t2")
     run("gdal_translate", "-q", "-a_srs", "EPSG:32633", "-of", "GTiff", os.path.join(d, "dem.asc"),
         os.path.join(d, "dem.tif"))
-#The tiling starts at the first post(5, 5) and ends at the last(1205, 905) : its
-#interior lines are at 5 + k* tile.
+    # The tiling starts at the first post (5, 5) and ends at the last (1205, 905): its
+    # interior lines are at 5 + k * tile.
     lines_x = [5 + k * tile for k in range(1, math.ceil(1200 / tile - 1e-6))]
     lines_y = [5 + k * tile for k in range(1, math.ceil(900 / tile - 1e-6))]
     rivers, roads, lakes = draw(rnd, tile, lines_x, lines_y)
-    json.dump(fc([{
-  "type" : "LineString", "coordinates" : to_world(p)} for p in rivers]),
+    json.dump(fc([{"type": "LineString", "coordinates": to_world(p)} for p in rivers]),
               open(os.path.join(d, "rivers.geojson"), "w"))
-    json.dump(fc([{
-  "type" : "LineString", "coordinates" : to_world(p)} for p in roads]),
+    json.dump(fc([{"type": "LineString", "coordinates": to_world(p)} for p in roads]),
               open(os.path.join(d, "roads.geojson"), "w"))
-    json.dump(fc([{
-  "type" : "Polygon", "coordinates" : [to_world(r)]} for r in lakes]),
+    json.dump(fc([{"type": "Polygon", "coordinates": [to_world(r)]} for r in lakes]),
               open(os.path.join(d, "lakes.geojson"), "w"))
     cfg = open(os.path.join(d, "job.yaml")).read().replace("snap: 2", "snap: %d" % snap)
     assert "snap: %d" % snap in cfg
@@ -226,7 +215,7 @@ def check_seed(seed):
             os.remove(path)
         run(TNM, "export", store, "--level", finest, "--format", fmt_, "-o", path)
     V, F = read_ply(ply)
-#Mesh : manifold, watertight across interior tile borders, one z per position.
+    # Mesh: manifold, watertight across interior tile borders, one z per position.
     edges = defaultdict(int)
     for f in F:
         for k in range(3):
@@ -245,7 +234,7 @@ def check_seed(seed):
         if z_at.setdefault(v[:2], v[2]) != v[2]:
             problems.append("two heights at %s" % (v[:2],))
             break
-#Lakes flat, inside and on the shore(roads keep their own heights over a lake).
+    # Lakes flat, inside and on the shore (roads keep their own heights over a lake).
     on_road = {p[:2] for r in gpkg_layer(gpkg, "roads") for p in r["pts"]}
     shore = defaultdict(list)
     for r in gpkg_layer(gpkg, "lakes"):
@@ -264,7 +253,7 @@ def check_seed(seed):
                and dist_to_ring(v[0], v[1], w) > 1e-3 and v[:2] not in on_road and abs(v[2] - level) > 1e-6]
         if off:
             problems.append("lake %d: %d interior vertices off its level %.4f, e.g. %s" % (i + 1, len(off), level, off[0]))
-#Rivers downhill per feature, from the higher end; a rise only into a fixed height.
+    # Rivers downhill per feature, from the higher end; a rise only into a fixed height.
     fixed = {p[:2] for r in gpkg_layer(gpkg, "lakes") for p in r["pts"]}
     fixed |= {r["pts"][0][:2] for r in gpkg_layer(gpkg, "bridges")}
     for v in V:
