@@ -278,15 +278,16 @@ void unify_junctions(Insertions& ins, const std::vector<NetworkData>& networks, 
   for (auto& [key, pts] : ins) std::erase_if(pts, [&](const Insertion& e) { return std::isinf(e.p.x); });
 }
 
-// The segments of every part of the given classes (a ring's closing one included). A
-// lake's segments carry its level (its points' z, resolved); those of a lake without
-// one are left out.
-std::vector<Segment> part_segments(const std::vector<NetworkData>& networks, bool rivers, bool lakes) {
+// The segments of every part of the classes `wanted` accepts (a ring's closing one
+// included). A lake's segments carry its level (its points' z, resolved); those of a
+// lake without one are left out.
+template <class Wanted>
+std::vector<Segment> part_segments(const std::vector<NetworkData>& networks, Wanted&& wanted) {
   std::vector<Segment> segs;
   for (std::uint32_t n = 0; n < networks.size(); ++n) {
     const NetworkClass cls = networks[n].input.cls;
     const bool lake = cls == NetworkClass::lake;
-    if (!(rivers && cls == NetworkClass::river) && !(lakes && lake)) continue;
+    if (!wanted(cls)) continue;
     const auto& feats = networks[n].layer.features;
     for (std::uint32_t f = 0; f < feats.size(); ++f)
       for (std::uint32_t k = 0; k < feats[f].parts.size(); ++k) {
@@ -398,22 +399,36 @@ InsertedMarks insert_points(std::vector<NetworkData>& networks, Insertions& ins)
 
 // Junctions between river parts (their z set later, set_junction_heights).
 InsertedMarks insert_river_junctions(std::vector<NetworkData>& networks) {
-  Insertions ins = junctions_between(part_segments(networks, true, false), networks,
-                                     [](const Segment&, const Segment&) { return true; });
+  Insertions ins =
+      junctions_between(part_segments(networks, [](NetworkClass c) { return c == NetworkClass::river; }),
+                        networks, [](const Segment&, const Segment&) { return true; });
   return insert_points(networks, ins);
 }
 
-// Where a river crosses a lake's shore between their vertices, a tile's triangulation
-// makes a vertex of both at the lake's level, pinned, and the river's links end there.
-// The river fix on whole features must see it too: a border crossing upstream of the
-// shore otherwise kept the river's own interpolation, below the level, and the river
-// rose from the border into the lake (Jacksboro river 1003 in some tilings, +2.4 m).
-// The point goes into both the river and the shore ring, at the lake's level (the
-// levels are resolved by now, so the ring's new vertex never alters one). Returns
-// whether any point was inserted.
-bool insert_shore_crossings(std::vector<NetworkData>& networks) {
-  Insertions ins = junctions_between(part_segments(networks, true, true), networks,
-                                     [](const Segment& s, const Segment& t) { return s.lake != t.lake; });
+// Where a network crosses a lake's shore between their vertices, a tile's triangulation
+// makes a vertex of both at the lake's level (the lake wins a shared vertex; a river's
+// is pinned and ends its links). The whole features must have it too:
+// - the river fix: a border crossing upstream of the shore otherwise kept the river's
+//   own interpolation, below the level, and the river rose from the border into the
+//   lake (Jacksboro river 1003 in some tilings, +2.4 m);
+// - the border points on a road lying along a tile border: they take the road's height
+//   there, which was its interpolation between its vertices outside the lake, 36 m
+//   above the level inside it, where the tile has the road at the level from shore to
+//   shore.
+// The point goes into both the network and the shore ring, at the lake's level (the
+// levels are resolved by now, so the ring's new vertex never alters one). A class
+// bridged over lakes (rules.bridges) keeps its own heights there. Returns whether any
+// point was inserted.
+bool insert_shore_crossings(std::vector<NetworkData>& networks, const RulesSection& rules) {
+  const auto bridged = [&](NetworkClass c) {
+    for (const auto& [upper, lower] : rules.bridges)
+      if ((upper == c && lower == NetworkClass::lake) || (upper == NetworkClass::lake && lower == c))
+        return true;
+    return false;
+  };
+  Insertions ins =
+      junctions_between(part_segments(networks, [&](NetworkClass c) { return !bridged(c); }), networks,
+                        [](const Segment& s, const Segment& t) { return s.lake != t.lake; });
   return !insert_points(networks, ins).empty();
 }
 
@@ -504,7 +519,7 @@ void prepare_network_heights(std::vector<NetworkData>& networks, const HeightSam
   set_junction_heights(net, junctions);
   flatten_vertices_in_lakes(net, LakeIndex(lake_rings(net, lakes)), lakes);
   write_heights(net, networks);
-  if (insert_shore_crossings(networks)) {
+  if (insert_shore_crossings(networks, rules)) {
     // The same parts with the shore crossings: lake vertices and river vertices inside
     // a lake are at a level again (the rest keep the z just written).
     net = gather_network_parts(networks, nullptr, /*keep_every_point=*/true);

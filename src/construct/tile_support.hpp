@@ -37,10 +37,11 @@ using HeightSampler = std::function<std::vector<double>(std::span<const Vec2>)>;
 // one lies on the other's segment, the point is inserted into both (one point where
 // several rivers meet; its z what the triangulation gives a vertex a part passes
 // through), so the river fix sees the junction the tiles will make, on a tile border
-// line too. Likewise where a river crosses a lake's shore between their vertices (once
-// the levels are resolved): the point goes into the river and the shore ring at the
-// lake's level, pinned, as a tile's triangulation makes it; it is never sampled, so it
-// never alters a level. With monotone: fix, a rise the fix must leave (into a pinned
+// line too. Likewise where a network crosses a lake's shore between their vertices
+// (once the levels are resolved): the point goes into the network and the shore ring at
+// the lake's level (pinned for a river), as a tile's triangulation makes it; it is never
+// sampled, so it never alters a level. Classes bridged over lakes (rules.bridges) keep
+// their own heights there. With monotone: fix, a rise the fix must leave (into a pinned
 // height above a pin upstream) becomes a step: a vertex 1 cm before the higher pin at
 // the height before, so that points interpolated on the segment later (border
 // crossings, bridges) stay below the rise instead of each taking a share of it.

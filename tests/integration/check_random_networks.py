@@ -10,8 +10,8 @@ the job runs at 2 threads and at 1 thread, and
 - `tnm qa` passes (warnings allowed);
 - the finest level, exported as PLY and GPKG, has no edge used more than twice, no open
   edge on an interior tile border (watertight), one z per (x, y);
-- every vertex strictly inside an input lake (not on a road or rail, which keep their own
-  heights) is at the lake's level, the shore too;
+- every vertex strictly inside an input lake is at the lake's level, the shore too (the
+  roads' heights are sampled, so they take the level across a lake as well);
 - each river feature that is a simple path, read from its higher end, never rises except
   into a fixed height (a lake level or a bridge's water), which the construction reports.
 The lines never cross themselves (rivers are monotone in x, roads in y) and lakes do not
@@ -234,8 +234,7 @@ def check_seed(seed):
         if z_at.setdefault(v[:2], v[2]) != v[2]:
             problems.append("two heights at %s" % (v[:2],))
             break
-    # Lakes flat, inside and on the shore (roads keep their own heights over a lake).
-    on_road = {p[:2] for r in gpkg_layer(gpkg, "roads") for p in r["pts"]}
+    # Lakes flat, inside and on the shore (sampled roads too: only given heights stay).
     shore = defaultdict(list)
     for r in gpkg_layer(gpkg, "lakes"):
         shore[r["feature"]].extend(p[2] for p in r["pts"])
@@ -250,7 +249,7 @@ def check_seed(seed):
             problems.append("lake %d shore not flat: %.4f .. %.4f" % (i + 1, level, max(zs)))
         xs, ys = [p[0] for p in w], [p[1] for p in w]
         off = [v for v in V if min(xs) < v[0] < max(xs) and min(ys) < v[1] < max(ys) and inside(v[0], v[1], w)
-               and dist_to_ring(v[0], v[1], w) > 1e-3 and v[:2] not in on_road and abs(v[2] - level) > 1e-6]
+               and dist_to_ring(v[0], v[1], w) > 1e-3 and abs(v[2] - level) > 1e-6]
         if off:
             problems.append("lake %d: %d interior vertices off its level %.4f, e.g. %s" % (i + 1, len(off), level, off[0]))
     # Rivers downhill per feature, from the higher end; a rise only into a fixed height.

@@ -201,6 +201,25 @@ TEST(PrepareNetworkHeights, RiverCrossingALakeShoreGetsThePointInBothAtTheLevel)
   EXPECT_EQ(LakeLevels(sampled).level_at({15, 0}), level);
 }
 
+// A road crossing a lake's shore gets the crossings at the level too (the lake wins the
+// tile's shared vertex), so points interpolated on it later inside the lake (border
+// posts on a road along a border) are at the level; a class bridged over lakes does not.
+TEST(PrepareNetworkHeights, ARoadCrossingALakeShoreGetsTheCrossingsAtTheLevel) {
+  const auto road_points = [](const RulesSection& rules) {
+    std::vector<NetworkData> nets{
+        make_network("lakes", NetworkClass::lake, {square_ring(10, -5, 20, 5, 8.0)}, true),
+        make_network("roads", NetworkClass::road, {{{0, 0, 30}, {30, 0, 40}}})};
+    ConstructionReport report;
+    prepare_network_heights(nets, plane_sampler(), rules, &report);
+    return nets[1].layer.features[0].parts[0].points;
+  };
+  const std::vector<Vec3> crossed{{0, 0, 30}, {10, 0, 8}, {20, 0, 8}, {30, 0, 40}};
+  EXPECT_EQ(road_points(fix_rules()), crossed);
+  RulesSection bridged = fix_rules();
+  bridged.bridges = {{NetworkClass::road, NetworkClass::lake}};
+  EXPECT_EQ(road_points(bridged).size(), 2u);
+}
+
 TEST(PrepareNetworkHeights, ARiseLeftBetweenPinsBecomesAStepAtTheHigherPin) {
   // From lake A (level 5) to lake B (level 8): no profile avoids the rise. It becomes a
   // step 1 cm before B's shore, so the points the tiles interpolate between the shores
