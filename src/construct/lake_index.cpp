@@ -43,7 +43,7 @@ LakeIndex::LakeIndex(const std::vector<LakeRing>& rings) {
   }
 }
 
-std::uint32_t LakeIndex::lake_at(Vec2 p) const {
+std::uint32_t LakeIndex::lake_at(Vec2 p, std::uint32_t ignore) const {
   if (edges_.empty() || !box_.contains(p.x, p.y)) return kNone;
   const int k = std::clamp(static_cast<int>((p.y - box_.min_y) / band_h_), 0, bands_ - 1);
   // Crossings of the ray from p towards +x, per lake: a small inline buffer is enough
@@ -53,6 +53,7 @@ std::uint32_t LakeIndex::lake_at(Vec2 p) const {
   std::vector<std::uint32_t> spill;
   for (std::uint32_t i = band_start_[k]; i < band_start_[k + 1]; ++i) {
     const Edge& e = edges_[i];
+    if (e.lake == ignore) continue;
     if (p == e.a || p == e.b) return kNone;
     const bool up = e.a.y <= p.y && p.y < e.b.y;
     const bool down = e.b.y <= p.y && p.y < e.a.y;

@@ -24,8 +24,8 @@ class LakeIndex {
 
   // The lake that strictly contains p (odd number of its ring edges right of p, p on
   // none of them), the smallest id if lakes overlap; kNone when outside every lake or
-  // on a ring.
-  std::uint32_t lake_at(Vec2 p) const;
+  // on a ring. The rings of lake `ignore` are left out (kNone: none).
+  std::uint32_t lake_at(Vec2 p, std::uint32_t ignore = kNone) const;
 
  private:
   struct Edge {

@@ -499,6 +499,74 @@ void insert_river_steps(const NetworkParts& net, const RiverFlow& flow, std::vec
   insert_points(networks, ins);
 }
 
+// Lakes that touch (a shared point, a vertex on the other's shore, crossing shores) or
+// overlap (a vertex strictly inside the other) are one water body: a shared shore vertex
+// cannot have two levels, and the tile gave it the first lake's, which left the other's
+// shore off its level with no word. Each such group takes its lowest level, with a
+// warning naming them. The features' lake points must hold their levels (write_heights).
+// Returns whether a level changed.
+bool merge_touching_lakes(NetworkParts& net, const std::vector<NetworkData>& networks,
+                          std::vector<Lake>& lakes, std::vector<std::string>* warnings) {
+  const auto L = static_cast<std::uint32_t>(lakes.size());
+  if (L < 2) return false;
+  std::vector<std::uint32_t> parent(L);
+  std::iota(parent.begin(), parent.end(), 0u);
+  const auto find = [&](std::uint32_t a) {
+    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    return a;
+  };
+  const auto unite = [&](std::uint32_t a, std::uint32_t b) {
+    a = find(a), b = find(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  };
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> lake_of;  // (network, feature)
+  for (std::uint32_t l = 0; l < L; ++l) lake_of[{lakes[l].network, lakes[l].feature}] = l;
+  // Contact points: every lake vertex, and where shores meet between vertices.
+  std::map<std::pair<double, double>, std::uint32_t> at;  // position -> a lake there
+  const auto touch = [&](Vec2 p, std::uint32_t l) {
+    if (const auto [it, fresh] = at.try_emplace({p.x, p.y}, l); !fresh) unite(it->second, l);
+  };
+  for (std::uint32_t l = 0; l < L; ++l)
+    for (std::uint32_t p = lakes[l].first_part; p < lakes[l].end_part; ++p)
+      for (std::uint32_t v = net.parts[p].begin; v < net.parts[p].end; ++v) touch(net.xyz[v].xy(), l);
+  const Insertions contacts = junctions_between(
+      part_segments(networks, [](NetworkClass c) { return c == NetworkClass::lake; }), networks,
+      [](const Segment& s, const Segment& t) { return s.network != t.network || s.feature != t.feature; });
+  for (const auto& [key, pts] : contacts) {
+    const auto it = lake_of.find({std::get<0>(key), std::get<1>(key)});
+    if (it != lake_of.end())
+      for (const Insertion& i : pts) touch(i.p, it->second);
+  }
+  const LakeIndex index(lake_rings(net, lakes));
+  for (std::uint32_t l = 0; l < L; ++l) {
+    const NetworkPart& first = net.parts[lakes[l].first_part];
+    if (first.end == first.begin) continue;
+    if (const std::uint32_t o = index.lake_at(net.xyz[first.begin].xy(), l); o != kNone) unite(o, l);
+  }
+  std::map<std::uint32_t, std::vector<std::uint32_t>> groups;
+  for (std::uint32_t l = 0; l < L; ++l) groups[find(l)].push_back(l);
+  bool changed = false;
+  for (const auto& [root, members] : groups) {
+    double lo = lakes[members.front()].level, hi = lo;
+    for (const std::uint32_t l : members)
+      lo = std::min(lo, lakes[l].level), hi = std::max(hi, lakes[l].level);
+    if (!(hi > lo)) continue;
+    std::string names;
+    for (const std::uint32_t l : members)
+      names += fmt::format("{}{} feature {} ({:.3f} m)", names.empty() ? "" : ", ",
+                           networks[lakes[l].network].input.name, lakes[l].fid, lakes[l].level);
+    warnings->push_back(fmt::format(
+        "lakes {} touch or overlap: one water body, all at the lowest level {:.3f} m", names, lo));
+    for (const std::uint32_t l : members) {
+      lakes[l].level = lo;
+      for (std::uint32_t p = lakes[l].first_part; p < lakes[l].end_part; ++p)
+        for (std::uint32_t v = net.parts[p].begin; v < net.parts[p].end; ++v) net.xyz[v].z = lo;
+    }
+    changed = true;
+  }
+  return changed;
+}
+
 // Writes the resolved z back into the features (vertex begin + i is point i).
 void write_heights(const NetworkParts& net, std::vector<NetworkData>& networks) {
   for (const NetworkPart& part : net.parts) {
@@ -515,8 +583,10 @@ void prepare_network_heights(std::vector<NetworkData>& networks, const HeightSam
   if (!report) report = &local;
   const auto junctions = insert_river_junctions(networks);
   NetworkParts net = gather_network_parts(networks, nullptr, /*keep_every_point=*/true);
-  const std::vector<Lake> lakes = resolve_network_heights(net, networks, sampler, &report->warnings);
+  std::vector<Lake> lakes = resolve_network_heights(net, networks, sampler, &report->warnings);
   set_junction_heights(net, junctions);
+  write_heights(net, networks);
+  merge_touching_lakes(net, networks, lakes, &report->warnings);
   flatten_vertices_in_lakes(net, LakeIndex(lake_rings(net, lakes)), lakes);
   write_heights(net, networks);
   if (insert_shore_crossings(networks, rules)) {

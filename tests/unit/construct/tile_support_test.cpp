@@ -220,6 +220,55 @@ TEST(PrepareNetworkHeights, ARoadCrossingALakeShoreGetsTheCrossingsAtTheLevel) {
   EXPECT_EQ(road_points(bridged).size(), 2u);
 }
 
+// Lakes that touch or overlap are one water body at the lowest level, with a warning;
+// a lake on an island of another (in its hole) is a water body of its own.
+TEST(PrepareNetworkHeights, TouchingOrOverlappingLakesTakeTheLowestLevel) {
+  const auto levels = [](std::vector<std::vector<Vec3>> rings, std::size_t* warned) {
+    NetworkData lakes = make_network("lakes", NetworkClass::lake, rings, true);
+    std::vector<NetworkData> nets{lakes};
+    ConstructionReport report;
+    prepare_network_heights(nets, plane_sampler(), fix_rules(), &report);
+    *warned = 0;
+    for (const auto& w : report.warnings) *warned += w.find("touch or overlap") != std::string::npos;
+    std::vector<double> out;
+    for (const auto& f : nets[0].layer.features) out.push_back(f.parts[0].points[0].z);
+    return out;
+  };
+  std::size_t warned = 0;
+  // Sharing the edge x = 10 (one vertex on the other's edge, no common vertex).
+  EXPECT_EQ(levels({square_ring(0, 0, 10, 10, 8.0), square_ring(10, 2, 20, 8, 5.0)}, &warned),
+            (std::vector<double>{5.0, 5.0}));
+  EXPECT_EQ(warned, 1u);
+  // Crossing shores.
+  EXPECT_EQ(levels({square_ring(0, 0, 10, 10, 8.0), square_ring(5, 5, 15, 15, 6.0)}, &warned),
+            (std::vector<double>{6.0, 6.0}));
+  // One wholly inside the other.
+  EXPECT_EQ(levels({square_ring(0, 0, 10, 10, 8.0), square_ring(2, 2, 4, 4, 9.0)}, &warned),
+            (std::vector<double>{8.0, 8.0}));
+  // Apart: each its own.
+  EXPECT_EQ(levels({square_ring(0, 0, 10, 10, 8.0), square_ring(12, 0, 20, 10, 5.0)}, &warned),
+            (std::vector<double>{8.0, 5.0}));
+  EXPECT_EQ(warned, 0u);
+  // On an island: the outer lake's hole holds the small one.
+  std::vector<NetworkData> nets{
+      make_network("lakes", NetworkClass::lake, {square_ring(0, 0, 30, 30, 8.0)}, true)};
+  FeaturePart hole;
+  hole.points = square_ring(5, 5, 25, 25, 8.0);
+  hole.closed = true;
+  nets[0].layer.features[0].parts.push_back(hole);
+  Feature small;
+  small.fid = 2;
+  FeaturePart ring;
+  ring.points = square_ring(10, 10, 12, 12, 20.0);
+  ring.closed = true;
+  small.parts.push_back(ring);
+  small.values = {"f2"};
+  nets[0].layer.features.push_back(small);
+  ConstructionReport report;
+  prepare_network_heights(nets, plane_sampler(), fix_rules(), &report);
+  EXPECT_EQ(nets[0].layer.features[1].parts[0].points[0].z, 20.0);
+}
+
 TEST(PrepareNetworkHeights, ARiseLeftBetweenPinsBecomesAStepAtTheHigherPin) {
   // From lake A (level 5) to lake B (level 8): no profile avoids the rise. It becomes a
   // step 1 cm before B's shore, so the points the tiles interpolate between the shores
