@@ -323,6 +323,35 @@ BorderNetworks resolve_border_heights(const BorderKey& key, std::vector<NetOnBor
   return out;
 }
 
+// Network points within eps of an interior grid line are moved onto it (both lines near
+// a corner: onto the corner). A point a rounding away from a line (two rivers crossing
+// at a tile corner: their junction came 1 ulp east of it) otherwise made cut points and
+// pieces within ulps of each other, and the tiles on either side disagreed about the
+// vertex there (a border mismatch, a crack). A move is at most eps (1e-9 of a tile).
+void snap_to_grid_lines(std::vector<NetworkData>& nets, const TilingScheme& s, double eps) {
+  const auto snap = [&](double v, double origin, double size, int lines, auto line) {
+    const double k = std::round((v - origin) / size);
+    if (k < 1 || k >= lines) return v;  // the domain's edge lines are not borders
+    const double at = line(static_cast<int>(k));
+    return std::abs(v - at) <= eps ? at : v;
+  };
+  for (NetworkData& nd : nets)
+    for (Feature& f : nd.layer.features)
+      for (FeaturePart& part : f.parts) {
+        bool moved = false;
+        for (Vec3& p : part.points) {
+          const Vec2 was = p.xy();
+          p.x = snap(p.x, s.x0, s.size_x, s.cols, [&](int c) { return s.line_x(c); });
+          p.y = snap(p.y, s.y0, s.size_y, s.rows, [&](int r) { return s.line_y(r); });
+          moved |= p.xy() != was;
+        }
+        if (moved)  // two points a rounding apart may now be one
+          part.points.erase(std::unique(part.points.begin(), part.points.end(),
+                                        [](const Vec3& a, const Vec3& b) { return a.xy() == b.xy(); }),
+                            part.points.end());
+      }
+}
+
 CutNetworks cut_networks(const std::vector<NetworkData>& nets, const TilingScheme& s, const LakeLevels& lakes,
                          const RulesSection& rules) {
   CutNetworks out;
@@ -1330,6 +1359,7 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   sum.warnings.insert(sum.warnings.end(), net_report.warnings.begin(), net_report.warnings.end());
   spdlog::debug("networks: heights in {:.3f} s", part.seconds());
   part.reset();
+  snap_to_grid_lines(nets, plan.scheme, snap_eps(plan));
   const LakeLevels lakes(nets);
   CutNetworks cut = cut_networks(nets, plan.scheme, lakes, cfg.rules);
   spdlog::debug("networks: lakes and cut at the tile borders in {:.3f} s", part.seconds());

@@ -214,3 +214,23 @@ assert Y in at and at[Y] >= 180.0 - 1e-6, (Y, at.get(Y))         # the border cr
 assert abs(at.get(Y - 60, 0) - 180.0) < 1e-6, at.get(Y - 60)        # the shore crossing, at the level
 print("river downhill from the border into the lake:", ["%.2f" % p[2] for p in pts])
 PY
+
+# Two rivers crossing exactly at a grid corner (slopes -1/2 and 1): their junction,
+# computed in the pre-pass, came a rounding away from the corner, and the tiles around
+# it disagreed about the vertex there (border_match). Network points within 1e-9 of a
+# tile of a grid line are now moved onto it.
+PYTHONPATH="$HERE" python3 - "$XC" "$YC" <<'PY'
+import json, sys
+X, Y = float(sys.argv[1]), float(sys.argv[2])
+from geojson_util import lines_fc as fc, CRS
+# Offsets found to put the computed crossing 1.2e-10 east of the corner (X, Y) = (500305, 5000305).
+a1, a2, c1, c2 = 137.596, 84.905, 65.185, 75.685
+json.dump(fc([[[X - a1, Y + a1 * 0.5], [X + a2, Y - a2 * 0.5]], [[X - c1, Y - c1 * 3], [X + c2, Y + c2 * 3]]]),
+          open("rivers.geojson", "w"))
+json.dump(fc([[[X + 200, Y - 140], [X + 260, Y - 120]]]), open("roads.geojson", "w"))
+json.dump({"type": "FeatureCollection", "crs": CRS, "features": []}, open("lakes.geojson", "w"))
+PY
+sed -e "s#output: out/job#output: out/cross#" job.yaml > cross.yaml
+"$TNM" run cross.yaml > cross.txt
+"$TNM" qa out/cross -o qa_cross --no-render | tee qa_cross.txt
+head -1 qa_cross.txt | grep -qx "PASS"
