@@ -8,6 +8,16 @@ set -euo pipefail
 TNM=$1; WORK=$2
 HERE=$(cd "$(dirname "$0")" && pwd)
 rm -rf "$WORK"; mkdir -p "$WORK"; cd "$WORK"
+# run_qa_export NAME: runs NAME.yaml into out/NAME, requires `tnm qa` to pass and
+# exports the finest level to NAME.gpkg.
+run_qa_export() {
+  "$TNM" run "$1.yaml" > "$1.txt"
+  "$TNM" qa "out/$1" -o "qa_$1" --no-render | tee "qa_$1.txt"
+  head -1 "qa_$1.txt" | grep -qx "PASS"
+  local finest
+  finest=$(python3 -c "import json; print(len(json.load(open('out/$1/manifest.json'))['levels']) - 1)")
+  "$TNM" export "out/$1" --level "$finest" --format gpkg -o "$1.gpkg" > /dev/null
+}
 python3 "$HERE/synthetic_job.py" . --tile-size 300 --threads 2 --output out/first > /dev/null
 gdal_translate -q -a_srs EPSG:32633 -of GTiff dem.asc dem.tif
 "$TNM" run job.yaml > first.txt
@@ -154,11 +164,7 @@ PY
 sed -e "s#output: out/job#output: out/junction#" -e "s#name: rivers, path: rivers.geojson, class: river, z: sample#name: rivers, path: rivers.geojson, class: river, z: geometry#" \
   job.yaml > junction.yaml
 grep -q "z: geometry" junction.yaml
-"$TNM" run junction.yaml > junction.txt
-"$TNM" qa out/junction -o qa_junction --no-render | tee qa_junction.txt
-head -1 qa_junction.txt | grep -qx "PASS"
-FINEST=$(python3 -c "import json; print(len(json.load(open('out/junction/manifest.json'))['levels']) - 1)")
-"$TNM" export out/junction --level "$FINEST" --format gpkg -o junction.gpkg > /dev/null
+run_qa_export junction
 python3 - "$XC" "$YC" <<'PY'
 import json, subprocess, sys
 X, Y = float(sys.argv[1]), float(sys.argv[2])
@@ -196,11 +202,7 @@ sed -e "s#output: out/job#output: out/shore#" \
   -e "s#name: lakes, path: lakes.geojson, class: lake, z: sample#name: lakes, path: lakes.geojson, class: lake, z: geometry#" \
   job.yaml > shore.yaml
 test "$(grep -c "z: geometry" shore.yaml)" = 2
-"$TNM" run shore.yaml > shore.txt
-"$TNM" qa out/shore -o qa_shore --no-render | tee qa_shore.txt
-head -1 qa_shore.txt | grep -qx "PASS"
-FINEST=$(python3 -c "import json; print(len(json.load(open('out/shore/manifest.json'))['levels']) - 1)")
-"$TNM" export out/shore --level "$FINEST" --format gpkg -o shore.gpkg > /dev/null
+run_qa_export shore
 python3 - "$XC" "$YC" <<'PY'
 import json, subprocess, sys
 X, Y = float(sys.argv[1]), float(sys.argv[2])

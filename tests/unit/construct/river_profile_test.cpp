@@ -145,6 +145,12 @@ TEST(RiverProfile, BridgeVertexIsPinned) {
   EXPECT_DOUBLE_EQ(deck.own_z, 50);
 }
 
+std::size_t warnings_starting(const ConstructionReport& report, const std::string& prefix) {
+  std::size_t n = 0;
+  for (const auto& w : report.warnings) n += w.rfind(prefix, 0) == 0;
+  return n;
+}
+
 // On sequences: a confluence (4) that a pin upstream (1, 5 m) holds at 5 m, then a pin
 // downstream at 6 m. No profile avoids the rise into the higher pin; it is left and
 // reported.
@@ -158,10 +164,7 @@ TEST(RiverProfile, ARiseIntoAPinForcedThroughAConfluenceIsReported) {
   EXPECT_EQ(xyz[4].z, 5.0);  // held by the pin upstream
   EXPECT_EQ(xyz[1].z, 5.0);
   EXPECT_EQ(xyz[7].z, 6.0);
-  std::size_t reported = 0;
-  for (const auto& w : report.warnings)
-    reported += w.rfind("c: rises from 5.000 to 6.000 m into a fixed height", 0) == 0;
-  EXPECT_EQ(reported, 1u);
+  EXPECT_EQ(warnings_starting(report, "c: rises from 5.000 to 6.000 m into a fixed height"), 1u);
 }
 
 // Between a pin at 5 m and a higher one at 8 m downstream no profile is monotone: the
@@ -178,10 +181,7 @@ TEST(RiverProfile, ASpanBetweenRisingPinsIsHeldAtTheUpstreamPin) {
   EXPECT_EQ(xyz[2].z, 5.0);
   EXPECT_EQ(xyz[3].z, 8.0);
   EXPECT_EQ(xyz[4].z, 3.0);
-  std::size_t reported = 0;
-  for (const auto& w : report.warnings)
-    reported += w.rfind("r: rises from 5.000 to 8.000 m between fixed heights", 0) == 0;
-  EXPECT_EQ(reported, 1u);
+  EXPECT_EQ(warnings_starting(report, "r: rises from 5.000 to 8.000 m between fixed heights"), 1u);
 }
 
 }  // namespace
