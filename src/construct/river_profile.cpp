@@ -12,9 +12,8 @@
 
 namespace tnm {
 namespace {
+
 constexpr double kInf = std::numeric_limits<double>::infinity();
-}  // namespace
-namespace {
 
 // Pool-adjacent-violators: replaces h by its least-squares non-increasing fit.
 void isotonic_nonincreasing(std::span<double> h) {
@@ -118,8 +117,8 @@ void fix_river_sequences(const std::vector<RiverSequence>& input, std::vector<Ve
         if (pinned(rl.seq[i])) { ++i; continue; }
         std::size_t j = i;
         while (j < m && !pinned(rl.seq[j])) ++j;
-        const double upper = i > 0 ? h[i - 1] : std::numeric_limits<double>::infinity();
-        const double lower = j < m ? h[j] : -std::numeric_limits<double>::infinity();
+        const double upper = i > 0 ? h[i - 1] : kInf;
+        const double lower = j < m ? h[j] : -kInf;
         if (upper < lower) {
           report->warnings.push_back(
               fmt::format("{}: rises from {:.3f} to {:.3f} m between fixed heights "
@@ -179,8 +178,8 @@ void fix_river_sequences(const std::vector<RiverSequence>& input, std::vector<Ve
       const VertexId a = rl.seq[i - 1], v = rl.seq[i];
       if (z[v].z > z[a].z && pinned(v) && !pinned(a) && !is_frozen(a))
         report->warnings.push_back(
-            fmt::format("{}: rises from {:.3f} to {:.3f} m into a fixed height (lake or "
-                        "bridge) below a lower one upstream, left as is",
+            fmt::format("{}: rises from {:.3f} to {:.3f} m into a fixed height (lake or bridge): a "
+                        "lower one upstream holds the river below it, left as is",
                         label(rl), z[a].z, z[v].z));
     }
 
