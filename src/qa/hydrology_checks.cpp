@@ -58,9 +58,13 @@ std::vector<std::uint8_t> river_links_reversed(const TNModel& m, std::uint32_t n
   return reverse;
 }
 
-bool fixed_height(const TNModel& m, VertexId v) {
-  return (m.points.flags(v) & kPointLake) != 0 ||
-         std::any_of(m.bridges.begin(), m.bridges.end(), [&](const Bridge& b) { return b.vertex == v; });
+std::vector<std::uint8_t> fixed_heights(const TNModel& m) {
+  const auto& P = m.points;
+  std::vector<std::uint8_t> fixed(P.size(), 0);
+  for (VertexId v = 0; v < P.size(); ++v) fixed[v] = (P.flags(v) & kPointLake) != 0;
+  for (const Bridge& b : m.bridges)
+    if (b.vertex < P.size()) fixed[b.vertex] = 1;
+  return fixed;
 }
 
 namespace {
@@ -115,10 +119,7 @@ void check_rivers(const TNModel& m, const std::string& tile, const QaRules& rule
   if (hy.uphill_after.size() < nlev) hy.uphill_after.resize(nlev, 0);
   const auto& P = m.points;
   const QaSeverity sev = rules.monotone == "fix" ? QaSeverity::fail : QaSeverity::warn;
-  std::vector<std::uint8_t> fixed(P.size(), 0);
-  for (VertexId v = 0; v < P.size(); ++v) fixed[v] = (P.flags(v) & kPointLake) != 0;
-  for (const Bridge& b : m.bridges)
-    if (b.vertex < P.size()) fixed[b.vertex] = 1;
+  const std::vector<std::uint8_t> fixed = fixed_heights(m);
   const std::vector<double> ceiling =
       nlev ? river_ceilings(m, nlev - 1, rules, fixed) : std::vector<double>{};
   for (std::uint32_t n = 0; n < m.networks.size(); ++n) {

@@ -13,6 +13,7 @@ void RiverCourses::add_tile(const TNModel& m, const std::string& tile) {
   const auto& P = m.points;
   const Level& fin = m.finest();
   const std::size_t finest = m.levels.size() - 1;
+  const std::vector<std::uint8_t> fixed_at = fixed_heights(m);
   for (std::uint32_t n = 0; n < m.networks.size(); ++n) {
     const CurveNetwork& net = m.networks[n];
     if (net.cls != NetworkClass::river) continue;
@@ -32,7 +33,7 @@ void RiverCourses::add_tile(const TNModel& m, const std::string& tile) {
         double last = std::numeric_limits<double>::quiet_NaN();
         for (std::size_t k = 0; k < c.size(); ++k) {
           const VertexId v = forward ? c[k] : c[c.size() - 1 - k];
-          const bool fixed = fixed_height(m, v);
+          const bool fixed = fixed_at[v] != 0;
           if (k > 0) {
             const VertexId u = forward ? c[k - 1] : c[c.size() - k];
             const double d = P[v].z - P[u].z;

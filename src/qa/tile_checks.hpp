@@ -71,7 +71,7 @@ void finish_lake_checks(const LakeState& lakes, QaReport& r);
 // construction orients it; digitized: chain order.
 std::vector<std::uint8_t> river_links_reversed(const TNModel& m, std::uint32_t network, std::size_t level,
                                                const QaRules& rules);
-// A fixed height the river fix pins: a lake level or a bridge's water.
-bool fixed_height(const TNModel& m, VertexId v);
+// Per point: 1 at a fixed height the river fix pins (a lake level or a bridge's water).
+std::vector<std::uint8_t> fixed_heights(const TNModel& m);
 
 }  // namespace tnm
