@@ -144,18 +144,90 @@ void fix_river_sequences(const std::vector<RiverSequence>& input, std::vector<Ve
       if (!fresh) it->second = std::min(it->second, h[k]);
     }
   }
-  std::sort(frozen.begin(), frozen.end());  // by vertex, its lowest hold first
-  const auto held = [&](VertexId v) {
+  std::sort(frozen.begin(), frozen.end());
+  const auto reported = [&](VertexId v) {  // in a span reported above
     const auto it = std::lower_bound(frozen.begin(), frozen.end(), std::pair{v, -kInf});
-    return it != frozen.end() && it->first == v ? &it->second : nullptr;
+    return it != frozen.end() && it->first == v;
   };
-  auto is_frozen = [&](VertexId v) { return held(v) != nullptr; };
+
+  // Bounds over the whole river graph. A free vertex's floor is the highest pin it
+  // reaches downstream through free vertices, its ceiling the lowest pin that reaches it
+  // from upstream through free vertices. Between the two every profile step can be
+  // downhill; a fit below its floor (a tributary's low free source pulling a confluence
+  // under a lake downstream) would force a rise into that pin, so the fit is clamped up
+  // to it. Where floor > ceiling no profile is monotone: the vertex is held at its
+  // ceiling and the river rises once, into the higher pin. Running minima downstream
+  // keep both bounds (a free vertex's floor is at most its upstream neighbour's).
+  std::vector<VertexId> verts;
+  verts.reserve(original.size());
+  for (const auto& [v, z0] : original) verts.push_back(v);
+  std::sort(verts.begin(), verts.end());  // unordered_map order must not leak into results
+  const auto local = [&](VertexId v) {
+    return static_cast<std::uint32_t>(std::lower_bound(verts.begin(), verts.end(), v) - verts.begin());
+  };
+  const std::size_t n = verts.size();
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;  // upstream -> downstream
   for (const RiverLink& rl : links)
-    for (const VertexId v : rl.seq)
-      if (const double* hz = held(v); hz && !pinned(v))
-        z[v].z = *hz;
-      else if (!pinned(v))
-        z[v].z = fitted.at(v);
+    for (std::size_t i = 0; i + 1 < rl.seq.size(); ++i)
+      edges.push_back({local(rl.seq[i]), local(rl.seq[i + 1])});
+  // Compressed adjacency: neighbours of u are adj[off[u] .. off[u + 1]).
+  const auto compress = [&](bool downstream, std::vector<std::uint32_t>& off,
+                            std::vector<std::uint32_t>& adj) {
+    off.assign(n + 1, 0);
+    for (const auto& [a, b] : edges) ++off[(downstream ? a : b) + 1];
+    for (std::size_t u = 0; u < n; ++u) off[u + 1] += off[u];
+    adj.resize(edges.size());
+    std::vector<std::uint32_t> at(off.begin(), off.end() - 1);
+    for (const auto& [a, b] : edges) adj[at[downstream ? a : b]++] = downstream ? b : a;
+  };
+  std::vector<std::uint32_t> down_off, down, up_off, up;
+  compress(true, down_off, down);
+  compress(false, up_off, up);
+  std::vector<std::uint32_t> pins;
+  for (std::uint32_t u = 0; u < n; ++u)
+    if (pinned(verts[u])) pins.push_back(u);
+  // Each pin in turn, the deciding one first, marks the free vertices it reaches that
+  // no earlier pin did: the first pin to reach a vertex is the extreme one.
+  const auto bound_from_pins = [&](const std::vector<std::uint32_t>& off,
+                                   const std::vector<std::uint32_t>& adj, std::vector<double>& bound,
+                                   double unset) {
+    bound.assign(n, unset);
+    std::vector<std::uint32_t> stack;
+    for (const std::uint32_t p : pins) {
+      stack.assign(1, p);
+      while (!stack.empty()) {
+        const std::uint32_t u = stack.back();
+        stack.pop_back();
+        for (std::uint32_t k = off[u]; k < off[u + 1]; ++k) {
+          const std::uint32_t w = adj[k];
+          if (bound[w] != unset || pinned(verts[w])) continue;
+          bound[w] = z[verts[p]].z;
+          stack.push_back(w);
+        }
+      }
+    }
+  };
+  std::vector<double> floor, ceiling;
+  const auto by_height = [&](std::uint32_t a, std::uint32_t b) {
+    const double za = z[verts[a]].z, zb = z[verts[b]].z;
+    return za != zb ? za < zb : a < b;
+  };
+  std::sort(pins.begin(), pins.end(), by_height);  // lowest first: ceilings downstream
+  bound_from_pins(down_off, down, ceiling, kInf);
+  std::reverse(pins.begin(), pins.end());  // highest first: floors upstream
+  bound_from_pins(up_off, up, floor, -kInf);
+
+  std::vector<char> held(n, 0);
+  for (std::uint32_t u = 0; u < n; ++u) {
+    const VertexId v = verts[u];
+    if (pinned(v)) continue;
+    if (floor[u] > ceiling[u]) {
+      held[u] = 1;
+      z[v].z = ceiling[u];
+    } else {
+      z[v].z = std::clamp(fitted.at(v), floor[u], ceiling[u]);
+    }
+  }
 
   // Shared vertices may now step up into another link: running minima downstream.
   for (bool changed = true; changed;) {
@@ -163,7 +235,7 @@ void fix_river_sequences(const std::vector<RiverSequence>& input, std::vector<Ve
     for (const RiverLink& rl : links)
       for (std::size_t i = 1; i < rl.seq.size(); ++i) {
         const VertexId v = rl.seq[i];
-        if (z[v].z > z[rl.seq[i - 1]].z && !pinned(v) && !is_frozen(v)) {
+        if (z[v].z > z[rl.seq[i - 1]].z && !pinned(v) && !held[local(v)]) {
           z[v].z = z[rl.seq[i - 1]].z;
           changed = true;
         }
@@ -176,18 +248,14 @@ void fix_river_sequences(const std::vector<RiverSequence>& input, std::vector<Ve
   for (const RiverLink& rl : links)
     for (std::size_t i = 1; i < rl.seq.size(); ++i) {
       const VertexId a = rl.seq[i - 1], v = rl.seq[i];
-      if (z[v].z > z[a].z && pinned(v) && !pinned(a) && !is_frozen(a))
+      if (z[v].z > z[a].z && pinned(v) && !pinned(a) && !reported(a))
         report->warnings.push_back(
             fmt::format("{}: rises from {:.3f} to {:.3f} m into a fixed height (lake or bridge): a "
                         "lower one upstream holds the river below it, left as is",
                         label(rl), z[a].z, z[v].z));
     }
 
-  std::vector<VertexId> touched;
-  touched.reserve(original.size());
-  for (const auto& [v, z0] : original) touched.push_back(v);
-  std::sort(touched.begin(), touched.end());  // unordered_map order must not leak into results
-  for (const VertexId v : touched) {
+  for (const VertexId v : verts) {
     const double d = std::abs(z[v].z - original.at(v));
     if (d > 0) {
       ++report->river_fixed;

@@ -8,9 +8,13 @@
 // constrained least-squares solution; a span whose pins themselves rise is reported,
 // and its free vertices are held at the upstream pin's height, so the river rises once,
 // into the higher pin (no profile avoids that rise; this one has no other). Vertices
-// shared by several river links take the lowest of their fits, then
-// running minima are applied downstream until every link is non-increasing (values
-// only go down, so this terminates). Guarantee: with monotone: fix every river link is
+// shared by several river links take the lowest of their fits. Over the whole river
+// graph every free vertex then has a floor (the highest pin it reaches downstream through
+// free vertices) and a ceiling (the lowest pin reaching it from upstream): its fit is
+// clamped to them, or, where floor > ceiling (no monotone profile exists), held at the
+// ceiling. Running minima are applied downstream until every link is non-increasing
+// (values only go down, so this terminates; they keep the bounds). A low tributary thus
+// never pulls a confluence under a lake downstream. Guarantee: with monotone: fix every river link is
 // non-increasing downstream except across reported pinned spans and, reported too, at
 // a rise into a pin from a vertex a lower pin upstream holds below it (through a
 // confluence: no profile avoids that rise; `tnm qa` tells it by the same rule).

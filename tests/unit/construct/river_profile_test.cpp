@@ -184,5 +184,40 @@ TEST(RiverProfile, ASpanBetweenRisingPinsIsHeldAtTheUpstreamPin) {
   EXPECT_EQ(warnings_starting(report, "r: rises from 5.000 to 8.000 m between fixed heights"), 1u);
 }
 
+// A tributary whose free source (235 m) is below a lake (238 m) that the main river
+// enters downstream of the confluence: the tributary's fit (237.5 m at the confluence)
+// must not pull the confluence below the lake, which would force a rise into it. The
+// confluence and the tributary are raised to the lake instead; nothing rises.
+TEST(RiverProfile, ALowTributaryDoesNotPullAConfluenceBelowALakeDownstream) {
+  std::vector<Vec3> xyz(4);
+  xyz[0].z = 250, xyz[1].z = 240, xyz[2].z = 238, xyz[3].z = 235;
+  const std::vector<RiverSequence> links{{{0, 1, 2}, "main"}, {{3, 1}, "tributary"}};
+  ConstructionReport report;
+  fix_river_sequences(
+      links, xyz, [](std::uint32_t v) { return v == 2; }, MonotoneRule::fix, &report);
+  EXPECT_EQ(xyz[0].z, 250.0);
+  EXPECT_EQ(xyz[1].z, 238.0);
+  EXPECT_EQ(xyz[2].z, 238.0);
+  EXPECT_EQ(xyz[3].z, 238.0);
+  EXPECT_EQ(warnings_starting(report, "main: rises"), 0u);
+  EXPECT_EQ(warnings_starting(report, "tributary: rises"), 0u);
+}
+
+// A span held between rising pins on one link (5 m, then 8 m) where another link brings
+// a lower pin (3 m) into the span: the held vertex takes the lowest pin upstream of it,
+// so the river does not rise at the free vertex either; it rises once, into 8 m.
+TEST(RiverProfile, AHeldVertexTakesTheLowestPinUpstreamOfIt) {
+  std::vector<Vec3> xyz(5);
+  xyz[0].z = 5, xyz[1].z = 9, xyz[2].z = 8, xyz[3].z = 3, xyz[4].z = 4;
+  const std::vector<RiverSequence> links{{{0, 1, 2}, "a"}, {{3, 4, 1}, "b"}};
+  ConstructionReport report;
+  fix_river_sequences(
+      links, xyz, [](std::uint32_t v) { return v == 0 || v == 2 || v == 3; }, MonotoneRule::fix, &report);
+  EXPECT_EQ(xyz[1].z, 3.0);
+  EXPECT_EQ(xyz[4].z, 3.0);
+  for (const auto& seq : {std::vector<std::uint32_t>{0, 1}, {3, 4, 1}})
+    for (std::size_t i = 0; i + 1 < seq.size(); ++i) EXPECT_LE(xyz[seq[i + 1]].z, xyz[seq[i]].z);
+}
+
 }  // namespace
 }  // namespace tnm
