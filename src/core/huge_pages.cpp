@@ -38,6 +38,13 @@ bool set_tunables(HeapUse use, std::string* old_value, bool* had_old) {
   // peaked at 632 MiB after a 1M case, 540 alone), so decimate_bench does not set it
   // (tnm_bench runs each case in a process of its own, as tnm).
   if (use == HeapUse::one_job) changed |= add("glibc.malloc.trim_threshold", "4294967296");
+  // The trim threshold does not hold a thread arena's heaps (64 MiB mappings, glibc's
+  // HEAP_MAX_SIZE): one wholly free is unmapped unless the top pad exceeds its free
+  // room, so every tile on a second thread faulted its arrays in again. A pad of one
+  // such heap keeps them (it only reserves address space; a page counts when touched).
+  // On that job at two threads: 16,000 -> 2,600 page faults, 3.04-3.10 -> 2.94-2.97 s
+  // (five alternating pairs); one thread unchanged (5.58-5.60 s).
+  if (use == HeapUse::one_job) changed |= add("glibc.malloc.top_pad", "67108864");
   if (!changed) return false;
   ::setenv("TNM_HUGEPAGES_TRIED", "1", 1);
   ::setenv("GLIBC_TUNABLES", tunables.c_str(), 1);

@@ -1637,6 +1637,7 @@ void finalize_store(const JobConfig& cfg, const JobPlan& plan, std::vector<Manif
   for (const auto& n : cfg.networks) man.networks.push_back(n.name);
   const auto& s = plan.scheme;
   man.tiling = ManifestTiling{s.x0, s.y0, s.size_x, s.size_y, s.x_end, s.y_end, s.cols, s.rows};
+  Timer part;
   for (const BorderKey& b : plan.borders) {
     const fs::path rel = fs::path("borders") / (b.name() + ".tnb");
     const std::string bytes = read_file(store / rel);
@@ -1647,6 +1648,8 @@ void finalize_store(const JobConfig& cfg, const JobPlan& plan, std::vector<Manif
   // tile order: the same sums for any thread count), so a run and a sharded run give
   // the same manifest. The decimator measured each level's errors over every sample of
   // the tile; `tnm qa` measures them again independently.
+  spdlog::debug("finalize: border files read in {:.3f} s", part.seconds());
+  part.reset();
   std::vector<TileSummary> figures(entries.size());
   tbb::parallel_for(std::size_t{0}, entries.size(), [&](std::size_t i) {
     const ManifestTile& e = entries[i];
@@ -1700,12 +1703,19 @@ void finalize_store(const JobConfig& cfg, const JobPlan& plan, std::vector<Manif
   man.summary["bridges"] = bridges;
   man.summary["tiles"] = man.tiles.size();
   man.summary["samples_snapped"] = snapped;
+  spdlog::debug("finalize: tile summaries read in {:.3f} s", part.seconds());
+  part.reset();
   write_input_report(store, qa);
   write_file_atomic(store / "config.yaml", config_to_yaml(cfg));
+  spdlog::debug("finalize: input report and config in {:.3f} s", part.seconds());
+  part.reset();
   sync_store_files(store, plan);
+  spdlog::debug("finalize: store files synced in {:.3f} s", part.seconds());
+  part.reset();
   write_manifest(store, man);  // the commit point: the store is now this run's
   remove_unlisted_files(store, plan, man);
   remove_stale_temporaries(store);
+  spdlog::debug("finalize: manifest written in {:.3f} s", part.seconds());
   if (sum) {
     sum->samples = samples;
     sum->cells = plan.total_samples;
