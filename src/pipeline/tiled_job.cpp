@@ -41,6 +41,7 @@
 #include "pipeline/input_hash.hpp"
 #include "pipeline/input_report.hpp"
 #include "pipeline/resume.hpp"
+#include "store/background_sync.hpp"
 #include "store/border_file.hpp"
 #include "store/checkpoint_file.hpp"
 #include "store/manifest.hpp"
@@ -894,6 +895,7 @@ struct RoundContext {
   const std::map<TileKey, std::vector<TileEvaluation>>& history;
   TileKey first_tile;  // reports the input-wide sample counts
   int threads = 1;
+  BackgroundSync* syncer = nullptr;  // takes each tile file written
 };
 
 BorderVetoes veto_names(const RoundContext& c, const std::vector<std::pair<std::size_t, std::size_t>>& v) {
@@ -975,6 +977,7 @@ TileResult evaluate_tile(const RoundContext& c, const TileKey& k, bool first_rou
       };
       c.resume.record(k, TileRecord{ManifestTile{k.col, k.row, "", 0, 0, ""}, rounds(nullptr), ""});
       r = build_tile(c.cfg, c.plan, k, std::move(own), nets, bs, ids, c.store);
+      if (c.syncer && !r.entry.file.empty()) c.syncer->add(c.store / r.entry.file);
       r.entry.col = k.col;
       r.entry.row = k.row;
       r.entry.input_hash = hash;
@@ -1433,8 +1436,9 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   std::map<TileKey, TileResult> last;  // each tile's latest evaluation
   std::set<TileKey> built;             // tiles built at least once by this run
   std::vector<std::pair<std::size_t, std::size_t>> vetoes, first_vetoes;
-  const RoundContext ctx{cfg,         plan,  lakes,   cut,     borders,    border_index,
-                         config_hash, store, records, history, first_tile, opt.threads};
+  BackgroundSync syncer;  // the tile files made durable while the job goes on
+  const RoundContext ctx{cfg,   plan,    lakes,   cut,        borders,     border_index, config_hash,
+                         store, records, history, first_tile, opt.threads, &syncer};
   // Progress: tiles done out of tiles to evaluate (a round of vetoes adds its tiles).
   std::size_t tiles_total = 0, tiles_done = 0, cells_done = 0;
   Timer tiles_timer;
