@@ -91,12 +91,24 @@ std::vector<VertexId> spatial_order(std::span<const Vec3> p) {
     return v;
   };
   auto cell = [](double t) { return static_cast<std::uint64_t>(std::clamp(t, 0.0, kCells - 1)); };
-  std::vector<std::pair<std::uint64_t, VertexId>> key(p.size());
-  for (std::size_t v = 0; v < p.size(); ++v)
-    key[v] = {spread(cell((p[v].x - box.min_x) * sx)) | (spread(cell((p[v].y - box.min_y) * sy)) << 1),
-              static_cast<VertexId>(v)};
-  std::sort(key.begin(), key.end());
+  const auto morton = [&](const Vec3& q) {
+    return spread(cell((q.x - box.min_x) * sx)) | (spread(cell((q.y - box.min_y) * sy)) << 1);
+  };
   std::vector<VertexId> new_of_old(p.size());
+  // Up to 2^22 points (a tile), the 42-bit key and the id share one word: half the
+  // memory of (key, id) pairs, the same order.
+  constexpr int kIdBits = 22;
+  if (p.size() <= (std::size_t{1} << kIdBits)) {
+    std::vector<std::uint64_t> key(p.size());
+    for (std::size_t v = 0; v < p.size(); ++v) key[v] = morton(p[v]) << kIdBits | v;
+    std::sort(key.begin(), key.end());
+    const std::uint64_t id_mask = (std::uint64_t{1} << kIdBits) - 1;
+    for (std::size_t i = 0; i < key.size(); ++i) new_of_old[key[i] & id_mask] = static_cast<VertexId>(i);
+    return new_of_old;
+  }
+  std::vector<std::pair<std::uint64_t, VertexId>> key(p.size());
+  for (std::size_t v = 0; v < p.size(); ++v) key[v] = {morton(p[v]), static_cast<VertexId>(v)};
+  std::sort(key.begin(), key.end());
   for (std::size_t i = 0; i < key.size(); ++i) new_of_old[key[i].second] = static_cast<VertexId>(i);
   return new_of_old;
 }

@@ -174,6 +174,7 @@ LatticeStart lattice_start(const Mesh& finest, std::span<const Vec3> points, con
     if (cell_halves[cell] & (1 << missing)) cell_halves[cell] |= kTwice;
     cell_halves[cell] |= static_cast<std::uint8_t>(1 << missing);
   }
+  std::vector<std::uint32_t>().swap(post_of);  // each array goes once done: they make the peak
   auto pure = [&](std::size_t cell) { return cell_halves[cell] == 0x5 || cell_halves[cell] == 0xa; };
   std::vector<std::uint8_t> special(static_cast<std::size_t>(C) * R, 0);
   for (int y = 0; y < R; ++y)
