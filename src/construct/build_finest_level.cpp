@@ -3,13 +3,12 @@
 // space of work_points.hpp; CGAL is used by sample_heights.cpp and cdt_build.cpp only.
 #include "construct/build_finest_level.hpp"
 
-#include <cmath>
-#include <ctime>
-
-#include <sys/resource.h>
-
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
+#include <sys/resource.h>
+
+#include <cmath>
+#include <ctime>
 
 #include "construct/cdt_build.hpp"
 #include "construct/lake_index.hpp"
@@ -19,6 +18,7 @@
 #include "construct/orient.hpp"
 #include "construct/river_profile.hpp"
 #include "construct/snap.hpp"
+#include "construct/tile_support.hpp"
 #include "construct/to_model.hpp"
 #include "construct/topology.hpp"
 #include "construct/work_points.hpp"
@@ -82,8 +82,39 @@ WorkPoints initial_points(const TerrainSamples& terrain, std::vector<Vec3>* own,
 }
 
 // own: terrain.points when the caller gives them up (read before step 2, then moved).
+// flatten_vertices_in_lakes and apply_lakes_to_samples against the whole lakes.
+void flatten_vertices_in_whole_lakes(NetworkParts& net, const LakeLevels& lakes) {
+  for (const NetworkPart& part : net.parts) {
+    if (part.cls == NetworkClass::lake) continue;
+    for (std::uint32_t v = part.begin; v < part.end; ++v) {
+      if (part.cls != NetworkClass::river && !net.sampled[v]) continue;
+      if (const auto level = lakes.level_at(net.xyz[v].xy())) {
+        net.xyz[v].z = *level;
+        net.lake[v] = 1;
+      }
+    }
+  }
+}
+
+void apply_whole_lakes_to_samples(WorkPoints& points, const LakeLevels& lakes, bool drop_interior,
+                                  ConstructionReport* report) {
+  for (std::uint32_t i = 0; i < points.first_network; ++i) {
+    if (points.flags[i] == 0) continue;
+    const auto level = lakes.level_at(points.xyz[i].xy());
+    if (!level) continue;
+    if (drop_interior && !(points.flags[i] & kFixedPointFlags)) {
+      points.flags[i] = 0;
+      ++report->samples_lake_dropped;
+    } else {
+      points.xyz[i].z = *level;
+      points.flags[i] |= kPointLake;
+      ++report->samples_lake_set;
+    }
+  }
+}
+
 TNModel build(const TerrainSamples& terrain, std::vector<Vec3>* own, const std::vector<NetworkData>& networks,
-              const RulesSection& rules, const std::string& crs_wkt) {
+              const RulesSection& rules, const std::string& crs_wkt, const LakeLevels* whole_lakes) {
   Timer total, step;
   std::clock_t cpu = std::clock();
   // Page faults per step: on a VM a fresh page costs more than the work done in it.
@@ -111,14 +142,20 @@ TNModel build(const TerrainSamples& terrain, std::vector<Vec3>* own, const std::
   // 1. Heights of the networks: sampled, lake levels, vertices inside lakes.
   NetworkParts net = gather_network_parts(networks, &report.warnings);
   const std::vector<Lake> lakes = resolve_network_heights(net, networks, terrain.points, &report.warnings);
-  const LakeIndex lake_index(lake_rings(net, lakes));
-  flatten_vertices_in_lakes(net, lake_index, lakes);
+  const LakeIndex lake_index(whole_lakes ? std::vector<LakeRing>{} : lake_rings(net, lakes));
+  if (whole_lakes)
+    flatten_vertices_in_whole_lakes(net, *whole_lakes);
+  else
+    flatten_vertices_in_lakes(net, lake_index, lakes);
   lap("network heights");
 
   // 2. Snap, 3. lakes: which terrain samples stay, and at what height.
   WorkPoints points = initial_points(terrain, own, net);
   report.samples_snapped = snap_samples(points, net, rules.snap);
-  apply_lakes_to_samples(points, lake_index, lakes, rules.lakes_drop_interior, &report);
+  if (whole_lakes)
+    apply_whole_lakes_to_samples(points, *whole_lakes, rules.lakes_drop_interior, &report);
+  else
+    apply_lakes_to_samples(points, lake_index, lakes, rules.lakes_drop_interior, &report);
   lap("snap and lakes");
 
   // 4. The constrained Delaunay triangulation.
@@ -148,12 +185,13 @@ TNModel build(const TerrainSamples& terrain, std::vector<Vec3>* own, const std::
 
 TNModel build_finest_level(const TerrainSamples& terrain, const std::vector<NetworkData>& networks,
                            const RulesSection& rules, const std::string& crs_wkt) {
-  return build(terrain, nullptr, networks, rules, crs_wkt);
+  return build(terrain, nullptr, networks, rules, crs_wkt, nullptr);
 }
 
 TNModel build_finest_level(TerrainSamples&& terrain, const std::vector<NetworkData>& networks,
-                           const RulesSection& rules, const std::string& crs_wkt) {
-  return build(terrain, &terrain.points, networks, rules, crs_wkt);
+                           const RulesSection& rules, const std::string& crs_wkt,
+                           const LakeLevels* whole_lakes) {
+  return build(terrain, &terrain.points, networks, rules, crs_wkt, whole_lakes);
 }
 
 }  // namespace tnm

@@ -10,6 +10,8 @@
 
 namespace tnm {
 
+class LakeLevels;  // construct/tile_support.hpp
+
 // One network's input, already in the working CRS and clipped to the domain.
 struct NetworkData {
   NetworkInput input;  // name, class, z rule
@@ -25,7 +27,12 @@ struct NetworkData {
 TNModel build_finest_level(const TerrainSamples& terrain, const std::vector<NetworkData>& networks,
                            const RulesSection& rules, const std::string& crs_wkt);
 // The same, taking over terrain.points' storage (left empty) instead of copying it.
+// whole_lakes (a tiled job's tile): which terrain samples and network vertices lie in a
+// lake's water is decided against the job's lakes whole, not against the lake rings the
+// tile holds. A tile holds a lake cut into open pieces at its borders, or, inside a lake,
+// only the rings of its islands: read as the lake, such a ring flooded its island.
 TNModel build_finest_level(TerrainSamples&& terrain, const std::vector<NetworkData>& networks,
-                           const RulesSection& rules, const std::string& crs_wkt);
+                           const RulesSection& rules, const std::string& crs_wkt,
+                           const LakeLevels* whole_lakes = nullptr);
 
 }  // namespace tnm

@@ -759,8 +759,9 @@ fs::path checkpoint_path(const fs::path& store, const TileKey& key) {
 
 // Builds the tile from its own samples, its network pieces and its borders (their
 // keep-sets imposed), writes tiles/C_R.tnt and reports the border vetoes.
-TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const TileKey& key, TerrainSamples terrain,
-                      const std::vector<NetworkData>& nets, const std::vector<const BorderData*>& borders,
+TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const LakeLevels& lakes, const TileKey& key,
+                      TerrainSamples terrain, const std::vector<NetworkData>& nets,
+                      const std::vector<const BorderData*>& borders,
                       const std::vector<std::size_t>& border_ids, const fs::path& store) {
   Timer t;
   const Box2 box = plan.scheme.tile_box(key);
@@ -793,7 +794,7 @@ TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const TileKey& 
   if (all_collinear(terrain.points)) return res;
   terrain.domain = {
       {box.min_x, box.min_y}, {box.max_x, box.min_y}, {box.max_x, box.max_y}, {box.min_x, box.max_y}};
-  TNModel model = build_finest_level(std::move(terrain), nets, cfg.rules, plan.wkt);
+  TNModel model = build_finest_level(std::move(terrain), nets, cfg.rules, plan.wkt, &lakes);
   terrain = TerrainSamples{};
   const double construct_s = t.seconds();
   // min_level m (coarsest level keeping the point, 0 = coarsest) is removed in level
@@ -976,7 +977,7 @@ TileResult evaluate_tile(const RoundContext& c, const TileKey& k, bool first_rou
         return out;
       };
       c.resume.record(k, TileRecord{ManifestTile{k.col, k.row, "", 0, 0, ""}, rounds(nullptr), ""});
-      r = build_tile(c.cfg, c.plan, k, std::move(own), nets, bs, ids, c.store);
+      r = build_tile(c.cfg, c.plan, c.lakes, k, std::move(own), nets, bs, ids, c.store);
       if (c.syncer && !r.entry.file.empty()) c.syncer->add(c.store / r.entry.file);
       r.entry.col = k.col;
       r.entry.row = k.row;

@@ -11,11 +11,14 @@ the job runs at 2 threads and at 1 thread, and
 - the finest level, exported as PLY and GPKG, has no edge used more than twice, no open
   edge on an interior tile border (watertight), one z per (x, y);
 - every vertex strictly inside an input lake is at the lake's level, the shore too (the
-  roads' heights are sampled, so they take the level across a lake as well);
+  roads' heights are sampled, so they take the level across a lake as well), except on
+  its island (a hole of the polygon), whose posts keep the terrain's heights;
 - each river feature that is a simple path, read from its higher end, never rises except
   into a fixed height (a lake level or a bridge's water), which the construction reports.
-The lines never cross themselves (rivers are monotone in x, roads in y) and lakes do not
-overlap, so every job is valid input."""
+Half the lakes get an island and a railway is added (bridged over the rivers, joined to
+the roads), drawn from an RNG of their own so that each seed's rivers, roads and lakes
+are those of earlier versions. The lines never cross themselves (rivers are monotone in
+x, roads and the railway in y) and lakes do not overlap, so every job is valid input."""
 import csv
 import io
 import json
@@ -117,6 +120,33 @@ def draw(rnd, tile, lines_x, lines_y):
     return rivers, roads, lakes
 
 
+def draw_extra(rnd, lakes):
+    """Drawn after draw() from an RNG of their own (each seed's rivers, roads and lakes
+    stay as they were): an island in about half of the lakes (a smaller hexagon around
+    the lake's centre, a hole of the polygon; rivers through the lake cross its shore),
+    and a railway crossing the rivers (bridges) and the roads (a node of both)."""
+    islands = []
+    for ring in lakes:
+        if rnd.random() < 0.5:
+            islands.append(None)
+            continue
+        cx = sum(p[0] for p in ring[:-1]) / (len(ring) - 1)
+        cy = sum(p[1] for p in ring[:-1]) / (len(ring) - 1)
+        xs, ys = [p[0] for p in ring], [p[1] for p in ring]
+        cx += rnd.uniform(-0.08, 0.08) * (max(xs) - min(xs))
+        cy += rnd.uniform(-0.08, 0.08) * (max(ys) - min(ys))
+        k = rnd.uniform(0.25, 0.4)
+        hole = [(cx + k * (x - cx), cy + k * (y - cy)) for x, y in ring]
+        islands.append(hole[::-1])  # clockwise, as a hole
+    x, y, rail = rnd.uniform(100, 1100), 25.0, []
+    while y < 870:
+        rail.append((x, y))
+        y += rnd.uniform(70, 150)
+        x = max(20, min(1180, x + rnd.uniform(-50, 50)))
+    rail.append((x, 875.0))
+    return islands, [rail]
+
+
 def to_world(pts):
     return [[X0 + x, Y0 + y] for x, y in pts]
 
@@ -180,14 +210,22 @@ def check_seed(seed):
     lines_x = [5 + k * tile for k in range(1, math.ceil(1200 / tile - 1e-6))]
     lines_y = [5 + k * tile for k in range(1, math.ceil(900 / tile - 1e-6))]
     rivers, roads, lakes = draw(rnd, tile, lines_x, lines_y)
+    islands, rails = draw_extra(random.Random(seed + 100003), lakes)
     json.dump(fc([{"type": "LineString", "coordinates": to_world(p)} for p in rivers]),
               open(os.path.join(d, "rivers.geojson"), "w"))
     json.dump(fc([{"type": "LineString", "coordinates": to_world(p)} for p in roads]),
               open(os.path.join(d, "roads.geojson"), "w"))
-    json.dump(fc([{"type": "Polygon", "coordinates": [to_world(r)]} for r in lakes]),
+    json.dump(fc([{"type": "Polygon", "coordinates": [to_world(r)] + ([to_world(h)] if h else [])}
+                  for r, h in zip(lakes, islands)]),
               open(os.path.join(d, "lakes.geojson"), "w"))
+    json.dump(fc([{"type": "LineString", "coordinates": to_world(p)} for p in rails]),
+              open(os.path.join(d, "rails.geojson"), "w"))
     cfg = open(os.path.join(d, "job.yaml")).read().replace("snap: 2", "snap: %d" % snap)
     assert "snap: %d" % snap in cfg
+    lakes_line = "  - {name: lakes, path: lakes.geojson, class: lake, z: sample}\n"
+    assert lakes_line in cfg and "bridges: [[road, river]]" in cfg
+    cfg = cfg.replace(lakes_line, lakes_line + "  - {name: rails, path: rails.geojson, class: rail, z: sample}\n")
+    cfg = cfg.replace("bridges: [[road, river]]", "bridges: [[road, river], [rail, river]]")
     open(os.path.join(d, "job.yaml"), "w").write(cfg)
     open(os.path.join(d, "t1.yaml"), "w").write(cfg.replace("output: out/t2", "output: out/t1"))
     for out in ("out/t1", "out/t2"):
@@ -238,6 +276,18 @@ def check_seed(seed):
     shore = defaultdict(list)
     for r in gpkg_layer(gpkg, "lakes"):
         shore[r["feature"]].extend(p[2] for p in r["pts"])
+    def in_water(v, i):  # strictly inside lake i's water (not on a shore, not on its island)
+        w = [(X0 + x, Y0 + y) for x, y in lakes[i]]
+        if not (inside(v[0], v[1], w) and dist_to_ring(v[0], v[1], w) > 1e-3):
+            return False
+        if islands[i] is None:
+            return True
+        h = [(X0 + x, Y0 + y) for x, y in islands[i]]
+        return not inside(v[0], v[1], h) and dist_to_ring(v[0], v[1], h) > 1e-3
+
+    # A post on a road, railway or river takes its height (a road across an island between
+    # its shore crossings is at the level): not the island's own.
+    on_networks = {p[:2] for layer in ("roads", "rails", "rivers") for r in gpkg_layer(gpkg, layer) for p in r["pts"]}
     for i, ring in enumerate(lakes):
         w = [(X0 + x, Y0 + y) for x, y in ring]
         zs = shore.get(str(i + 1), [])
@@ -248,18 +298,23 @@ def check_seed(seed):
         if max(zs) - level > 1e-6:
             problems.append("lake %d shore not flat: %.4f .. %.4f" % (i + 1, level, max(zs)))
         xs, ys = [p[0] for p in w], [p[1] for p in w]
-        off = [v for v in V if min(xs) < v[0] < max(xs) and min(ys) < v[1] < max(ys) and inside(v[0], v[1], w)
-               and dist_to_ring(v[0], v[1], w) > 1e-3 and abs(v[2] - level) > 1e-6]
+        off = [v for v in V if min(xs) < v[0] < max(xs) and min(ys) < v[1] < max(ys) and in_water(v, i)
+               and abs(v[2] - level) > 1e-6]
         if off:
             problems.append("lake %d: %d interior vertices off its level %.4f, e.g. %s" % (i + 1, len(off), level, off[0]))
+        if islands[i] is not None:  # land: its DEM posts keep the terrain's heights
+            h = [(X0 + x, Y0 + y) for x, y in islands[i]]
+            post = lambda v: (v[0] - X0 - 5) % 10 == 0 and (v[1] - Y0 - 5) % 10 == 0
+            land = [v for v in V if post(v) and v[:2] not in on_networks and inside(v[0], v[1], h)
+                    and dist_to_ring(v[0], v[1], h) > 2.5]
+            if land and all(abs(v[2] - level) <= 1e-6 for v in land):
+                problems.append("lake %d: its island's %d vertices are all at the level (flooded)" % (i + 1, len(land)))
     # Rivers downhill per feature, from the higher end; a rise only into a fixed height.
     fixed = {p[:2] for r in gpkg_layer(gpkg, "lakes") for p in r["pts"]}
     fixed |= {r["pts"][0][:2] for r in gpkg_layer(gpkg, "bridges")}
     for v in V:
-        for ring in lakes:
-            w = [(X0 + x, Y0 + y) for x, y in ring]
-            if inside(v[0], v[1], w) and dist_to_ring(v[0], v[1], w) > 1e-3:
-                fixed.add(v[:2])
+        if any(in_water(v, i) for i in range(len(lakes))):
+            fixed.add(v[:2])
     by_feature = defaultdict(list)
     for r in gpkg_layer(gpkg, "rivers"):
         by_feature[r["feature"]].append(r["pts"])
@@ -283,8 +338,10 @@ def check_seed(seed):
         if rises:
             problems.append("river %s rises %d time(s) downstream from its higher end, +%.3f m at %s"
                             % (fid, len(rises), max(rises)[0], max(rises)[1]))
-    print("seed %d: tile %g m, snap %d, %d lakes, %d rivers, %d roads; finest level %d vertices, %d triangles; %s"
-          % (seed, tile, snap, len(lakes), len(rivers), len(roads), len(V), len(F),
+    print("seed %d: tile %g m, snap %d, %d lakes (%d with an island), %d rivers, %d roads, %d railway; finest level "
+          "%d vertices, %d triangles; %s"
+          % (seed, tile, snap, len(lakes), sum(h is not None for h in islands), len(rivers), len(roads), len(rails),
+             len(V), len(F),
              "ok" if not problems else "%d problem(s)" % len(problems)))
     for p in problems:
         print("   ", p)

@@ -31,6 +31,28 @@ TEST(LakeIndex, EvenOddWithIslandAndSeparateLakes) {
   EXPECT_EQ(idx.lake_at({-1, 5}), kNone);
 }
 
+// A lake of a random tiled job (seed 23) whose island was flooded: the post at
+// (500605, 5000315) is on the island.
+TEST(LakeIndex, AnIslandPostOfARandomJobIsNotInTheLake) {
+  const std::vector<LakeRing> r{{{{500585.39390814066, 5000315.002942995},
+                                  {500597.7525167623, 5000287.334345106},
+                                  {500616.2904296947, 5000287.334345106},
+                                  {500626.5892702127, 5000315.002942995},
+                                  {500614.23066159105, 5000342.671540883},
+                                  {500593.63298055506, 5000342.671540883}},
+                                 0},
+                                {{{500599.7765832952, 5000313.459630476},
+                                  {500601.868852207, 5000320.485924735},
+                                  {500607.0995244863, 5000320.485924735},
+                                  {500610.2379278539, 5000313.459630476},
+                                  {500607.6225917142, 5000306.433336219},
+                                  {500602.9149866628, 5000306.433336219}},
+                                 0}};
+  const LakeIndex idx(r);
+  EXPECT_EQ(idx.lake_at({500605, 5000315}), kNone);
+  EXPECT_EQ(idx.lake_at({500595, 5000315}), 0u);
+}
+
 TEST(LakeIndex, BoundaryIsNotInside) {
   const LakeIndex idx(rings());
   for (Vec2 p : {Vec2{0, 5}, Vec2{10, 5}, Vec2{5, 0}, Vec2{5, 10}, Vec2{0, 0}, Vec2{10, 10}, Vec2{4, 5}, Vec2{5, 4},
