@@ -141,6 +141,14 @@ add_test(NAME cli.sliver_tile
                  ${TNM_SHARED_DATA})
 set_tests_properties(cli.sliver_tile PROPERTIES LABELS integration)
 
+# A lake over nearly the whole DEM with two hill islands, 250 m tiles: one island in a
+# tile wholly inside the lake (the tile holds its ring and none of the lake's outline),
+# one across a border. Water posts at the level, island posts at the terrain's heights
+# (the first island was flooded before the tiles used the whole lakes), tnm qa passes.
+add_test(NAME cli.lake_islands
+         COMMAND python3 ${HERE}/check_lake_islands.py $<TARGET_FILE:tnm> ${CMAKE_CURRENT_BINARY_DIR}/lake_islands)
+set_tests_properties(cli.lake_islands PROPERTIES LABELS integration)
+
 # Random rivers, roads, lakes (half with an island) and a railway over the synthetic DEM
 # in tiled jobs, seeds fixed. 7 and 27 found a causeway along a border that qa failed
 # and a river held between rising lakes that rose over its own bumps; 94 a low
