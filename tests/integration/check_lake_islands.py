@@ -9,11 +9,12 @@ island's ring as the lake flooded the island."""
 import json
 import math
 import os
-import re
 import shutil
-import struct
 import subprocess
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from job_util import dist_to_ring, inside, read_ply, run  # noqa: E402
 
 TNM, WORK = os.path.abspath(sys.argv[1]), os.path.abspath(sys.argv[2])
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -21,32 +22,9 @@ X0, Y0 = 500000.0, 5000000.0
 CRS = {"type": "name", "properties": {"name": "urn:ogc:def:crs:EPSG::32633"}}
 
 
-def run(*args, **kw):
-    r = subprocess.run([str(a) for a in args], capture_output=True, text=True, **kw)
-    if r.returncode != 0:
-        sys.exit("FAILED (%d): %s\n%s%s" % (r.returncode, " ".join(map(str, args)), r.stdout[-2000:], r.stderr[-2000:]))
-    return r.stdout
-
-
-def hexagon(cx, cy, r):
-    return [(cx + r * math.cos(math.pi / 3 * k), cy + r * math.sin(math.pi / 3 * k)) for k in range(6)]
-
-
-def inside(x, y, ring):
-    c = False
-    for (x1, y1), (x2, y2) in zip(ring, ring[1:] + ring[:1]):
-        if (y1 > y) != (y2 > y) and x < (x2 - x1) * (y - y1) / (y2 - y1) + x1:
-            c = not c
-    return c
-
-
-def dist_to_ring(x, y, ring):
-    best = float("inf")
-    for (x1, y1), (x2, y2) in zip(ring, ring[1:] + ring[:1]):
-        dx, dy = x2 - x1, y2 - y1
-        t = max(0.0, min(1.0, ((x - x1) * dx + (y - y1) * dy) / (dx * dx + dy * dy)))
-        best = min(best, math.hypot(x - x1 - t * dx, y - y1 - t * dy))
-    return best
+def hexagon(cx, cy, r):  # closed
+    h = [(cx + r * math.cos(math.pi / 3 * k), cy + r * math.sin(math.pi / 3 * k)) for k in range(6)]
+    return h + h[:1]
 
 
 shutil.rmtree(WORK, ignore_errors=True)
@@ -56,8 +34,8 @@ run("python3", os.path.join(HERE, "synthetic_job.py"), WORK, "--tile-size", 250,
     "--bump", 380, 380, 40, 30, "--bump", 505, 650, 40, 30)
 run("gdal_translate", "-q", "-a_srs", "EPSG:32633", "-of", "GTiff", os.path.join(WORK, "dem.asc"),
     os.path.join(WORK, "dem.tif"))
-outer = [(30, 30), (1170, 30), (1170, 870), (30, 870)]
-world = lambda ring: [[X0 + x, Y0 + y] for x, y in ring + ring[:1]]
+outer = [(30, 30), (1170, 30), (1170, 870), (30, 870), (30, 30)]
+world = lambda ring: [[X0 + x, Y0 + y] for x, y in ring]
 lake = {"type": "Polygon", "coordinates": [world(outer)] + [world(h[::-1]) for h in islands]}
 json.dump({"type": "FeatureCollection", "crs": CRS, "features": [
     {"type": "Feature", "id": 1, "properties": {"name": "lake"}, "geometry": lake}]},
@@ -75,10 +53,7 @@ man = json.load(open(os.path.join(store, "manifest.json")))
 assert man["tiling"]["cols"] >= 4 and man["tiling"]["rows"] >= 3, man["tiling"]
 ply = os.path.join(WORK, "finest.ply")
 run(TNM, "export", store, "--level", len(man["levels"]) - 1, "--format", "ply", "-o", ply)
-b = open(ply, "rb").read()
-h = b.index(b"end_header\n") + len(b"end_header\n")
-nv = int(re.search(r"element vertex (\d+)", b[:h].decode()).group(1))
-V = [struct.unpack_from("<3d", b, h + 24 * i) for i in range(nv)]
+V, _ = read_ply(ply)
 posts = [(v[0] - X0, v[1] - Y0, v[2]) for v in V if (v[0] - X0 - 5) % 10 == 0 and (v[1] - Y0 - 5) % 10 == 0]
 water = [p for p in posts if inside(p[0], p[1], outer) and dist_to_ring(p[0], p[1], outer) > 2.5 and
          all(not inside(p[0], p[1], i) and dist_to_ring(p[0], p[1], i) > 2.5 for i in islands)]

@@ -27,23 +27,18 @@ import os
 import random
 import re
 import shutil
-import struct
 import subprocess
 import sys
 from collections import defaultdict
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from job_util import dist_to_ring, inside, read_ply, run  # noqa: E402
 
 TNM, WORK = os.path.abspath(sys.argv[1]), os.path.abspath(sys.argv[2])
 SEEDS = [int(s) for s in (sys.argv[3] if len(sys.argv) > 3 else "1,2,3").split(",")]
 HERE = os.path.dirname(os.path.abspath(__file__))
 X0, Y0 = 500000.0, 5000000.0  # synthetic_job.py's origin; posts at +5, every 10 m, 1200 x 900 m
 CRS = {"type": "name", "properties": {"name": "urn:ogc:def:crs:EPSG::32633"}}
-
-
-def run(*args, **kw):
-    r = subprocess.run([str(a) for a in args], capture_output=True, text=True, **kw)
-    if r.returncode != 0:
-        sys.exit("FAILED (%d): %s\n%s%s" % (r.returncode, " ".join(map(str, args)), r.stdout[-2000:], r.stderr[-2000:]))
-    return r.stdout
 
 
 def fc(geoms):
@@ -151,22 +146,6 @@ def to_world(pts):
     return [[X0 + x, Y0 + y] for x, y in pts]
 
 
-def read_ply(path):
-    b = open(path, "rb").read()
-    h = b.index(b"end_header\n") + len(b"end_header\n")
-    hdr = b[:h].decode()
-    assert "binary_little_endian" in hdr and "double x" in hdr, hdr
-    nv = int(re.search(r"element vertex (\d+)", hdr).group(1))
-    nf = int(re.search(r"element face (\d+)", hdr).group(1))
-    V = [struct.unpack_from("<3d", b, h + 24 * i) for i in range(nv)]
-    off, F = h + 24 * nv, []
-    for _ in range(nf):
-        n = b[off]
-        F.append(struct.unpack_from("<%dI" % n, b, off + 1))
-        off += 1 + 4 * n
-    return V, F
-
-
 def gpkg_layer(path, name):
     r = subprocess.run(["ogr2ogr", "-f", "CSV", "/vsistdout/", path, name, "-lco", "GEOMETRY=AS_WKT"],
                        capture_output=True, text=True)
@@ -177,23 +156,6 @@ def gpkg_layer(path, name):
         inner = re.search(r"\((.*)\)", row["WKT"]).group(1).replace("(", "").replace(")", "")
         row["pts"] = [tuple(float(q) for q in t.split()) for t in inner.split(",")]
     return rows
-
-
-def inside(x, y, ring):
-    c = False
-    for (x1, y1), (x2, y2) in zip(ring[:-1], ring[1:]):
-        if (y1 > y) != (y2 > y) and x < (x2 - x1) * (y - y1) / (y2 - y1) + x1:
-            c = not c
-    return c
-
-
-def dist_to_ring(x, y, ring):
-    best = float("inf")
-    for (x1, y1), (x2, y2) in zip(ring[:-1], ring[1:]):
-        dx, dy = x2 - x1, y2 - y1
-        t = max(0.0, min(1.0, ((x - x1) * dx + (y - y1) * dy) / (dx * dx + dy * dy)))
-        best = min(best, math.hypot(x - x1 - t * dx, y - y1 - t * dy))
-    return best
 
 
 def check_seed(seed):
