@@ -12,6 +12,7 @@
 #include <map>
 #include <numeric>
 #include <queue>
+#include <set>
 
 #include "qa/lake_regions.hpp"
 #include "qa/tile_checks.hpp"
@@ -194,6 +195,8 @@ void check_lakes(const TNModel& m, const std::string& tile, LakeState& lakes, Qa
         on_lake_link[v] = 1;
         z.push_back(P[v].z);
       }
+      auto& piece = lakes.shores[{net.name, net.links[l].feature}].emplace_back();
+      for (const VertexId v : c) piece.push_back(P[v].xy());
       const double level = mode(z);
       double dev = 0;
       VertexId worst = c.front();
@@ -271,6 +274,12 @@ void check_lakes(const TNModel& m, const std::string& tile, LakeState& lakes, Qa
         vs.begin(), vs.end(), [&](VertexId v) { return (P.flags(v) & kPointLake) != 0 && !on_lake_link[v]; });
     if (!water)
       std::erase_if(vs, [&](VertexId v) { return (P.flags(v) & kPointLake) == 0 && !on_lake_link[v]; });
+    else
+      for (const VertexId v : vs)
+        if ((P.flags(v) & kPointLake) != 0 && !on_lake_link[v]) {
+          lakes.water.push_back({tile, P[v].xy(), static_cast<int>(m.levels.size() - 1)});
+          break;
+        }
     if (std::all_of(vs.begin(), vs.end(), [&](VertexId v) { return on_lake_link[v] != 0; })) continue;
     ++hy.lake_regions;
     std::vector<double> z;
@@ -387,7 +396,76 @@ void check_bridges(const TNModel& m, const std::string& tile, QaReport& r) {
 
 }  // namespace
 
+namespace {
+
+// Whether p is strictly inside the closed rings the polylines make (even-odd, half-open
+// in y; on a segment: no).
+bool inside_shores(const std::vector<std::vector<Vec2>>& pieces, Vec2 p) {
+  bool in = false;
+  for (const auto& piece : pieces)
+    for (std::size_t i = 0; i + 1 < piece.size(); ++i) {
+      const Vec2 a = piece[i], b = piece[i + 1];
+      if ((a.y > p.y) == (b.y > p.y)) {
+        if (a.y == p.y && b.y == p.y && std::min(a.x, b.x) <= p.x && p.x <= std::max(a.x, b.x)) return false;
+        continue;
+      }
+      const double x = a.x + (p.y - a.y) * (b.x - a.x) / (b.y - a.y);
+      if (x == p.x) return false;
+      if (x > p.x) in = !in;
+    }
+  return in;
+}
+
+// Closed rings: every polyline end is shared by an even number of polyline ends.
+bool closed_rings(const std::vector<std::vector<Vec2>>& pieces) {
+  std::map<std::pair<double, double>, int> degree;
+  for (const auto& piece : pieces)
+    if (piece.size() >= 2)
+      ++degree[{piece.front().x, piece.front().y}], ++degree[{piece.back().x, piece.back().y}];
+  return std::all_of(degree.begin(), degree.end(), [](const auto& d) { return d.second % 2 == 0; });
+}
+
+void check_water(const LakeState& lakes, QaReport& r) {
+  struct Shore {
+    const std::vector<std::vector<Vec2>>* pieces;
+    Box2 box;
+  };
+  std::vector<Shore> shores;
+  std::vector<Box2> open;  // shores that are no closed rings: samples near them undecided
+  for (const auto& [key, pieces] : lakes.shores) {
+    Box2 box;
+    for (const auto& piece : pieces)
+      for (const Vec2& q : piece) box.expand(q.x, q.y);
+    if (closed_rings(pieces))
+      shores.push_back({&pieces, box});
+    else
+      open.push_back(box);
+  }
+  std::set<std::string> reported;
+  for (const LakeState::WaterSample& w : lakes.water) {
+    if (reported.count(w.tile)) continue;
+    if (std::any_of(open.begin(), open.end(), [&](const Box2& b) { return b.contains(w.at.x, w.at.y); }))
+      continue;
+    const bool in_water = std::any_of(shores.begin(), shores.end(), [&](const Shore& s) {
+      return s.box.contains(w.at.x, w.at.y) && inside_shores(*s.pieces, w.at);
+    });
+    if (in_water) continue;
+    reported.insert(w.tile);
+    r.findings.add(
+        QaFinding::fail("lake_water", fmt::format("tile {}: a lake interior lies outside every lake's water "
+                                                  "(an island set to the lake level?): a lake sample at "
+                                                  "({:.3f}, {:.3f})",
+                                                  w.tile, w.at.x, w.at.y))
+            .on_tile(w.tile)
+            .on_level(w.finest)
+            .at(w.at.x, w.at.y));
+  }
+}
+
+}  // namespace
+
 void finish_lake_checks(const LakeState& lakes, QaReport& r) {
+  check_water(lakes, r);
   QaHydrology& hy = r.hydrology;
   // The worst vertex per tile, in tile order of arrival.
   std::vector<std::string> order;

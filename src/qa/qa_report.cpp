@@ -23,6 +23,7 @@ const std::vector<QaCheck> kQaChecks = {
     {"link_crossing", "topology", "two links cross (or overlap) where neither has a node"},
     {"link_self_intersection", "topology", "a link crosses, overlaps or revisits itself"},
     {"lake_flat", "hydrology", "a lake (shore or interior) is not at one level"},
+    {"lake_water", "hydrology", "a region flagged as lake water lies outside every lake's shores"},
     {"river_uphill", "hydrology", "a river runs uphill downstream after the monotone correction"},
     {"crossing_without_bridge", "hydrology", "a road or railway crosses a river at water level (no bridge)"},
     {"bridge_heights", "hydrology",

@@ -58,11 +58,26 @@ struct LakeState {
     int finest;  // the level index
   };
   std::vector<Pending> border_off_level;
+  // Every lake link's vertices at the finest level, per (network, feature): once every
+  // tile is read they are the whole shores (a ring cut at tile borders is its pieces).
+  // 16 bytes per shore vertex, for the whole store.
+  std::map<std::pair<std::string, std::int64_t>, std::vector<std::vector<Vec2>>> shores;
+  // One lake sample (not on a shore) of each interior region with one: the region must
+  // lie in a lake's water, by the whole shores (an island read as the lake was flooded,
+  // its posts flagged and at the level, and passed every other check).
+  struct WaterSample {
+    std::string tile;
+    Vec2 at;
+    int finest;
+  };
+  std::vector<WaterSample> water;
 };
 void check_hydrology(const TNModel& m, const std::string& tile, const QaRules& rules, LakeState& lakes,
                      QaReport& r);
 // The border vertices of lake interiors off the level that no tile has on a road, rail
-// or other network: lake_flat findings.
+// or other network: lake_flat findings. The water samples outside every lake's water
+// by the whole shores (even-odd per feature, features whose shores are closed rings):
+// lake_water findings, one per tile.
 void finish_lake_checks(const LakeState& lakes, QaReport& r);
 
 // How the river check reads river network `network`'s links at `level`: per link, 1

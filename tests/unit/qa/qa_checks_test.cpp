@@ -305,6 +305,41 @@ TEST(QaHydrology, ABorderVertexOffTheLevelIsACausewayOnlyOnARoad) {
   EXPECT_EQ(lake_flat({&west, &east}), 1u);
 }
 
+// A lake with an island: the outer shore in one tile, the island's ring in another (a
+// tile inside the lake). The island's region flagged as lake water and at the level
+// passes every flatness check, but it lies outside the lake's water by the whole
+// shores: lake_water fails. Unflagged (land) it passes.
+TEST(QaHydrology, AnIslandSetToTheLakeLevelIsNotWater) {
+  TNModel outer = grid3();  // shore: the square 0..20, its water sample at (10, 10)
+  add_network(outer, "lakes", NetworkClass::lake, {{0, 1, 2, 5, 8, 7, 6, 3, 0}});
+  outer.points.add_flags(4, kPointLake);
+  TNModel island = grid3();  // the square 2..6
+  for (VertexId v = 0; v < 9; ++v) {
+    island.points[v].x = 2 + 0.2 * island.points[v].x;
+    island.points[v].y = 2 + 0.2 * island.points[v].y;
+  }
+  add_network(island, "lakes", NetworkClass::lake, {{0, 1, 2, 5, 8, 7, 6, 3, 0}});
+  const auto findings = [&](bool flooded) {
+    TNModel isl = island;
+    if (flooded) isl.points.add_flags(4, kPointLake);
+    QaReport r;
+    LakeState lakes;
+    check_hydrology(outer, "0_0", {}, lakes, r);
+    check_hydrology(isl, "1_0", {}, lakes, r);
+    finish_lake_checks(lakes, r);
+    return r;
+  };
+  const QaReport bad = findings(true);
+  ASSERT_EQ(bad.findings.count("lake_water"), 1u);
+  EXPECT_EQ(bad.findings.kept().front().tile, "1_0");
+  EXPECT_DOUBLE_EQ(bad.findings.kept().front().x, 4);
+  EXPECT_EQ(bad.findings.count("lake_flat"), 0u);
+  EXPECT_EQ(findings(false).findings.count("lake_water"), 0u);
+  // The outer shore alone (no island ring anywhere): the region is water.
+  QaReport one = hydrology(outer);
+  EXPECT_EQ(one.findings.count("lake_water"), 0u);
+}
+
 TEST(QaHydrology, BridgesAndCrossingsAtWaterLevel) {
   TNModel m = test::tiny_model();
   QaReport r = hydrology(m);
