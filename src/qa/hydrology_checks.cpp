@@ -441,16 +441,20 @@ void check_water(const LakeState& lakes, QaReport& r) {
     else
       open.push_back(box);
   }
+  QaHydrology& hy = r.hydrology;
   std::set<std::string> reported;
   for (const LakeState::WaterSample& w : lakes.water) {
-    if (reported.count(w.tile)) continue;
-    if (std::any_of(open.begin(), open.end(), [&](const Box2& b) { return b.contains(w.at.x, w.at.y); }))
+    if (std::any_of(open.begin(), open.end(), [&](const Box2& b) { return b.contains(w.at.x, w.at.y); })) {
+      ++hy.water_undecided;
       continue;
+    }
+    ++hy.water_tested;
     const bool in_water = std::any_of(shores.begin(), shores.end(), [&](const Shore& s) {
       return s.box.contains(w.at.x, w.at.y) && inside_shores(*s.pieces, w.at);
     });
     if (in_water) continue;
-    reported.insert(w.tile);
+    ++hy.water_outside;
+    if (!reported.insert(w.tile).second) continue;
     r.findings.add(
         QaFinding::fail("lake_water", fmt::format("tile {}: a lake interior lies outside every lake's water "
                                                   "(an island set to the lake level?): a lake sample at "

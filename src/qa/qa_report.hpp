@@ -209,6 +209,9 @@ struct QaInput {
 
 struct QaHydrology {
   std::uint64_t lake_links = 0, lake_regions = 0, lakes_not_flat = 0;
+  // lake_water: regions with a lake sample tested against the whole shores, those near a
+  // shore that does not close (untested), and those outside every lake's water.
+  std::uint64_t water_tested = 0, water_undecided = 0, water_outside = 0;
   double lake_max_deviation = 0;
   std::uint64_t river_links = 0;
   std::uint64_t uphill_before = 0;          // found by construction (before the correction)

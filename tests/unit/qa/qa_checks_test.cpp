@@ -334,6 +334,9 @@ TEST(QaHydrology, AnIslandSetToTheLakeLevelIsNotWater) {
   EXPECT_EQ(bad.findings.kept().front().tile, "1_0");
   EXPECT_DOUBLE_EQ(bad.findings.kept().front().x, 4);
   EXPECT_EQ(bad.findings.count("lake_flat"), 0u);
+  EXPECT_EQ(bad.hydrology.water_tested, 2u);
+  EXPECT_EQ(bad.hydrology.water_outside, 1u);
+  EXPECT_EQ(bad.hydrology.water_undecided, 0u);
   EXPECT_EQ(findings(false).findings.count("lake_water"), 0u);
   // The outer shore alone (no island ring anywhere): the region is water.
   QaReport one = hydrology(outer);
