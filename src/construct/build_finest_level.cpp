@@ -81,7 +81,6 @@ WorkPoints initial_points(const TerrainSamples& terrain, std::vector<Vec3>* own,
   return w;
 }
 
-// own: terrain.points when the caller gives them up (read before step 2, then moved).
 // flatten_vertices_in_lakes and apply_lakes_to_samples against the whole lakes.
 void flatten_vertices_in_whole_lakes(NetworkParts& net, const LakeLevels& lakes) {
   for (const NetworkPart& part : net.parts) {
@@ -113,6 +112,7 @@ void apply_whole_lakes_to_samples(WorkPoints& points, const LakeLevels& lakes, b
   }
 }
 
+// own: terrain.points when the caller gives them up (read before step 2, then moved).
 TNModel build(const TerrainSamples& terrain, std::vector<Vec3>* own, const std::vector<NetworkData>& networks,
               const RulesSection& rules, const std::string& crs_wkt, const LakeLevels* whole_lakes) {
   Timer total, step;
