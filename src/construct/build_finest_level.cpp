@@ -95,10 +95,15 @@ void flatten_vertices_in_whole_lakes(NetworkParts& net, const LakeLevels& lakes)
   }
 }
 
+// The caller's own samples are as it classified them against the same lakes (a tile's:
+// tile_samples); its fixed points (border and corner points) are classified here.
 void apply_whole_lakes_to_samples(WorkPoints& points, const LakeLevels& lakes, bool drop_interior,
                                   ConstructionReport* report) {
   for (std::uint32_t i = 0; i < points.first_network; ++i) {
-    if (points.flags[i] == 0) continue;
+    if (!(points.flags[i] & kFixedPointFlags)) {
+      report->samples_lake_set += (points.flags[i] & kPointLake) != 0;
+      continue;
+    }
     const auto level = lakes.level_at(points.xyz[i].xy());
     if (!level) continue;
     if (drop_interior && !(points.flags[i] & kFixedPointFlags)) {

@@ -31,6 +31,9 @@ TNModel build_finest_level(const TerrainSamples& terrain, const std::vector<Netw
 // lake's water is decided against the job's lakes whole, not against the lake rings the
 // tile holds. A tile holds a lake cut into open pieces at its borders, or, inside a lake,
 // only the rings of its islands: read as the lake, such a ring flooded its island.
+// With whole_lakes the terrain samples other than fixed points (kFixedPointFlags) must
+// come classified against the same lakes (kPointLake and the level set, or dropped with
+// drop_interior), as a tile's tile_samples does; the fixed points are classified here.
 TNModel build_finest_level(TerrainSamples&& terrain, const std::vector<NetworkData>& networks,
                            const RulesSection& rules, const std::string& crs_wkt,
                            const LakeLevels* whole_lakes = nullptr);
