@@ -153,11 +153,13 @@ set_tests_properties(cli.lake_islands PROPERTIES LABELS integration)
 # in tiled jobs, seeds fixed. 7 and 27 found a causeway along a border that qa failed
 # and a river held between rising lakes that rose over its own bumps; 94 a low
 # tributary that pulled a confluence under a lake downstream; 5, 6 and 7 islands that a
-# tile flooded where it held the island's ring but not the lake's whole outline.
+# tile flooded where it held the island's ring but not the lake's whole outline; 350 a
+# road and a railway whose river crossings were moved 32 m to a grid corner (a post off
+# the river line by a rounding made a sliver there), a crack along that border.
 # Checked: 1 and 2 threads byte-identical, tnm qa passes, and the exports are
 # watertight, lakes flat but their islands, rivers downhill but into fixed heights.
 # More seeds by hand: python3 check_random_networks.py TNM DIR 1,2,...,200
 add_test(NAME cli.random_networks
          COMMAND python3 ${HERE}/check_random_networks.py $<TARGET_FILE:tnm> ${CMAKE_CURRENT_BINARY_DIR}/random_networks
-                 1,2,5,6,7,10,22,27,33,41,94)
+                 1,2,5,6,7,10,22,27,33,41,94,350)
 set_tests_properties(cli.random_networks PROPERTIES LABELS integration)

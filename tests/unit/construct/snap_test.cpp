@@ -45,6 +45,35 @@ TEST(Snap, DropsSamplesWithinSnapAndKeepsTheOthers) {
   }
 }
 
+// Random seed 350's geometry: a river piece from a rounded cut point to a grid corner
+// passes a DEM post (655, 585) off its line by a rounding only. The post stayed beside
+// the constraint as a sliver's third vertex, and the road's crossing with the river
+// found no room there and was moved to the corner, 32 m away. With snap 0 the post goes
+// (one exactly on a line stays), and the bridge is at the true crossing.
+TEST(Snap, APostOffANetworkLineByARoundingGoesEvenWithSnapZero) {
+  test::Grid g;
+  g.cols = 32, g.rows = 15, g.spacing = 10, g.x0 = 500595, g.y0 = 5000475;
+  for (int r = 0; r < g.rows; ++r)
+    for (int c = 0; c < g.cols; ++c) g.z.push_back(200 + 0.05 * c * 10 - 0.03 * r * 10);
+  const TerrainSamples t = test::grid_terrain(g);
+  const std::vector<Vec3> river = {{500888.740875627, 5000491.50364975, 205}, {500605, 5000605, 200}};
+  const std::vector<Vec3> road = {{500677.016921603, 5000496.30777768, 230},
+                                  {500629.544347449, 5000605.79233632, 230}};
+  RulesSection rules = test::plain_rules();
+  rules.bridges = {{NetworkClass::road, NetworkClass::river}};
+  const TNModel m = build_finest_level(t,
+                                       {make_network("rivers", NetworkClass::river, {river}),
+                                        make_network("roads", NetworkClass::road, {road})},
+                                       rules, "WKT");
+  ASSERT_EQ(test::model_problems(m), "");
+  ASSERT_EQ(m.bridges.size(), 1u);
+  const Vec3& b = m.points[m.bridges[0].vertex];
+  EXPECT_NEAR(b.x, 500635.1102311, 1e-6);
+  EXPECT_NEAR(b.y, 5000592.9559076, 1e-6);
+  EXPECT_EQ(test::find_point(m, {500655, 5000585}), kNone);  // the post beside the line
+  EXPECT_NE(test::find_point(m, {500655, 5000595}), kNone);  // a post off it stays
+}
+
 TEST(Snap, RasterCornersAreKeptAndFlagged) {
   const test::Grid g = test::fractal_grid(21, 21, 10.0, 2);
   const TerrainSamples t = test::grid_terrain(g);
