@@ -168,6 +168,15 @@ TNModel build(const TerrainSamples& terrain, std::vector<Vec3>* own, const std::
   report.samples_duplicate += cdt.duplicates;
   lap("cdt");
 
+  // A crossing that found no room in the triangulation went to the nearer end of the
+  // edge it crossed: by a rounding that is nothing, farther the networks are re-routed.
+  if (cdt.snap_max > 1e-6)
+    report.warnings.push_back(
+        fmt::format("construct: a crossing of two networks at ({:.3f}, {:.3f}) was moved {:.3f} m onto an "
+                    "existing vertex "
+                    "(a degenerate triangle there); both networks run through that vertex",
+                    cdt.snap_at.x, cdt.snap_at.y, cdt.snap_max));
+
   // 5. Nodes, links, bridges and vertex heights; 6. river profiles.
   Topology topo = build_topology(net, cdt, networks, rules, points);
   report.crossings = topo.crossings;

@@ -87,6 +87,8 @@ class CdtPlus : public CdtPlusBase {
  public:
   std::uint64_t intersections = 0;
   std::uint64_t snapped = 0;
+  double snap_max = 0;  // the farthest a crossing was moved (m), and where it was
+  Vec2 snap_at;
 
   // Called by CGAL when sub-constraint (vaa, vbb) being inserted properly crosses the
   // constrained edge (f, i). Returns the vertex where they now meet.
@@ -119,7 +121,13 @@ class CdtPlus : public CdtPlusBase {
     }
     ++snapped;
     const Point p = from_sub ? *from_sub : CGAL::midpoint(pc, pd);
-    return CGAL::compare_distance_to_point(p, pc, pd) == CGAL::LARGER ? vdd : vcc;
+    const Vertex_handle to = CGAL::compare_distance_to_point(p, pc, pd) == CGAL::LARGER ? vdd : vcc;
+    const double moved = std::sqrt(CGAL::to_double(CGAL::squared_distance(p, to->point())));
+    if (moved > snap_max) {
+      snap_max = moved;
+      snap_at = {CGAL::to_double(p.x()), CGAL::to_double(p.y())};
+    }
+    return to;
   }
 };
 
@@ -191,6 +199,8 @@ void insert_and_read_constraints(CdtPlus& cdt, WorkPoints& points, const Network
   }
   out.intersections = cdt.intersections;
   out.intersections_snapped = cdt.snapped;
+  out.snap_max = cdt.snap_max;
+  out.snap_at = cdt.snap_at;
 
   points.first_steiner = points.first_network + static_cast<std::uint32_t>(net.size());
   auto next_steiner = static_cast<std::uint32_t>(points.xyz.size());

@@ -28,6 +28,8 @@ struct CdtResult {
   std::uint64_t duplicates = 0;               // kept terrain samples that were exact duplicates
   std::uint64_t intersections = 0;            // constraint intersections computed
   std::uint64_t intersections_snapped = 0;    // of those, moved onto an existing vertex
+  double snap_max = 0;                        // the farthest one was moved (m), from snap_at
+  Vec2 snap_at;
   bool raster_route = false;                  // made by the raster route (plain grid cells direct)
 };
 

@@ -74,6 +74,33 @@ TEST(Snap, APostOffANetworkLineByARoundingGoesEvenWithSnapZero) {
   EXPECT_NE(test::find_point(m, {500655, 5000595}), kNone);  // a post off it stays
 }
 
+// The same with the post a fixed point (a tile border point, never dropped): the
+// crossing still finds no room and goes to the corner, and construction says so.
+TEST(Snap, ACrossingMovedOntoAVertexIsAWarning) {
+  test::Grid g;
+  g.cols = 32, g.rows = 15, g.spacing = 10, g.x0 = 500595, g.y0 = 5000475;
+  for (int r = 0; r < g.rows; ++r)
+    for (int c = 0; c < g.cols; ++c) g.z.push_back(200 + 0.05 * c * 10 - 0.03 * r * 10);
+  TerrainSamples t = test::grid_terrain(g);
+  t.point_flags.assign(t.points.size(), kPointTerrain);
+  for (std::size_t i = 0; i < t.points.size(); ++i)
+    if (t.points[i].x == 500655 && t.points[i].y == 5000585) t.point_flags[i] |= kPointBorder;
+  const std::vector<Vec3> river = {{500888.740875627, 5000491.50364975, 205}, {500605, 5000605, 200}};
+  const std::vector<Vec3> road = {{500677.016921603, 5000496.30777768, 230},
+                                  {500629.544347449, 5000605.79233632, 230}};
+  RulesSection rules = test::plain_rules();
+  rules.bridges = {{NetworkClass::road, NetworkClass::river}};
+  const TNModel m = build_finest_level(t,
+                                       {make_network("rivers", NetworkClass::river, {river}),
+                                        make_network("roads", NetworkClass::road, {road})},
+                                       rules, "WKT");
+  std::size_t moved = 0;
+  for (const std::string& w : m.report.warnings)
+    moved +=
+        w.rfind("construct: a crossing of two networks at (500635.110, 5000592.956) was moved 32.", 0) == 0;
+  EXPECT_EQ(moved, 1u);
+}
+
 TEST(Snap, RasterCornersAreKeptAndFlagged) {
   const test::Grid g = test::fractal_grid(21, 21, 10.0, 2);
   const TerrainSamples t = test::grid_terrain(g);
