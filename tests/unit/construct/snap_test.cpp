@@ -45,26 +45,37 @@ TEST(Snap, DropsSamplesWithinSnapAndKeepsTheOthers) {
   }
 }
 
-// Random seed 350's geometry: a river piece from a rounded cut point to a grid corner
-// passes a DEM post (655, 585) off its line by a rounding only. The post stayed beside
-// the constraint as a sliver's third vertex, and the road's crossing with the river
-// found no room there and was moved to the corner, 32 m away. With snap 0 the post goes
-// (one exactly on a line stays), and the bridge is at the true crossing.
-TEST(Snap, APostOffANetworkLineByARoundingGoesEvenWithSnapZero) {
+// Random seed 350's geometry: a 10 m grid, a river piece from a rounded cut point to a
+// grid corner passing the post (655, 585) off its line by a rounding only, and a road
+// crossing the river 32 m from the corner (bridged). post_fixed: that post is a fixed
+// point (a tile border point, which snapping never drops).
+TNModel seed350_model(bool post_fixed) {
   test::Grid g;
   g.cols = 32, g.rows = 15, g.spacing = 10, g.x0 = 500595, g.y0 = 5000475;
   for (int r = 0; r < g.rows; ++r)
     for (int c = 0; c < g.cols; ++c) g.z.push_back(200 + 0.05 * c * 10 - 0.03 * r * 10);
-  const TerrainSamples t = test::grid_terrain(g);
+  TerrainSamples t = test::grid_terrain(g);
+  if (post_fixed) {
+    t.point_flags.assign(t.points.size(), kPointTerrain);
+    for (std::size_t i = 0; i < t.points.size(); ++i)
+      if (t.points[i].x == 500655 && t.points[i].y == 5000585) t.point_flags[i] |= kPointBorder;
+  }
   const std::vector<Vec3> river = {{500888.740875627, 5000491.50364975, 205}, {500605, 5000605, 200}};
   const std::vector<Vec3> road = {{500677.016921603, 5000496.30777768, 230},
                                   {500629.544347449, 5000605.79233632, 230}};
   RulesSection rules = test::plain_rules();
   rules.bridges = {{NetworkClass::road, NetworkClass::river}};
-  const TNModel m = build_finest_level(t,
-                                       {make_network("rivers", NetworkClass::river, {river}),
-                                        make_network("roads", NetworkClass::road, {road})},
-                                       rules, "WKT");
+  return build_finest_level(t,
+                            {make_network("rivers", NetworkClass::river, {river}),
+                             make_network("roads", NetworkClass::road, {road})},
+                            rules, "WKT");
+}
+
+// The post stayed beside the river constraint as a sliver's third vertex, and the road's
+// crossing found no room there and was moved to the corner, 32 m away. With snap 0 the
+// post goes (one exactly on a line stays), and the bridge is at the true crossing.
+TEST(Snap, APostOffANetworkLineByARoundingGoesEvenWithSnapZero) {
+  const TNModel m = seed350_model(false);
   ASSERT_EQ(test::model_problems(m), "");
   ASSERT_EQ(m.bridges.size(), 1u);
   const Vec3& b = m.points[m.bridges[0].vertex];
@@ -77,23 +88,7 @@ TEST(Snap, APostOffANetworkLineByARoundingGoesEvenWithSnapZero) {
 // The same with the post a fixed point (a tile border point, never dropped): the
 // crossing still finds no room and goes to the corner, and construction says so.
 TEST(Snap, ACrossingMovedOntoAVertexIsAWarning) {
-  test::Grid g;
-  g.cols = 32, g.rows = 15, g.spacing = 10, g.x0 = 500595, g.y0 = 5000475;
-  for (int r = 0; r < g.rows; ++r)
-    for (int c = 0; c < g.cols; ++c) g.z.push_back(200 + 0.05 * c * 10 - 0.03 * r * 10);
-  TerrainSamples t = test::grid_terrain(g);
-  t.point_flags.assign(t.points.size(), kPointTerrain);
-  for (std::size_t i = 0; i < t.points.size(); ++i)
-    if (t.points[i].x == 500655 && t.points[i].y == 5000585) t.point_flags[i] |= kPointBorder;
-  const std::vector<Vec3> river = {{500888.740875627, 5000491.50364975, 205}, {500605, 5000605, 200}};
-  const std::vector<Vec3> road = {{500677.016921603, 5000496.30777768, 230},
-                                  {500629.544347449, 5000605.79233632, 230}};
-  RulesSection rules = test::plain_rules();
-  rules.bridges = {{NetworkClass::road, NetworkClass::river}};
-  const TNModel m = build_finest_level(t,
-                                       {make_network("rivers", NetworkClass::river, {river}),
-                                        make_network("roads", NetworkClass::road, {road})},
-                                       rules, "WKT");
+  const TNModel m = seed350_model(true);
   std::size_t moved = 0;
   for (const std::string& w : m.report.warnings)
     moved +=
