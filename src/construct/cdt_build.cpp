@@ -8,10 +8,12 @@
 // segments, rounded once to the nearest double, so a crossing does not depend on the
 // order of insertion or on earlier roundings. Guarantee kept: the point is inserted
 // only where the four triangles it creates are counter-clockwise (exact orientation);
-// otherwise the exact intersection of the crossing sub-edges is tried, and failing that
-// the crossing snaps to the nearer end of the crossed sub-edge. The triangulation is
-// therefore valid for any input, including the near-collinear overlapping lines of the
-// GSHHG borders.
+// otherwise the exact intersection of the crossing sub-edges is tried, then the doubles
+// a few units in the last place around them, nearest first (a vertex within a rounding
+// of the crossed edge leaves a sliver no rounded point fits in, but one a rounding to
+// the other side of the edge does), and failing all that the crossing snaps to the
+// nearer end of the crossed sub-edge. The triangulation is therefore valid for any
+// input, including the near-collinear overlapping lines of the GSHHG borders.
 #define CGAL_NO_CDT_2_WARNING
 #include "construct/cdt_build.hpp"
 
@@ -21,6 +23,8 @@
 #include <limits>
 #include <optional>
 #include <span>
+#include <tuple>
+#include <vector>
 
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
 #include <CGAL/Constrained_triangulation_plus_2.h>
@@ -83,6 +87,35 @@ std::optional<Point> exact_line_intersection(const Point& a, const Point& b, con
 
 struct WallCrossed {};
 
+// Doubles within kReach units in the last place of p along each axis (p itself not),
+// nearest to p first; ties in (dx, dy) order, so the choice is deterministic.
+std::vector<Point> nearby_doubles(const Point& p) {
+  constexpr int kReach = 3;
+  const auto step = [](double v, int k) {
+    const double to = k < 0 ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity();
+    for (int s = 0; s < std::abs(k); ++s) v = std::nextafter(v, to);
+    return v;
+  };
+  struct Candidate {
+    double d2;
+    int dx, dy;
+    Point q;
+  };
+  std::vector<Candidate> c;
+  for (int dx = -kReach; dx <= kReach; ++dx)
+    for (int dy = -kReach; dy <= kReach; ++dy) {
+      if (dx == 0 && dy == 0) continue;
+      const double x = step(p.x(), dx), y = step(p.y(), dy);
+      c.push_back({(x - p.x()) * (x - p.x()) + (y - p.y()) * (y - p.y()), dx, dy, Point(x, y)});
+    }
+  std::sort(c.begin(), c.end(),
+            [](const Candidate& a, const Candidate& b) { return std::tie(a.d2, a.dx, a.dy) < std::tie(b.d2, b.dx, b.dy); });
+  std::vector<Point> out;
+  out.reserve(c.size());
+  for (const Candidate& k : c) out.push_back(k.q);
+  return out;
+}
+
 class CdtPlus : public CdtPlusBase {
  public:
   std::uint64_t intersections = 0;
@@ -118,6 +151,12 @@ class CdtPlus : public CdtPlusBase {
       if (*cand == pc) return vcc;
       if (*cand == pd) return vdd;
       if (fits(*cand)) return insert(*cand, CdtPlusBase::EDGE, f, i);
+    }
+    // Both constraints then pass a few units in the last place off their lines.
+    for (const auto& cand : {from_input, from_sub}) {
+      if (!cand) continue;
+      for (const Point& q : nearby_doubles(*cand))
+        if (q != pc && q != pd && fits(q)) return insert(q, CdtPlusBase::EDGE, f, i);
     }
     ++snapped;
     const Point p = from_sub ? *from_sub : CGAL::midpoint(pc, pd);

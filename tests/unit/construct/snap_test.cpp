@@ -4,8 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
 
+#include "construct/orient.hpp"
 #include "construct_fixtures.hpp"
 #include "model/point_store.hpp"
 
@@ -86,14 +89,65 @@ TEST(Snap, APostOffANetworkLineByARoundingGoesEvenWithSnapZero) {
 }
 
 // The same with the post a fixed point (a tile border point, never dropped): the
-// crossing still finds no room and goes to the corner, and construction says so.
-TEST(Snap, ACrossingMovedOntoAVertexIsAWarning) {
+// rounded crossing fits in neither triangle beside the river, but a double a rounding to
+// the other side of the river's edge does. It was moved to the corner, 32 m away.
+TEST(Snap, ACrossingBesideAFixedPostStaysWhereTheLinesCross) {
   const TNModel m = seed350_model(true);
-  std::size_t moved = 0;
-  for (const std::string& w : m.report.warnings)
-    moved +=
-        w.rfind("construct: a crossing of two networks at (500635.110, 5000592.956) was moved 32.", 0) == 0;
-  EXPECT_EQ(moved, 1u);
+  ASSERT_EQ(test::model_problems(m), "");
+  ASSERT_EQ(m.bridges.size(), 1u);
+  const Vec3& b = m.points[m.bridges[0].vertex];
+  EXPECT_NEAR(b.x, 500635.1102311, 1e-6);
+  EXPECT_NEAR(b.y, 5000592.9559076, 1e-6);
+  EXPECT_NE(test::find_point(m, {500655, 5000585}), kNone);  // the fixed post stays
+  for (const std::string& w : m.report.warnings) EXPECT_EQ(w.find("was moved"), std::string::npos) << w;
+}
+
+// The same on random lines: a fixed point at a rounded point of a river (off its line by
+// a rounding, or on it), and a road crossing the river elsewhere along that edge (near
+// the point too). The bridge is where the two lines cross, to a micrometre, every time.
+TEST(Snap, CrossingsBesideFixedPointsOnRandomLinesStayWhereTheLinesCross) {
+  std::mt19937_64 rng(20261222);
+  std::uniform_real_distribution<double> u(0, 1);
+  test::Grid g;
+  g.cols = 32, g.rows = 16, g.spacing = 10, g.x0 = 500600, g.y0 = 5000480;
+  for (int r = 0; r < g.rows; ++r)
+    for (int c = 0; c < g.cols; ++c) g.z.push_back(200 + 0.5 * c - 0.3 * r);
+  const TerrainSamples grid = test::grid_terrain(g);
+  RulesSection rules = test::plain_rules();
+  rules.bridges = {{NetworkClass::road, NetworkClass::river}};
+  int off_line = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const auto at = [&](double fx, double fy) { return Vec2{g.x0 + 5 + fx * 300, g.y0 + 5 + fy * 140}; };
+    const Vec2 a = at(u(rng), u(rng) * 0.3), b = at(u(rng), 0.7 + u(rng) * 0.3);
+    const double t = 0.2 + 0.6 * u(rng);
+    const double s = std::clamp(t + (u(rng) < 0.5 ? 0.02 : 0.3) * (u(rng) - 0.5), 0.1, 0.9);
+    const Vec2 f{a.x + t * (b.x - a.x), a.y + t * (b.y - a.y)};  // rounded: a rounding off the line
+    off_line += orient2d_filtered(a, b, f) != 0;
+    const Vec2 x{a.x + s * (b.x - a.x), a.y + s * (b.y - a.y)};
+    const double nx = -(b.y - a.y), ny = b.x - a.x, n = std::hypot(nx, ny);
+    const double w = 20 + 40 * u(rng), k = u(rng) - 0.5;
+    const Vec2 r0{x.x + w * (nx / n + k * ny / n), x.y + w * (ny / n - k * nx / n)};
+    const Vec2 r1{x.x - w * (nx / n + k * ny / n), x.y - w * (ny / n - k * nx / n)};
+    TerrainSamples terrain = grid;
+    terrain.point_flags.assign(terrain.points.size(), kPointTerrain);
+    terrain.points.push_back({f.x, f.y, 210});
+    terrain.point_flags.push_back(kPointTerrain | kPointBorder);
+    const TNModel m = build_finest_level(
+        terrain,
+        {make_network("rivers", NetworkClass::river, {{{a.x, a.y, 205}, {b.x, b.y, 200}}}),
+         make_network("roads", NetworkClass::road, {{{r0.x, r0.y, 230}, {r1.x, r1.y, 230}}})},
+        rules, "WKT");
+    ASSERT_EQ(test::model_problems(m), "") << trial;
+    ASSERT_EQ(m.bridges.size(), 1u) << trial;
+    // The crossing of the lines ab and r0 r1.
+    const double den = (b.x - a.x) * (r1.y - r0.y) - (b.y - a.y) * (r1.x - r0.x);
+    const double q = ((r0.x - a.x) * (r1.y - r0.y) - (r0.y - a.y) * (r1.x - r0.x)) / den;
+    const Vec3& p = m.points[m.bridges[0].vertex];
+    EXPECT_NEAR(p.x, a.x + q * (b.x - a.x), 1e-6) << trial;
+    EXPECT_NEAR(p.y, a.y + q * (b.y - a.y), 1e-6) << trial;
+    for (const std::string& w : m.report.warnings) EXPECT_EQ(w.find("was moved"), std::string::npos) << w;
+  }
+  EXPECT_GT(off_line, 100);  // most fixed points are off the line by a rounding
 }
 
 TEST(Snap, RasterCornersAreKeptAndFlagged) {
