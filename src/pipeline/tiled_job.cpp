@@ -659,7 +659,19 @@ BorderData build_border(const JobConfig& cfg, const JobPlan& plan, const LakeLev
   constexpr double kFirstChordGaps = 30;
   const double max_first_chord =
       s.size() > 2 ? kFirstChordGaps * median_gap(s) : std::numeric_limits<double>::infinity();
-  out.min_level = decimate_profile(s, z, locked, cfg.levels.tolerances, max_first_chord);
+  // The coarser levels' keep-sets are decimated at 3/4 of their tolerance. The profile
+  // alone does not say whether a tile can remove a point within eps_k: the rows of
+  // samples beside the border may be rougher. A removal the tile cannot make is a veto,
+  // and a veto builds the tiles of that border again. Measured on three jobs (the 4.2M
+  // bench job, Jacksboro in 5 km tiles, the demo), 3/4 halves the vetoes for 0.6 to 2.5 %
+  // more triangles at those levels, and the jobs run 8 to 11 % faster at one thread.
+  // The first level keeps its full tolerance: there the factor saved few vetoes and
+  // cost triangles.
+  constexpr double kCoarseProfileShare = 0.75;
+  std::vector<double> profile_tolerances = cfg.levels.tolerances;
+  for (std::size_t k = 1; k < profile_tolerances.size(); ++k)
+    profile_tolerances[k] = std::max(profile_tolerances[k - 1], kCoarseProfileShare * profile_tolerances[k]);
+  out.min_level = decimate_profile(s, z, locked, profile_tolerances, max_first_chord);
   if (!out.points.empty())
     spdlog::debug("border {}: {} points, from ({}, {}) to ({}, {})", out.name, out.points.size(),
                   out.points.front().x, out.points.front().y, out.points.back().x, out.points.back().y);

@@ -37,6 +37,9 @@ from job_util import dist_to_ring, inside, read_ply, run  # noqa: E402
 TNM, WORK = os.path.abspath(sys.argv[1]), os.path.abspath(sys.argv[2])
 SEEDS = [int(s) for s in (sys.argv[3] if len(sys.argv) > 3 else "1,2,3").split(",")]
 HERE = os.path.dirname(os.path.abspath(__file__))
+# TNM_RANDOM_WARP=EPSG:4326: the DEM is warped to that CRS first (the job still works in
+# UTM 33N), so its posts arrive reprojected and the tile borders cut between them.
+WARP = os.environ.get("TNM_RANDOM_WARP", "")
 X0, Y0 = 500000.0, 5000000.0  # synthetic_job.py's origin; posts at +5, every 10 m, 1200 x 900 m
 CRS = {"type": "name", "properties": {"name": "urn:ogc:def:crs:EPSG::32633"}}
 
@@ -165,8 +168,14 @@ def check_seed(seed):
     snap = rnd.choice([0, 1, 2])
     run("python3", os.path.join(HERE, "synthetic_job.py"), d, "--tile-size", tile, "--threads", 2,
         "--output", "out/t2")
-    run("gdal_translate", "-q", "-a_srs", "EPSG:32633", "-of", "GTiff", os.path.join(d, "dem.asc"),
-        os.path.join(d, "dem.tif"))
+    if WARP:  # the DEM in geographic degrees: posts reprojected, tile lines off the posts
+        run("gdal_translate", "-q", "-a_srs", "EPSG:32633", "-of", "GTiff", os.path.join(d, "dem.asc"),
+            os.path.join(d, "dem_utm.tif"))
+        run("gdalwarp", "-q", "-overwrite", "-t_srs", WARP, "-r", "bilinear", os.path.join(d, "dem_utm.tif"),
+            os.path.join(d, "dem.tif"))
+    else:
+        run("gdal_translate", "-q", "-a_srs", "EPSG:32633", "-of", "GTiff", os.path.join(d, "dem.asc"),
+            os.path.join(d, "dem.tif"))
     # The tiling starts at the first post (5, 5) and ends at the last (1205, 905): its
     # interior lines are at 5 + k * tile.
     lines_x = [5 + k * tile for k in range(1, math.ceil(1200 / tile - 1e-6))]
@@ -197,7 +206,7 @@ def check_seed(seed):
     store = os.path.join(d, "out/t2")
     man = json.load(open(os.path.join(store, "manifest.json")))
     t = man["tiling"]
-    assert abs(t["x0"] - (X0 + 5)) < 1e-6 and abs(t["size_x"] - tile) < 1e-6, (t, tile)
+    assert WARP or abs(t["x0"] - (X0 + 5)) < 1e-6 and abs(t["size_x"] - tile) < 1e-6, (t, tile)
     for sub in ("tiles", "borders"):
         a, b = sorted(os.listdir(os.path.join(d, "out/t1", sub))), sorted(os.listdir(os.path.join(store, sub)))
         assert a == b, (sub, a, b)
