@@ -30,6 +30,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <string>
 
@@ -759,6 +760,118 @@ bool Decimator::edge_exists(VertexId a, VertexId b) const {
   }
 }
 
+// The triangulation of u's star polygon ring_[0..d-1] (closed by the outline edge
+// through u) whose worst sample error is least, over every triangulation with
+// well-shaped counter-clockwise triangles, no vertex of the polygon in or on a triangle,
+// and new diagonals that cross no polygon edge and are not mesh edges yet: interval
+// dynamic programming, O(d^3) triangles, each checked once against the star's samples.
+// Ties go to the lowest apex, so the result is deterministic. Fills ear_tris_ and
+// ear_keep_ as the ear clipping does; false if none stays within eps (or d is large).
+bool Decimator::star_by_min_max(VertexId u) {
+  const std::uint32_t d = ring_n_;
+  constexpr std::uint32_t kMaxDegree = 16;  // 560 triangles at most
+  if (d < 3 || d > kMaxDegree) return false;
+  auto P = [&](std::uint32_t i) -> const Vec3& { return xyz_[ring_[i]]; };
+  ear_pool_.clear();
+  ear_pool_.push_back({u, 0, 0});
+  for (std::uint32_t i = 0; i + 1 < d; ++i) {
+    const TriangleId t = ring_he_[i] / 3;
+    for (std::uint32_t si = 0; si < scnt_[t]; ++si) ear_pool_.push_back({sbuf_[sbeg_[t] + si], 0, 0});
+  }
+  const auto proper_cross = [](const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& e) {
+    const int o1 = orient2d_filtered(a, b, c), o2 = orient2d_filtered(a, b, e);
+    const int o3 = orient2d_filtered(c, e, a), o4 = orient2d_filtered(c, e, b);
+    return o1 * o2 < 0 && o3 * o4 < 0;
+  };
+  // A diagonal i-j (i < j, not a polygon edge, not the closing edge) is usable.
+  std::vector<std::int8_t> diag(std::size_t(d) * d, -1);
+  const auto diagonal_ok = [&](std::uint32_t i, std::uint32_t j) {
+    if (j == i + 1 || (i == 0 && j == d - 1)) return true;
+    std::int8_t& c = diag[std::size_t(i) * d + j];
+    if (c < 0) {
+      bool ok = !edge_exists(ring_[i], ring_[j]);
+      for (std::uint32_t e = 0; e < d && ok; ++e) {
+        const std::uint32_t f = (e + 1) % d;
+        if (e == i || e == j || f == i || f == j) continue;
+        ok = !proper_cross(P(i), P(j), P(e), P(f));
+      }
+      c = ok ? 1 : 0;
+    }
+    return c == 1;
+  };
+  const auto tri_error = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c, double limit) {
+    const Vec3 &A = P(a), &B = P(b), &C = P(c);
+    if (orient2d_filtered(A, B, C) <= 0 || !well_shaped(A, B, C)) return -1.0;
+    for (std::uint32_t x = 0; x < d; ++x) {
+      if (x == a || x == b || x == c) continue;
+      const Vec3& X = P(x);
+      if (orient2d_filtered(A, B, X) >= 0 && orient2d_filtered(B, C, X) >= 0 &&
+          orient2d_filtered(C, A, X) >= 0)
+        return -1.0;
+    }
+    const Plane pl = plane_through(A, B, C);
+    double worst = 0;
+    for (const Assign& s : ear_pool_) {
+      const Vec3& X = xyz_[s.p];
+      if (orient2d_filtered(A, B, X) < 0 || orient2d_filtered(B, C, X) < 0 || orient2d_filtered(C, A, X) < 0)
+        continue;
+      const double e = plane_error(A, pl, X.x, X.y, X.z);
+      if (!(e <= limit)) return -1.0;
+      worst = std::max(worst, e);
+    }
+    return worst;
+  };
+  // best[i][j]: least worst error of the sub-polygon i..j (kInf: none); apex[i][j].
+  std::vector<double> best(std::size_t(d) * d, kInf);
+  std::vector<std::uint32_t> apex(std::size_t(d) * d, kNone);
+  const auto at = [&](std::uint32_t i, std::uint32_t j) { return std::size_t(i) * d + j; };
+  for (std::uint32_t i = 0; i + 1 < d; ++i) best[at(i, i + 1)] = 0;
+  for (std::uint32_t len = 2; len < d; ++len)
+    for (std::uint32_t i = 0; i + len < d; ++i) {
+      const std::uint32_t j = i + len;
+      if (!diagonal_ok(i, j)) continue;
+      for (std::uint32_t k = i + 1; k < j; ++k) {
+        const double sub = std::max(best[at(i, k)], best[at(k, j)]);
+        if (!(sub <= eps_) || !(sub < best[at(i, j)])) continue;
+        const double e =
+            tri_error(i, k, j, best[at(i, j)] < kInf ? std::nextafter(best[at(i, j)], 0.0) : eps_);
+        if (e < 0) continue;
+        const double w = std::max(sub, e);
+        if (w < best[at(i, j)]) {
+          best[at(i, j)] = w;
+          apex[at(i, j)] = k;
+        }
+      }
+    }
+  if (!(best[at(0, d - 1)] <= eps_)) return false;
+  ear_tris_.clear();
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> todo{{0, d - 1}};
+  while (!todo.empty()) {
+    const auto [i, j] = todo.back();
+    todo.pop_back();
+    if (j < i + 2) continue;
+    const std::uint32_t k = apex[at(i, j)];
+    ear_tris_.push_back({i, k, j});
+    todo.push_back({k, j});
+    todo.push_back({i, k});
+  }
+  // Each sample goes to the first triangle holding it (closed: one on a diagonal is
+  // exact in both).
+  ear_keep_.clear();
+  for (const Assign& s : ear_pool_) {
+    const Vec3& X = xyz_[s.p];
+    for (std::uint32_t k = 0; k < ear_tris_.size(); ++k) {
+      const Vec3 &A = P(ear_tris_[k][0]), &B = P(ear_tris_[k][1]), &C = P(ear_tris_[k][2]);
+      if (orient2d_filtered(A, B, X) >= 0 && orient2d_filtered(B, C, X) >= 0 &&
+          orient2d_filtered(C, A, X) >= 0) {
+        ear_keep_.push_back({s.p, k, 0});
+        break;
+      }
+    }
+  }
+  return ear_keep_.size() == ear_pool_.size();
+}
+
 // Vertex removal for an outline vertex u whose collapses fold or exceed eps: u's star
 // (ring_ from gather_ring, a boundary fan) is replaced by an ear-clipping triangulation
 // of the polygon ring_[0..d-1], closed by the straight outline edge through u. Every
@@ -796,6 +909,7 @@ bool Decimator::remove_by_ears(VertexId u) {
     }
     return worst;
   };
+  bool greedy = true;
   while (ear_poly_.size() > 3) {
     const std::size_t m = ear_poly_.size();
     std::size_t best = m;
@@ -818,7 +932,10 @@ bool Decimator::remove_by_ears(VertexId u) {
       best = k;
       best_e = e;
     }
-    if (best == m) return false;
+    if (best == m) {
+      greedy = false;
+      break;
+    }
     const std::uint32_t a = ear_poly_[(best + m - 1) % m], b = ear_poly_[best], c = ear_poly_[(best + 1) % m];
     // The ear takes the samples inside it (closed: one on the diagonal is exact there).
     const std::uint32_t k = static_cast<std::uint32_t>(ear_tris_.size());
@@ -836,14 +953,21 @@ bool Decimator::remove_by_ears(VertexId u) {
     ear_pool_.resize(w);
     ear_poly_.erase(ear_poly_.begin() + static_cast<std::ptrdiff_t>(best));
   }
-  {
+  if (greedy) {
     const std::uint32_t a = ear_poly_[0], b = ear_poly_[1], c = ear_poly_[2];
-    if (!well_shaped(P(a), P(b), P(c))) return false;
-    if (ear_error(a, b, c, eps_) < 0) return false;
-    const std::uint32_t k = static_cast<std::uint32_t>(ear_tris_.size());
-    ear_tris_.push_back({a, b, c});
-    for (const Assign& s : ear_pool_) ear_keep_.push_back({s.p, k, 0});
+    greedy = well_shaped(P(a), P(b), P(c)) && ear_error(a, b, c, eps_) >= 0;
+    if (greedy) {
+      const std::uint32_t k = static_cast<std::uint32_t>(ear_tris_.size());
+      ear_tris_.push_back({a, b, c});
+      for (const Assign& s : ear_pool_) ear_keep_.push_back({s.p, k, 0});
+    }
   }
+  // The greedy choice of ears can lead where no ear is left within eps while another
+  // triangulation of the star fits: try them all (min-max error over the diagonals).
+  // TNM_TEST_EARS_ONLY=1 leaves it out (the test that it saves vetoes).
+  const char* env = std::getenv("TNM_TEST_EARS_ONLY");  // read here only: a rare path
+  const bool ears_only = env && std::string(env) == "1";
+  if (!greedy && (ears_only || !star_by_min_max(u))) return false;
   // Errors for the sample store (worst first per triangle), one plane per ear.
   ear_planes_.clear();
   for (const auto& t : ear_tris_) ear_planes_.push_back(plane_through(P(t[0]), P(t[1]), P(t[2])));

@@ -129,6 +129,7 @@ class Decimator {
   bool pop_and_collapse(VertexId u);
   bool force_remove(VertexId u);
   bool remove_by_ears(VertexId u);
+  bool star_by_min_max(VertexId u);
   bool edge_exists(VertexId a, VertexId b) const;
   void collapse(VertexId u, std::uint32_t j, const std::vector<Assign>& assign);
   void fix_out(VertexId x, HalfEdgeId hint);

@@ -9,6 +9,10 @@
 # border keep-sets applied (fewer border vertices at level 0).
 set -euo pipefail
 TNM=$1; WORK=$2; HERE=$(cd "$(dirname "$0")" && pwd)
+# Vetoes are what the rounds, the kept builds and the shards' finalize are tested on,
+# and this small job has few: the forced removals here clip ears only (no search of the
+# star's other triangulations, which saves most vetoes), as before session 11.
+export TNM_TEST_EARS_ONLY=1
 rm -rf "$WORK"; mkdir -p "$WORK"; cd "$WORK"
 python3 - <<'PY'
 import math

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <set>
 #include <vector>
@@ -113,6 +114,38 @@ TEST_P(ForcedRemoval, ScheduledOutlineVerticesLeaveAtTheirStep) {
           << "level " << k << " vertex (" << pos.first << ", " << pos.second << ") step " << s;
     }
   }
+}
+
+// Where clipping the best ear first leaves no ear within eps, another triangulation of
+// the star may fit (the least worst error over all of them): on rough seeded grids it
+// makes removals that were vetoed, and the levels keep their certificate and mesh.
+TEST(ForcedRemoval, AStarTheEarsCannotCloseIsTriangulatedAnotherWay) {
+  std::size_t vetoes_ears = 0, vetoes_all = 0;
+  for (std::uint32_t seed = 1; seed <= 16; ++seed)
+    for (const bool ears_only : {true, false}) {
+      test::GridModelSpec spec = border_spec(seed);
+      spec.relief = 300;
+      test::GridModel gm = test::make_grid_model(spec);
+      TNModel& m = gm.model;
+      const std::vector<Vec3> samples(m.points.points().begin(), m.points.points().end());
+      LevelsSection levels;
+      levels.tolerances = {0.5, 2, 8};
+      const Schedule sched = schedule_borders(gm, levels, 30 * gm.spec.spacing);
+      std::vector<Vec3> vetoed;
+      if (ears_only) setenv("TNM_TEST_EARS_ONLY", "1", 1);
+      build_levels(m, levels, sched.remove_at, &vetoed);
+      unsetenv("TNM_TEST_EARS_ONLY");
+      (ears_only ? vetoes_ears : vetoes_all) += vetoed.size();
+      for (std::size_t k = 0; k < m.levels.size(); ++k) {
+        const Level& lv = m.levels[k];
+        EXPECT_TRUE(check_mesh(lv.mesh, m.points).empty()) << "seed " << seed << " level " << k;
+        EXPECT_TRUE(check_links(m, k).empty()) << "seed " << seed << " level " << k;
+        EXPECT_LE(measure_vertical_error(lv.mesh, m.points, samples).max, lv.tolerance + 1e-9)
+            << "seed " << seed << " level " << k;
+      }
+    }
+  std::printf("vetoes: ear clipping only %zu, with the other triangulations %zu\n", vetoes_ears, vetoes_all);
+  EXPECT_LT(vetoes_all, vetoes_ears);
 }
 
 // The first level's checkpoint (LevelCheckpoint): building again from it gives the
