@@ -92,7 +92,8 @@ struct WallCrossed {};
 std::vector<Point> nearby_doubles(const Point& p) {
   constexpr int kReach = 3;
   const auto step = [](double v, int k) {
-    const double to = k < 0 ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity();
+    const double to =
+        k < 0 ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity();
     for (int s = 0; s < std::abs(k); ++s) v = std::nextafter(v, to);
     return v;
   };
@@ -108,8 +109,9 @@ std::vector<Point> nearby_doubles(const Point& p) {
       const double x = step(p.x(), dx), y = step(p.y(), dy);
       c.push_back({(x - p.x()) * (x - p.x()) + (y - p.y()) * (y - p.y()), dx, dy, Point(x, y)});
     }
-  std::sort(c.begin(), c.end(),
-            [](const Candidate& a, const Candidate& b) { return std::tie(a.d2, a.dx, a.dy) < std::tie(b.d2, b.dx, b.dy); });
+  std::sort(c.begin(), c.end(), [](const Candidate& a, const Candidate& b) {
+    return std::tie(a.d2, a.dx, a.dy) < std::tie(b.d2, b.dx, b.dy);
+  });
   std::vector<Point> out;
   out.reserve(c.size());
   for (const Candidate& k : c) out.push_back(k.q);
