@@ -770,11 +770,12 @@ fs::path checkpoint_path(const fs::path& store, const TileKey& key) {
 }
 
 // Builds the tile from its own samples, its network pieces and its borders (their
-// keep-sets imposed), writes tiles/C_R.tnt and reports the border vetoes.
+// keep-sets imposed), writes tiles/C_R.tnt (or *file) and reports the border vetoes.
 TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const LakeLevels& lakes, const TileKey& key,
                       TerrainSamples terrain, const std::vector<NetworkData>& nets,
                       const std::vector<const BorderData*>& borders,
-                      const std::vector<std::size_t>& border_ids, const fs::path& store) {
+                      const std::vector<std::size_t>& border_ids, const fs::path& store,
+                      const fs::path* file = nullptr) {
   Timer t;
   const Box2 box = plan.scheme.tile_box(key);
   // Border points of the four borders; corners come twice (two borders) and once is kept.
@@ -860,7 +861,7 @@ TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const LakeLevel
   // Streamed to the file (the model freed as it goes): a tile and its bytes are never
   // both in memory.
   const fs::path rel = fs::path("tiles") / (key.name() + ".tnt");
-  const WrittenFile written = write_tile(store / rel, std::move(model), Durability::deferred);
+  const WrittenFile written = write_tile(file ? *file : store / rel, std::move(model), Durability::deferred);
   res.entry = {key.col, key.row, rel.string(), written.crc32, written.bytes, ""};
   res.content_hash = written.content_hash;
   res.seconds = t.seconds();
@@ -926,6 +927,20 @@ std::vector<std::pair<std::size_t, std::size_t>> veto_indices(const RoundContext
   return out;
 }
 
+// A tile's evaluations for its record: this run's so far, `now`, then what earlier runs
+// knew (resume.hpp TileRecord).
+std::vector<TileEvaluation> tile_rounds(const RoundContext& c, const TileKey& k, const TileEvaluation* now) {
+  std::vector<TileEvaluation> out;
+  if (const auto it = c.history.find(k); it != c.history.end()) out = it->second;
+  if (now) out.push_back(*now);
+  if (const TileRecord* old = c.resume.find(k))
+    for (const TileEvaluation& e : old->rounds)
+      if (std::none_of(out.begin(), out.end(),
+                       [&](const TileEvaluation& x) { return x.input_hash == e.input_hash; }))
+        out.push_back(e);
+  return out;
+}
+
 // One tile of a round: its inputs read and hashed; then (resume.hpp) its file reused,
 // or its vetoes taken from an earlier evaluation (build_anyway = false), or built,
 // written and recorded. Errors fail this tile only.
@@ -977,17 +992,7 @@ TileResult evaluate_tile(const RoundContext& c, const TileKey& k, bool first_rou
     } else {
       // The record: this run's evaluations so far, then what earlier runs knew; first
       // without a file entry (the file is about to change), then with the new one.
-      const auto rounds = [&](const TileEvaluation* now) {
-        std::vector<TileEvaluation> out;
-        if (const auto it = c.history.find(k); it != c.history.end()) out = it->second;
-        if (now) out.push_back(*now);
-        if (const TileRecord* old = c.resume.find(k))
-          for (const TileEvaluation& e : old->rounds)
-            if (std::none_of(out.begin(), out.end(),
-                             [&](const TileEvaluation& x) { return x.input_hash == e.input_hash; }))
-              out.push_back(e);
-        return out;
-      };
+      const auto rounds = [&](const TileEvaluation* now) { return tile_rounds(c, k, now); };
       c.resume.record(k, TileRecord{ManifestTile{k.col, k.row, "", 0, 0, ""}, rounds(nullptr), ""});
       r = build_tile(c.cfg, c.plan, c.lakes, k, std::move(own), nets, bs, ids, c.store);
       if (c.syncer && !r.entry.file.empty()) c.syncer->add(c.store / r.entry.file);
@@ -1017,6 +1022,65 @@ TileResult evaluate_tile(const RoundContext& c, const TileKey& k, bool first_rou
   r.entry.col = k.col;
   r.entry.row = k.row;
   return r;
+}
+
+// A second-round tile built ahead (evaluate_first_rounds): from a copy of its borders
+// as they are while some are still open, into `file` (not its tile file, and not
+// recorded). It stands for the tile's evaluation if its borders end as copied: the
+// inputs are then the same, and so are the file and the vetoes.
+TileResult build_ahead(const RoundContext& c, const TileKey& k, const std::vector<BorderData>& copy,
+                       const fs::path& file) {
+  const LogScope scope("tile " + k.name());
+  TileResult r;
+  try {
+    Timer t;
+    std::vector<const BorderData*> bs;
+    std::vector<std::size_t> ids;
+    for (const BorderKey& b : tile_borders(k)) {
+      const std::size_t j = ids.size();
+      ids.push_back(c.border_index.at(b));
+      bs.push_back(&copy[j]);
+    }
+    TerrainSamples own = tile_samples(c.cfg, c.plan, c.lakes, k, nullptr);
+    const auto& nets = c.cut.tiles.at(k);
+    const std::string hash = tile_input_hash(c.config_hash, c.plan, k, own, nets, bs);
+    fs::create_directories(file.parent_path());
+    r = build_tile(c.cfg, c.plan, c.lakes, k, std::move(own), nets, bs, ids, c.store, &file);
+    r.entry.col = k.col;
+    r.entry.row = k.row;
+    r.entry.input_hash = hash;
+    r.input_hash = hash;
+    spdlog::debug("built ahead of its borders in {:.2f} s", t.seconds());
+  } catch (const std::exception& e) {  // evaluated again in the round, where it reports
+    r = TileResult{};
+    r.status = TileResult::Status::failed;
+    spdlog::debug("built ahead of its borders: {}", e.what());
+  }
+  r.key = k;
+  return r;
+}
+
+// Takes a tile built ahead as its evaluation: its file becomes tiles/C_R.tnt, recorded
+// as evaluate_tile records a build. False (nothing taken) if the file cannot be moved.
+bool take_built_ahead(const RoundContext& c, const TileResult& r, const fs::path& file) {
+  const TileKey& k = r.key;
+  const LogScope scope("tile " + k.name());
+  try {
+    c.resume.record(k, TileRecord{ManifestTile{k.col, k.row, "", 0, 0, ""}, tile_rounds(c, k, nullptr), ""});
+    if (!r.entry.file.empty()) {
+      fs::rename(file, c.store / r.entry.file);
+      if (c.syncer) c.syncer->add(c.store / r.entry.file);
+    }
+  } catch (const std::exception& e) {
+    spdlog::debug("built ahead, not taken: {}", e.what());
+    return false;
+  }
+  const TileEvaluation now{r.input_hash, veto_names(c, r.vetoes)};
+  c.resume.record(k, TileRecord{r.entry, tile_rounds(c, k, &now), r.content_hash});
+  spdlog::info("{} samples, built ahead of its borders{}{}", r.samples,
+               r.first_level_resumed ? ", first level from its checkpoint" : "",
+               r.vetoes.empty() ? "" : fmt::format(", {} border vetoes", r.vetoes.size()));
+  return true;
 }
 
 // Tiles through a bounded pipeline: at most threads + 1 tiles in memory. The sink is
@@ -1150,6 +1214,11 @@ FirstRounds evaluate_first_rounds(const RoundContext& c, const std::vector<TileK
     open_borders[i] = static_cast<int>(tile_borders(keys[i]).size());
   std::set<std::pair<std::size_t, std::size_t>> changed;  // points the first round's vetoes changed
   const bool no_adopt = env_is("TNM_TEST_NO_ADOPT", "1");
+  // Tests: TNM_TEST_NO_AHEAD=1 builds nothing ahead; TNM_TEST_AHEAD_FIRST=1 builds a
+  // tile ahead whenever one can be (before any other tile), so that one thread takes
+  // and drops builds ahead deterministically.
+  const bool no_ahead = env_is("TNM_TEST_NO_AHEAD", "1");
+  const bool ahead_first = env_is("TNM_TEST_AHEAD_FIRST", "1");
 
   struct Job {
     std::size_t tile;  // index in keys
@@ -1159,6 +1228,42 @@ FirstRounds evaluate_first_rounds(const RoundContext& c, const std::vector<TileK
   std::size_t next_first = 0, runners = 0;
   std::vector<Job> ready;  // second-round tiles whose borders are final
   std::map<TileKey, TileResult> second_results;
+  // Built ahead: a thread with nothing else to do builds a tile that a changed border
+  // already sends to the second round, from a copy of its borders while a neighbour's
+  // first round still runs; taken if its borders end as copied (the same inputs: the
+  // same file and vetoes), else the tile is evaluated as usual.
+  struct Ahead {
+    std::vector<BorderData> borders;  // as copied
+    fs::path file;
+    TileResult result;
+    bool done = false, wanted = false;  // wanted: its borders became final meanwhile
+  };
+  std::map<std::size_t, Ahead> ahead;
+  std::vector<char> finished(keys.size(), 0);  // first round done
+  const auto same_borders = [&](std::size_t t) {
+    const Ahead& a = ahead.at(t);
+    std::size_t j = 0;
+    for (const BorderKey& b : tile_borders(keys[t])) {
+      const BorderData& now = borders[c.border_index.at(b)];
+      const BorderData& then = a.borders[j++];
+      if (now.min_level != then.min_level || now.flags != then.flags || now.points != then.points)
+        return false;
+    }
+    return true;
+  };
+  // Under m, once tile t's borders are final: its build ahead taken, or t queued.
+  const auto decide = [&](std::size_t t) {
+    Ahead& a = ahead.at(t);
+    if (a.result.status != TileResult::Status::failed && same_borders(t) &&
+        take_built_ahead(c, a.result, a.file)) {
+      done(a.result);
+      second_results[a.result.key] = std::move(a.result);
+      return;
+    }
+    std::error_code ec;
+    fs::remove(a.file, ec);
+    ready.push_back({t, nullptr});
+  };
   bool failed = false;
   const std::size_t threads = static_cast<std::size_t>(std::max(1, c.threads));
   tbb::task_group group;
@@ -1168,6 +1273,7 @@ FirstRounds evaluate_first_rounds(const RoundContext& c, const std::vector<TileK
   // one of them changed.
   const auto first_done = [&](std::size_t i) {
     const TileResult& r = out.first[i];
+    finished[i] = 1;
     if (r.status == TileResult::Status::failed) failed = true;
     if (!second || failed) return;
     for (const BorderKey& b : tile_borders(keys[i])) {
@@ -1194,30 +1300,79 @@ FirstRounds evaluate_first_rounds(const RoundContext& c, const std::vector<TileK
         }
         if (!touched || !planned.count(keys[t])) continue;
         const bool keeps = !no_adopt && keeps_its_build(keys[t], out.first[t], changed, c.border_index);
-        ready.push_back({t, keeps ? &out.first[t] : nullptr});
         out.adopted += keeps;
         more_tiles(1);
+        if (const auto a = ahead.find(t); a != ahead.end() && !keeps) {
+          if (a->second.done)
+            decide(t);
+          else
+            a->second.wanted = true;
+          continue;
+        }
+        ready.push_back({t, keeps ? &out.first[t] : nullptr});
       }
     }
   };
-  // A runner takes the next first-round tile, else a ready second-round one, and ends
-  // when there is none; a tile that makes others ready starts runners up to `threads`.
+  // Under m: a tile to build ahead, or kNoTile. One done with its first round, one of
+  // whose borders is final and changed (so it will be evaluated again) while another is
+  // still open, not one that keeps its build, nor one an earlier run recorded (its
+  // evaluation may then reuse what that run knew instead of building).
+  constexpr std::size_t kNoTile = std::numeric_limits<std::size_t>::max();
+  const auto ahead_candidate = [&]() -> std::size_t {
+    if (!second || failed || no_ahead) return kNoTile;
+    for (std::size_t t = 0; t < keys.size(); ++t) {
+      if (!finished[t] || open_borders[t] == 0 || ahead.count(t) || !planned.count(keys[t]) ||
+          out.first[t].status == TileResult::Status::failed || c.resume.find(keys[t]))
+        continue;
+      bool touched = false;
+      for (const BorderKey& tb : tile_borders(keys[t])) {
+        const std::size_t tbi = c.border_index.at(tb);
+        const auto p = changed.lower_bound({tbi, 0});
+        touched = touched || (p != changed.end() && p->first == tbi);
+      }
+      if (touched && !keeps_its_build(keys[t], out.first[t], changed, c.border_index)) return t;
+    }
+    return kNoTile;
+  };
+  // A runner takes the next first-round tile, else a ready second-round one, else builds
+  // one ahead, and ends when there is none; a tile that makes others ready starts
+  // runners up to `threads`.
   std::function<void()> runner = [&] {
     for (;;) {
       Job job;
       bool first_round = false;
+      std::size_t ahead_tile = kNoTile;
       {
         const std::lock_guard lock(m);
-        if (next_first < keys.size()) {
+        const std::size_t t_ahead = next_first == keys.size() || ahead_first ? ahead_candidate() : kNoTile;
+        if (next_first < keys.size() && !(ahead_first && t_ahead != kNoTile)) {
           job.tile = next_first++;
           first_round = true;
-        } else if (!ready.empty() && !failed) {
+        } else if (!ready.empty() && !failed && !(ahead_first && t_ahead != kNoTile)) {
           job = ready.front();
           ready.erase(ready.begin());
+        } else if (const std::size_t t = t_ahead; t != kNoTile) {
+          Ahead& a = ahead[t];
+          for (const BorderKey& b : tile_borders(keys[t])) a.borders.push_back(borders[c.border_index.at(b)]);
+          a.file = c.store / "checkpoints" / (keys[t].name() + ".ahead.tnt");
+          ahead_tile = t;
         } else {
           --runners;
           return;
         }
+      }
+      if (ahead_tile != kNoTile) {
+        Ahead& a = ahead.at(ahead_tile);  // (map nodes stay put; only this thread writes a)
+        TileResult built = build_ahead(c, keys[ahead_tile], a.borders, a.file);
+        const std::lock_guard lock(m);
+        a.result = std::move(built);
+        a.done = true;
+        if (a.wanted) decide(ahead_tile);
+        const std::size_t waiting = ready.size() + (keys.size() - next_first);
+        const std::size_t start = std::min(waiting, threads - runners);
+        runners += start;
+        for (std::size_t k = 0; k < start; ++k) group.run(runner);
+        continue;
       }
       TileResult r = evaluate_tile(c, keys[job.tile], first_round, false, job.adopt);
       std::size_t start = 0;

@@ -9,6 +9,19 @@ cd "$WORK"
 grep -q "store written to" run1.txt
 diff -r demo1/tiles demo2/tiles     # 1 and 2 threads: byte-identical tiles
 diff -r demo1/borders demo2/borders
+# Second-round tiles built ahead of their borders whenever one can be (one thread): some
+# builds are taken, some dropped (a neighbour's vetoes then changed a border), and the
+# store is the same.
+sed -e "s#output: [^,}]*#output: $WORK/demo_ahead#" demo1.yaml > demo_ahead.yaml
+rm -rf demo_ahead
+TNM_TEST_AHEAD_FIRST=1 "$TNM" --log-level debug run demo_ahead.yaml --threads 1 > /dev/null 2> ahead.txt
+diff -r demo1/tiles demo_ahead/tiles
+diff -r demo1/borders demo_ahead/borders
+diff <(grep -v '"config_hash"' demo1/manifest.json) <(grep -v '"config_hash"' demo_ahead/manifest.json)  # (output path)
+built=$(grep -c 'built ahead of its borders in' ahead.txt || true)
+taken=$(grep -c 'samples, built ahead' ahead.txt || true)
+echo "built ahead $built, taken $taken"
+if [[ $taken -lt 1 || $built -le $taken ]]; then echo "expected builds ahead both taken and dropped"; exit 1; fi
 "$TNM" info demo1 | tee info.txt
 "$TNM" info demo1 --json > info.json
 python3 -c "import json,sys; m=json.load(open('info.json')); assert len(m['levels'])>=2, m['levels']; \

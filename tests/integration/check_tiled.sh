@@ -89,6 +89,12 @@ for t in 600 300; do
   TNM_TEST_NO_ADOPT=1 TNM_TEST_NO_CHECKPOINT=1 "$TNM" run t$t.yaml --threads 2 --progress none > /dev/null 2>&1
   diff -r out/t$t.threads1 out/t$t            # ... and == building every level again
   rm -rf out/t$t
+  # Second-round tiles built ahead of their borders (one thread, whenever one can be),
+  # then taken or dropped: the same store.
+  TNM_TEST_AHEAD_FIRST=1 "$TNM" --log-level debug run t$t.yaml --threads 1 --progress none > /dev/null 2> ahead.txt
+  diff -r out/t$t.threads1 out/t$t
+  echo "$(grep -c 'built ahead of its borders in' ahead.txt) $(grep -c 'samples, built ahead' ahead.txt)" >> ahead_counts.txt
+  rm -rf out/t$t
   "$TNM" run t$t.yaml --shard 2/2 > /dev/null
   "$TNM" run t$t.yaml --shard 1/2 > /dev/null
   # A shard's tile changed after it was written (same size): --finalize refuses it
@@ -148,6 +154,8 @@ rm -f out/whole/manifest.shard-*
 diff -r out/whole.one out/whole
 # Some tile vetoed only points of its own (their build was kept, not repeated).
 awk '{s += $1} END {if (s == 0) {print "no tile kept its build after its own vetoes"; exit 1}}' adopted.txt
+# Tiles were built ahead, and some of those builds taken.
+awk '{b += $1; t += $2} END {print "built ahead", b, "taken", t; if (b == 0 || t == 0) exit 1}' ahead_counts.txt
 # Some tile built again took its first level from its checkpoint (the diffs above: the
 # same store as building every level), and no checkpoint outlives its job.
 awk '{s += $1} END {if (s == 0) {print "no tile resumed from its first-level checkpoint"; exit 1}}' resumed.txt
