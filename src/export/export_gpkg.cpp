@@ -14,6 +14,7 @@
 #include <charconv>
 #include <climits>
 #include <cstdlib>
+#include <ctime>
 #include <mutex>
 #include <optional>
 #include <set>
@@ -26,6 +27,7 @@
 #include "export/level_surface.hpp"
 #include "export/merge_level.hpp"
 #include "export/network_selection.hpp"
+#include "export/output_file.hpp"
 
 namespace tnm {
 namespace {
@@ -80,6 +82,17 @@ class GpkgWriter {
       spdlog::warn("export {}: the model has no CRS; layers are written without one", out_.string());
     }
     remove_temp();
+    // The tables' last_change: SOURCE_DATE_EPOCH's time when it is set, so that the
+    // same job writes the same file (GDAL takes the time from OGR_CURRENT_DATE).
+    if (std::getenv("SOURCE_DATE_EPOCH") && !CPLGetConfigOption("OGR_CURRENT_DATE", nullptr)) {
+      const std::time_t t = output_time();
+      std::tm tm{};
+      gmtime_r(&t, &tm);
+      char when[32];
+      std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%S.000Z", &tm);
+      CPLSetThreadLocalConfigOption("OGR_CURRENT_DATE", when);
+      dated_ = true;
+    }
     CPLErrorReset();
     ds_ = driver->Create(tmp_.c_str(), 0, 0, 0, GDT_Unknown, nullptr);
     if (!ds_) fail("cannot create " + tmp_);
@@ -87,6 +100,7 @@ class GpkgWriter {
 
   ~GpkgWriter() {
     if (ds_) GDALClose(ds_);
+    if (dated_) CPLSetThreadLocalConfigOption("OGR_CURRENT_DATE", nullptr);
     if (!committed_) remove_temp();
   }
 
@@ -141,6 +155,7 @@ class GpkgWriter {
   std::string tmp_;
   std::unique_ptr<OGRSpatialReference> srs_;
   GDALDataset* ds_ = nullptr;
+  bool dated_ = false;  // OGR_CURRENT_DATE set for this thread
   bool committed_ = false;
 };
 

@@ -13,12 +13,7 @@ namespace {
 
 // "YYYY-MM-DD" and "HH:MM:SS" (UTC) of SOURCE_DATE_EPOCH, or of now.
 std::pair<std::string, std::string> stamp() {
-  std::time_t t = std::time(nullptr);
-  if (const char* e = std::getenv("SOURCE_DATE_EPOCH")) {
-    char* end = nullptr;
-    const long long v = std::strtoll(e, &end, 10);
-    if (end && *end == '\0' && end != e) t = static_cast<std::time_t>(v);
-  }
+  const std::time_t t = output_time();
   std::tm tm{};
   gmtime_r(&t, &tm);
   char d[16], h[16];

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 
 #include "core/error.hpp"
@@ -67,6 +68,15 @@ void OutputFile::commit() {
   if (::close(fd) != 0) fail("close " + tmp_, errno);
   if (::rename(tmp_.c_str(), out_.c_str()) != 0) fail("rename " + tmp_, errno);
   committed_ = true;
+}
+
+std::time_t output_time() {
+  if (const char* e = std::getenv("SOURCE_DATE_EPOCH")) {
+    char* end = nullptr;
+    const long long v = std::strtoll(e, &end, 10);
+    if (end && *end == '\0' && end != e) return static_cast<std::time_t>(v);
+  }
+  return std::time(nullptr);
 }
 
 }  // namespace tnm

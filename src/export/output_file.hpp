@@ -3,6 +3,7 @@
 // by commit(), so an export that fails or is killed never leaves a partial file under
 // the final name. Internal to the export module (the store has its own whole-buffer
 // write_file_atomic; exports stream because they can be larger than a tile).
+#include <ctime>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -31,6 +32,10 @@ class OutputFile {
   std::string buf_;
   bool committed_ = false;
 };
+
+// The time an export writes into its file (LandXML's date, GeoPackage's last_change):
+// SOURCE_DATE_EPOCH's when it is set to a number of seconds (reproducible files), else now.
+std::time_t output_time();
 
 // The text writers build their output in a string with the text_format helpers: this
 // hands it to f and clears it once it holds 64 KiB, or always with force.

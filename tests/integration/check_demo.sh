@@ -4,11 +4,14 @@
 set -euo pipefail
 TNM=$1; WORK=$2
 cd "$WORK"
-"$TNM" run demo1.yaml --threads 1 | tee run1.txt
-"$TNM" run demo2.yaml --threads 2 > run2.txt
+# SOURCE_DATE_EPOCH: the GeoPackage's dates too are the same in both runs.
+SOURCE_DATE_EPOCH=1766361600 "$TNM" run demo1.yaml --threads 1 | tee run1.txt
+SOURCE_DATE_EPOCH=1766361600 "$TNM" run demo2.yaml --threads 2 > run2.txt
 grep -q "store written to" run1.txt
 diff -r demo1/tiles demo2/tiles     # 1 and 2 threads: byte-identical tiles
 diff -r demo1/borders demo2/borders
+ls demo1/exports/*.gpkg > /dev/null
+diff -r demo1/exports demo2/exports # ... and exports
 # Second-round tiles built ahead of their borders whenever one can be (one thread): some
 # builds are taken, some dropped (a neighbour's vetoes then changed a border), and the
 # store is the same.
