@@ -104,6 +104,56 @@ struct Synthetic {
   std::vector<std::vector<Vec2>> lakes;  // open rings (GeoJSON closes them)
 };
 
+// Post paths of steepest descent (8 neighbours) over a cols x rows grid of heights, from
+// the highest of 16 random posts each: a path ends at a pit, at the grid's edge, or on a
+// post of an earlier path (a junction); paths shorter than 12 posts are dropped.
+template <class Height>
+std::vector<std::vector<std::pair<int, int>>> steepest_paths(int cols, int rows, Height at, test::Rng& rng,
+                                                             int count) {
+  std::vector<std::vector<std::pair<int, int>>> out;
+  std::vector<int> owner(static_cast<std::size_t>(cols) * rows, -1);
+  const auto own = [&](int c, int r) -> int& { return owner[static_cast<std::size_t>(r) * cols + c]; };
+  for (int k = 0; k < count; ++k) {
+    int bc = 0, br = 0;
+    double bz = -1e300;
+    for (int t = 0; t < 16; ++t) {
+      const int c = 2 + static_cast<int>(rng.uniform() * (cols - 4)),
+                r = 2 + static_cast<int>(rng.uniform() * (rows - 4));
+      if (at(c, r) > bz && own(c, r) < 0) bz = at(c, r), bc = c, br = r;
+    }
+    std::vector<std::pair<int, int>> path{{bc, br}};
+    int c = bc, r = br;
+    bool joined = false;
+    while (true) {
+      int nc = c, nr = r;
+      double nz = at(c, r);
+      for (int dr = -1; dr <= 1; ++dr)
+        for (int dc = -1; dc <= 1; ++dc) {
+          const int cc = c + dc, rr = r + dr;
+          if ((dc || dr) && cc >= 0 && rr >= 0 && cc < cols && rr < rows && at(cc, rr) < nz)
+            nz = at(cc, rr), nc = cc, nr = rr;
+        }
+      if (nc == c && nr == r) break;
+      // Diagonal steps must not cross an earlier river's diagonal through the same square.
+      if (nc != c && nr != r) {
+        const int o1 = own(nc, r), o2 = own(c, nr);
+        if (o1 >= 0 && o1 == o2) break;
+      }
+      c = nc, r = nr;
+      path.push_back({c, r});
+      if (own(c, r) >= 0) {
+        joined = true;
+        break;
+      }
+      if (c == 0 || r == 0 || c == cols - 1 || r == rows - 1) break;
+    }
+    if (path.size() < 12) continue;
+    for (std::size_t i = 0; i + (joined ? 1 : 0) < path.size(); ++i) own(path[i].first, path[i].second) = k;
+    out.push_back(std::move(path));
+  }
+  return out;
+}
+
 Synthetic make_synthetic(int side, std::uint32_t seed, bool flat_lake_only) {
   Synthetic s;
   const double sp = 10;
@@ -140,42 +190,9 @@ Synthetic make_synthetic(int side, std::uint32_t seed, bool flat_lake_only) {
   for (double f : {0.3, 0.7}) s.roads.push_back(road(false, f));
   // Lake between the roads (centre (0.5, 0.65), clear of every road's wiggle).
   s.lakes.push_back(ring(P(0.5, 0.65), 0.07 * L, 64));
-  // Rivers: steepest descent over the posts from high starting posts; a river ends at
-  // a pit, at the border, or on a post of an earlier river (a junction).
-  std::vector<int> owner(static_cast<std::size_t>(side) * side, -1);
-  const int nrivers = std::max(4, side / 40);
-  for (int k = 0; k < nrivers; ++k) {
-    int bc = 0, br = 0;
-    double bz = -1e300;
-    for (int t = 0; t < 16; ++t) {
-      const int c = 2 + static_cast<int>(rng.uniform() * (side - 4)), r = 2 + static_cast<int>(rng.uniform() * (side - 4));
-      if (g.at(c, r) > bz && owner[static_cast<std::size_t>(r) * side + c] < 0) bz = g.at(c, r), bc = c, br = r;
-    }
-    std::vector<std::pair<int, int>> path{{bc, br}};
-    int c = bc, r = br;
-    bool joined = false;
-    while (true) {
-      int nc = c, nr = r;
-      double nz = g.at(c, r);
-      for (int dr = -1; dr <= 1; ++dr)
-        for (int dc = -1; dc <= 1; ++dc) {
-          const int cc = c + dc, rr = r + dr;
-          if ((dc || dr) && cc >= 0 && rr >= 0 && cc < side && rr < side && g.at(cc, rr) < nz) nz = g.at(cc, rr), nc = cc, nr = rr;
-        }
-      if (nc == c && nr == r) break;
-      // Diagonal steps must not cross an earlier river's diagonal through the same square.
-      if (nc != c && nr != r) {
-        const int o1 = owner[static_cast<std::size_t>(r) * side + nc], o2 = owner[static_cast<std::size_t>(nr) * side + c];
-        if (o1 >= 0 && o1 == o2) break;
-      }
-      c = nc, r = nr;
-      path.push_back({c, r});
-      if (owner[static_cast<std::size_t>(r) * side + c] >= 0) { joined = true; break; }
-      if (c == 0 || r == 0 || c == side - 1 || r == side - 1) break;
-    }
-    if (path.size() < 12) continue;
-    for (std::size_t i = 0; i + (joined ? 1 : 0) < path.size(); ++i)
-      owner[static_cast<std::size_t>(path[i].second) * side + path[i].first] = k;
+  // Rivers: steepest descent over the posts from high starting posts.
+  for (const auto& path : steepest_paths(
+           side, side, [&](int c, int r) { return g.at(c, r); }, rng, std::max(4, side / 40))) {
     std::vector<Vec2> line;
     for (auto [pc, pr] : path) line.push_back({g.x0 + pc * sp, g.y0 + pr * sp});
     s.rivers.push_back(std::move(line));
@@ -203,15 +220,22 @@ void write_geotiff(const test::Grid& g, const std::string& wkt, const fs::path& 
   GDALClose(ds);
 }
 
-void write_geojson(const std::vector<std::vector<Vec2>>& lines, bool polygons, const fs::path& path) {
+// crs_urn empty: no crs member (RFC 7946: longitude, latitude on WGS 84).
+void write_geojson(const std::vector<std::vector<Vec2>>& lines, bool polygons, const fs::path& path,
+                   const std::string& crs_urn = "urn:ogc:def:crs:EPSG::32633") {
   std::FILE* f = std::fopen(path.c_str(), "w");
-  std::fprintf(f, "{\"type\":\"FeatureCollection\",\"crs\":{\"type\":\"name\",\"properties\":{\"name\":\"urn:ogc:def:crs:EPSG::32633\"}},\"features\":[\n");
+  if (!f) throw RuntimeError("cannot create " + path.string());
+  std::fprintf(f, "{\"type\":\"FeatureCollection\",");
+  if (!crs_urn.empty())
+    std::fprintf(f, "\"crs\":{\"type\":\"name\",\"properties\":{\"name\":\"%s\"}},", crs_urn.c_str());
+  std::fprintf(f, "\"features\":[\n");
   for (std::size_t i = 0; i < lines.size(); ++i) {
     std::fprintf(f, "%s{\"type\":\"Feature\",\"id\":%zu,\"properties\":{\"name\":\"f%zu\"},\"geometry\":{\"type\":\"%s\",\"coordinates\":%s",
                  i ? ",\n" : "", i + 1, i + 1, polygons ? "Polygon" : "LineString", polygons ? "[[" : "[");
     std::vector<Vec2> pts = lines[i];
     if (polygons) pts.push_back(pts.front());
-    for (std::size_t j = 0; j < pts.size(); ++j) std::fprintf(f, "%s[%.3f,%.3f]", j ? "," : "", pts[j].x, pts[j].y);
+    const char* xy = crs_urn.empty() ? "%s[%.9f,%.9f]" : "%s[%.3f,%.3f]";  // degrees or metres
+    for (std::size_t j = 0; j < pts.size(); ++j) std::fprintf(f, xy, j ? "," : "", pts[j].x, pts[j].y);
     std::fprintf(f, "%s}}", polygons ? "]]" : "]");
   }
   std::fprintf(f, "\n]}\n");
@@ -247,6 +271,65 @@ JobConfig write_synthetic(const Synthetic& s, const fs::path& dir, const std::st
   if (!s.rivers.empty() && !s.roads.empty()) cfg.rules.bridges.push_back({NetworkClass::road, NetworkClass::river});
   cfg.levels.tolerances = {1, 5, 20};
   return cfg;
+}
+
+// Rivers and lakes over a real DEM in geographic degrees (WGS 84, as jacksboro_dem.tif),
+// for the quality bar "within 1.10 of its own network-free count once the rivers and
+// lakes are forced in": rivers of steepest descent over the posts (as the synthetic
+// ones), and a lake (a ring of 4 posts' radius) around each pit a river ends in, away
+// from the edge and from other lakes. Returns the network inputs (GeoJSON in dir).
+std::vector<NetworkInput> dem_rivers_and_lakes(const fs::path& dem, const fs::path& dir) {
+  GDALDataset* ds = GDALDataset::Open(dem.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY);
+  if (!ds) throw RuntimeError("cannot open " + dem.string());
+  const int cols = ds->GetRasterXSize(), rows = ds->GetRasterYSize();
+  double gt[6];
+  std::vector<double> z(static_cast<std::size_t>(cols) * rows);
+  const bool ok = ds->GetGeoTransform(gt) == CE_None &&
+                  ds->GetRasterBand(1)->RasterIO(GF_Read, 0, 0, cols, rows, z.data(), cols, rows, GDT_Float64,
+                                                 0, 0) == CE_None;
+  GDALClose(ds);
+  if (!ok) throw RuntimeError("cannot read " + dem.string());
+  const auto at = [&](int c, int r) { return z[static_cast<std::size_t>(r) * cols + c]; };
+  const auto pos = [&](double c, double r) {
+    return Vec2{gt[0] + (c + 0.5) * gt[1], gt[3] + (r + 0.5) * gt[5]};
+  };
+  test::Rng rng(4242);
+  std::vector<std::vector<Vec2>> rivers, lakes;
+  std::vector<std::pair<int, int>> centres;
+  constexpr double kLakeRadius = 4;  // posts
+  for (const auto& path : steepest_paths(cols, rows, at, rng, std::max(4, std::max(cols, rows) / 40))) {
+    std::vector<Vec2> line;
+    for (auto [c, r] : path) line.push_back(pos(c, r));
+    rivers.push_back(std::move(line));
+    const auto [c, r] = path.back();
+    const bool pit = c > 8 && r > 8 && c < cols - 9 && r < rows - 9;
+    bool apart = true;
+    for (auto [lc, lr] : centres) apart = apart && std::hypot(c - lc, r - lr) > 4 * kLakeRadius;
+    if (!pit || !apart) continue;
+    centres.push_back({c, r});
+    std::vector<Vec2> ring;
+    for (int i = 0; i < 24; ++i) {
+      const double a = 2 * M_PI * i / 24;
+      ring.push_back(pos(c + kLakeRadius * std::cos(a), r + kLakeRadius * std::sin(a)));
+    }
+    lakes.push_back(std::move(ring));
+  }
+  fs::create_directories(dir);
+  std::vector<NetworkInput> out;
+  const auto net = [&](const std::string& n, NetworkClass cls, const std::vector<std::vector<Vec2>>& lines,
+                       bool poly) {
+    if (lines.empty()) return;
+    write_geojson(lines, poly, dir / (n + ".geojson"), "");
+    NetworkInput in;
+    in.name = n;
+    in.path = dir / (n + ".geojson");
+    in.cls = cls;
+    in.z = ZSource::sample;
+    out.push_back(in);
+  };
+  net("rivers", NetworkClass::river, rivers, false);
+  net("lakes", NetworkClass::lake, lakes, true);
+  return out;
 }
 
 // ---------------------------------------------------------------- CGAL baseline
@@ -568,6 +651,13 @@ CaseResult run_named_case(const std::string& name, std::size_t cgal_max, const f
     cfg.levels.tolerances = {1, 5, 20};
     return run_case("jacksboro", cfg, cgal_max, work, {23845, 112427, 227342});
   }
+  if (name == "jacksboro networks") {  // the same with rivers and lakes forced in
+    JobConfig cfg = load_config(src / "configs/ci-smoke.yaml");
+    cfg.tiling.tile_size = 0;
+    cfg.levels.tolerances = {1, 5, 20};
+    cfg.networks = dem_rivers_and_lakes(cfg.terrain.at(0).path, work / "jacksboro_networks");
+    return run_case("jacksboro networks", cfg, cgal_max, work);
+  }
   if (name == "rockies_north") {
     JobConfig cfg = load_config(src / "configs/demo.yaml");
     cfg.tiling.tile_size = 0;
@@ -740,6 +830,14 @@ int main(int argc, char** argv) {
       double worst = 0;
       for (std::size_t k = 0; ok && k < 3; ++k) worst = std::max(worst, double(r.triangles[k]) / ref[k]);
       g_summary.push_back("jacksboro triangles / greedy worst " + fmtd("%.3f", worst) + (worst <= 1.0 ? " (met)" : " (MISSED <= 1.00)"));
+      // With rivers and lakes forced in: within 1.10 of the network-free count per level.
+      const CaseResult n = run_case_in_child("jacksboro networks", cgal_max, work);
+      double growth = 0;
+      ok = ok && n.triangles.size() == 3;
+      for (std::size_t k = 0; ok && k < 3; ++k)
+        growth = std::max(growth, double(n.triangles[k]) / r.triangles[k]);
+      g_summary.push_back("jacksboro with rivers and lakes / without, worst level " + fmtd("%.3f", growth) +
+                          (ok && growth <= 1.10 ? " (met <= 1.10)" : " (MISSED <= 1.10)"));
     }
     run_case_in_child("rockies_north", cgal_max, work);
     // Scaling: seconds per cell relative to the smallest synthetic size vs log n.
