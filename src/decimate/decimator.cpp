@@ -760,6 +760,31 @@ bool Decimator::edge_exists(VertexId a, VertexId b) const {
   }
 }
 
+// ear_pool_ = u and the samples of its star's triangles (ring_he_, from gather_ring).
+void Decimator::gather_star_samples(VertexId u) {
+  ear_pool_.clear();
+  ear_pool_.push_back({u, 0, 0});
+  for (std::uint32_t i = 0; i + 1 < ring_n_; ++i) {
+    const TriangleId t = ring_he_[i] / 3;
+    for (std::uint32_t si = 0; si < scnt_[t]; ++si) ear_pool_.push_back({sbuf_[sbeg_[t] + si], 0, 0});
+  }
+}
+
+// Max error over ear_pool_'s samples inside (closed) triangle A B C; -1 if above limit.
+double Decimator::pool_error(const Vec3& A, const Vec3& B, const Vec3& C, double limit) const {
+  const Plane pl = plane_through(A, B, C);
+  double worst = 0;
+  for (const Assign& s : ear_pool_) {
+    const Vec3& X = xyz_[s.p];
+    if (orient2d_filtered(A, B, X) < 0 || orient2d_filtered(B, C, X) < 0 || orient2d_filtered(C, A, X) < 0)
+      continue;
+    const double e = plane_error(A, pl, X.x, X.y, X.z);
+    if (!(e <= limit)) return -1.0;
+    worst = std::max(worst, e);
+  }
+  return worst;
+}
+
 // The triangulation of u's star polygon ring_[0..d-1] (closed by the outline edge
 // through u) whose worst sample error is least, over every triangulation with
 // well-shaped counter-clockwise triangles, no vertex of the polygon in or on a triangle,
@@ -772,12 +797,7 @@ bool Decimator::star_by_min_max(VertexId u) {
   constexpr std::uint32_t kMaxDegree = 16;  // 560 triangles at most
   if (d < 3 || d > kMaxDegree) return false;
   auto P = [&](std::uint32_t i) -> const Vec3& { return xyz_[ring_[i]]; };
-  ear_pool_.clear();
-  ear_pool_.push_back({u, 0, 0});
-  for (std::uint32_t i = 0; i + 1 < d; ++i) {
-    const TriangleId t = ring_he_[i] / 3;
-    for (std::uint32_t si = 0; si < scnt_[t]; ++si) ear_pool_.push_back({sbuf_[sbeg_[t] + si], 0, 0});
-  }
+  gather_star_samples(u);
   const auto proper_cross = [](const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& e) {
     const int o1 = orient2d_filtered(a, b, c), o2 = orient2d_filtered(a, b, e);
     const int o3 = orient2d_filtered(c, e, a), o4 = orient2d_filtered(c, e, b);
@@ -809,17 +829,7 @@ bool Decimator::star_by_min_max(VertexId u) {
           orient2d_filtered(C, A, X) >= 0)
         return -1.0;
     }
-    const Plane pl = plane_through(A, B, C);
-    double worst = 0;
-    for (const Assign& s : ear_pool_) {
-      const Vec3& X = xyz_[s.p];
-      if (orient2d_filtered(A, B, X) < 0 || orient2d_filtered(B, C, X) < 0 || orient2d_filtered(C, A, X) < 0)
-        continue;
-      const double e = plane_error(A, pl, X.x, X.y, X.z);
-      if (!(e <= limit)) return -1.0;
-      worst = std::max(worst, e);
-    }
-    return worst;
+    return pool_error(A, B, C, limit);
   };
   // best[i][j]: least worst error of the sub-polygon i..j (kInf: none); apex[i][j].
   std::vector<double> best(std::size_t(d) * d, kInf);
@@ -883,12 +893,7 @@ bool Decimator::remove_by_ears(VertexId u) {
   const std::uint32_t d = ring_n_;
   const std::uint32_t nt = d - 1;                         // star triangles (u, ring_[i], ring_[i+1])
   if (edge_exists(ring_[0], ring_[d - 1])) return false;  // the closing edge would be doubled
-  ear_pool_.clear();
-  ear_pool_.push_back({u, 0, 0});
-  for (std::uint32_t i = 0; i < nt; ++i) {
-    const TriangleId t = ring_he_[i] / 3;
-    for (std::uint32_t si = 0; si < scnt_[t]; ++si) ear_pool_.push_back({sbuf_[sbeg_[t] + si], 0, 0});
-  }
+  gather_star_samples(u);
   ear_poly_.resize(d);
   for (std::uint32_t i = 0; i < d; ++i) ear_poly_[i] = i;
   ear_tris_.clear();
@@ -896,18 +901,7 @@ bool Decimator::remove_by_ears(VertexId u) {
   auto P = [&](std::uint32_t i) -> const Vec3& { return xyz_[ring_[i]]; };
   // Max error over the pool's samples inside (closed) triangle a b c; -1 if above limit.
   auto ear_error = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c, double limit) {
-    const Vec3 &A = P(a), &B = P(b), &C = P(c);
-    const Plane pl = plane_through(A, B, C);
-    double worst = 0;
-    for (const Assign& s : ear_pool_) {
-      const Vec3& X = xyz_[s.p];
-      if (orient2d_filtered(A, B, X) < 0 || orient2d_filtered(B, C, X) < 0 || orient2d_filtered(C, A, X) < 0)
-        continue;
-      const double e = plane_error(A, pl, X.x, X.y, X.z);
-      if (!(e <= limit)) return -1.0;
-      worst = std::max(worst, e);
-    }
-    return worst;
+    return pool_error(P(a), P(b), P(c), limit);
   };
   bool greedy = true;
   while (ear_poly_.size() > 3) {

@@ -130,6 +130,8 @@ class Decimator {
   bool force_remove(VertexId u);
   bool remove_by_ears(VertexId u);
   bool star_by_min_max(VertexId u);
+  void gather_star_samples(VertexId u);
+  double pool_error(const Vec3& a, const Vec3& b, const Vec3& c, double limit) const;
   bool edge_exists(VertexId a, VertexId b) const;
   void collapse(VertexId u, std::uint32_t j, const std::vector<Assign>& assign);
   void fix_out(VertexId x, HalfEdgeId hint);

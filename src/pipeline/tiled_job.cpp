@@ -927,6 +927,13 @@ std::vector<std::pair<std::size_t, std::size_t>> veto_indices(const RoundContext
   return out;
 }
 
+// The indices of a tile's borders (tile_borders order) in c.borders.
+std::vector<std::size_t> tile_border_indices(const RoundContext& c, const TileKey& k) {
+  std::vector<std::size_t> ids;
+  for (const BorderKey& b : tile_borders(k)) ids.push_back(c.border_index.at(b));
+  return ids;
+}
+
 // A tile's evaluations for its record: this run's so far, `now`, then what earlier runs
 // knew (resume.hpp TileRecord).
 std::vector<TileEvaluation> tile_rounds(const RoundContext& c, const TileKey& k, const TileEvaluation* now) {
@@ -950,12 +957,9 @@ TileResult evaluate_tile(const RoundContext& c, const TileKey& k, bool first_rou
   TileResult r;
   try {
     Timer t;
+    const std::vector<std::size_t> ids = tile_border_indices(c, k);
     std::vector<const BorderData*> bs;
-    std::vector<std::size_t> ids;
-    for (const BorderKey& b : tile_borders(k)) {
-      ids.push_back(c.border_index.at(b));
-      bs.push_back(&c.borders[ids.back()]);
-    }
+    for (const std::size_t i : ids) bs.push_back(&c.borders[i]);
     InputReport qa;
     const SampleQa sq{k, k == c.first_tile, &qa};
     TerrainSamples own = tile_samples(c.cfg, c.plan, c.lakes, k, first_round ? &sq : nullptr);
@@ -1034,13 +1038,9 @@ TileResult build_ahead(const RoundContext& c, const TileKey& k, const std::vecto
   TileResult r;
   try {
     Timer t;
+    const std::vector<std::size_t> ids = tile_border_indices(c, k);
     std::vector<const BorderData*> bs;
-    std::vector<std::size_t> ids;
-    for (const BorderKey& b : tile_borders(k)) {
-      const std::size_t j = ids.size();
-      ids.push_back(c.border_index.at(b));
-      bs.push_back(&copy[j]);
-    }
+    for (const BorderData& b : copy) bs.push_back(&b);
     TerrainSamples own = tile_samples(c.cfg, c.plan, c.lakes, k, nullptr);
     const auto& nets = c.cut.tiles.at(k);
     const std::string hash = tile_input_hash(c.config_hash, c.plan, k, own, nets, bs);

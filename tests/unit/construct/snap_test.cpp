@@ -74,16 +74,21 @@ TNModel seed350_model(bool post_fixed) {
                             rules, "WKT");
 }
 
-// The post stayed beside the river constraint as a sliver's third vertex, and the road's
-// crossing found no room there and was moved to the corner, 32 m away. With snap 0 the
-// post goes (one exactly on a line stays), and the bridge is at the true crossing.
-TEST(Snap, APostOffANetworkLineByARoundingGoesEvenWithSnapZero) {
-  const TNModel m = seed350_model(false);
+// A valid model whose one bridge is where seed350_model's road and river cross.
+void expect_bridge_where_the_lines_cross(const TNModel& m) {
   ASSERT_EQ(test::model_problems(m), "");
   ASSERT_EQ(m.bridges.size(), 1u);
   const Vec3& b = m.points[m.bridges[0].vertex];
   EXPECT_NEAR(b.x, 500635.1102311, 1e-6);
   EXPECT_NEAR(b.y, 5000592.9559076, 1e-6);
+}
+
+// The post stayed beside the river constraint as a sliver's third vertex, and the road's
+// crossing found no room there and was moved to the corner, 32 m away. With snap 0 the
+// post goes (one exactly on a line stays), and the bridge is at the true crossing.
+TEST(Snap, APostOffANetworkLineByARoundingGoesEvenWithSnapZero) {
+  const TNModel m = seed350_model(false);
+  expect_bridge_where_the_lines_cross(m);
   EXPECT_EQ(test::find_point(m, {500655, 5000585}), kNone);  // the post beside the line
   EXPECT_NE(test::find_point(m, {500655, 5000595}), kNone);  // a post off it stays
 }
@@ -93,11 +98,7 @@ TEST(Snap, APostOffANetworkLineByARoundingGoesEvenWithSnapZero) {
 // the other side of the river's edge does. It was moved to the corner, 32 m away.
 TEST(Snap, ACrossingBesideAFixedPostStaysWhereTheLinesCross) {
   const TNModel m = seed350_model(true);
-  ASSERT_EQ(test::model_problems(m), "");
-  ASSERT_EQ(m.bridges.size(), 1u);
-  const Vec3& b = m.points[m.bridges[0].vertex];
-  EXPECT_NEAR(b.x, 500635.1102311, 1e-6);
-  EXPECT_NEAR(b.y, 5000592.9559076, 1e-6);
+  expect_bridge_where_the_lines_cross(m);
   EXPECT_NE(test::find_point(m, {500655, 5000585}), kNone);  // the fixed post stays
   for (const std::string& w : m.report.warnings) EXPECT_EQ(w.find("was moved"), std::string::npos) << w;
 }
