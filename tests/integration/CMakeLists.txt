@@ -163,3 +163,14 @@ add_test(NAME cli.random_networks
          COMMAND python3 ${HERE}/check_random_networks.py $<TARGET_FILE:tnm> ${CMAKE_CURRENT_BINARY_DIR}/random_networks
                  1,2,5,6,7,10,22,27,33,41,94,350)
 set_tests_properties(cli.random_networks PROPERTIES LABELS integration)
+# The same checks with the DEM warped to geographic degrees first (its posts arrive
+# reprojected, the borders cut between them), and with the posts as scattered points
+# (a CSV, each moved up to 3 m): tiles, borders and corners triangulate samples.
+add_test(NAME cli.random_networks_warped
+         COMMAND ${CMAKE_COMMAND} -E env TNM_RANDOM_WARP=EPSG:4326
+                 python3 ${HERE}/check_random_networks.py $<TARGET_FILE:tnm> ${CMAKE_CURRENT_BINARY_DIR}/random_warped 1,2)
+set_tests_properties(cli.random_networks_warped PROPERTIES LABELS integration)
+add_test(NAME cli.random_networks_points
+         COMMAND ${CMAKE_COMMAND} -E env TNM_RANDOM_POINTS=1
+                 python3 ${HERE}/check_random_networks.py $<TARGET_FILE:tnm> ${CMAKE_CURRENT_BINARY_DIR}/random_points 1,2)
+set_tests_properties(cli.random_networks_points PROPERTIES LABELS integration)

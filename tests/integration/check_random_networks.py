@@ -40,6 +40,9 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 # TNM_RANDOM_WARP=EPSG:4326: the DEM is warped to that CRS first (the job still works in
 # UTM 33N), so its posts arrive reprojected and the tile borders cut between them.
 WARP = os.environ.get("TNM_RANDOM_WARP", "")
+# TNM_RANDOM_POINTS=1: the terrain is the DEM's posts as scattered points (a CSV, each
+# post moved up to 3 m at random), so tiles, borders and corners triangulate samples.
+POINTS = os.environ.get("TNM_RANDOM_POINTS", "") == "1"
 X0, Y0 = 500000.0, 5000000.0  # synthetic_job.py's origin; posts at +5, every 10 m, 1200 x 900 m
 CRS = {"type": "name", "properties": {"name": "urn:ogc:def:crs:EPSG::32633"}}
 
@@ -192,6 +195,22 @@ def check_seed(seed):
     json.dump(fc([{"type": "LineString", "coordinates": to_world(p)} for p in rails]),
               open(os.path.join(d, "rails.geojson"), "w"))
     cfg = open(os.path.join(d, "job.yaml")).read().replace("snap: 2", "snap: %d" % snap)
+    if POINTS:
+        jitter = random.Random(seed + 200003)
+        rows = open(os.path.join(d, "dem.asc")).read().split("\n")
+        head = {l.split()[0]: float(l.split()[1]) for l in rows[:6]}
+        ncols, nrows = int(head["ncols"]), int(head["nrows"])
+        with open(os.path.join(d, "points.csv"), "w") as f:
+            f.write("x,y,z\n")
+            for r in range(nrows):
+                zs = rows[6 + r].split()
+                for c in range(ncols):
+                    x = head["xllcorner"] + 5 + c * 10 + jitter.uniform(-3, 3)
+                    y = head["yllcorner"] + 5 + (nrows - 1 - r) * 10 + jitter.uniform(-3, 3)
+                    f.write("%.3f,%.3f,%s\n" % (x, y, zs[c]))
+        assert "terrain: [{path: dem.tif}]" in cfg
+        cfg = cfg.replace("terrain: [{path: dem.tif}]",
+                          "terrain: [{path: points.csv, kind: points, z_field: z, crs: 'EPSG:32633'}]")
     assert "snap: %d" % snap in cfg
     lakes_line = "  - {name: lakes, path: lakes.geojson, class: lake, z: sample}\n"
     assert lakes_line in cfg and "bridges: [[road, river]]" in cfg
@@ -206,7 +225,7 @@ def check_seed(seed):
     store = os.path.join(d, "out/t2")
     man = json.load(open(os.path.join(store, "manifest.json")))
     t = man["tiling"]
-    assert WARP or abs(t["x0"] - (X0 + 5)) < 1e-6 and abs(t["size_x"] - tile) < 1e-6, (t, tile)
+    assert WARP or POINTS or abs(t["x0"] - (X0 + 5)) < 1e-6 and abs(t["size_x"] - tile) < 1e-6, (t, tile)
     for sub in ("tiles", "borders"):
         a, b = sorted(os.listdir(os.path.join(d, "out/t1", sub))), sorted(os.listdir(os.path.join(store, sub)))
         assert a == b, (sub, a, b)
