@@ -927,13 +927,6 @@ std::vector<std::pair<std::size_t, std::size_t>> veto_indices(const RoundContext
   return out;
 }
 
-// The indices of a tile's borders (tile_borders order) in c.borders.
-std::vector<std::size_t> tile_border_indices(const RoundContext& c, const TileKey& k) {
-  std::vector<std::size_t> ids;
-  for (const BorderKey& b : tile_borders(k)) ids.push_back(c.border_index.at(b));
-  return ids;
-}
-
 // A tile's evaluations for its record: this run's so far, `now`, then what earlier runs
 // knew (resume.hpp TileRecord).
 std::vector<TileEvaluation> tile_rounds(const RoundContext& c, const TileKey& k, const TileEvaluation* now) {
@@ -948,6 +941,40 @@ std::vector<TileEvaluation> tile_rounds(const RoundContext& c, const TileKey& k,
   return out;
 }
 
+// A tile's inputs: its borders (c.borders', or `copy` of them in tile_borders order),
+// its own samples and its network pieces, and their hash.
+struct TileInputs {
+  std::vector<std::size_t> ids;  // the tile's borders' indices in c.borders
+  std::vector<const BorderData*> borders;
+  TerrainSamples own;
+  std::string hash;
+};
+
+TileInputs read_tile_inputs(const RoundContext& c, const TileKey& k, const SampleQa* sq,
+                            const std::vector<BorderData>* copy = nullptr) {
+  Timer t;
+  TileInputs in;
+  for (const BorderKey& b : tile_borders(k)) in.ids.push_back(c.border_index.at(b));
+  for (std::size_t j = 0; j < in.ids.size(); ++j)
+    in.borders.push_back(copy ? &(*copy)[j] : &c.borders[in.ids[j]]);
+  in.own = tile_samples(c.cfg, c.plan, c.lakes, k, sq);
+  const double read_s = t.seconds();
+  in.hash = tile_input_hash(c.config_hash, c.plan, k, in.own, c.cut.tiles.at(k), in.borders);
+  spdlog::debug("samples read in {:.3f} s, input hashed in {:.3f} s", read_s, t.seconds() - read_s);
+  return in;
+}
+
+// A build's record: first without a file entry (the file is about to change), then,
+// once it is in place, with the new one. The evaluations are tile_rounds'.
+void record_building(const RoundContext& c, const TileKey& k) {
+  c.resume.record(k, TileRecord{ManifestTile{k.col, k.row, "", 0, 0, ""}, tile_rounds(c, k, nullptr), ""});
+}
+
+void record_built(const RoundContext& c, const TileKey& k, const TileResult& r, const std::string& hash) {
+  const TileEvaluation now{hash, veto_names(c, r.vetoes)};
+  c.resume.record(k, TileRecord{r.entry, tile_rounds(c, k, &now), r.content_hash});
+}
+
 // One tile of a round: its inputs read and hashed; then (resume.hpp) its file reused,
 // or its vetoes taken from an earlier evaluation (build_anyway = false), or built,
 // written and recorded. Errors fail this tile only.
@@ -957,16 +984,11 @@ TileResult evaluate_tile(const RoundContext& c, const TileKey& k, bool first_rou
   TileResult r;
   try {
     Timer t;
-    const std::vector<std::size_t> ids = tile_border_indices(c, k);
-    std::vector<const BorderData*> bs;
-    for (const std::size_t i : ids) bs.push_back(&c.borders[i]);
     InputReport qa;
     const SampleQa sq{k, k == c.first_tile, &qa};
-    TerrainSamples own = tile_samples(c.cfg, c.plan, c.lakes, k, first_round ? &sq : nullptr);
-    const double read_s = t.seconds();
-    const auto& nets = c.cut.tiles.at(k);
-    const std::string hash = tile_input_hash(c.config_hash, c.plan, k, own, nets, bs);
-    spdlog::debug("samples read in {:.3f} s, input hashed in {:.3f} s", read_s, t.seconds() - read_s);
+    TileInputs in = read_tile_inputs(c, k, first_round ? &sq : nullptr);
+    const std::string& hash = in.hash;
+    TerrainSamples& own = in.own;
     const auto known = c.resume.known_vetoes(k, hash);
     std::string file_hash;
     if (const auto prev = known ? c.resume.reusable(k, hash, &file_hash) : std::nullopt) {
@@ -994,17 +1016,14 @@ TileResult evaluate_tile(const RoundContext& c, const TileKey& k, bool first_rou
       spdlog::debug("input hash {} seen before: its {} veto(es) reused, built if it stays", hash,
                     known->size());
     } else {
-      // The record: this run's evaluations so far, then what earlier runs knew; first
-      // without a file entry (the file is about to change), then with the new one.
-      const auto rounds = [&](const TileEvaluation* now) { return tile_rounds(c, k, now); };
-      c.resume.record(k, TileRecord{ManifestTile{k.col, k.row, "", 0, 0, ""}, rounds(nullptr), ""});
-      r = build_tile(c.cfg, c.plan, c.lakes, k, std::move(own), nets, bs, ids, c.store);
+      record_building(c, k);
+      r = build_tile(c.cfg, c.plan, c.lakes, k, std::move(own), c.cut.tiles.at(k), in.borders, in.ids,
+                     c.store);
       if (c.syncer && !r.entry.file.empty()) c.syncer->add(c.store / r.entry.file);
       r.entry.col = k.col;
       r.entry.row = k.row;
       r.entry.input_hash = hash;
-      const TileEvaluation now{hash, veto_names(c, r.vetoes)};
-      c.resume.record(k, TileRecord{r.entry, rounds(&now), r.content_hash});
+      record_built(c, k, r, hash);
       spdlog::info("{} samples, {:.2f} s{}{}{}", r.samples, t.seconds(),
                    r.entry.file.empty() ? " (no data)" : "",
                    r.first_level_resumed ? ", first level from its checkpoint" : "",
@@ -1038,18 +1057,14 @@ TileResult build_ahead(const RoundContext& c, const TileKey& k, const std::vecto
   TileResult r;
   try {
     Timer t;
-    const std::vector<std::size_t> ids = tile_border_indices(c, k);
-    std::vector<const BorderData*> bs;
-    for (const BorderData& b : copy) bs.push_back(&b);
-    TerrainSamples own = tile_samples(c.cfg, c.plan, c.lakes, k, nullptr);
-    const auto& nets = c.cut.tiles.at(k);
-    const std::string hash = tile_input_hash(c.config_hash, c.plan, k, own, nets, bs);
+    TileInputs in = read_tile_inputs(c, k, nullptr, &copy);
     fs::create_directories(file.parent_path());
-    r = build_tile(c.cfg, c.plan, c.lakes, k, std::move(own), nets, bs, ids, c.store, &file);
+    r = build_tile(c.cfg, c.plan, c.lakes, k, std::move(in.own), c.cut.tiles.at(k), in.borders, in.ids,
+                   c.store, &file);
     r.entry.col = k.col;
     r.entry.row = k.row;
-    r.entry.input_hash = hash;
-    r.input_hash = hash;
+    r.entry.input_hash = in.hash;
+    r.input_hash = in.hash;
     spdlog::debug("built ahead of its borders in {:.2f} s", t.seconds());
   } catch (const std::exception& e) {  // evaluated again in the round, where it reports
     r = TileResult{};
@@ -1066,7 +1081,7 @@ bool take_built_ahead(const RoundContext& c, const TileResult& r, const fs::path
   const TileKey& k = r.key;
   const LogScope scope("tile " + k.name());
   try {
-    c.resume.record(k, TileRecord{ManifestTile{k.col, k.row, "", 0, 0, ""}, tile_rounds(c, k, nullptr), ""});
+    record_building(c, k);
     if (!r.entry.file.empty()) {
       fs::rename(file, c.store / r.entry.file);
       if (c.syncer) c.syncer->add(c.store / r.entry.file);
@@ -1075,8 +1090,7 @@ bool take_built_ahead(const RoundContext& c, const TileResult& r, const fs::path
     spdlog::debug("built ahead, not taken: {}", e.what());
     return false;
   }
-  const TileEvaluation now{r.input_hash, veto_names(c, r.vetoes)};
-  c.resume.record(k, TileRecord{r.entry, tile_rounds(c, k, &now), r.content_hash});
+  record_built(c, k, r, r.input_hash);
   spdlog::info("{} samples, built ahead of its borders{}{}", r.samples,
                r.first_level_resumed ? ", first level from its checkpoint" : "",
                r.vetoes.empty() ? "" : fmt::format(", {} border vetoes", r.vetoes.size()));
