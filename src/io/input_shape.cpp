@@ -26,12 +26,18 @@ std::shared_ptr<const InputShape> compute(const TerrainInput& in, const std::str
     shape->points = scan_points(*o.ds, in, path, working_wkt);
     shape->outline = std::move(shape->points.hull);
     shape->points.hull.clear();
+    // The pass also learnt what inspect_terrain would make another pass for.
+    const std::string key = input_cache_key(in, path, "");
+    if (!cached_inspection(key))
+      cache_inspection(key, points_info(*o.ds, in, path, shape->points.features, shape->points.layer_extent));
   }
   for (const Vec2& p : shape->outline) shape->extent.expand(p.x, p.y);
   return shape;
 }
 
-std::string cache_key(const TerrainInput& in, const std::string& path, const std::string& working_wkt) {
+}  // namespace
+
+std::string input_cache_key(const TerrainInput& in, const std::string& path, const std::string& working_wkt) {
   VSIStatBufL st{};
   const bool stat_ok = VSIStatL(path.c_str(), &st) == 0;
   return fmt::format("{}\x1f{}\x1f{}\x1f{}\x1f{}\x1f{}\x1f{}\x1f{}\x1f{}", path, stat_ok ? st.st_size : -1,
@@ -39,7 +45,22 @@ std::string cache_key(const TerrainInput& in, const std::string& path, const std
                      in.z_field, working_wkt);
 }
 
+namespace {
+std::mutex inspection_mutex;
+std::map<std::string, TerrainInfo> inspections;
 }  // namespace
+
+std::optional<TerrainInfo> cached_inspection(const std::string& key) {
+  const std::lock_guard lock(inspection_mutex);
+  const auto it = inspections.find(key);
+  if (it == inspections.end()) return std::nullopt;
+  return it->second;
+}
+
+void cache_inspection(const std::string& key, const TerrainInfo& info) {
+  const std::lock_guard lock(inspection_mutex);
+  inspections.emplace(key, info);
+}
 
 std::shared_ptr<const InputShape> input_shape(const TerrainInput& in, const std::string& path,
                                               const std::string& working_wkt, OpenedTerrain& opened) {
@@ -50,7 +71,7 @@ std::shared_ptr<const InputShape> input_shape(const TerrainInput& in, const std:
   };
   static std::mutex mutex;
   static std::map<std::string, std::shared_ptr<Slot>> cache;
-  const std::string key = cache_key(in, path, working_wkt);
+  const std::string key = input_cache_key(in, path, working_wkt);
   std::shared_ptr<Slot> slot;
   {
     const std::lock_guard lock(mutex);

@@ -5,6 +5,7 @@
 // process. Tile windows are read concurrently; without this each would redo a pass
 // over a whole point cloud just to learn the outline networks are clipped to.
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,15 @@ struct InputShape {
   Box2 extent;                // terrain_extent
   PointsSummary points;       // points only (its hull is moved into outline)
 };
+
+// The key of the per-process caches of an input: its path, the size and modification
+// time (seconds) of the file, the TerrainInput fields that matter and working_wkt.
+std::string input_cache_key(const TerrainInput& in, const std::string& path, const std::string& working_wkt);
+
+// inspect_terrain's answer for a key of input_cache_key(in, path, ""), cached per
+// process; scan_points learns it too. Thread-safe.
+std::optional<TerrainInfo> cached_inspection(const std::string& key);
+void cache_inspection(const std::string& key, const TerrainInfo& info);
 
 // Cached by (path, size and modification time (seconds) of the file, the TerrainInput fields
 // that matter, working CRS); thread-safe. `opened` is used on a miss. Errors are not

@@ -14,6 +14,7 @@
 #include "core/error.hpp"
 #include "io/convex_hull.hpp"
 #include "io/crs.hpp"
+#include "io/point_index.hpp"
 #include "io/terrain_readers.hpp"
 
 namespace tnm::io_detail {
@@ -40,7 +41,7 @@ int z_field_index(OGRLayer& layer, const TerrainInput& in, const std::string& wh
 }
 
 // Visits the points of the layer's current reading (filters applied), in reading
-// order: feature(fid) once per feature, then valid(x, y, z, fid) for each point with
+// order: feature(f) once per feature, then valid(x, y, z, fid) for each point with
 // a finite x, y and height, or bad(fid, what, located, x, y) for one without (located:
 // its x, y are finite, so it has a position). Throws InputError for a point without Z
 // when no z_field is set, a geometry that is not a point, or a read error.
@@ -84,7 +85,7 @@ void walk_points(OGRLayer& layer, const TerrainInput& in, int zf, const std::str
   GdalErrorCapture errors;
   layer.ResetReading();
   for (const auto& f : layer) {
-    feature(f->GetFID());
+    feature(*f);
     const OGRGeometry* g = f->GetGeometryRef();
     if (g == nullptr || g->IsEmpty()) {
       bad(f->GetFID(), std::string("no geometry"), false, 0.0, 0.0);
@@ -106,6 +107,28 @@ void walk_points(OGRLayer& layer, const TerrainInput& in, int zf, const std::str
     throw InputError(fmt::format("{}: read error{}", where, errors.suffix()));
   }
 }
+
+// OGRLayer::GetFeatureCount and GetExtent (the envelope of the non-empty geometries)
+// of an unfiltered layer, added up over a pass that reads it anyway.
+struct LayerTally {
+  std::uint64_t features = 0;
+  OGREnvelope env;
+  bool any = false;
+  void add(const OGRFeature& f) {
+    ++features;
+    const OGRGeometry* g = f.GetGeometryRef();
+    if (g == nullptr || g->IsEmpty()) return;
+    OGREnvelope e;
+    g->getEnvelope(&e);
+    if (any) {
+      env.Merge(e);
+    } else {
+      env = e;
+      any = true;
+    }
+  }
+  Box2 extent() const { return any ? Box2{env.MinX, env.MinY, env.MaxX, env.MaxY} : Box2{}; }
+};
 
 // Marks (in drop) every point whose x, y equals an earlier one's in the given order,
 // keeping the first: drop[k] = 1 when its height is the same as the kept point's, 2
@@ -147,24 +170,94 @@ std::uint64_t mark_duplicates(std::span<const double> xs, std::span<const double
                                where, fid_dup, x, y, fid_kept, z_dup, z_kept));
 }
 
+// The window's points (indices `order` into xs, ys, zs, fids, in file order) into
+// s.points, each x,y once: the first in file order is kept, and a later one with
+// another height is a conflict (skipped, or fatal with fail).
+void keep_first_of_duplicates(TerrainSamples& s, const std::string& where, bool fail,
+                              std::span<const double> xs, std::span<const double> ys,
+                              std::span<const double> zs, std::span<const GIntBig> fids,
+                              std::span<const std::uint32_t> order) {
+  std::vector<char> drop;
+  std::vector<std::uint32_t> head;
+  s.duplicates_skipped = mark_duplicates(xs, ys, zs, order, drop, head);
+  s.points.reserve(order.size() - s.duplicates_skipped);
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const std::uint32_t i = order[k];
+    if (drop[k] == 2) {
+      const std::uint32_t h = order[head[k]];
+      if (fail) fail_duplicate(where, xs[i], ys[i], zs[h], zs[i], fids[h], fids[i]);
+      s.skipped.push_back({{xs[i], ys[i]}, SkippedSample::Fault::duplicate_conflict});
+    }
+    if (!drop[k]) s.points.push_back({xs[i], ys[i], zs[i]});
+  }
+}
+
+// read_points_box through the layer's index: the same samples, counts and errors.
+TerrainSamples read_indexed_box(const PointIndex& index, const Box2& box, const std::string& where, bool fail,
+                                TerrainSamples s) {
+  std::vector<double> xs, ys, zs;
+  std::vector<GIntBig> fids;
+  const IndexedPoint* first_bad = nullptr;
+  const std::vector<IndexedPoint> got = index.in_box(box);  // in file order
+  for (const IndexedPoint& p : got) {
+    if (p.bad) {
+      ++s.invalid_skipped;
+      s.skipped.push_back({{p.x, p.y}, SkippedSample::Fault::invalid_height});
+      if (!first_bad) first_bad = &p;
+      continue;
+    }
+    xs.push_back(p.x);
+    ys.push_back(p.y);
+    zs.push_back(p.z);
+    fids.push_back(p.fid);
+  }
+  if (fail && first_bad) {
+    throw InputError(fmt::format("{} fid {}: {} (on_bad_sample: fail)", where, first_bad->fid,
+                                 index.message(first_bad->bad)));
+  }
+  if (xs.size() >= kNone) throw InputError(fmt::format("{}: {} points are too many", where, xs.size()));
+  std::vector<std::uint32_t> order(xs.size());
+  std::iota(order.begin(), order.end(), 0u);
+  keep_first_of_duplicates(s, where, fail, xs, ys, zs, fids, order);
+  return s;
+}
+
 }  // namespace
 
-TerrainInfo inspect_points(GDALDataset& ds, const TerrainInput& in, const std::string& path) {
+TerrainInfo points_info(GDALDataset& ds, const TerrainInput& in, const std::string& path, std::uint64_t count,
+                        const Box2& extent) {
   OGRLayer* layer = find_layer(ds, path, in.layer);
   const std::string where = fmt::format("{}:{}", path, layer->GetName());
   TerrainInfo info;
   info.path = path;
   info.crs_wkt = terrain_crs(layer->GetSpatialRef(), in, where, "layer");
   z_field_index(*layer, in, where);
-  OGREnvelope env;
-  GdalErrorCapture errors;
-  if (layer->GetExtent(&env, TRUE) == OGRERR_NONE) {
-    info.extent = Box2{env.MinX, env.MinY, env.MaxX, env.MaxY};
-  }
-  const GIntBig n = layer->GetFeatureCount(TRUE);
-  info.count = n > 0 ? static_cast<std::uint64_t>(n) : 0;
+  info.extent = extent;
+  info.count = count;
   info.lonlat = lonlat_box(info.extent, info.crs_wkt, where);
   return info;
+}
+
+TerrainInfo inspect_points(GDALDataset& ds, const TerrainInput& in, const std::string& path) {
+  OGRLayer* layer = find_layer(ds, path, in.layer);
+  const std::string where = fmt::format("{}:{}", path, layer->GetName());
+  terrain_crs(layer->GetSpatialRef(), in, where, "layer");  // its errors before a pass
+  z_field_index(*layer, in, where);
+  GdalErrorCapture errors;
+  if (layer->TestCapability(OLCFastGetExtent) || layer->TestCapability(OLCFastFeatureCount)) {
+    OGREnvelope env;
+    Box2 extent;
+    if (layer->GetExtent(&env, TRUE) == OGRERR_NONE) extent = Box2{env.MinX, env.MinY, env.MaxX, env.MaxY};
+    const GIntBig n = layer->GetFeatureCount(TRUE);
+    return points_info(ds, in, path, n > 0 ? static_cast<std::uint64_t>(n) : 0, extent);
+  }
+  // Both would be a pass over the layer (a CSV is parsed again for each): one pass.
+  LayerTally tally;
+  layer->ResetReading();
+  for (const auto& f : *layer) tally.add(*f);
+  if (CPLGetLastErrorType() == CE_Failure)
+    throw InputError(fmt::format("{}: read error{}", where, errors.suffix()));
+  return points_info(ds, in, path, tally.features, tally.extent());
 }
 
 TerrainSamples read_points(GDALDataset& ds, const TerrainInput& in, const std::string& path,
@@ -186,7 +279,7 @@ TerrainSamples read_points(GDALDataset& ds, const TerrainInput& in, const std::s
     fids.reserve(n);
   }
   walk_points(
-      *layer, in, zf, where, [](GIntBig) {},
+      *layer, in, zf, where, [](const OGRFeature&) {},
       [&](double x, double y, double z, GIntBig fid) {
         xs.push_back(x);
         ys.push_back(y);
@@ -234,9 +327,15 @@ PointsSummary scan_points(GDALDataset& ds, const TerrainInput& in, const std::st
   // unique, so a running hull over chunks equals read_points' hull of everything.
   constexpr std::size_t kChunk = 1 << 16;
   PointsSummary sum;
-  std::vector<double> xs, ys;
+  // Without a fast spatial filter, every window read would parse the whole layer
+  // again: the same pass indexes it (point_index.hpp).
+  std::optional<PointIndex::Builder> index;
+  if (!layer->TestCapability(OLCFastSpatialFilter)) index.emplace();
+  std::vector<double> xs, ys, zs;
+  std::vector<GIntBig> fids;
+  std::vector<std::uint64_t> seqs;
   std::vector<Vec3> buf;
-  std::uint64_t valid = 0;
+  std::uint64_t valid = 0, seq = 0;
   const auto flush = [&] {
     if (xs.empty()) return;
     tr.apply(xs, ys, where);
@@ -244,30 +343,75 @@ PointsSummary scan_points(GDALDataset& ds, const TerrainInput& in, const std::st
     for (const Vec2& h : sum.hull) buf.push_back({h.x, h.y, 0});
     for (std::size_t i = 0; i < xs.size(); ++i) buf.push_back({xs[i], ys[i], 0});
     sum.hull = convex_hull(buf);
+    if (index)
+      for (std::size_t i = 0; i < xs.size(); ++i) index->add(xs[i], ys[i], zs[i], fids[i], seqs[i]);
     xs.clear();
     ys.clear();
+    zs.clear();
+    fids.clear();
+    seqs.clear();
   };
+  // Bad heights with a position, for the index (read_points_box counts them).
+  std::vector<double> bx, by;
+  std::vector<GIntBig> bf;
+  std::vector<std::uint64_t> bs;
+  std::vector<std::string> bw;
+  std::vector<char> bok;
+  const auto flush_bad = [&] {
+    bok.resize(bx.size());
+    tr.try_apply(bx, by, bok);
+    for (std::size_t i = 0; i < bx.size(); ++i)
+      if (bok[i]) index->add_bad(bx[i], by[i], bf[i], bs[i], bw[i]);  // else in no window
+    bx.clear();
+    by.clear();
+    bf.clear();
+    bs.clear();
+    bw.clear();
+  };
+  LayerTally tally;
   GIntBig last_fid = 0;
   bool first = true;
   walk_points(
       *layer, in, zf, where,
-      [&](GIntBig fid) {
+      [&](const OGRFeature& f) {
+        tally.add(f);
+        const GIntBig fid = f.GetFID();
         if (fid == OGRNullFID || (!first && fid <= last_fid)) sum.fid_order = false;
         last_fid = fid;
         first = false;
       },
-      [&](double x, double y, double, GIntBig) {
+      [&](double x, double y, double z, GIntBig fid) {
         ++valid;
         xs.push_back(x);
         ys.push_back(y);
+        if (index) {
+          zs.push_back(z);
+          fids.push_back(fid);
+          seqs.push_back(seq++);
+        }
         if (xs.size() == kChunk) flush();
       },
-      [&](GIntBig fid, const std::string& what, bool located, double, double) {
-        if (located) return;
+      [&](GIntBig fid, const std::string& what, bool located, double x, double y) {
+        if (located) {
+          if (!index) return;
+          bx.push_back(x);
+          by.push_back(y);
+          bf.push_back(fid);
+          bs.push_back(seq++);
+          bw.push_back(what);
+          if (bx.size() == kChunk) flush_bad();
+          return;
+        }
         if (sum.unlocated_bad++ == 0)
           sum.first_unlocated_bad = fmt::format("{} fid {}: {}", where, fid, what);
       });
   flush();
+  if (index) {
+    flush_bad();
+    sum.index = index->finish();
+  }
+  sum.features = tally.features;
+  sum.layer_extent = tally.extent();
   if (valid == 0) throw InputError(fmt::format("{}: no valid sample (no point with a valid height)", where));
   if (sum.hull.size() < 3) {
     throw InputError(fmt::format("{}: the points span no area (fewer than 3 points not on one line)", where));
@@ -291,6 +435,7 @@ TerrainSamples read_points_box(GDALDataset& ds, const TerrainInput& in, const st
   TerrainSamples s;
   s.unlocated_skipped = summary.unlocated_bad;
   if (box.empty()) return s;
+  if (summary.index) return read_indexed_box(*summary.index, box, where, fail, std::move(s));
 
   // The spatial filter may return features in another order (an R-tree join): when
   // the file order is by fid, sorting on fid restores it; otherwise read everything.
@@ -345,7 +490,7 @@ TerrainSamples read_points_box(GDALDataset& ds, const TerrainInput& in, const st
     bw.clear();
   };
   walk_points(
-      *layer, in, zf, where, [](GIntBig) {},
+      *layer, in, zf, where, [](const OGRFeature&) {},
       [&](double x, double y, double z, GIntBig fid) {
         cx.push_back(x);
         cy.push_back(y);
@@ -376,19 +521,7 @@ TerrainSamples read_points_box(GDALDataset& ds, const TerrainInput& in, const st
   std::iota(order.begin(), order.end(), 0u);
   // Stable: the points of one multipoint feature keep their order.
   if (filter) std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return fids[a] < fids[b]; });
-  std::vector<char> drop;
-  std::vector<std::uint32_t> head;
-  s.duplicates_skipped = mark_duplicates(xs, ys, zs, order, drop, head);
-  s.points.reserve(order.size() - s.duplicates_skipped);
-  for (std::size_t k = 0; k < order.size(); ++k) {
-    const std::uint32_t i = order[k];
-    if (drop[k] == 2) {
-      const std::uint32_t h = order[head[k]];
-      if (fail) fail_duplicate(where, xs[i], ys[i], zs[h], zs[i], fids[h], fids[i]);
-      s.skipped.push_back({{xs[i], ys[i]}, SkippedSample::Fault::duplicate_conflict});
-    }
-    if (!drop[k]) s.points.push_back({xs[i], ys[i], zs[i]});
-  }
+  keep_first_of_duplicates(s, where, fail, xs, ys, zs, fids, order);
   return s;
 }
 

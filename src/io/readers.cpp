@@ -9,6 +9,7 @@
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "io/crs.hpp"
+#include "io/input_shape.hpp"
 #include "io/terrain_readers.hpp"
 
 namespace tnm {
@@ -100,8 +101,16 @@ std::optional<Box2> map_window(const Box2& window, const std::string& working_wk
 
 TerrainInfo inspect_terrain(const TerrainInput& in, const std::filesystem::path& base_dir) {
   const std::string path = io_detail::resolve_path(in.path, base_dir);
+  // A job inspects each input more than once (the working CRS, the plan), and a point
+  // layer without a fast count and extent is a whole pass each time: cached per
+  // process, as io_detail::input_shape is. Errors are not cached.
+  const std::string key = io_detail::input_cache_key(in, path, "");
+  if (auto info = io_detail::cached_inspection(key)) return *info;
   io_detail::OpenedTerrain o = io_detail::open_terrain(in, path);
-  return o.raster ? io_detail::inspect_raster(*o.ds, in, path) : io_detail::inspect_points(*o.ds, in, path);
+  TerrainInfo info =
+      o.raster ? io_detail::inspect_raster(*o.ds, in, path) : io_detail::inspect_points(*o.ds, in, path);
+  io_detail::cache_inspection(key, info);
+  return info;
 }
 
 TerrainSamples read_terrain(const TerrainInput& in, const std::filesystem::path& base_dir,

@@ -2,6 +2,7 @@
 // Internal: the raster and point halves of inspect_terrain / read_terrain and of the
 // tiled-job entry points (terrain_extent, terrain_outline, read_terrain_window).
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -11,6 +12,8 @@
 #include "io/readers.hpp"
 
 namespace tnm::io_detail {
+
+class PointIndex;
 
 // A window of raster posts (cells): columns col0 .. col0+cols-1, rows row0 .. row0+rows-1.
 struct RasterWindow {
@@ -66,9 +69,17 @@ struct PointsSummary {
   bool fid_order = true;
   std::uint64_t unlocated_bad = 0;  // features without geometry or with a non-finite x, y
   std::string first_unlocated_bad;  // "<where> fid N: <what>"
+  // The layer's points bucketed on disk, when it has no fast spatial filter.
+  std::shared_ptr<const PointIndex> index;
+  // inspect_points' count and extent (layer CRS), learnt in the same pass.
+  std::uint64_t features = 0;
+  Box2 layer_extent;
 };
 
 TerrainInfo inspect_points(GDALDataset& ds, const TerrainInput& in, const std::string& path);
+// inspect_points with the count and extent already known (from scan_points).
+TerrainInfo points_info(GDALDataset& ds, const TerrainInput& in, const std::string& path, std::uint64_t count,
+                        const Box2& extent);
 TerrainSamples read_points(GDALDataset& ds, const TerrainInput& in, const std::string& path,
                            const std::string& working_wkt, const std::string& on_bad_sample);
 // Throws read_points' errors for a layer with no valid sample or spanning no area.

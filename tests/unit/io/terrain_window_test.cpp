@@ -18,7 +18,9 @@
 #include "core/timer.hpp"
 #include "gdal_fixtures.hpp"
 #include "io/crs.hpp"
+#include "io/input_shape.hpp"
 #include "io/readers.hpp"
+#include "io/terrain_readers.hpp"
 #include "support/synthetic.hpp"
 
 namespace tnm {
@@ -485,6 +487,112 @@ TEST(TerrainWindow, PointsWhoseFidsAreNotInFileOrder) {
   ASSERT_EQ(d.points.size(), 1u);
   EXPECT_EQ(d.points[0].z, 100.0);  // the first in the file, not the lower id
   EXPECT_EQ(d.duplicates_skipped, 1u);
+}
+
+// A CSV has no fast spatial filter: its windows come from the index the outline's pass
+// builds (point_index.hpp), the same samples, counts, faults and errors as the OGR
+// reading of the same points from a GeoPackage, which filters with its R-tree.
+TEST(TerrainWindow, CsvWindowsFromTheIndexMatchTheGeoPackagesFilteredReads) {
+  test::TempDir dir;
+  test::Rng rng(4242);
+  std::string csv = "x,y,h\n";
+  std::vector<test::TestFeature> feats;
+  const auto row = [&](const std::string& x, const std::string& y, const std::string& h) {
+    csv += x + "," + y + "," + h + "\n";
+    feats.push_back({fmt::format("POINT ({} {})", x, y), {h}});
+  };
+  std::vector<std::pair<std::string, std::string>> placed;
+  for (int i = 0; i < 6000; ++i) {
+    std::string x = fmt::format("{:.9f}", rng.uniform(-105.2, -104.8));
+    std::string y = fmt::format("{:.9f}", rng.uniform(44.8, 45.2));
+    std::string h = fmt::format("{:.3f}", rng.uniform(1000, 2000));
+    if (i % 400 == 17) h = "abc";
+    if (i % 400 == 33) h = "nan";
+    if (i % 400 == 71) h = "";
+    if (i % 300 == 50 && !placed.empty()) std::tie(x, y) = placed[placed.size() / 2];  // a duplicate x,y
+    placed.emplace_back(x, y);
+    row(x, y, h);
+  }
+  std::ofstream(dir.file("pts.csv")) << csv;
+  test::write_layer(dir.file("pts.gpkg"), "pts", test::epsg_wkt(4326), wkbPoint,
+                    {{"h", test::TestField::Type::string}}, feats);
+  const auto input = [&](const char* name) {
+    return test::terrain(dir.file(name), "", [](TerrainInput& t) {
+      t.z_field = "h";
+      t.crs = "EPSG:4326";
+    });
+  };
+  const TerrainInput in = input("pts.csv"), gpkg = input("pts.gpkg");
+  const std::string& utm13 = crs_of("EPSG:32613");
+  {
+    io_detail::OpenedTerrain o = io_detail::open_terrain(in, dir.file("pts.csv"));
+    EXPECT_TRUE(io_detail::input_shape(in, dir.file("pts.csv"), utm13, o)->points.index);
+    io_detail::OpenedTerrain g = io_detail::open_terrain(gpkg, dir.file("pts.gpkg"));
+    EXPECT_FALSE(io_detail::input_shape(gpkg, dir.file("pts.gpkg"), utm13, g)->points.index);
+  }
+  const TerrainSamples full = read_terrain(in, {}, utm13, "skip");
+  EXPECT_EQ(full.invalid_skipped, 45u);
+  EXPECT_GT(full.duplicates_skipped, 15u);
+  const Box2 ext = check_outline_and_extent(in, utm13, full);
+  check_split(in, utm13, thirds(ext.min_x, ext.max_x), thirds(ext.min_y, ext.max_y), full);
+  check_random_windows(in, utm13, full, ext, 4243, 12);
+  const TerrainInfo a = inspect_terrain(in, {}), b = inspect_terrain(gpkg, {});
+  EXPECT_EQ(a.count, b.count);
+  EXPECT_EQ(a.extent, b.extent);
+
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<Box2> windows = {{-inf, -inf, inf, inf}, ext};
+  for (int k = 0; k < 30; ++k) {
+    const double w = ext.width() * rng.uniform(0.05, 0.5), h = ext.height() * rng.uniform(0.05, 0.5);
+    const double x = rng.uniform(ext.min_x - 0.2 * w, ext.max_x - 0.8 * w);
+    const double y = rng.uniform(ext.min_y - 0.2 * h, ext.max_y - 0.8 * h);
+    windows.push_back({x, y, x + w, y + h});
+  }
+  bool some_bad = false, some_clean = false;
+  for (std::size_t k = 0; k < windows.size(); ++k) {
+    SCOPED_TRACE("window " + std::to_string(k));
+    const TerrainSamples c = read_terrain_window(in, {}, utm13, windows[k], "skip");
+    const TerrainSamples g = read_terrain_window(gpkg, {}, utm13, windows[k], "skip");
+    ASSERT_EQ(c.points, g.points);
+    EXPECT_EQ(c.invalid_skipped, g.invalid_skipped);
+    EXPECT_EQ(c.duplicates_skipped, g.duplicates_skipped);
+    ASSERT_EQ(c.skipped.size(), g.skipped.size());
+    for (std::size_t i = 0; i < c.skipped.size(); ++i) {
+      EXPECT_EQ(c.skipped[i].at, g.skipped[i].at) << i;
+      EXPECT_EQ(c.skipped[i].fault, g.skipped[i].fault) << i;
+    }
+    // With fail, the same first fault in file order fails both (the messages differ
+    // only where a CSV's empty text is a GeoPackage's null).
+    std::string ce, ge;
+    try {
+      read_terrain_window(in, {}, utm13, windows[k], "fail");
+    } catch (const InputError& e) {
+      ce = e.what();
+    }
+    try {
+      read_terrain_window(gpkg, {}, utm13, windows[k], "fail");
+    } catch (const InputError& e) {
+      ge = e.what();
+    }
+    EXPECT_EQ(ce.empty(), ge.empty());
+    (ce.empty() ? some_clean : some_bad) = true;
+    if (!ce.empty()) {
+      EXPECT_THAT(ce, HasSubstr("pts.csv:pts fid "));
+      EXPECT_THAT(ce, HasSubstr("(on_bad_sample: fail)"));
+      const std::string fid = ge.substr(ge.find(" fid ")).substr(0, ge.substr(ge.find(" fid ")).find(':'));
+      EXPECT_THAT(ce, HasSubstr(fid + ":")) << ge;
+    }
+  }
+  EXPECT_TRUE(some_bad);
+  EXPECT_TRUE(some_clean);
+  // The first bad height of the file, alone in its window.
+  const Vec2 p = Transform(crs_of("EPSG:4326"), utm13)
+                     .apply(Vec2{std::stod(placed[17].first), std::stod(placed[17].second)}, "test");
+  expect_input_error(
+      [&] {
+        read_terrain_window(in, {}, utm13, {p.x - 1e-3, p.y - 1e-3, p.x + 1e-3, p.y + 1e-3}, "fail");
+      },
+      {"pts.csv:pts fid 18: z_field 'h' is not a number ('abc') (on_bad_sample: fail)"});
 }
 
 // Tiles read their windows concurrently: each call is independent and the shared
