@@ -36,7 +36,7 @@ namespace {
 bool looks_like_csv(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  return ext == ".csv" || ext == ".txt" || ext == ".tsv" || path.rfind("CSV:", 0) == 0;
+  return ext == ".csv" || ext == ".txt" || ext == ".tsv" || ext == ".xyz" || path.rfind("CSV:", 0) == 0;
 }
 
 }  // namespace
@@ -49,6 +49,7 @@ OpenedTerrain open_terrain(const TerrainInput& in, const std::string& path) {
   }
   GdalErrorCapture errors;
   OpenedTerrain o;
+  o.input = in;
   if (in.kind != "points") {
     o.ds.reset(GDALDataset::FromHandle(
         GDALOpenEx(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY, nullptr, nullptr, nullptr)));
@@ -60,19 +61,39 @@ OpenedTerrain open_terrain(const TerrainInput& in, const std::string& path) {
       throw InputError(fmt::format("{}: GDAL cannot read it as a raster{}", path, errors.suffix()));
     }
   }
-  // Scattered points. For CSV, name the coordinate columns (x, y, z) so that the
-  // driver builds point geometries.
-  const char* csv_xyz[] = {"X_POSSIBLE_NAMES=x,X,easting,lon,longitude",
-                           "Y_POSSIBLE_NAMES=y,Y,northing,lat,latitude", "Z_POSSIBLE_NAMES=z,Z", nullptr};
-  const char* csv_xy[] = {csv_xyz[0], csv_xyz[1], nullptr};
-  const char* const* options = looks_like_csv(path) ? (in.z_field.empty() ? csv_xyz : csv_xy) : nullptr;
+  // Scattered points. For delimited text, name the coordinate columns (x, y, z; the
+  // first three columns of a file without a header line, as ASCII "x y z" LiDAR
+  // exports come) so that the driver builds point geometries. GDAL's CSV driver finds
+  // the separator (comma, semicolon, tab or space) but takes a .txt, .tsv or .xyz
+  // file only with its "CSV:" prefix.
+  // Heights come from the z column as an attribute (z_field), not through the driver's
+  // Z_POSSIBLE_NAMES: a z text that is not a number then is a bad sample that
+  // rules.on_bad_sample skips or reports with its text, not a point without Z.
+  const char* csv_xy[] = {"X_POSSIBLE_NAMES=x,X,easting,lon,longitude,field_1",
+                          "Y_POSSIBLE_NAMES=y,Y,northing,lat,latitude,field_2", nullptr};
+  const bool csv = looks_like_csv(path);
+  const char* const* options = csv ? csv_xy : nullptr;
+  const std::string open_path = csv && path.rfind("CSV:", 0) != 0 ? "CSV:" + path : path;
   CPLErrorReset();
   o.ds.reset(GDALDataset::FromHandle(
-      GDALOpenEx(path.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY, nullptr, options, nullptr)));
+      GDALOpenEx(open_path.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY, nullptr, options, nullptr)));
   if (!o.ds) {
     throw InputError(fmt::format("{}: GDAL cannot read it as {}{}", path,
                                  in.kind == "points" ? "a point vector" : "a raster or a vector",
                                  errors.suffix()));
+  }
+  if (csv && in.z_field.empty()) {
+    OGRLayer* layer = in.layer.empty() ? o.ds->GetLayer(0) : o.ds->GetLayerByName(in.layer.c_str());
+    if (layer) {
+      OGRFeatureDefn& defn = *layer->GetLayerDefn();
+      const bool headerless =
+          defn.GetFieldCount() > 0 && std::string(defn.GetFieldDefn(0)->GetNameRef()) == "field_1";
+      for (const char* name : {"z", "Z", headerless ? "field_3" : ""})
+        if (*name && defn.GetFieldIndex(name) >= 0) {
+          o.input.z_field = name;
+          break;
+        }
+    }
   }
   return o;
 }
@@ -104,11 +125,11 @@ TerrainInfo inspect_terrain(const TerrainInput& in, const std::filesystem::path&
   // A job inspects each input more than once (the working CRS, the plan), and a point
   // layer without a fast count and extent is a whole pass each time: cached per
   // process, as io_detail::input_shape is. Errors are not cached.
-  const std::string key = io_detail::input_cache_key(in, path, "");
+  io_detail::OpenedTerrain o = io_detail::open_terrain(in, path);  // reads a header at most
+  const std::string key = io_detail::input_cache_key(o.input, path, "");
   if (auto info = io_detail::cached_inspection(key)) return *info;
-  io_detail::OpenedTerrain o = io_detail::open_terrain(in, path);
-  TerrainInfo info =
-      o.raster ? io_detail::inspect_raster(*o.ds, in, path) : io_detail::inspect_points(*o.ds, in, path);
+  TerrainInfo info = o.raster ? io_detail::inspect_raster(*o.ds, o.input, path)
+                              : io_detail::inspect_points(*o.ds, o.input, path);
   io_detail::cache_inspection(key, info);
   return info;
 }
@@ -120,8 +141,8 @@ TerrainSamples read_terrain(const TerrainInput& in, const std::filesystem::path&
   }
   const std::string path = io_detail::resolve_path(in.path, base_dir);
   io_detail::OpenedTerrain o = io_detail::open_terrain(in, path);
-  return o.raster ? io_detail::read_raster(*o.ds, in, path, working_wkt, on_bad_sample)
-                  : io_detail::read_points(*o.ds, in, path, working_wkt, on_bad_sample);
+  return o.raster ? io_detail::read_raster(*o.ds, o.input, path, working_wkt, on_bad_sample)
+                  : io_detail::read_points(*o.ds, o.input, path, working_wkt, on_bad_sample);
 }
 
 }  // namespace tnm

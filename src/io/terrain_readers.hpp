@@ -24,6 +24,9 @@ struct RasterWindow {
 struct OpenedTerrain {
   GDALDatasetUniquePtr ds;
   bool raster = false;
+  // The input as read: for delimited text without a z_field, z_field is its z column
+  // (z, Z, or the third of a file without a header line) when it has one.
+  TerrainInput input;
 };
 // Throws ConfigError for a bad kind, InputError for a missing or unreadable file.
 OpenedTerrain open_terrain(const TerrainInput& in, const std::string& path);

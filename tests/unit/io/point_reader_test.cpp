@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <ogr_core.h>
 
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <iostream>
@@ -183,6 +184,54 @@ TEST(PointReader, PointsWithoutZNeedAZField) {
   expect_input_error(
       [&] { read_terrain(test::terrain(dir.file("flat.gpkg")), {}, resolve_crs("EPSG:32613", "c"), "skip"); },
       {"flat.gpkg:pts fid 1", "no Z"});
+}
+
+// Delimited text as LiDAR and survey exports come: a .txt with a header, a tab-separated
+// .tsv, and an ASCII .xyz without a header (columns x y z, space-separated) read as the
+// same points as the .csv.
+TEST(PointReader, TextPointsInOtherSeparatorsAndWithoutAHeader) {
+  test::TempDir dir;
+  const std::vector<std::array<const char*, 3>> rows = {{"500000.5", "4500000.25", "12.5"},
+                                                        {"500010", "4500000", "13"},
+                                                        {"500003.125", "4500008", "11.75"},
+                                                        {"500011", "4500012.5", "14"},
+                                                        {"500006", "4500005", "12"}};
+  const auto write = [&](const char* name, const char* header, char sep) {
+    std::ofstream f(dir.file(name));
+    if (header) f << header << "\n";
+    for (const auto& r : rows) f << r[0] << sep << r[1] << sep << r[2] << "\n";
+  };
+  write("ref.csv", "x,y,z", ',');
+  write("pts.txt", "x,y,z", ',');
+  write("tab.tsv", "x\ty\tz", '\t');
+  write("ascii.xyz", nullptr, ' ');
+  const std::string utm = resolve_crs("EPSG:32613", "crs");
+  const auto input = [&](const char* name) {
+    return test::terrain(dir.file(name), "", [](TerrainInput& t) { t.crs = "EPSG:32613"; });
+  };
+  const TerrainSamples ref = read_terrain(input("ref.csv"), {}, utm, "fail");
+  ASSERT_EQ(ref.points.size(), rows.size());
+  EXPECT_EQ(ref.points[0], (Vec3{500000.5, 4500000.25, 12.5}));
+  for (const char* name : {"pts.txt", "tab.tsv", "ascii.xyz"}) {
+    SCOPED_TRACE(name);
+    EXPECT_EQ(inspect_terrain(input(name), {}).count, rows.size());
+    const TerrainSamples s = read_terrain(input(name), {}, utm, "fail");
+    EXPECT_EQ(s.points, ref.points);
+    EXPECT_EQ(s.domain, ref.domain);
+  }
+  // A height that is not a number is a bad sample (skipped, or an error naming the
+  // file as given, without the driver's "CSV:" prefix, the row and the text).
+  std::ofstream(dir.file("bad.xyz")) << "0 0 1\n10 0 2\n0 10 x\n10 10 4\n5 5 5\n";
+  expect_input_error(
+      [&] { read_terrain(input("bad.xyz"), {}, utm, "fail"); },
+      {dir.file("bad.xyz") + ":bad fid 3: z_field 'field_3' is not a number ('x') (on_bad_sample: fail)"});
+  const TerrainSamples skipped = read_terrain(input("bad.xyz"), {}, utm, "skip");
+  EXPECT_EQ(skipped.points.size(), 4u);
+  EXPECT_EQ(skipped.invalid_skipped, 1u);
+  std::ofstream(dir.file("bad.csv")) << "x,y,z\n0,0,1\n10,0,\n0,10,3\n10,10,4\n";
+  expect_input_error([&] { read_terrain(input("bad.csv"), {}, utm, "fail"); },
+                     {dir.file("bad.csv") + ":bad fid 2: z_field 'z' is null (empty) (on_bad_sample: fail)"});
+  EXPECT_EQ(read_terrain(input("bad.csv"), {}, utm, "skip").points.size(), 3u);
 }
 
 TEST(PointReader, CollinearPointsSpanNoArea) {
