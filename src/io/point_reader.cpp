@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "core/error.hpp"
+#include "core/log.hpp"
 #include "io/convex_hull.hpp"
 #include "io/crs.hpp"
 #include "io/point_index.hpp"
@@ -327,10 +328,32 @@ PointsSummary scan_points(GDALDataset& ds, const TerrainInput& in, const std::st
   // unique, so a running hull over chunks equals read_points' hull of everything.
   constexpr std::size_t kChunk = 1 << 16;
   PointsSummary sum;
-  // Without a fast spatial filter, every window read would parse the whole layer
-  // again: the same pass indexes it (point_index.hpp).
+  // The same pass indexes the points (point_index.hpp). Without a fast spatial filter
+  // every window read would parse the whole layer again (a CSV); with one (a
+  // GeoPackage's R-tree) the index is still 4-5 times faster, and when its temporary
+  // file cannot be written the windows use the filter instead.
+  // TNM_TEST_NO_POINT_INDEX=1 makes them use it (the tests of that path).
+  const bool fast = layer->TestCapability(OLCFastSpatialFilter);
   std::optional<PointIndex::Builder> index;
-  if (!layer->TestCapability(OLCFastSpatialFilter)) index.emplace();
+  const auto to_index = [&](auto&& f) {
+    if (!index) return;
+    try {
+      f(*index);
+    } catch (const RuntimeError& e) {
+      if (!fast) throw;
+      spdlog::debug("{} (its windows use the layer's spatial filter)", e.what());
+      index.reset();
+    }
+  };
+  const char* no_index = std::getenv("TNM_TEST_NO_POINT_INDEX");
+  if (!(fast && no_index && std::string(no_index) == "1")) {
+    try {
+      index.emplace();
+    } catch (const RuntimeError& e) {
+      if (!fast) throw;
+      spdlog::debug("{} (its windows use the layer's spatial filter)", e.what());
+    }
+  }
   std::vector<double> xs, ys, zs;
   std::vector<GIntBig> fids;
   std::vector<std::uint64_t> seqs;
@@ -343,8 +366,9 @@ PointsSummary scan_points(GDALDataset& ds, const TerrainInput& in, const std::st
     for (const Vec2& h : sum.hull) buf.push_back({h.x, h.y, 0});
     for (std::size_t i = 0; i < xs.size(); ++i) buf.push_back({xs[i], ys[i], 0});
     sum.hull = convex_hull(buf);
-    if (index)
-      for (std::size_t i = 0; i < xs.size(); ++i) index->add(xs[i], ys[i], zs[i], fids[i], seqs[i]);
+    to_index([&](PointIndex::Builder& b) {
+      for (std::size_t i = 0; i < xs.size(); ++i) b.add(xs[i], ys[i], zs[i], fids[i], seqs[i]);
+    });
     xs.clear();
     ys.clear();
     zs.clear();
@@ -360,8 +384,10 @@ PointsSummary scan_points(GDALDataset& ds, const TerrainInput& in, const std::st
   const auto flush_bad = [&] {
     bok.resize(bx.size());
     tr.try_apply(bx, by, bok);
-    for (std::size_t i = 0; i < bx.size(); ++i)
-      if (bok[i]) index->add_bad(bx[i], by[i], bf[i], bs[i], bw[i]);  // else in no window
+    to_index([&](PointIndex::Builder& b) {
+      for (std::size_t i = 0; i < bx.size(); ++i)
+        if (bok[i]) b.add_bad(bx[i], by[i], bf[i], bs[i], bw[i]);  // else in no window
+    });
     bx.clear();
     by.clear();
     bf.clear();
@@ -406,10 +432,8 @@ PointsSummary scan_points(GDALDataset& ds, const TerrainInput& in, const std::st
           sum.first_unlocated_bad = fmt::format("{} fid {}: {}", where, fid, what);
       });
   flush();
-  if (index) {
-    flush_bad();
-    sum.index = index->finish();
-  }
+  if (index) flush_bad();
+  to_index([&](PointIndex::Builder& b) { sum.index = b.finish(); });
   sum.features = tally.features;
   sum.layer_extent = tally.extent();
   if (valid == 0) throw InputError(fmt::format("{}: no valid sample (no point with a valid height)", where));

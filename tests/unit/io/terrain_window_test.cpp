@@ -7,6 +7,8 @@
 #include <ogr_spatialref.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <limits>
@@ -489,9 +491,10 @@ TEST(TerrainWindow, PointsWhoseFidsAreNotInFileOrder) {
   EXPECT_EQ(d.duplicates_skipped, 1u);
 }
 
-// A CSV has no fast spatial filter: its windows come from the index the outline's pass
-// builds (point_index.hpp), the same samples, counts, faults and errors as the OGR
-// reading of the same points from a GeoPackage, which filters with its R-tree.
+// Windows of point layers come from the index the outline's pass builds
+// (point_index.hpp): the same samples, counts, faults and errors as the OGR reading
+// of the same points from a GeoPackage filtered with its R-tree (the path a layer with
+// a spatial filter takes when the index cannot be written; TNM_TEST_NO_POINT_INDEX=1).
 TEST(TerrainWindow, CsvWindowsFromTheIndexMatchTheGeoPackagesFilteredReads) {
   test::TempDir dir;
   test::Rng rng(4242);
@@ -522,14 +525,19 @@ TEST(TerrainWindow, CsvWindowsFromTheIndexMatchTheGeoPackagesFilteredReads) {
       t.crs = "EPSG:4326";
     });
   };
-  const TerrainInput in = input("pts.csv"), gpkg = input("pts.gpkg");
+  std::filesystem::copy_file(dir.file("pts.gpkg"), dir.file("indexed.gpkg"));
+  const TerrainInput in = input("pts.csv"), gpkg = input("pts.gpkg"), indexed = input("indexed.gpkg");
   const std::string& utm13 = crs_of("EPSG:32613");
-  {
-    io_detail::OpenedTerrain o = io_detail::open_terrain(in, dir.file("pts.csv"));
-    EXPECT_TRUE(io_detail::input_shape(in, dir.file("pts.csv"), utm13, o)->points.index);
-    io_detail::OpenedTerrain g = io_detail::open_terrain(gpkg, dir.file("pts.gpkg"));
-    EXPECT_FALSE(io_detail::input_shape(gpkg, dir.file("pts.gpkg"), utm13, g)->points.index);
-  }
+  const auto index_of = [&](const TerrainInput& t) {
+    io_detail::OpenedTerrain o = io_detail::open_terrain(t, t.path);
+    return io_detail::input_shape(o.input, t.path, utm13, o)->points.index;
+  };
+  EXPECT_TRUE(index_of(in));
+  EXPECT_TRUE(index_of(indexed));
+  ::setenv("TNM_TEST_NO_POINT_INDEX", "1", 1);
+  EXPECT_FALSE(index_of(gpkg));
+  ::unsetenv("TNM_TEST_NO_POINT_INDEX");
+  EXPECT_TRUE(index_of(in));  // only a layer with a spatial filter may go without
   const TerrainSamples full = read_terrain(in, {}, utm13, "skip");
   EXPECT_EQ(full.invalid_skipped, 45u);
   EXPECT_GT(full.duplicates_skipped, 15u);
@@ -553,7 +561,10 @@ TEST(TerrainWindow, CsvWindowsFromTheIndexMatchTheGeoPackagesFilteredReads) {
     SCOPED_TRACE("window " + std::to_string(k));
     const TerrainSamples c = read_terrain_window(in, {}, utm13, windows[k], "skip");
     const TerrainSamples g = read_terrain_window(gpkg, {}, utm13, windows[k], "skip");
+    const TerrainSamples x = read_terrain_window(indexed, {}, utm13, windows[k], "skip");
     ASSERT_EQ(c.points, g.points);
+    ASSERT_EQ(x.points, g.points);
+    EXPECT_EQ(x.skipped.size(), g.skipped.size());
     EXPECT_EQ(c.invalid_skipped, g.invalid_skipped);
     EXPECT_EQ(c.duplicates_skipped, g.duplicates_skipped);
     ASSERT_EQ(c.skipped.size(), g.skipped.size());
