@@ -11,8 +11,9 @@
 namespace tnm::io_detail {
 namespace {
 
-std::shared_ptr<const InputShape> compute(const TerrainInput& in, const std::string& path,
-                                          const std::string& working_wkt, OpenedTerrain& o) {
+std::shared_ptr<const InputShape> compute(const std::string& path, const std::string& working_wkt,
+                                          OpenedTerrain& o) {
+  const TerrainInput& in = o.input;
   auto shape = std::make_shared<InputShape>();
   shape->raster = o.raster;
   if (o.raster) {
@@ -48,6 +49,13 @@ std::string input_cache_key(const TerrainInput& in, const std::string& path, con
 namespace {
 std::mutex inspection_mutex;
 std::map<std::string, TerrainInfo> inspections;
+// One slot per key, so that concurrent first calls compute it once and wait.
+struct Slot {
+  std::mutex mutex;
+  std::shared_ptr<const InputShape> value;
+};
+std::mutex cache_mutex;
+std::map<std::string, std::shared_ptr<Slot>> shape_cache;
 }  // namespace
 
 std::optional<TerrainInfo> cached_inspection(const std::string& key) {
@@ -64,23 +72,30 @@ void cache_inspection(const std::string& key, const TerrainInfo& info) {
 
 std::shared_ptr<const InputShape> input_shape(const TerrainInput& in, const std::string& path,
                                               const std::string& working_wkt, OpenedTerrain& opened) {
-  // One slot per key, so that concurrent first calls compute it once and wait.
-  struct Slot {
-    std::mutex mutex;
-    std::shared_ptr<const InputShape> value;
-  };
-  static std::mutex mutex;
-  static std::map<std::string, std::shared_ptr<Slot>> cache;
   const std::string key = input_cache_key(in, path, working_wkt);
   std::shared_ptr<Slot> slot;
   {
-    const std::lock_guard lock(mutex);
-    auto& s = cache[key];
+    const std::lock_guard lock(cache_mutex);
+    auto& s = shape_cache[key];
     if (!s) s = std::make_shared<Slot>();
     slot = s;
   }
   const std::lock_guard lock(slot->mutex);
-  if (!slot->value) slot->value = compute(in, path, working_wkt, opened);
+  if (!slot->value) slot->value = compute(path, working_wkt, opened);
+  return slot->value;
+}
+
+std::shared_ptr<const InputShape> cached_input_shape(const TerrainInput& in, const std::string& path,
+                                                     const std::string& working_wkt) {
+  const std::string key = input_cache_key(in, path, working_wkt);
+  std::shared_ptr<Slot> slot;
+  {
+    const std::lock_guard lock(cache_mutex);
+    const auto it = shape_cache.find(key);
+    if (it == shape_cache.end()) return nullptr;
+    slot = it->second;
+  }
+  const std::lock_guard lock(slot->mutex);
   return slot->value;
 }
 

@@ -29,10 +29,14 @@ std::string input_cache_key(const TerrainInput& in, const std::string& path, con
 std::optional<TerrainInfo> cached_inspection(const std::string& key);
 void cache_inspection(const std::string& key, const TerrainInfo& info);
 
-// Cached by (path, size and modification time (seconds) of the file, the TerrainInput fields
-// that matter, working CRS); thread-safe. `opened` is used on a miss. Errors are not
+// Cached by input_cache_key(in, path, working_wkt) of the input as configured;
+// thread-safe. `opened` (open_terrain(in, path)) is read on a miss. Errors are not
 // cached: a failing input fails again on the next call.
 std::shared_ptr<const InputShape> input_shape(const TerrainInput& in, const std::string& path,
                                               const std::string& working_wkt, OpenedTerrain& opened);
+// The cached shape, or null: without opening the file (a GeoPackage's open alone takes
+// about 3 ms, and an indexed point layer's window needs nothing else).
+std::shared_ptr<const InputShape> cached_input_shape(const TerrainInput& in, const std::string& path,
+                                                     const std::string& working_wkt);
 
 }  // namespace tnm::io_detail

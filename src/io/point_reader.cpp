@@ -436,6 +436,7 @@ PointsSummary scan_points(GDALDataset& ds, const TerrainInput& in, const std::st
   to_index([&](PointIndex::Builder& b) { sum.index = b.finish(); });
   sum.features = tally.features;
   sum.layer_extent = tally.extent();
+  sum.where = where;
   if (valid == 0) throw InputError(fmt::format("{}: no valid sample (no point with a valid height)", where));
   if (sum.hull.size() < 3) {
     throw InputError(fmt::format("{}: the points span no area (fewer than 3 points not on one line)", where));
@@ -443,9 +444,23 @@ PointsSummary scan_points(GDALDataset& ds, const TerrainInput& in, const std::st
   return sum;
 }
 
+TerrainSamples read_indexed_points_box(const PointsSummary& summary, const std::string& on_bad_sample,
+                                       const Box2& box) {
+  const bool fail = on_bad_sample == "fail";
+  if (fail && summary.unlocated_bad > 0) {
+    // Such a feature belongs to no window; read_terrain would fail on it.
+    throw InputError(fmt::format("{} (on_bad_sample: fail)", summary.first_unlocated_bad));
+  }
+  TerrainSamples s;
+  s.unlocated_skipped = summary.unlocated_bad;
+  if (box.empty()) return s;
+  return read_indexed_box(*summary.index, box, summary.where, fail, std::move(s));
+}
+
 TerrainSamples read_points_box(GDALDataset& ds, const TerrainInput& in, const std::string& path,
                                const std::string& working_wkt, const std::string& on_bad_sample,
                                const Box2& box, const PointsSummary& summary) {
+  if (summary.index) return read_indexed_points_box(summary, on_bad_sample, box);
   OGRLayer* layer = find_layer(ds, path, in.layer);
   const std::string where = fmt::format("{}:{}", path, layer->GetName());
   const std::string crs = terrain_crs(layer->GetSpatialRef(), in, where, "layer");
@@ -459,7 +474,6 @@ TerrainSamples read_points_box(GDALDataset& ds, const TerrainInput& in, const st
   TerrainSamples s;
   s.unlocated_skipped = summary.unlocated_bad;
   if (box.empty()) return s;
-  if (summary.index) return read_indexed_box(*summary.index, box, where, fail, std::move(s));
 
   // The spatial filter may return features in another order (an R-tree join): when
   // the file order is by fid, sorting on fid restores it; otherwise read everything.

@@ -77,6 +77,7 @@ struct PointsSummary {
   // inspect_points' count and extent (layer CRS), learnt in the same pass.
   std::uint64_t features = 0;
   Box2 layer_extent;
+  std::string where;  // "<path>:<layer>", as errors name it
 };
 
 TerrainInfo inspect_points(GDALDataset& ds, const TerrainInput& in, const std::string& path);
@@ -88,6 +89,9 @@ TerrainSamples read_points(GDALDataset& ds, const TerrainInput& in, const std::s
 // Throws read_points' errors for a layer with no valid sample or spanning no area.
 PointsSummary scan_points(GDALDataset& ds, const TerrainInput& in, const std::string& path,
                           const std::string& working_wkt);
+// read_points_box from summary.index (not null), without the layer.
+TerrainSamples read_indexed_points_box(const PointsSummary& summary, const std::string& on_bad_sample,
+                                       const Box2& box);
 // read_points' samples inside the closed box (working CRS); domain left empty.
 TerrainSamples read_points_box(GDALDataset& ds, const TerrainInput& in, const std::string& path,
                                const std::string& working_wkt, const std::string& on_bad_sample,

@@ -34,14 +34,14 @@ Box2 terrain_extent(const TerrainInput& in, const std::filesystem::path& base_di
                     const std::string& working_wkt) {
   const std::string path = io_detail::resolve_path(in.path, base_dir);
   io_detail::OpenedTerrain o = io_detail::open_terrain(in, path);
-  return io_detail::input_shape(o.input, path, working_wkt, o)->extent;
+  return io_detail::input_shape(in, path, working_wkt, o)->extent;
 }
 
 std::vector<Vec2> terrain_outline(const TerrainInput& in, const std::filesystem::path& base_dir,
                                   const std::string& working_wkt) {
   const std::string path = io_detail::resolve_path(in.path, base_dir);
   io_detail::OpenedTerrain o = io_detail::open_terrain(in, path);
-  return io_detail::input_shape(o.input, path, working_wkt, o)->outline;
+  return io_detail::input_shape(in, path, working_wkt, o)->outline;
 }
 
 TerrainSamples read_terrain_window(const TerrainInput& in, const std::filesystem::path& base_dir,
@@ -51,8 +51,13 @@ TerrainSamples read_terrain_window(const TerrainInput& in, const std::filesystem
     throw ConfigError(fmt::format("rules.on_bad_sample: '{}' is not one of fail, skip", on_bad_sample));
   }
   const std::string path = io_detail::resolve_path(in.path, base_dir);
+  if (const auto shape = io_detail::cached_input_shape(in, path, working_wkt); shape && shape->points.index) {
+    TerrainSamples s = io_detail::read_indexed_points_box(shape->points, on_bad_sample, window);
+    s.domain = shape->outline;
+    return s;
+  }
   io_detail::OpenedTerrain o = io_detail::open_terrain(in, path);
-  const auto shape = io_detail::input_shape(o.input, path, working_wkt, o);
+  const auto shape = io_detail::input_shape(in, path, working_wkt, o);
   TerrainSamples s =
       o.raster ? io_detail::read_raster_box(*o.ds, o.input, path, working_wkt, on_bad_sample, window)
                : io_detail::read_points_box(*o.ds, o.input, path, working_wkt, on_bad_sample, window,
