@@ -25,6 +25,7 @@ trap 'rm -rf "$work"' EXIT
 # Tiled pipeline, 4 x 4 tiles: `tnm run --threads 1` vs `--threads 2` (never a made-up
 # number), and peak memory of a 1-tile vs the 16-tile domain of the same tile size.
 tiled="n/a (tiled pipeline not available)"
+ok=0
 tnm="${TNM_BIN:-}"
 if [[ -z "$tnm" ]]; then
   if [[ $no_build == 1 ]] || cmake --build "$build" --target tnm -j"$(nproc)" >&2 2>/dev/null; then tnm="$build/src/app/tnm"; fi
@@ -72,8 +73,24 @@ if [[ -n "$tnm" && -x "$tnm" ]]; then
   fi
 fi
 
+# Scattered points: the same kind of job with its terrain as a CSV of the posts, each
+# moved up to 3 m (the reader's index and the CDT of scattered samples), 16 tiles, one
+# run at each thread count.
+points="n/a (tiled pipeline not available)"
+if [[ -n "$tnm" && -x "$tnm" && $ok == 1 ]]; then
+  np=$([[ $quick == 1 ]] && echo 65536 || echo 1048576)
+  pcfg="$("$bench" --gen-tiled "$work/points" "$np" 4 --points)"
+  if a=$(t "$pcfg" 1) && b=$(t "$pcfg" 2); then
+    points=$(printf '%s points (CSV), 4 x 4 tiles: 1 thread %.2f s (%.0f points/s), 2 threads %.2f s, speed-up %.2fx' \
+      "$np" "$a" "$(echo "$np / $a" | bc -l)" "$b" "$(echo "$a / $b" | bc -l)")
+  else
+    points="n/a (tnm run failed on the points job, see log)"
+    tail -5 "$work"/points/run*.log >&2 || true
+  fi
+fi
+
 start=$(date +%s)
-table="$("$bench" --work "$work/bench" --tiled "$tiled" "$@")"
+table="$("$bench" --work "$work/bench" --tiled "$tiled" --tiled-points "$points" "$@")"
 elapsed=$(( $(date +%s) - start ))
 echo "$table"
 # Every case has its level rows (they carry the CGAL ratios): a table without them is a

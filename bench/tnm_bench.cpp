@@ -755,6 +755,8 @@ int main(int argc, char** argv) {
   std::optional<std::pair<fs::path, double>> gen_tiled;
   std::string one_case;  // --case NAME: run that case alone and print it for the parent
   int gen_tiles_per_side = 3;
+  bool gen_points = false;  // --points: the terrain as a CSV of the posts, each moved up to 3 m
+  std::string tiled_points;
   std::uint32_t gen_seed = 4242;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -770,6 +772,10 @@ int main(int argc, char** argv) {
     else if (a == "--tiled" && i + 1 < argc) tiled = argv[++i];
     else if (a == "--seed" && i + 1 < argc)
       gen_seed = static_cast<std::uint32_t>(std::strtoul(argv[++i], nullptr, 10));
+    else if (a == "--points")
+      gen_points = true;
+    else if (a == "--tiled-points" && i + 1 < argc)
+      tiled_points = argv[++i];
     else if (a == "--gen-tiled" && i + 2 < argc) {
       gen_tiled = {{argv[i + 1], std::atof(argv[i + 2])}};
       i += 2;
@@ -777,7 +783,7 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: tnm_bench [--quick] [--sizes 1,4,16] [--cgal-max-cells N] [--work DIR] [--tiled "
-                   "TEXT] | --gen-tiled DIR CELLS [K] [--seed N]\n");
+                   "TEXT] [--tiled-points TEXT] | --gen-tiled DIR CELLS [K] [--seed N] [--points]\n");
       return 2;
     }
   }
@@ -792,8 +798,29 @@ int main(int argc, char** argv) {
       JobConfig cfg = write_synthetic(make_synthetic(side, gen_seed, false), dir, "tiled");
       std::ofstream y(dir / "job.yaml");
       // K x K tiles (K = gen_tiles_per_side; 3 unless given).
-      const double tile = (side - 1) * 10.0 / gen_tiles_per_side + 1;
-      y << "job: {name: tiled, output: out, threads: 0}\ncrs: EPSG:32633\nterrain:\n  - path: dem.tif\nnetworks:\n";
+      // Points moved up to 3 m reach 3 m beyond the posts on each side.
+      const double tile = ((side - 1) * 10.0 + (gen_points ? 6.0 : 0.0)) / gen_tiles_per_side + 1;
+      y << "job: {name: tiled, output: out, threads: 0}\ncrs: EPSG:32633\nterrain:\n";
+      if (gen_points) {
+        // Scattered points as LiDAR exports come: the posts in row order, each moved up
+        // to 3 m (seeded), one "x,y,z" line each.
+        const Synthetic syn = make_synthetic(side, gen_seed, false);
+        test::Rng rng(gen_seed + 7);
+        std::FILE* f = std::fopen((dir / "points.csv").c_str(), "w");
+        if (!f) throw std::runtime_error("cannot write " + (dir / "points.csv").string());
+        std::fprintf(f, "x,y,z\n");
+        for (int r = 0; r < syn.grid.rows; ++r)
+          for (int c = 0; c < syn.grid.cols; ++c) {
+            const Vec3 p = syn.grid.post(c, r);
+            const double dx = rng.uniform(-3, 3), dy = rng.uniform(-3, 3);
+            std::fprintf(f, "%.3f,%.3f,%.3f\n", p.x + dx, p.y + dy, p.z);
+          }
+        if (std::fclose(f) != 0) throw std::runtime_error("cannot write " + (dir / "points.csv").string());
+        y << "  - {path: points.csv, kind: points, crs: 'EPSG:32633'}\n";
+      } else {
+        y << "  - path: dem.tif\n";
+      }
+      y << "networks:\n";
       for (const auto& n : cfg.networks)
         y << "  - {name: " << n.name << ", path: " << n.path.filename().string() << ", class: "
           << (n.cls == NetworkClass::river ? "river" : n.cls == NetworkClass::lake ? "lake" : "road") << ", z: sample}\n";
@@ -865,6 +892,14 @@ int main(int argc, char** argv) {
     tr.note = tiled;
     g_rows.push_back(tr);
     g_summary.push_back("tiled: " + tiled);
+    if (!tiled_points.empty()) {
+      Row tp;
+      tp.cs = "tiled tnm run, points";
+      tp.stage = "threads 1 vs 2";
+      tp.note = tiled_points;
+      g_rows.push_back(tp);
+      g_summary.push_back("tiled points: " + tiled_points);
+    }
     print_table();
     std::printf("\n**summary:** ");
     for (std::size_t i = 0; i < g_summary.size(); ++i) std::printf("%s%s", i ? "; " : "", g_summary[i].c_str());
