@@ -370,7 +370,13 @@ std::vector<LevelStats> build_levels(TNModel& model, const LevelsSection& levels
         }
       }
       if (vetoed)
-        for (const VertexId v : res.vetoed) vetoed->push_back(model.points.points()[v]);
+        for (const VertexId v : res.vetoed) {
+          const Vec3& p = model.points.points()[v];
+          spdlog::debug(
+              "decimate: level eps {}: border point ({}, {}) vetoed (no star triangulation within eps)", eps,
+              p.x, p.y);
+          vetoed->push_back(p);
+        }
       level.max_error = res.max_error;
       level.rmse = res.rmse;
       if (by_percent) {

@@ -14,13 +14,16 @@ ls demo1/exports/*.gpkg > /dev/null
 diff -r demo1/exports demo2/exports # ... and exports
 # Second-round tiles built ahead of their borders whenever one can be (one thread): some
 # builds are taken, some dropped (a neighbour's vetoes then changed a border), and the
-# store is the same.
+# store is the same. With more vetoes than the demo has now (TNM_TEST_NO_LATE_REMOVALS:
+# no retries of a blocked border removal), so that both happen.
 sed -e "s#output: [^,}]*#output: $WORK/demo_ahead#" demo1.yaml > demo_ahead.yaml
-rm -rf demo_ahead
-TNM_TEST_AHEAD_FIRST=1 "$TNM" --log-level debug run demo_ahead.yaml --threads 1 > /dev/null 2> ahead.txt
-diff -r demo1/tiles demo_ahead/tiles
-diff -r demo1/borders demo_ahead/borders
-diff <(grep -v '"config_hash"' demo1/manifest.json) <(grep -v '"config_hash"' demo_ahead/manifest.json)  # (output path)
+sed -e "s#output: [^,}]*#output: $WORK/demo_more_vetoes#" demo1.yaml > demo_more_vetoes.yaml
+rm -rf demo_ahead demo_more_vetoes
+TNM_TEST_NO_LATE_REMOVALS=1 "$TNM" run demo_more_vetoes.yaml --threads 1 > /dev/null 2>&1
+TNM_TEST_NO_LATE_REMOVALS=1 TNM_TEST_AHEAD_FIRST=1 "$TNM" --log-level debug run demo_ahead.yaml --threads 1 > /dev/null 2> ahead.txt
+diff -r demo_more_vetoes/tiles demo_ahead/tiles
+diff -r demo_more_vetoes/borders demo_ahead/borders
+diff <(grep -v '"config_hash"' demo_more_vetoes/manifest.json) <(grep -v '"config_hash"' demo_ahead/manifest.json)  # (output path)
 built=$(grep -c 'built ahead of its borders in' ahead.txt || true)
 taken=$(grep -c 'samples, built ahead' ahead.txt || true)
 echo "built ahead $built, taken $taken"

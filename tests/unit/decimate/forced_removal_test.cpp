@@ -6,22 +6,31 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <set>
 #include <vector>
 
+#include "construct/build_finest_level.hpp"
 #include "core/error.hpp"
 #include "decimate/build_levels.hpp"
 #include "model/checks.hpp"
 #include "partition/border_profile.hpp"
 #include "store/checkpoint_file.hpp"
 #include "store/tile_file.hpp"
+#include "support/synthetic.hpp"
 #include "unit/decimate/test_models.hpp"
 
 namespace tnm {
 namespace {
+
+std::uint32_t test_find(const TNModel& m, Vec2 p) {
+  for (std::uint32_t v = 0; v < m.points.size(); ++v)
+    if (m.points[v].x == p.x && m.points[v].y == p.y) return v;
+  return kNone;
+}
 
 // The south and west edges of a grid model are "borders", scheduled as a tile's are:
 // the 1D keep-sets of their height profiles (partition/border_profile.hpp), ends and
@@ -146,6 +155,81 @@ TEST(ForcedRemoval, AStarTheEarsCannotCloseIsTriangulatedAnotherWay) {
     }
   std::printf("vetoes: ear clipping only %zu, with the other triangulations %zu\n", vetoes_ears, vetoes_all);
   EXPECT_LT(vetoes_all, vetoes_ears);
+}
+
+// Scattered samples: some lie a few millimetres beside the border, and a triangle on a
+// border chord has no apex but them while the finer mesh is there (the shape bound
+// refuses it). Those removals are made on the level's own mesh instead: most vetoes
+// go, and the levels keep their certificate and mesh.
+TEST(ForcedRemoval, RemovalsBlockedBySamplesBesideTheBorderAreMadeOnTheLevelsMesh) {
+  std::size_t vetoes_early = 0, vetoes_late = 0, scheduled = 0;
+  for (std::uint32_t seed = 1; seed <= 6; ++seed)
+    for (const bool late : {false, true}) {
+      test::Rng rng(seed);
+      TerrainSamples t;
+      const double side = 300;
+      const auto height = [](double x, double y) {
+        return 20 * std::sin(x / 37.0) * std::cos(y / 23.0) + 0.05 * x;
+      };
+      for (int i = 0; i < 2500; ++i) {
+        const double x = rng.uniform(0.5, side - 0.5);
+        const double y = i % 10 == 0 ? rng.uniform(0.001, 0.05) : rng.uniform(0.5, side - 0.5);
+        t.points.push_back({x, y, height(x, y) + rng.uniform(-0.2, 0.2)});
+        t.point_flags.push_back(kPointTerrain);
+      }
+      // The south border: points every 2 m on y = 0 (a border's crossings), the rest of
+      // the outline through the four corners.
+      const std::size_t first = t.points.size();
+      for (int i = 0; i <= 150; ++i) {
+        const double x = i * 2.0;
+        t.points.push_back({x, 0, height(x, 0)});
+        t.point_flags.push_back(kPointBorder | (i == 0 || i == 150 ? kPointCorner : 0));
+      }
+      for (const Vec2 c : {Vec2{side, side}, Vec2{0, side}}) {
+        t.points.push_back({c.x, c.y, height(c.x, c.y)});
+        t.point_flags.push_back(kPointBorder | kPointCorner);
+      }
+      t.domain = {{0, 0}, {side, 0}, {side, side}, {0, side}};
+      RulesSection rules;
+      rules.snap = 0;
+      rules.bridges.clear();
+      TNModel m = build_finest_level(t, {}, rules, "");
+      const std::vector<Vec3> samples(m.points.points().begin(), m.points.points().end());
+      LevelsSection levels;
+      levels.tolerances = {0.5, 2, 8};
+      std::vector<double> s, z;
+      std::vector<std::uint8_t> locked;
+      for (std::size_t i = first; i <= first + 150; ++i) {
+        s.push_back(t.points[i].x);
+        z.push_back(t.points[i].z);
+        locked.push_back(i == first || i == first + 150);
+      }
+      const auto min_level = decimate_profile(s, z, locked, levels.tolerances, 60);
+      std::vector<std::uint32_t> remove_at(m.points.size(), kNone);
+      for (std::size_t i = 0; i < s.size(); ++i) {
+        const std::uint32_t v = test_find(m, {s[i], 0});
+        ASSERT_NE(v, kNone);
+        m.points.add_flags(v, kPointLocked);
+        if (min_level[i] > 0)
+          remove_at[v] = static_cast<std::uint32_t>(levels.tolerances.size() - min_level[i]);
+        if (late && min_level[i] > 0) ++scheduled;
+      }
+      if (!late) setenv("TNM_TEST_NO_LATE_REMOVALS", "1", 1);
+      std::vector<Vec3> vetoed;
+      build_levels(m, levels, remove_at, &vetoed);
+      unsetenv("TNM_TEST_NO_LATE_REMOVALS");
+      (late ? vetoes_late : vetoes_early) += vetoed.size();
+      for (std::size_t k = 0; k < m.levels.size(); ++k) {
+        const Level& lv = m.levels[k];
+        EXPECT_TRUE(check_mesh(lv.mesh, m.points).empty()) << "seed " << seed << " level " << k;
+        EXPECT_LE(measure_vertical_error(lv.mesh, m.points, samples).max, lv.tolerance + 1e-9)
+            << "seed " << seed << " level " << k;
+      }
+    }
+  std::printf("scheduled %zu; vetoes on the finer mesh only %zu, also on the level's %zu\n", scheduled,
+              vetoes_early, vetoes_late);
+  EXPECT_GT(vetoes_early, scheduled / 20);
+  EXPECT_LT(vetoes_late * 3, vetoes_early);
 }
 
 // The first level's checkpoint (LevelCheckpoint): building again from it gives the
