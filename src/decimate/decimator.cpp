@@ -745,58 +745,6 @@ bool Decimator::force_remove(VertexId u) {
   return true;
 }
 
-// Collapses q into the neighbour whose collapse has the least error within eps (the
-// first in targets_ order of equal ones); false if none is legal. Outside the queue.
-bool Decimator::collapse_best(VertexId q) {
-  if (!alive_[q] || locked_[q] || !full_targets(q)) return false;
-  bool found = false;
-  double be = 0;
-  std::uint32_t bj = 0;
-  for (const Target& t : targets_) {
-    build_fan(t.j);
-    if (!fan_ccw(xyz_[ring_[t.j]]) || !link_ok(q, t.j)) continue;
-    const double c = exact_cost(q, t.j, found ? std::nextafter(be, 0.0) : eps_, assign_);
-    if (c < 0) continue;
-    found = true;
-    be = c;
-    bj = t.j;
-    std::swap(assign_, best_assign_);
-  }
-  if (!found) return false;
-  build_fan(bj);
-  collapse(q, bj, best_assign_);
-  return true;
-}
-
-// A forced removal of u that failed on the finer mesh, tried again after collapsing
-// u's unlocked interior neighbours one at a time, nearest to the new outline chord
-// first (ties by vertex): scattered samples millimetres beside the border leave no
-// apex a triangle on that chord can take within the shape bound, and they are usually
-// removable within eps themselves. At most kTries collapses; true once u is gone.
-bool Decimator::force_remove_after_neighbours(VertexId u) {
-  constexpr int kTries = 4;
-  for (int k = 0; k < kTries; ++k) {
-    if (!alive_[u] || !gather_ring(u) || ring_n_ < 3) return false;
-    const std::uint32_t d = ring_n_;
-    const Vec3 &a = xyz_[ring_[0]], &b = xyz_[ring_[d - 1]];
-    VertexId best = kNone;
-    double best_dist = kInf;
-    for (std::uint32_t i = 1; i + 1 < d; ++i) {
-      const VertexId q = ring_[i];
-      if (locked_[q]) continue;
-      const Vec3& x = xyz_[q];
-      const double dist = std::abs((b.x - a.x) * (x.y - a.y) - (b.y - a.y) * (x.x - a.x));
-      if (dist < best_dist || (dist == best_dist && q < best)) {
-        best = q;
-        best_dist = dist;
-      }
-    }
-    if (best == kNone || !collapse_best(best)) return false;
-    if (force_remove(u)) return true;
-  }
-  return false;
-}
-
 // Whether a and b are joined by an edge (a walk around a's star).
 bool Decimator::edge_exists(VertexId a, VertexId b) const {
   const HalfEdgeId start = out_[a];
@@ -1110,19 +1058,6 @@ LevelOutcome Decimator::run_level(double eps, double delta, std::size_t target_v
     if (failed.size() == pending.size()) break;
     pending.swap(failed);
   }
-  // TNM_TEST_NO_LATE_REMOVALS=1 leaves out this and the retry after the level's
-  // collapses (the test that they save vetoes).
-  const char* no_late = failed.empty() ? nullptr : std::getenv("TNM_TEST_NO_LATE_REMOVALS");
-  const bool late = !(no_late && std::string(no_late) == "1");
-  if (late) {
-    pending.clear();
-    for (const VertexId u : failed)
-      if (force_remove_after_neighbours(u))
-        ++out.collapses;
-      else
-        pending.push_back(u);
-    failed.swap(pending);
-  }
   out.vetoed = std::move(failed);
   if (!force.empty()) {
     if (banded_)
@@ -1165,7 +1100,11 @@ LevelOutcome Decimator::run_level(double eps, double delta, std::size_t target_v
   // (until a pass removes nothing). There the failure is often only the shape bound:
   // scattered samples a few millimetres beside the border leave no apex a triangle on
   // the new border chord can use, and the level's collapses have taken most of them away.
-  if (!out.vetoed.empty() && late) {
+  // A removal that fails changes nothing (a tile that keeps its build after its own
+  // vetoes relies on it): collapsing those samples first, whatever the outcome, is not
+  // an option. TNM_TEST_NO_LATE_REMOVALS=1 leaves this out (tests that need vetoes).
+  const char* no_late = out.vetoed.empty() ? nullptr : std::getenv("TNM_TEST_NO_LATE_REMOVALS");
+  if (!out.vetoed.empty() && !(no_late && std::string(no_late) == "1")) {
     pending = std::move(out.vetoed);
     for (;;) {
       failed.clear();

@@ -128,8 +128,6 @@ class Decimator {
   double exact_cost(VertexId u, std::uint32_t j, double limit, std::vector<Assign>& out);
   bool pop_and_collapse(VertexId u);
   bool force_remove(VertexId u);
-  bool collapse_best(VertexId q);
-  bool force_remove_after_neighbours(VertexId u);
   bool remove_by_ears(VertexId u);
   bool star_by_min_max(VertexId u);
   void gather_star_samples(VertexId u);

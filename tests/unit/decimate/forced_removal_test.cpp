@@ -216,9 +216,17 @@ TEST(ForcedRemoval, RemovalsBlockedBySamplesBesideTheBorderAreMadeOnTheLevelsMes
       }
       if (!late) setenv("TNM_TEST_NO_LATE_REMOVALS", "1", 1);
       std::vector<Vec3> vetoed;
+      TNModel again = m;
       build_levels(m, levels, remove_at, &vetoed);
-      unsetenv("TNM_TEST_NO_LATE_REMOVALS");
       (late ? vetoes_late : vetoes_early) += vetoed.size();
+      // A failed removal changed nothing: built with the vetoed points kept from the
+      // start (what a tile keeping its build stands for), the tile is the same.
+      for (const Vec3& p : vetoed) remove_at[test_find(again, p.xy())] = kNone;
+      std::vector<Vec3> none;
+      build_levels(again, levels, remove_at, &none);
+      unsetenv("TNM_TEST_NO_LATE_REMOVALS");
+      EXPECT_TRUE(none.empty()) << "seed " << seed;
+      EXPECT_EQ(encode_tile(again), encode_tile(m)) << "seed " << seed;
       for (std::size_t k = 0; k < m.levels.size(); ++k) {
         const Level& lv = m.levels[k];
         EXPECT_TRUE(check_mesh(lv.mesh, m.points).empty()) << "seed " << seed << " level " << k;
