@@ -886,20 +886,17 @@ int main(int argc, char** argv) {
       g_summary.push_back("4.2M-cell job est. " + fmtd("%.1f", t42) + " s 1 thread (" + (t42 <= 9 ? "met" : "MISSED") + " <= 9 s), " +
                           fmtd("%.2f", r.cells / r.total_s / 1e6) + " M cells/s/core");
     }
-    Row tr;
-    tr.cs = "tiled tnm run";
-    tr.stage = "threads 1 vs 2";
-    tr.note = tiled;
-    g_rows.push_back(tr);
-    g_summary.push_back("tiled: " + tiled);
-    if (!tiled_points.empty()) {
-      Row tp;
-      tp.cs = "tiled tnm run, points";
-      tp.stage = "threads 1 vs 2";
-      tp.note = tiled_points;
-      g_rows.push_back(tp);
-      g_summary.push_back("tiled points: " + tiled_points);
-    }
+    // The `tnm run` timings run.sh measured: a row and a summary entry each.
+    const auto run_row = [](const std::string& name, const std::string& key, const std::string& note) {
+      Row r;
+      r.cs = name;
+      r.stage = "threads 1 vs 2";
+      r.note = note;
+      g_rows.push_back(r);
+      g_summary.push_back(key + ": " + note);
+    };
+    run_row("tiled tnm run", "tiled", tiled);
+    if (!tiled_points.empty()) run_row("tiled tnm run, points", "tiled points", tiled_points);
     print_table();
     std::printf("\n**summary:** ");
     for (std::size_t i = 0; i < g_summary.size(); ++i) std::printf("%s%s", i ? "; " : "", g_summary[i].c_str());

@@ -1046,19 +1046,22 @@ LevelOutcome Decimator::run_level(double eps, double delta, std::size_t target_v
   // monotone, so a sample between u and a neighbour that goes later can be out of eps
   // while that neighbour stays and within eps once it is gone (the border keep-set
   // only promises the error of its final chords).
-  std::vector<VertexId> pending(force.begin(), force.end()), failed;
-  for (;;) {
-    failed.clear();
-    for (const VertexId u : pending) {
-      if (force_remove(u))
-        ++out.collapses;
-      else
-        failed.push_back(u);
+  // Removes what it can of `pending`, in passes until one removes nothing; returns the rest.
+  const auto remove_all = [&](std::vector<VertexId> pending) {
+    std::vector<VertexId> failed;
+    for (;;) {
+      failed.clear();
+      for (const VertexId u : pending) {
+        if (force_remove(u))
+          ++out.collapses;
+        else
+          failed.push_back(u);
+      }
+      if (failed.size() == pending.size()) return failed;
+      pending.swap(failed);
     }
-    if (failed.size() == pending.size()) break;
-    pending.swap(failed);
-  }
-  out.vetoed = std::move(failed);
+  };
+  out.vetoed = remove_all(std::vector<VertexId>(force.begin(), force.end()));
   if (!force.empty()) {
     if (banded_)
       buckets_.reset(n, kLengthClasses + kBands);
@@ -1104,21 +1107,8 @@ LevelOutcome Decimator::run_level(double eps, double delta, std::size_t target_v
   // vetoes relies on it): collapsing those samples first, whatever the outcome, is not
   // an option. TNM_TEST_NO_LATE_REMOVALS=1 leaves this out (tests that need vetoes).
   const char* no_late = out.vetoed.empty() ? nullptr : std::getenv("TNM_TEST_NO_LATE_REMOVALS");
-  if (!out.vetoed.empty() && !(no_late && std::string(no_late) == "1")) {
-    pending = std::move(out.vetoed);
-    for (;;) {
-      failed.clear();
-      for (const VertexId u : pending) {
-        if (force_remove(u))
-          ++out.collapses;
-        else
-          failed.push_back(u);
-      }
-      if (failed.size() == pending.size()) break;
-      pending.swap(failed);
-    }
-    out.vetoed = std::move(failed);
-  }
+  if (!out.vetoed.empty() && !(no_late && std::string(no_late) == "1"))
+    out.vetoed = remove_all(std::move(out.vetoed));
   buckets_.reset(0, 1);
   heap_.reset(0);
   out.flips = restore_delaunay();

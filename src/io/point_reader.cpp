@@ -109,6 +109,37 @@ void walk_points(OGRLayer& layer, const TerrainInput& in, int zf, const std::str
   }
 }
 
+// Points with a position but a bad height, gathered for one transform per chunk.
+struct BadPoints {
+  std::vector<double> x, y;
+  std::vector<GIntBig> fid;
+  std::vector<std::uint64_t> seq;
+  std::vector<std::string> what;
+  std::vector<char> ok;
+  std::size_t add(double px, double py, GIntBig f, std::uint64_t s, const std::string& w) {
+    x.push_back(px);
+    y.push_back(py);
+    fid.push_back(f);
+    seq.push_back(s);
+    what.push_back(w);
+    return x.size();
+  }
+  // Transforms them (Transform::try_apply), calls each(i) for those that succeed (the
+  // others are in no window), and empties the chunk.
+  template <class Each>
+  void flush(const Transform& tr, Each&& each) {
+    ok.resize(x.size());
+    tr.try_apply(x, y, ok);
+    for (std::size_t i = 0; i < x.size(); ++i)
+      if (ok[i]) each(i);
+    x.clear();
+    y.clear();
+    fid.clear();
+    seq.clear();
+    what.clear();
+  }
+};
+
 // OGRLayer::GetFeatureCount and GetExtent (the envelope of the non-empty geometries)
 // of an unfiltered layer, added up over a pass that reads it anyway.
 struct LayerTally {
@@ -376,23 +407,12 @@ PointsSummary scan_points(GDALDataset& ds, const TerrainInput& in, const std::st
     seqs.clear();
   };
   // Bad heights with a position, for the index (read_points_box counts them).
-  std::vector<double> bx, by;
-  std::vector<GIntBig> bf;
-  std::vector<std::uint64_t> bs;
-  std::vector<std::string> bw;
-  std::vector<char> bok;
+  BadPoints bad;
   const auto flush_bad = [&] {
-    bok.resize(bx.size());
-    tr.try_apply(bx, by, bok);
     to_index([&](PointIndex::Builder& b) {
-      for (std::size_t i = 0; i < bx.size(); ++i)
-        if (bok[i]) b.add_bad(bx[i], by[i], bf[i], bs[i], bw[i]);  // else in no window
+      bad.flush(tr,
+                [&](std::size_t i) { b.add_bad(bad.x[i], bad.y[i], bad.fid[i], bad.seq[i], bad.what[i]); });
     });
-    bx.clear();
-    by.clear();
-    bf.clear();
-    bs.clear();
-    bw.clear();
   };
   LayerTally tally;
   GIntBig last_fid = 0;
@@ -420,12 +440,7 @@ PointsSummary scan_points(GDALDataset& ds, const TerrainInput& in, const std::st
       [&](GIntBig fid, const std::string& what, bool located, double x, double y) {
         if (located) {
           if (!index) return;
-          bx.push_back(x);
-          by.push_back(y);
-          bf.push_back(fid);
-          bs.push_back(seq++);
-          bw.push_back(what);
-          if (bx.size() == kChunk) flush_bad();
+          if (bad.add(x, y, fid, seq++, what) == kChunk) flush_bad();
           return;
         }
         if (sum.unlocated_bad++ == 0)
@@ -507,25 +522,16 @@ TerrainSamples read_points_box(GDALDataset& ds, const TerrainInput& in, const st
     cf.clear();
   };
   // Bad heights positioned in the box: counted, or the first in file order fails.
-  std::vector<double> bx, by;
-  std::vector<GIntBig> bf;
-  std::vector<std::string> bw;
-  std::vector<char> bok;
+  BadPoints bad;
   std::optional<std::pair<GIntBig, std::string>> first_bad;
   std::vector<std::pair<GIntBig, Vec2>> bad_at;  // skipped, positioned in the box
   const auto flush_bad = [&] {
-    bok.resize(bx.size());
-    tr.try_apply(bx, by, bok);
-    for (std::size_t i = 0; i < bx.size(); ++i) {
-      if (!bok[i] || !box.contains(bx[i], by[i])) continue;
+    bad.flush(tr, [&](std::size_t i) {
+      if (!box.contains(bad.x[i], bad.y[i])) return;
       ++s.invalid_skipped;
-      bad_at.emplace_back(bf[i], Vec2{bx[i], by[i]});
-      if (!first_bad || (filter && bf[i] < first_bad->first)) first_bad.emplace(bf[i], bw[i]);
-    }
-    bx.clear();
-    by.clear();
-    bf.clear();
-    bw.clear();
+      bad_at.emplace_back(bad.fid[i], Vec2{bad.x[i], bad.y[i]});
+      if (!first_bad || (filter && bad.fid[i] < first_bad->first)) first_bad.emplace(bad.fid[i], bad.what[i]);
+    });
   };
   walk_points(
       *layer, in, zf, where, [](const OGRFeature&) {},
@@ -538,11 +544,7 @@ TerrainSamples read_points_box(GDALDataset& ds, const TerrainInput& in, const st
       },
       [&](GIntBig fid, const std::string& what, bool located, double x, double y) {
         if (!located) return;  // no position: in no window (see summary.unlocated_bad)
-        bx.push_back(x);
-        by.push_back(y);
-        bf.push_back(fid);
-        bw.push_back(what);
-        if (bx.size() == kChunk) flush_bad();
+        if (bad.add(x, y, fid, 0, what) == kChunk) flush_bad();
       });
   flush();
   flush_bad();
