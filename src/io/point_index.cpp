@@ -44,29 +44,21 @@ struct PointIndex::File {
                                    what, std::strerror(errno)));
   }
   void write_at(const IndexedPoint* p, std::size_t n, std::uint64_t at) const {
-    const char* b = reinterpret_cast<const char*>(p);
-    std::size_t left = n * sizeof(IndexedPoint);
-    off_t off = static_cast<off_t>(at * sizeof(IndexedPoint));
-    while (left > 0) {
-      const ssize_t w = ::pwrite(fd, b, left, off);
-      if (w < 0 && errno == EINTR) continue;
-      if (w <= 0) fail("cannot write");
-      b += w;
-      off += w;
-      left -= static_cast<std::size_t>(w);
-    }
+    transfer(const_cast<IndexedPoint*>(p), n, at, true);
   }
-  void read_at(IndexedPoint* p, std::size_t n, std::uint64_t at) const {
+  void read_at(IndexedPoint* p, std::size_t n, std::uint64_t at) const { transfer(p, n, at, false); }
+  // n points at point offset `at`, in as many pread or pwrite calls as it takes.
+  void transfer(IndexedPoint* p, std::size_t n, std::uint64_t at, bool write) const {
     char* b = reinterpret_cast<char*>(p);
     std::size_t left = n * sizeof(IndexedPoint);
     off_t off = static_cast<off_t>(at * sizeof(IndexedPoint));
     while (left > 0) {
-      const ssize_t r = ::pread(fd, b, left, off);
-      if (r < 0 && errno == EINTR) continue;
-      if (r <= 0) fail("cannot read");
-      b += r;
-      off += r;
-      left -= static_cast<std::size_t>(r);
+      const ssize_t k = write ? ::pwrite(fd, b, left, off) : ::pread(fd, b, left, off);
+      if (k < 0 && errno == EINTR) continue;
+      if (k <= 0) fail(write ? "cannot write" : "cannot read");
+      b += k;
+      off += k;
+      left -= static_cast<std::size_t>(k);
     }
   }
 };
