@@ -691,6 +691,7 @@ struct TileResult {
   // vetoes known from an earlier evaluation (the file is built at the end if needed).
   enum class Status { built, reused, vetoes_known, failed } status = Status::built;
   std::string input_hash;
+  std::optional<Hash64> input_prefix;  // tile_input_prefix, for an evaluation that keeps this build
   std::string content_hash;            // of the tile file (resume.hpp TileRecord)
   ExitCode error_code = ExitCode::ok;  // failed: the error's class and message
   std::string error;
@@ -745,20 +746,38 @@ TerrainSamples tile_samples(const JobConfig& cfg, const JobPlan& plan, const Lak
   return terrain;
 }
 
-// The tile's input hash (input_hash.hpp): everything build_tile reads.
-std::string tile_input_hash(const std::string& config_hash, const JobPlan& plan, const TileKey& key,
-                            const TerrainSamples& own, const std::vector<NetworkData>& nets,
-                            const std::vector<const BorderData*>& borders) {
+// The tile's input hash (input_hash.hpp): everything build_tile reads. The part before
+// the borders (its samples and network pieces, the same in every round) and the whole.
+Hash64 tile_input_prefix(const std::string& config_hash, const JobPlan& plan, const TileKey& key,
+                         const TerrainSamples& own, const std::vector<NetworkData>& nets) {
   Hash64 h = start_input_hash("tile", config_hash, plan.wkt);
   h.add(key.name());
   const Box2 box = plan.scheme.tile_box(key);
   for (const double v : {box.min_x, box.min_y, box.max_x, box.max_y}) h.add_double(v);
   hash_terrain(h, own);
   hash_networks(h, nets);
-  h.add_u64(borders.size());
-  for (const BorderData* b : borders) hash_border(h, *b);
-  return h.hex();
+  return h;
 }
+
+std::string tile_input_hash(Hash64 prefix, const std::vector<const BorderData*>& borders) {
+  prefix.add_u64(borders.size());
+  for (const BorderData* b : borders) hash_border(prefix, *b);
+  return prefix.hex();
+}
+
+// A tile's construction kept for its next evaluation (evaluate_first_rounds): the
+// finest level as build_finest_level made it, before decimation. Only the borders'
+// keep-sets differ between rounds, and construction reads them only as the kPointLocked
+// flag it carries (min_level 0), which rounds only add; so the model with the new
+// flags is what constructing again gives.
+struct Construction {
+  TileKey key;
+  TNModel model;
+  std::size_t samples = 0;  // TileResult::samples
+  Hash64 prefix;            // tile_input_prefix
+  // Each border's min_level as this model was built (tile_borders order).
+  std::vector<std::vector<std::uint8_t>> min_levels;
+};
 
 bool env_is(const char* name, const char* value) {
   const char* e = std::getenv(name);
@@ -775,7 +794,8 @@ TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const LakeLevel
                       TerrainSamples terrain, const std::vector<NetworkData>& nets,
                       const std::vector<const BorderData*>& borders,
                       const std::vector<std::size_t>& border_ids, const fs::path& store,
-                      const fs::path* file = nullptr) {
+                      const fs::path* file = nullptr, Construction* reuse = nullptr,
+                      std::optional<Construction>* keep = nullptr) {
   Timer t;
   const Box2 box = plan.scheme.tile_box(key);
   // Border points of the four borders; corners come twice (two borders) and once is kept.
@@ -792,6 +812,7 @@ TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const LakeLevel
     for (std::size_t i = 0; i < b->points.size(); ++i) {
       const Vec3& p = b->points[i];
       if (!seen.emplace(std::pair{p.x, p.y}, BorderRef{border_ids[bi], i, b->min_level[i]}).second) continue;
+      if (reuse) continue;
       terrain.points.push_back(p);
       std::uint8_t flags = b->flags[i];
       if (b->min_level[i] == 0) flags |= kPointLocked;
@@ -800,15 +821,32 @@ TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const LakeLevel
   }
   TileResult res;
   res.key = key;
-  res.samples = terrain.points.size();
-  // A tile without data: nothing to write. So is one whose points all lie on a line:
-  // only the points of a border it shares with a tile that has data (a sliver of the
-  // tiling beyond the curved edge of a geographic DEM's footprint).
-  if (all_collinear(terrain.points)) return res;
-  terrain.domain = {
-      {box.min_x, box.min_y}, {box.max_x, box.min_y}, {box.max_x, box.max_y}, {box.min_x, box.max_y}};
-  TNModel model = build_finest_level(std::move(terrain), nets, cfg.rules, plan.wkt, &lakes);
-  terrain = TerrainSamples{};
+  TNModel model;
+  if (reuse) {
+    res.samples = reuse->samples;
+    model = std::move(reuse->model);
+    for (std::size_t v = 0; v < model.points.size(); ++v) {
+      const auto id = static_cast<VertexId>(v);
+      if (!(model.points.flags(id) & kPointBorder)) continue;
+      const Vec3& p = model.points.points()[v];
+      if (const auto it = seen.find({p.x, p.y}); it != seen.end() && it->second.min_level == 0)
+        model.points.add_flags(id, kPointLocked);
+    }
+  } else {
+    res.samples = terrain.points.size();
+    // A tile without data: nothing to write. So is one whose points all lie on a line:
+    // only the points of a border it shares with a tile that has data (a sliver of the
+    // tiling beyond the curved edge of a geographic DEM's footprint).
+    if (all_collinear(terrain.points)) return res;
+    terrain.domain = {
+        {box.min_x, box.min_y}, {box.max_x, box.min_y}, {box.max_x, box.max_y}, {box.min_x, box.max_y}};
+    model = build_finest_level(std::move(terrain), nets, cfg.rules, plan.wkt, &lakes);
+    terrain = TerrainSamples{};
+    if (keep) {
+      *keep = Construction{key, model, res.samples, {}, {}};
+      for (const BorderData* b : borders) (*keep)->min_levels.push_back(b->min_level);
+    }
+  }
   const double construct_s = t.seconds();
   // min_level m (coarsest level keeping the point, 0 = coarsest) is removed in level
   // m - 1, which is built step (levels - m) counted from the finest.
@@ -865,9 +903,9 @@ TileResult build_tile(const JobConfig& cfg, const JobPlan& plan, const LakeLevel
   res.entry = {key.col, key.row, rel.string(), written.crc32, written.bytes, ""};
   res.content_hash = written.content_hash;
   res.seconds = t.seconds();
-  spdlog::debug("built in {:.3f} s: construct {:.3f}, levels {:.3f}, checkpoint {:.3f}, write {:.3f}",
-                res.seconds, construct_s, levels_s - construct_s, checkpoint_s - levels_s,
-                res.seconds - checkpoint_s);
+  spdlog::debug("built in {:.3f} s: construct {:.3f}{}, levels {:.3f}, checkpoint {:.3f}, write {:.3f}",
+                res.seconds, construct_s, reuse ? " (kept from its last build)" : "", levels_s - construct_s,
+                checkpoint_s - levels_s, res.seconds - checkpoint_s);
   return res;
 }
 
@@ -946,22 +984,53 @@ std::vector<TileEvaluation> tile_rounds(const RoundContext& c, const TileKey& k,
 struct TileInputs {
   std::vector<std::size_t> ids;  // the tile's borders' indices in c.borders
   std::vector<const BorderData*> borders;
-  TerrainSamples own;
+  TerrainSamples own;  // empty when a kept construction stands for them
+  Hash64 prefix;       // tile_input_prefix
   std::string hash;
 };
 
+bool can_reuse(const Construction& kept, const TileKey& k, const std::vector<const BorderData*>& borders);
+
+// With a construction kept from this tile's last build that can stand for these borders
+// (*kept; anything else there is dropped) the samples are not read again: the hash
+// before the borders is the kept one.
+// So does `prefix`, the hash of the samples and networks from an earlier evaluation, for
+// one that keeps its build and reads no samples.
 TileInputs read_tile_inputs(const RoundContext& c, const TileKey& k, const SampleQa* sq,
-                            const std::vector<BorderData>* copy = nullptr) {
+                            const std::vector<BorderData>* copy = nullptr,
+                            std::optional<Construction>* kept = nullptr, const Hash64* prefix = nullptr) {
   Timer t;
   TileInputs in;
   for (const BorderKey& b : tile_borders(k)) in.ids.push_back(c.border_index.at(b));
   for (std::size_t j = 0; j < in.ids.size(); ++j)
     in.borders.push_back(copy ? &(*copy)[j] : &c.borders[in.ids[j]]);
-  in.own = tile_samples(c.cfg, c.plan, c.lakes, k, sq);
+  if (kept && *kept && !can_reuse(**kept, k, in.borders)) kept->reset();
+  if (kept && *kept) {
+    in.prefix = (*kept)->prefix;
+  } else if (prefix) {
+    in.prefix = *prefix;
+  } else {
+    in.own = tile_samples(c.cfg, c.plan, c.lakes, k, sq);
+    in.prefix = tile_input_prefix(c.config_hash, c.plan, k, in.own, c.cut.tiles.at(k));
+  }
   const double read_s = t.seconds();
-  in.hash = tile_input_hash(c.config_hash, c.plan, k, in.own, c.cut.tiles.at(k), in.borders);
+  in.hash = tile_input_hash(in.prefix, in.borders);
   spdlog::debug("samples read in {:.3f} s, input hashed in {:.3f} s", read_s, t.seconds() - read_s);
   return in;
+}
+
+// Whether a kept construction can stand for a build from these borders: the same tile,
+// and every point its borders kept at every level then (locked) still kept.
+bool can_reuse(const Construction& kept, const TileKey& k, const std::vector<const BorderData*>& borders) {
+  if (!(kept.key == k) || kept.min_levels.size() != borders.size()) return false;
+  for (std::size_t j = 0; j < borders.size(); ++j) {
+    const std::vector<std::uint8_t>& then = kept.min_levels[j];
+    const std::vector<std::uint8_t>& now = borders[j]->min_level;
+    if (then.size() != now.size()) return false;
+    for (std::size_t i = 0; i < now.size(); ++i)
+      if (then[i] == 0 && now[i] != 0) return false;
+  }
+  return true;
 }
 
 // A build's record: first without a file entry (the file is about to change), then,
@@ -978,15 +1047,24 @@ void record_built(const RoundContext& c, const TileKey& k, const TileResult& r, 
 // One tile of a round: its inputs read and hashed; then (resume.hpp) its file reused,
 // or its vetoes taken from an earlier evaluation (build_anyway = false), or built,
 // written and recorded. Errors fail this tile only.
+//
+// kept (optional): a construction kept from this tile's last build, used if it can stand
+// for this one (can_reuse), else dropped; with keep, this build's construction is left
+// there (for a second round about to follow on the same thread).
 TileResult evaluate_tile(const RoundContext& c, const TileKey& k, bool first_round, bool build_anyway,
-                         const TileResult* adopt) {
+                         const TileResult* adopt, std::optional<Construction>* kept = nullptr,
+                         bool keep = false) {
   const LogScope scope("tile " + k.name());
   TileResult r;
   try {
     Timer t;
     InputReport qa;
     const SampleQa sq{k, k == c.first_tile, &qa};
-    TileInputs in = read_tile_inputs(c, k, first_round ? &sq : nullptr);
+    const Hash64* prefix = adopt && adopt->input_prefix ? &*adopt->input_prefix : nullptr;
+    TileInputs in = read_tile_inputs(c, k, first_round ? &sq : nullptr, nullptr, kept, prefix);
+    Construction* reuse = kept && *kept ? &**kept : nullptr;
+    // The tile's samples (with its border points), read or not.
+    const std::size_t samples = reuse ? reuse->samples : prefix ? adopt->samples : in.own.points.size();
     const std::string& hash = in.hash;
     TerrainSamples& own = in.own;
     const auto known = c.resume.known_vetoes(k, hash);
@@ -995,7 +1073,7 @@ TileResult evaluate_tile(const RoundContext& c, const TileKey& k, bool first_rou
       r.content_hash = file_hash;
       r.entry = *prev;
       r.status = TileResult::Status::reused;
-      r.samples = own.points.size();
+      r.samples = samples;
       r.vetoes = veto_indices(c, *known);
       spdlog::info("unchanged (input hash {}), kept {}", hash, prev->file.empty() ? "(no data)" : prev->file);
     } else if (adopt) {
@@ -1011,14 +1089,17 @@ TileResult evaluate_tile(const RoundContext& c, const TileKey& k, bool first_rou
       spdlog::info("keeps its build: the border changes are its own vetoes");
     } else if (known && !build_anyway) {
       r.status = TileResult::Status::vetoes_known;
-      r.samples = own.points.size();
+      r.samples = samples;
       r.vetoes = veto_indices(c, *known);
       spdlog::debug("input hash {} seen before: its {} veto(es) reused, built if it stays", hash,
                     known->size());
     } else {
       record_building(c, k);
+      std::optional<Construction> made;
       r = build_tile(c.cfg, c.plan, c.lakes, k, std::move(own), c.cut.tiles.at(k), in.borders, in.ids,
-                     c.store);
+                     c.store, nullptr, reuse, keep && kept ? &made : nullptr);
+      if (made) made->prefix = in.prefix;
+      if (kept) *kept = std::move(made);
       if (c.syncer && !r.entry.file.empty()) c.syncer->add(c.store / r.entry.file);
       r.entry.col = k.col;
       r.entry.row = k.row;
@@ -1030,7 +1111,9 @@ TileResult evaluate_tile(const RoundContext& c, const TileKey& k, bool first_rou
                    r.vetoes.empty() ? "" : fmt::format(", {} border vetoes", r.vetoes.size()));
     }
     r.input_hash = hash;
+    r.input_prefix = in.prefix;
     r.qa = std::move(qa);
+    if (kept && reuse) kept->reset();  // not built (reused, adopted, vetoes known): not needed
   } catch (const Error& e) {
     r.status = TileResult::Status::failed;
     r.error_code = e.code();
@@ -1040,7 +1123,10 @@ TileResult evaluate_tile(const RoundContext& c, const TileKey& k, bool first_rou
     r.error_code = ExitCode::runtime_failure;
     r.error = e.what();
   }
-  if (r.status == TileResult::Status::failed) spdlog::error("failed: {}", r.error);
+  if (r.status == TileResult::Status::failed) {
+    spdlog::error("failed: {}", r.error);
+    if (kept) kept->reset();
+  }
   r.key = k;
   r.entry.col = k.col;
   r.entry.row = k.row;
@@ -1052,21 +1138,23 @@ TileResult evaluate_tile(const RoundContext& c, const TileKey& k, bool first_rou
 // recorded). It stands for the tile's evaluation if its borders end as copied: the
 // inputs are then the same, and so are the file and the vetoes.
 TileResult build_ahead(const RoundContext& c, const TileKey& k, const std::vector<BorderData>& copy,
-                       const fs::path& file) {
+                       const fs::path& file, std::optional<Construction>* kept) {
   const LogScope scope("tile " + k.name());
   TileResult r;
   try {
     Timer t;
-    TileInputs in = read_tile_inputs(c, k, nullptr, &copy);
+    TileInputs in = read_tile_inputs(c, k, nullptr, &copy, kept);
     fs::create_directories(file.parent_path());
     r = build_tile(c.cfg, c.plan, c.lakes, k, std::move(in.own), c.cut.tiles.at(k), in.borders, in.ids,
-                   c.store, &file);
+                   c.store, &file, *kept ? &**kept : nullptr);
+    kept->reset();
     r.entry.col = k.col;
     r.entry.row = k.row;
     r.entry.input_hash = in.hash;
     r.input_hash = in.hash;
     spdlog::debug("built ahead of its borders in {:.2f} s", t.seconds());
   } catch (const std::exception& e) {  // evaluated again in the round, where it reports
+    kept->reset();
     r = TileResult{};
     r.status = TileResult::Status::failed;
     spdlog::debug("built ahead of its borders: {}", e.what());
@@ -1233,10 +1321,14 @@ FirstRounds evaluate_first_rounds(const RoundContext& c, const std::vector<TileK
   // and drops builds ahead deterministically.
   const bool no_ahead = env_is("TNM_TEST_NO_AHEAD", "1");
   const bool ahead_first = env_is("TNM_TEST_AHEAD_FIRST", "1");
+  // TNM_TEST_KEEP=1: every first-round tile keeps its construction (see the runner), so
+  // that with one thread building ahead first, evaluations from a kept one are made.
+  const bool keep_all = env_is("TNM_TEST_KEEP", "1");
 
   struct Job {
     std::size_t tile;  // index in keys
     const TileResult* adopt = nullptr;
+    bool keep = false;  // keep the construction for the tile's next evaluation
   };
   std::mutex m;
   std::size_t next_first = 0, runners = 0;
@@ -1331,54 +1423,97 @@ FirstRounds evaluate_first_rounds(const RoundContext& c, const std::vector<TileK
   // whose borders is final and changed (so it will be evaluated again) while another is
   // still open, not one that keeps its build, nor one an earlier run recorded (its
   // evaluation may then reuse what that run knew instead of building).
+  // Tiles whose construction a thread holds (see the runner) are left to that thread:
+  // `mine` is the asking thread's (or kNoTile), tried first.
   constexpr std::size_t kNoTile = std::numeric_limits<std::size_t>::max();
-  const auto ahead_candidate = [&]() -> std::size_t {
-    if (!second || failed || no_ahead) return kNoTile;
-    for (std::size_t t = 0; t < keys.size(); ++t) {
-      if (!finished[t] || open_borders[t] == 0 || ahead.count(t) || !planned.count(keys[t]) ||
-          out.first[t].status == TileResult::Status::failed || c.resume.find(keys[t]))
-        continue;
-      bool touched = false;
-      for (const BorderKey& tb : tile_borders(keys[t])) {
-        const std::size_t tbi = c.border_index.at(tb);
-        const auto p = changed.lower_bound({tbi, 0});
-        touched = touched || (p != changed.end() && p->first == tbi);
-      }
-      if (touched && !keeps_its_build(keys[t], out.first[t], changed, c.border_index)) return t;
+  std::set<std::size_t> held;
+  const auto can_go_ahead = [&](std::size_t t) {
+    if (!finished[t] || open_borders[t] == 0 || ahead.count(t) || !planned.count(keys[t]) ||
+        out.first[t].status == TileResult::Status::failed || c.resume.find(keys[t]))
+      return false;
+    bool touched = false;
+    for (const BorderKey& tb : tile_borders(keys[t])) {
+      const std::size_t tbi = c.border_index.at(tb);
+      const auto p = changed.lower_bound({tbi, 0});
+      touched = touched || (p != changed.end() && p->first == tbi);
     }
+    return touched && !keeps_its_build(keys[t], out.first[t], changed, c.border_index);
+  };
+  const auto ahead_candidate = [&](std::size_t mine) -> std::size_t {
+    if (!second || failed || no_ahead) return kNoTile;
+    if (mine != kNoTile && can_go_ahead(mine)) return mine;
+    for (std::size_t t = 0; t < keys.size(); ++t)
+      if (!held.count(t) && can_go_ahead(t)) return t;
     return kNoTile;
+  };
+  // Under m: whether a tile of the first round shares a border with a finished one that
+  // vetoed a removal on it. Unless it vetoed the same points, it will be evaluated again.
+  const auto neighbour_vetoed = [&](std::size_t t) {
+    for (const BorderKey& b : tile_borders(keys[t])) {
+      const std::size_t bi = c.border_index.at(b);
+      for (const TileKey& u : border_tiles(c.plan.scheme, b))
+        if (const auto it = index.find(u); it != index.end() && it->second != t && finished[it->second])
+          for (const auto& v : out.first[it->second].vetoes)
+            if (v.first == bi) return true;
+    }
+    return false;
   };
   // A runner takes the next first-round tile, else a ready second-round one, else builds
   // one ahead, and ends when there is none; a tile that makes others ready starts
   // runners up to `threads`.
+  //
+  // One of the last `threads` tiles of the first round that a neighbour's veto will send
+  // to the second keeps its construction on its thread: that thread is then likely to
+  // have no first-round tile left and to evaluate it again next (ahead, or as ready),
+  // without reading and constructing it again. Anything else the thread takes drops it,
+  // so a thread never holds more than its own tile's model (and a single thread never
+  // keeps one).
   std::function<void()> runner = [&] {
+    std::optional<Construction> kept;
     for (;;) {
       Job job;
       bool first_round = false;
       std::size_t ahead_tile = kNoTile;
+      bool drop = false;  // what this thread holds: not for the job taken
       {
         const std::lock_guard lock(m);
-        const std::size_t t_ahead = next_first == keys.size() || ahead_first ? ahead_candidate() : kNoTile;
+        const std::size_t mine = kept ? index.at(kept->key) : kNoTile;
+        const std::size_t t_ahead =
+            next_first == keys.size() || ahead_first ? ahead_candidate(mine) : kNoTile;
+        // The ready tile this thread holds, else the first one no other thread holds.
+        auto it = std::find_if(ready.begin(), ready.end(), [&](const Job& j) { return j.tile == mine; });
+        if (it == ready.end())
+          it = std::find_if(ready.begin(), ready.end(), [&](const Job& j) { return !held.count(j.tile); });
         if (next_first < keys.size() && !(ahead_first && t_ahead != kNoTile)) {
           job.tile = next_first++;
           first_round = true;
-        } else if (!ready.empty() && !failed && !(ahead_first && t_ahead != kNoTile)) {
-          job = ready.front();
-          ready.erase(ready.begin());
+          job.keep =
+              second &&
+              (keep_all || (threads > 1 && keys.size() - next_first < threads && neighbour_vetoed(job.tile)));
+          drop = true;
+        } else if (it != ready.end() && !failed && !(ahead_first && t_ahead != kNoTile)) {
+          job = *it;
+          ready.erase(it);
+          drop = job.tile != mine && !job.adopt;  // a tile that keeps its build builds nothing
         } else if (const std::size_t t = t_ahead; t != kNoTile) {
           Ahead& a = ahead[t];
           for (const BorderKey& b : tile_borders(keys[t])) a.borders.push_back(borders[c.border_index.at(b)]);
           a.file = c.store / "checkpoints" / (keys[t].name() + ".ahead.tnt");
           ahead_tile = t;
+          drop = t != mine;
         } else {
+          held.erase(mine);
           --runners;
           return;
         }
+        if (drop) held.erase(mine);
       }
+      if (drop) kept.reset();
       if (ahead_tile != kNoTile) {
         Ahead& a = ahead.at(ahead_tile);  // (map nodes stay put; only this thread writes a)
-        TileResult built = build_ahead(c, keys[ahead_tile], a.borders, a.file);
+        TileResult built = build_ahead(c, keys[ahead_tile], a.borders, a.file, &kept);
         const std::lock_guard lock(m);
+        held.erase(ahead_tile);
         a.result = std::move(built);
         a.done = true;
         if (a.wanted) decide(ahead_tile);
@@ -1388,10 +1523,14 @@ FirstRounds evaluate_first_rounds(const RoundContext& c, const std::vector<TileK
         for (std::size_t k = 0; k < start; ++k) group.run(runner);
         continue;
       }
-      TileResult r = evaluate_tile(c, keys[job.tile], first_round, false, job.adopt);
+      const bool mine = kept && kept->key == keys[job.tile];
+      TileResult r = evaluate_tile(c, keys[job.tile], first_round, false, job.adopt,
+                                   mine || !kept ? &kept : nullptr, job.keep);
       std::size_t start = 0;
       {
         const std::lock_guard lock(m);
+        if (mine && !kept) held.erase(job.tile);
+        if (job.keep && kept) held.insert(job.tile);
         done(r);
         if (first_round) {
           history[r.key].push_back({r.input_hash, veto_names(c, r.vetoes)});

@@ -28,6 +28,17 @@ built=$(grep -c 'built ahead of its borders in' ahead.txt || true)
 taken=$(grep -c 'samples, built ahead' ahead.txt || true)
 echo "built ahead $built, taken $taken"
 if [[ $taken -lt 1 || $built -le $taken ]]; then echo "expected builds ahead both taken and dropped"; exit 1; fi
+# The same with every tile's construction kept for its next evaluation on the thread
+# (TNM_TEST_KEEP): builds from a kept construction give the same store.
+sed -e "s#output: [^,}]*#output: $WORK/demo_kept#" demo1.yaml > demo_kept.yaml
+rm -rf demo_kept
+TNM_TEST_NO_LATE_REMOVALS=1 TNM_TEST_AHEAD_FIRST=1 TNM_TEST_KEEP=1 "$TNM" --log-level debug run demo_kept.yaml --threads 1 > /dev/null 2> kept.txt
+diff -r demo_more_vetoes/tiles demo_kept/tiles
+diff -r demo_more_vetoes/borders demo_kept/borders
+diff <(grep -v '"config_hash"' demo_more_vetoes/manifest.json) <(grep -v '"config_hash"' demo_kept/manifest.json)
+kept=$(grep -c 'kept from its last build' kept.txt || true)
+echo "built from a kept construction $kept"
+if [[ $kept -lt 1 ]]; then echo "expected builds from a kept construction"; exit 1; fi
 "$TNM" info demo1 | tee info.txt
 "$TNM" info demo1 --json > info.json
 python3 -c "import json,sys; m=json.load(open('info.json')); assert len(m['levels'])>=2, m['levels']; \
