@@ -1331,7 +1331,27 @@ FirstRounds evaluate_first_rounds(const RoundContext& c, const std::vector<TileK
     bool keep = false;  // keep the construction for the tile's next evaluation
   };
   std::mutex m;
-  std::size_t next_first = 0, runners = 0;
+  // First-round tiles in `keys` order, except that one sharing a border with a finished
+  // tile that vetoed a removal on it goes first: it will be evaluated again, and so its
+  // second evaluation comes early, among first-round tiles, instead of after the last
+  // of them with other threads idle (this orders only when tiles run, never what they
+  // build).
+  std::size_t next_first = 0, first_left = keys.size(), runners = 0;
+  std::vector<char> started(keys.size(), 0);
+  std::set<std::size_t> urgent;
+  const auto take_first = [&]() {
+    std::size_t t = 0;
+    if (!urgent.empty()) {
+      t = *urgent.begin();
+      urgent.erase(urgent.begin());
+    } else {
+      while (started[next_first]) ++next_first;
+      t = next_first;
+    }
+    started[t] = 1;
+    --first_left;
+    return t;
+  };
   std::vector<Job> ready;  // second-round tiles whose borders are final
   std::map<TileKey, TileResult> second_results;
   // Built ahead: a thread with nothing else to do builds a tile that a changed border
@@ -1382,6 +1402,14 @@ FirstRounds evaluate_first_rounds(const RoundContext& c, const std::vector<TileK
     finished[i] = 1;
     if (r.status == TileResult::Status::failed) failed = true;
     if (!second || failed) return;
+    for (const BorderKey& b : tile_borders(keys[i])) {
+      const std::size_t bi = c.border_index.at(b);
+      if (std::none_of(r.vetoes.begin(), r.vetoes.end(), [&](const auto& v) { return v.first == bi; }))
+        continue;
+      for (const TileKey& t : border_tiles(c.plan.scheme, b))
+        if (const auto it = index.find(t); it != index.end() && !started[it->second])
+          urgent.insert(it->second);
+    }
     for (const BorderKey& b : tile_borders(keys[i])) {
       const std::size_t bi = c.border_index.at(b);
       if (--open_on_border[bi] > 0) continue;
@@ -1462,12 +1490,11 @@ FirstRounds evaluate_first_rounds(const RoundContext& c, const std::vector<TileK
   // one ahead, and ends when there is none; a tile that makes others ready starts
   // runners up to `threads`.
   //
-  // One of the last `threads` tiles of the first round that a neighbour's veto will send
-  // to the second keeps its construction on its thread: that thread is then likely to
-  // have no first-round tile left and to evaluate it again next (ahead, or as ready),
-  // without reading and constructing it again. Anything else the thread takes drops it,
-  // so a thread never holds more than its own tile's model (and a single thread never
-  // keeps one).
+  // A first-round tile that a finished neighbour's veto already sends to the second keeps
+  // its construction on its thread, and that thread evaluates it again next (ready, or
+  // built ahead of its open borders) without reading and constructing it again. Taking
+  // any other build drops it first, so a thread holds at most one copy of its own
+  // tile's model, and only while it builds that tile (a single thread keeps none).
   std::function<void()> runner = [&] {
     std::optional<Construction> kept;
     for (;;) {
@@ -1478,29 +1505,40 @@ FirstRounds evaluate_first_rounds(const RoundContext& c, const std::vector<TileK
       {
         const std::lock_guard lock(m);
         const std::size_t mine = kept ? index.at(kept->key) : kNoTile;
-        const std::size_t t_ahead =
-            next_first == keys.size() || ahead_first ? ahead_candidate(mine) : kNoTile;
-        // The ready tile this thread holds, else the first one no other thread holds.
-        auto it = std::find_if(ready.begin(), ready.end(), [&](const Job& j) { return j.tile == mine; });
-        if (it == ready.end())
-          it = std::find_if(ready.begin(), ready.end(), [&](const Job& j) { return !held.count(j.tile); });
-        if (next_first < keys.size() && !(ahead_first && t_ahead != kNoTile)) {
-          job.tile = next_first++;
-          first_round = true;
-          job.keep =
-              second &&
-              (keep_all || (threads > 1 && keys.size() - next_first < threads && neighbour_vetoed(job.tile)));
-          drop = true;
-        } else if (it != ready.end() && !failed && !(ahead_first && t_ahead != kNoTile)) {
-          job = *it;
-          ready.erase(it);
-          drop = job.tile != mine && !job.adopt;  // a tile that keeps its build builds nothing
-        } else if (const std::size_t t = t_ahead; t != kNoTile) {
+        // What this thread holds goes first: its tile once ready, or built ahead.
+        const auto own =
+            std::find_if(ready.begin(), ready.end(), [&](const Job& j) { return j.tile == mine; });
+        const bool own_ahead = mine != kNoTile && own == ready.end() && ahead_candidate(mine) == mine;
+        const std::size_t t_ahead = own_ahead                        ? mine
+                                    : first_left == 0 || ahead_first ? ahead_candidate(mine)
+                                                                     : kNoTile;
+        // Else the first ready tile no other thread holds.
+        const auto other =
+            std::find_if(ready.begin(), ready.end(), [&](const Job& j) { return !held.count(j.tile); });
+        const auto go_ahead = [&](std::size_t t) {
           Ahead& a = ahead[t];
           for (const BorderKey& b : tile_borders(keys[t])) a.borders.push_back(borders[c.border_index.at(b)]);
           a.file = c.store / "checkpoints" / (keys[t].name() + ".ahead.tnt");
           ahead_tile = t;
           drop = t != mine;
+        };
+        if (own != ready.end() && !failed) {
+          job = *own;
+          ready.erase(own);
+        } else if (own_ahead) {
+          go_ahead(mine);
+        } else if (first_left > 0 && !(ahead_first && t_ahead != kNoTile)) {
+          job.tile = take_first();
+          first_round = true;
+          // Not with one thread: its copy would be held while it builds (memory).
+          job.keep = second && (keep_all || (threads > 1 && neighbour_vetoed(job.tile)));
+          drop = true;
+        } else if (other != ready.end() && !failed && !(ahead_first && t_ahead != kNoTile)) {
+          job = *other;
+          ready.erase(other);
+          drop = !job.adopt;  // a tile that keeps its build builds nothing
+        } else if (t_ahead != kNoTile) {
+          go_ahead(t_ahead);
         } else {
           held.erase(mine);
           --runners;
@@ -1517,7 +1555,7 @@ FirstRounds evaluate_first_rounds(const RoundContext& c, const std::vector<TileK
         a.result = std::move(built);
         a.done = true;
         if (a.wanted) decide(ahead_tile);
-        const std::size_t waiting = ready.size() + (keys.size() - next_first);
+        const std::size_t waiting = ready.size() + first_left;
         const std::size_t start = std::min(waiting, threads - runners);
         runners += start;
         for (std::size_t k = 0; k < start; ++k) group.run(runner);
@@ -1539,7 +1577,7 @@ FirstRounds evaluate_first_rounds(const RoundContext& c, const std::vector<TileK
         } else {
           second_results[r.key] = std::move(r);
         }
-        const std::size_t waiting = ready.size() + (keys.size() - next_first);
+        const std::size_t waiting = ready.size() + first_left;
         start = std::min(waiting, threads - runners);
         runners += start;
       }
