@@ -42,8 +42,10 @@ if [[ -n "$tnm" && -x "$tnm" ]]; then
   peak() { sed -n 's/.*peak memory \([0-9.]*\) MiB.*/\1/p' "$1" | tail -1; }
   # Each thread count's time is the minimum of `reps` runs, 1 and 2 threads alternating:
   # a VM's timings drift by 20-35 % between minutes, and the minimum is the run least
-  # disturbed by its neighbours (the quick run does one of each).
-  reps=$([[ $quick == 1 ]] && echo 1 || echo 3)
+  # disturbed by its neighbours (the quick run does one of each). Five, not three: the
+  # 2-thread runs, which need both vCPUs undisturbed at once, spread the most (2.68 to
+  # 2.99 s within one minute, session 13), and every run is printed.
+  reps=$([[ $quick == 1 ]] && echo 1 || echo 5)
   min() { echo "if ($1 < $2) $1 else $2" | bc -l; }
   ok=1; t1=1000000; t2=1000000; all1=""; all2=""; pairs=""
   for ((i = 0; i < reps && ok; ++i)); do
