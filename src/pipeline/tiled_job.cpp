@@ -779,6 +779,14 @@ struct Construction {
   std::vector<std::vector<std::uint8_t>> min_levels;
 };
 
+// A kept construction's bytes per sample (a point and its flags 25, the finest mesh 54:
+// two triangles of three 9-byte half-edges, the post lattice 4, and room for the
+// networks and vector slack; a 262k-cell tile's peak grew by 16-26 MB), and how many may
+// exist at once: the plan's peak estimate (job_plan.hpp) allows threads + 1 tiles of
+// kBytesPerSample, and the copies stay within that one extra tile.
+constexpr std::uint64_t kKeptBytesPerSample = 96;
+constexpr std::size_t kMaxKept = kBytesPerSample / kKeptBytesPerSample;
+
 bool env_is(const char* name, const char* value) {
   const char* e = std::getenv(name);
   return e && std::string(e) == value;
@@ -1494,7 +1502,9 @@ FirstRounds evaluate_first_rounds(const RoundContext& c, const std::vector<TileK
   // its construction on its thread, and that thread evaluates it again next (ready, or
   // built ahead of its open borders) without reading and constructing it again. Taking
   // any other build drops it first, so a thread holds at most one copy of its own
-  // tile's model, and only while it builds that tile (a single thread keeps none).
+  // tile's model, and only while it builds that tile (a single thread keeps none); at
+  // most kMaxKept copies exist at once.
+  std::size_t keeping = 0;  // first-round builds running that keep their construction
   std::function<void()> runner = [&] {
     std::optional<Construction> kept;
     for (;;) {
@@ -1531,7 +1541,10 @@ FirstRounds evaluate_first_rounds(const RoundContext& c, const std::vector<TileK
           job.tile = take_first();
           first_round = true;
           // Not with one thread: its copy would be held while it builds (memory).
-          job.keep = second && (keep_all || (threads > 1 && neighbour_vetoed(job.tile)));
+          job.keep =
+              second &&
+              (keep_all || (threads > 1 && held.size() + keeping < kMaxKept && neighbour_vetoed(job.tile)));
+          keeping += job.keep;
           drop = true;
         } else if (other != ready.end() && !failed && !(ahead_first && t_ahead != kNoTile)) {
           job = *other;
@@ -1569,6 +1582,7 @@ FirstRounds evaluate_first_rounds(const RoundContext& c, const std::vector<TileK
         const std::lock_guard lock(m);
         if (mine && !kept) held.erase(job.tile);
         if (job.keep && kept) held.insert(job.tile);
+        keeping -= job.keep;
         done(r);
         if (first_round) {
           history[r.key].push_back({r.input_hash, veto_names(c, r.vetoes)});
