@@ -29,3 +29,9 @@ add_test(NAME cli.qa_generated_job
          COMMAND bash ${PROJECT_SOURCE_DIR}/tests/integration/check_qa_generated.sh $<TARGET_FILE:tnm>
                  $<TARGET_FILE:tnm_bench> ${CMAKE_CURRENT_BINARY_DIR}/qa_generated)
 set_tests_properties(cli.qa_generated_job PROPERTIES LABELS integration TIMEOUT 300)
+# Tiles evaluated again from a kept construction (pipeline/tiled_job.cpp) give the store
+# a fresh construction gives, on the bench's generated raster and scattered-points jobs.
+add_test(NAME cli.kept_construction
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tests/integration/check_kept.sh $<TARGET_FILE:tnm>
+                 $<TARGET_FILE:tnm_bench> ${CMAKE_CURRENT_BINARY_DIR}/kept)
+set_tests_properties(cli.kept_construction PROPERTIES LABELS integration TIMEOUT 300)
