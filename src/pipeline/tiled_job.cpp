@@ -1064,6 +1064,7 @@ TileResult evaluate_tile(const RoundContext& c, const TileKey& k, bool first_rou
                          bool keep = false) {
   const LogScope scope("tile " + k.name());
   TileResult r;
+  std::optional<Construction> made;  // this build's, to keep
   try {
     Timer t;
     InputReport qa;
@@ -1103,11 +1104,9 @@ TileResult evaluate_tile(const RoundContext& c, const TileKey& k, bool first_rou
                     known->size());
     } else {
       record_building(c, k);
-      std::optional<Construction> made;
       r = build_tile(c.cfg, c.plan, c.lakes, k, std::move(own), c.cut.tiles.at(k), in.borders, in.ids,
                      c.store, nullptr, reuse, keep && kept ? &made : nullptr);
       if (made) made->prefix = in.prefix;
-      if (kept) *kept = std::move(made);
       if (c.syncer && !r.entry.file.empty()) c.syncer->add(c.store / r.entry.file);
       r.entry.col = k.col;
       r.entry.row = k.row;
@@ -1121,7 +1120,6 @@ TileResult evaluate_tile(const RoundContext& c, const TileKey& k, bool first_rou
     r.input_hash = hash;
     r.input_prefix = in.prefix;
     r.qa = std::move(qa);
-    if (kept && reuse) kept->reset();  // not built (reused, adopted, vetoes known): not needed
   } catch (const Error& e) {
     r.status = TileResult::Status::failed;
     r.error_code = e.code();
@@ -1133,8 +1131,10 @@ TileResult evaluate_tile(const RoundContext& c, const TileKey& k, bool first_rou
   }
   if (r.status == TileResult::Status::failed) {
     spdlog::error("failed: {}", r.error);
-    if (kept) kept->reset();
+    made.reset();
   }
+  // What was kept is used or of no use any more; this build's construction replaces it.
+  if (kept) *kept = std::move(made);
   r.key = k;
   r.entry.col = k.col;
   r.entry.row = k.row;
@@ -1155,18 +1155,17 @@ TileResult build_ahead(const RoundContext& c, const TileKey& k, const std::vecto
     fs::create_directories(file.parent_path());
     r = build_tile(c.cfg, c.plan, c.lakes, k, std::move(in.own), c.cut.tiles.at(k), in.borders, in.ids,
                    c.store, &file, *kept ? &**kept : nullptr);
-    kept->reset();
     r.entry.col = k.col;
     r.entry.row = k.row;
     r.entry.input_hash = in.hash;
     r.input_hash = in.hash;
     spdlog::debug("built ahead of its borders in {:.2f} s", t.seconds());
   } catch (const std::exception& e) {  // evaluated again in the round, where it reports
-    kept->reset();
     r = TileResult{};
     r.status = TileResult::Status::failed;
     spdlog::debug("built ahead of its borders: {}", e.what());
   }
+  kept->reset();  // used, or of no use any more
   r.key = k;
   return r;
 }
