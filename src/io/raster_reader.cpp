@@ -245,20 +245,56 @@ std::vector<Vec2> raster_outline(GDALDataset& ds, const TerrainInput& in, const 
   return outline_of(g, all, tr, path);
 }
 
+struct RasterBoxReader::Impl {
+  GDALRasterBand* band = nullptr;
+  Georef g;
+  int cols = 0, rows = 0;
+  std::string path;
+  Transform tr, inverse;  // input CRS to working CRS, and back (for the window)
+  NodataRule nodata;
+  int band_no = 1;
+
+  Impl(GDALDataset& ds, const TerrainInput& in, const std::string& p, const std::string& working_wkt,
+       const std::string& crs)
+      : band(&band_of(ds, in, p)),
+        g(georef(ds, p)),
+        cols(ds.GetRasterXSize()),
+        rows(ds.GetRasterYSize()),
+        path(p),
+        tr(crs, working_wkt, p),
+        inverse(working_wkt, crs, p),
+        nodata(nodata_rule(*band, in)) {
+    require_posts(path, cols, rows);
+  }
+};
+
+RasterBoxReader::RasterBoxReader(GDALDataset& ds, const TerrainInput& in, const std::string& path,
+                                 const std::string& working_wkt)
+    : impl_(std::make_unique<Impl>(ds, in, path, working_wkt,
+                                   terrain_crs(ds.GetSpatialRef(), in, path, "raster"))) {
+  impl_->band_no = in.band;
+}
+
+RasterBoxReader::~RasterBoxReader() = default;
+
 TerrainSamples read_raster_box(GDALDataset& ds, const TerrainInput& in, const std::string& path,
                                const std::string& working_wkt, const std::string& on_bad_sample,
                                const Box2& box) {
-  const std::string crs = terrain_crs(ds.GetSpatialRef(), in, path, "raster");
-  GDALRasterBand& band = band_of(ds, in, path);
-  const Georef g = georef(ds, path);
-  const int cols = ds.GetRasterXSize(), rows = ds.GetRasterYSize();
-  require_posts(path, cols, rows);
-  const Transform tr(crs, working_wkt, path);
-  const NodataRule nodata = nodata_rule(band, in);
+  return RasterBoxReader(ds, in, path, working_wkt).read(box, on_bad_sample);
+}
+
+TerrainSamples RasterBoxReader::read(const Box2& box, const std::string& on_bad_sample) const {
+  const Impl& m = *impl_;
+  const Georef& g = m.g;
+  const int cols = m.cols, rows = m.rows;
+  const std::string& path = m.path;
+  const Transform& tr = m.tr;
+  const NodataRule& nodata = m.nodata;
+  GDALRasterBand& band = *m.band;
   TerrainSamples s;
   if (box.empty()) return s;
 
-  RasterWindow w = posts_around(g, map_window(box, working_wkt, crs, path), cols, rows);
+  RasterWindow w = posts_around(g, map_window(box, m.inverse, path), cols, rows);
   if (w.cols == 0) return s;
   std::vector<double> z, xs, ys;
   std::vector<char> ok;
@@ -270,7 +306,7 @@ TerrainSamples read_raster_box(GDALDataset& ds, const TerrainInput& in, const st
       GdalErrorCapture errors;
       if (band.RasterIO(GF_Read, w.col0, w.row0, w.cols, w.rows, z.data(), w.cols, w.rows, GDT_Float64, 0, 0,
                         nullptr) != CE_None) {
-        throw InputError(fmt::format("{}: cannot read band {}{}", path, in.band, errors.suffix()));
+        throw InputError(fmt::format("{}: cannot read band {}{}", path, m.band_no, errors.suffix()));
       }
     }
     // Every post is positioned, nodata ones too (the counts refer to the window), with

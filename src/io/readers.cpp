@@ -104,8 +104,15 @@ std::optional<Box2> map_window(const Box2& window, const std::string& working_wk
         std::isfinite(window.max_y))) {
     return std::nullopt;
   }
+  return map_window(window, Transform(working_wkt, input_wkt, what), what);
+}
+
+std::optional<Box2> map_window(const Box2& window, const Transform& inverse, const std::string& what) {
+  if (!(std::isfinite(window.min_x) && std::isfinite(window.min_y) && std::isfinite(window.max_x) &&
+        std::isfinite(window.max_y))) {
+    return std::nullopt;
+  }
   Box2 b = window;
-  const Transform inverse(working_wkt, input_wkt, what);
   if (!inverse.identity()) {
     try {
       b = inverse.apply_bounds(window, what + ": window");

@@ -3,6 +3,7 @@
 // key) and what was expected; data problems throw InputError (exit 3).
 #include <array>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -83,6 +84,25 @@ std::vector<Vec2> terrain_outline(const TerrainInput& in, const std::filesystem:
 TerrainSamples read_terrain_window(const TerrainInput& in, const std::filesystem::path& base_dir,
                                    const std::string& working_wkt, const Box2& window,
                                    const std::string& on_bad_sample);
+
+// read_terrain_window for many windows of one input, the input opened and its CRS set
+// up once (about 1 ms a window otherwise): each read() returns what
+// read_terrain_window would for that window. For many small windows (the network
+// height sampler's); one per thread. Throws as read_terrain_window does (a bad
+// on_bad_sample or an unreadable input at construction).
+class TerrainWindowReader {
+ public:
+  TerrainWindowReader(const TerrainInput& in, const std::filesystem::path& base_dir,
+                      const std::string& working_wkt, const std::string& on_bad_sample);
+  ~TerrainWindowReader();
+  TerrainWindowReader(const TerrainWindowReader&) = delete;
+  TerrainWindowReader& operator=(const TerrainWindowReader&) = delete;
+  TerrainSamples read(const Box2& window);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 // Reads a network layer, transformed to working_wkt and clipped to the domain
 // outline (working CRS). Lines become open parts, polygons one closed part per ring.

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "config/job_config.hpp"
+#include "io/crs.hpp"
 #include "io/gdal_support.hpp"
 #include "io/readers.hpp"
 
@@ -45,6 +46,8 @@ Box2 lonlat_box(const Box2& extent, const std::string& crs_wkt, const std::strin
 // the transform's domain): the caller then reads everything and filters.
 std::optional<Box2> map_window(const Box2& window, const std::string& working_wkt,
                                const std::string& input_wkt, const std::string& what);
+// The same with the inverse transform (working CRS to the input's) already made.
+std::optional<Box2> map_window(const Box2& window, const Transform& inverse, const std::string& what);
 
 TerrainInfo inspect_raster(GDALDataset& ds, const TerrainInput& in, const std::string& path);
 TerrainSamples read_raster(GDALDataset& ds, const TerrainInput& in, const std::string& path,
@@ -62,6 +65,23 @@ std::vector<Vec2> raster_outline(GDALDataset& ds, const TerrainInput& in, const 
 TerrainSamples read_raster_box(GDALDataset& ds, const TerrainInput& in, const std::string& path,
                                const std::string& working_wkt, const std::string& on_bad_sample,
                                const Box2& box);
+
+// read_raster_box for many boxes of one dataset: the CRS, its transforms, the band and
+// its nodata rule are set up once (about 1 ms a window otherwise, mostly PROJ). ds
+// must outlive it; not for concurrent use.
+class RasterBoxReader {
+ public:
+  RasterBoxReader(GDALDataset& ds, const TerrainInput& in, const std::string& path,
+                  const std::string& working_wkt);
+  ~RasterBoxReader();
+  RasterBoxReader(const RasterBoxReader&) = delete;
+  RasterBoxReader& operator=(const RasterBoxReader&) = delete;
+  TerrainSamples read(const Box2& box, const std::string& on_bad_sample) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 // What one streaming pass over a point layer learns (skip mode): the outline
 // read_points would return, whether the unfiltered reading order is by increasing

@@ -3,6 +3,9 @@
 // samples of one working-CRS window, identical to read_terrain's there.
 #include <fmt/format.h>
 
+#include <memory>
+#include <optional>
+
 #include "core/error.hpp"
 #include "io/crs.hpp"
 #include "io/input_shape.hpp"
@@ -44,26 +47,52 @@ std::vector<Vec2> terrain_outline(const TerrainInput& in, const std::filesystem:
   return io_detail::input_shape(in, path, working_wkt, o)->outline;
 }
 
-TerrainSamples read_terrain_window(const TerrainInput& in, const std::filesystem::path& base_dir,
-                                   const std::string& working_wkt, const Box2& window,
-                                   const std::string& on_bad_sample) {
+struct TerrainWindowReader::Impl {
+  TerrainInput in;
+  std::string path, working_wkt, on_bad_sample;
+  std::shared_ptr<const io_detail::InputShape> shape;
+  io_detail::OpenedTerrain opened;                   // not opened for an indexed point layer
+  std::optional<io_detail::RasterBoxReader> raster;  // a raster's
+};
+
+TerrainWindowReader::TerrainWindowReader(const TerrainInput& in, const std::filesystem::path& base_dir,
+                                         const std::string& working_wkt, const std::string& on_bad_sample)
+    : impl_(std::make_unique<Impl>()) {
   if (on_bad_sample != "fail" && on_bad_sample != "skip") {
     throw ConfigError(fmt::format("rules.on_bad_sample: '{}' is not one of fail, skip", on_bad_sample));
   }
-  const std::string path = io_detail::resolve_path(in.path, base_dir);
-  if (const auto shape = io_detail::cached_input_shape(in, path, working_wkt); shape && shape->points.index) {
-    TerrainSamples s = io_detail::read_indexed_points_box(shape->points, on_bad_sample, window);
-    s.domain = shape->outline;
-    return s;
-  }
-  io_detail::OpenedTerrain o = io_detail::open_terrain(in, path);
-  const auto shape = io_detail::input_shape(in, path, working_wkt, o);
-  TerrainSamples s =
-      o.raster ? io_detail::read_raster_box(*o.ds, o.input, path, working_wkt, on_bad_sample, window)
-               : io_detail::read_points_box(*o.ds, o.input, path, working_wkt, on_bad_sample, window,
-                                            shape->points);
-  s.domain = shape->outline;
+  Impl& m = *impl_;
+  m.in = in;
+  m.path = io_detail::resolve_path(in.path, base_dir);
+  m.working_wkt = working_wkt;
+  m.on_bad_sample = on_bad_sample;
+  m.shape = io_detail::cached_input_shape(in, m.path, working_wkt);
+  if (m.shape && m.shape->points.index) return;
+  m.opened = io_detail::open_terrain(in, m.path);
+  m.shape = io_detail::input_shape(in, m.path, working_wkt, m.opened);
+  if (m.opened.raster) m.raster.emplace(*m.opened.ds, m.opened.input, m.path, working_wkt);
+}
+
+TerrainWindowReader::~TerrainWindowReader() = default;
+
+TerrainSamples TerrainWindowReader::read(const Box2& window) {
+  Impl& m = *impl_;
+  TerrainSamples s;
+  if (!m.opened.ds)
+    s = io_detail::read_indexed_points_box(m.shape->points, m.on_bad_sample, window);
+  else if (m.raster)
+    s = m.raster->read(window, m.on_bad_sample);
+  else
+    s = io_detail::read_points_box(*m.opened.ds, m.opened.input, m.path, m.working_wkt, m.on_bad_sample,
+                                   window, m.shape->points);
+  s.domain = m.shape->outline;
   return s;
+}
+
+TerrainSamples read_terrain_window(const TerrainInput& in, const std::filesystem::path& base_dir,
+                                   const std::string& working_wkt, const Box2& window,
+                                   const std::string& on_bad_sample) {
+  return TerrainWindowReader(in, base_dir, working_wkt, on_bad_sample).read(window);
 }
 
 }  // namespace tnm

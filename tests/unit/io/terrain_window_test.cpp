@@ -138,10 +138,35 @@ std::vector<double> thirds(double lo, double hi) {
   return {lo, lo + (hi - lo) / 3, lo + 2 * (hi - lo) / 3, hi};
 }
 
+// Everything a window read returns, bit for bit.
+void expect_same_read(const TerrainSamples& a, const TerrainSamples& b) {
+  EXPECT_EQ(a.points, b.points);
+  EXPECT_EQ(a.grid_col0, b.grid_col0);
+  EXPECT_EQ(a.grid_row0, b.grid_row0);
+  EXPECT_EQ(a.grid_cols, b.grid_cols);
+  EXPECT_EQ(a.grid_rows, b.grid_rows);
+  EXPECT_EQ(a.post_index, b.post_index);
+  EXPECT_EQ(a.point_flags, b.point_flags);
+  EXPECT_EQ(a.domain, b.domain);
+  EXPECT_EQ(a.nodata_skipped, b.nodata_skipped);
+  EXPECT_EQ(a.invalid_skipped, b.invalid_skipped);
+  EXPECT_EQ(a.duplicates_skipped, b.duplicates_skipped);
+  ASSERT_EQ(a.skipped.size(), b.skipped.size());
+  for (std::size_t i = 0; i < a.skipped.size(); ++i) {
+    EXPECT_EQ(a.skipped[i].at, b.skipped[i].at);
+    EXPECT_EQ(a.skipped[i].fault, b.skipped[i].fault);
+  }
+  EXPECT_EQ(a.unlocated_skipped, b.unlocated_skipped);
+}
+
 // Seeded random windows: inside, straddling the edge, outside, degenerate (a line).
+// One TerrainWindowReader reads them all again, in the same order: each read is what
+// read_terrain_window returned for it.
 void check_random_windows(const TerrainInput& in, const std::string& working, const TerrainSamples& full,
                           const Box2& ext, std::uint64_t seed, int n) {
   test::Rng rng(seed);
+  std::vector<Box2> windows;
+  std::vector<TerrainSamples> reads;
   for (int k = 0; k < n; ++k) {
     const double w = ext.width() * rng.uniform(0.02, 0.6), h = ext.height() * rng.uniform(0.02, 0.6);
     const double x = rng.uniform(ext.min_x - 0.3 * w, ext.max_x - 0.7 * w);
@@ -150,6 +175,8 @@ void check_random_windows(const TerrainInput& in, const std::string& working, co
     if (k % 5 == 4) b.max_x = b.min_x;  // a vertical line
     const TerrainSamples s = read_terrain_window(in, {}, working, b, "skip");
     expect_window_matches(full, s, b, "random window " + std::to_string(k));
+    windows.push_back(b);
+    reads.push_back(s);
   }
   const Box2 outside{ext.max_x + ext.width(), ext.min_y, ext.max_x + 2 * ext.width(), ext.max_y};
   const TerrainSamples none = read_terrain_window(in, {}, working, outside, "skip");
@@ -157,6 +184,10 @@ void check_random_windows(const TerrainInput& in, const std::string& working, co
   EXPECT_EQ(none.domain, full.domain);
   const TerrainSamples empty = read_terrain_window(in, {}, working, Box2{}, "skip");
   EXPECT_TRUE(empty.points.empty());
+  windows.push_back(outside);
+  reads.push_back(none);
+  windows.push_back(Box2{});
+  reads.push_back(empty);
   // The infinite window and the extent are everything, counts included.
   const double inf = std::numeric_limits<double>::infinity();
   for (const Box2& b : {Box2{-inf, -inf, inf, inf}, ext}) {
@@ -165,6 +196,13 @@ void check_random_windows(const TerrainInput& in, const std::string& working, co
     EXPECT_EQ(all.nodata_skipped, full.nodata_skipped);
     EXPECT_EQ(all.invalid_skipped, full.invalid_skipped);
     EXPECT_EQ(all.duplicates_skipped, full.duplicates_skipped);
+    windows.push_back(b);
+    reads.push_back(all);
+  }
+  TerrainWindowReader reader(in, {}, working, "skip");
+  for (std::size_t k = 0; k < windows.size(); ++k) {
+    SCOPED_TRACE("the same window from one reader, " + std::to_string(k));
+    expect_same_read(reader.read(windows[k]), reads[k]);
   }
 }
 
@@ -339,6 +377,12 @@ TEST(TerrainWindow, RasterCountsReferToTheWindowAndFailOnlyThere) {
                      {"utm33.tif", "column 7, row 40", "on_bad_sample: fail"});
   EXPECT_NO_THROW(read_terrain_window(dem.in, {}, utm33, nd, "fail"));
   EXPECT_THROW(read_terrain_window(dem.in, {}, utm33, nd, "maybe"), ConfigError);
+  EXPECT_THROW(TerrainWindowReader(dem.in, {}, utm33, "maybe"), ConfigError);
+  // One reader: the bad window fails, and the reader goes on reading the next ones.
+  TerrainWindowReader reader(dem.in, {}, utm33, "fail");
+  expect_input_error([&] { reader.read(around); }, {"utm33.tif", "column 7, row 40", "on_bad_sample: fail"});
+  EXPECT_EQ(reader.read(nd).nodata_skipped, 36u);
+  expect_input_error([&] { reader.read(around); }, {"utm33.tif", "column 7, row 40"});
 }
 
 // ---------------------------------------------------------------------------------
