@@ -39,7 +39,8 @@ Dt triangulate(std::span<const Vec3> samples, const std::vector<std::uint32_t>* 
 
 struct Answer {
   double z = 0;
-  Box2 disk;  // bounding box of the disk that certifies it (empty box: exact vertex hit)
+  Box2 disk;          // bounding box of the disk that certifies it (empty box: exact vertex hit)
+  bool hull = false;  // the nearest sample's height, outside the convex hull
 };
 
 // Interpolated height at p (in the face found, or the nearest sample outside the hull)
@@ -57,14 +58,22 @@ Answer answer(const Dt& dt, std::span<const Vec3> samples, const K::Point_2& p, 
   if (lt == Dt::OUTSIDE_CONVEX_HULL || lt == Dt::OUTSIDE_AFFINE_HULL || dt.is_infinite(f)) {
     const Dt::Vertex_handle v = dt.nearest_vertex(p);
     a.z = samples[v->info()].z;
+    a.hull = true;
     const double r = std::sqrt(CGAL::squared_distance(p, v->point())) * (1 + 1e-9);
     a.disk = {p.x() - r, p.y() - r, p.x() + r, p.y() + r};
     return a;
   }
   hint = f;
-  const Vec3& A = samples[f->vertex(0)->info()];
-  const Vec3& B = samples[f->vertex(1)->info()];
-  const Vec3& C = samples[f->vertex(2)->info()];
+  // The corners in (x, y) order, not the face's: the same triangle found in another
+  // triangulation (another window's) starts at another corner, and the height must
+  // not change by a rounding with it.
+  std::array<const Vec3*, 3> abc{&samples[f->vertex(0)->info()], &samples[f->vertex(1)->info()],
+                                 &samples[f->vertex(2)->info()]};
+  std::sort(abc.begin(), abc.end(),
+            [](const Vec3* a, const Vec3* b) { return a->x != b->x ? a->x < b->x : a->y < b->y; });
+  const Vec3& A = *abc[0];
+  const Vec3& B = *abc[1];
+  const Vec3& C = *abc[2];
   const double det = (B.x - A.x) * (C.y - A.y) - (C.x - A.x) * (B.y - A.y);
   const double lb = ((p.x() - A.x) * (C.y - A.y) - (C.x - A.x) * (p.y() - A.y)) / det;
   const double lc = ((B.x - A.x) * (p.y() - A.y) - (p.x() - A.x) * (B.y - A.y)) / det;
@@ -170,9 +179,23 @@ bool strictly_inside(const Box2& inner, const Box2& outer) {
 
 }  // namespace
 
-std::vector<double> sample_heights(std::span<const Vec3> samples, std::span<const Vec2> queries, bool local) {
-  std::vector<double> out(queries.size());
+std::vector<double> sample_heights(std::span<const Vec3> samples, std::span<const Vec2> queries, bool local,
+                                   const Box2* window, std::vector<std::uint8_t>* certified) {
+  std::vector<double> out(queries.size(), std::numeric_limits<double>::quiet_NaN());
+  if (certified) certified->assign(queries.size(), 0);
   if (queries.empty()) return out;
+  // Whether an answer is the larger set's (window mode), given the region whose samples
+  // the triangulation that gave it holds.
+  const auto certify = [&](std::size_t k, const Answer& a, const Box2& region) {
+    if (!certified) return;
+    Box2 known = region;
+    if (window)
+      known = {std::max(known.min_x, window->min_x), std::max(known.min_y, window->min_y),
+               std::min(known.max_x, window->max_x), std::min(known.max_y, window->max_y)};
+    (*certified)[k] = a.disk.empty() || (!a.hull && strictly_inside(a.disk, known));
+  };
+  const double inf = std::numeric_limits<double>::infinity();
+  const Box2 everywhere{-inf, -inf, inf, inf};
   std::vector<std::size_t> pending;
   // The neighbourhood pays off while it stays well below the full sample set.
   if (local && queries.size() * 64 < samples.size()) {
@@ -204,8 +227,12 @@ std::vector<double> sample_heights(std::span<const Vec3> samples, std::span<cons
         const Answer a = answer(dt, samples, K::Point_2(q.x, q.y), hint);
         const int cx = grid.cell_x(q.x), cy = grid.cell_y(q.y);
         const Box2 region = grid.cells_region(cx - kReach, cx + kReach, cy - kReach, cy + kReach);
-        if (a.disk.empty() || strictly_inside(a.disk, region)) out[k] = a.z;
-        else pending.push_back(k);
+        if (a.disk.empty() || strictly_inside(a.disk, region)) {
+          out[k] = a.z;
+          certify(k, a, region);
+        } else {
+          pending.push_back(k);
+        }
       }
     } else {
       for (std::size_t k = 0; k < queries.size(); ++k) pending.push_back(k);
@@ -216,9 +243,16 @@ std::vector<double> sample_heights(std::span<const Vec3> samples, std::span<cons
     for (std::size_t k = 0; k < queries.size(); ++k) pending[k] = k;
   }
   const Dt dt = triangulate(samples, nullptr);
-  if (dt.dimension() < 2) throw InputError("terrain: fewer than 3 non-collinear samples, cannot interpolate heights");
+  if (dt.dimension() < 2) {
+    if (certified) return out;
+    throw InputError("terrain: fewer than 3 non-collinear samples, cannot interpolate heights");
+  }
   Dt::Face_handle hint;
-  for (const std::size_t k : pending) out[k] = answer(dt, samples, K::Point_2(queries[k].x, queries[k].y), hint).z;
+  for (const std::size_t k : pending) {
+    const Answer a = answer(dt, samples, K::Point_2(queries[k].x, queries[k].y), hint);
+    out[k] = a.z;
+    certify(k, a, everywhere);
+  }
   return out;
 }
 

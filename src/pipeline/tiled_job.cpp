@@ -67,20 +67,37 @@ struct SampleQa {
   InputReport* report = nullptr;
 };
 
-// Terrain samples in a window, over every terrain input (in config order), outliers
+// Terrain samples in windows, over every terrain input (in config order), outliers
 // (rules.outliers) removed, or fatal with on_bad_sample: fail. Every window applies the
-// same rule, so tiles, borders and corners agree on the samples.
-// With one raster input, *grid (if given) receives the window's post grid
-// (TerrainSamples grid fields, post_index into the returned points, kNone for a post
-// that is nodata or removed); otherwise grid->grid_cols is 0.
-std::vector<Vec3> window_samples(const JobConfig& cfg, const JobPlan& plan, const Box2& window,
-                                 const SampleQa* qa = nullptr, TerrainSamples* grid = nullptr) {
+// same rule, so tiles, borders and corners agree on the samples. Each input is opened
+// on its first read and kept open for the next windows (one reader per thread).
+class WindowReader {
+ public:
+  WindowReader(const JobConfig& cfg, const JobPlan& plan)
+      : cfg_(cfg), plan_(plan), inputs_(cfg.terrain.size()) {}
+  // With one raster input, *grid (if given) receives the window's post grid
+  // (TerrainSamples grid fields, post_index into the returned points, kNone for a post
+  // that is nodata or removed); otherwise grid->grid_cols is 0.
+  std::vector<Vec3> read(const Box2& window, const SampleQa* qa = nullptr, TerrainSamples* grid = nullptr);
+
+ private:
+  const JobConfig& cfg_;
+  const JobPlan& plan_;
+  std::vector<std::unique_ptr<TerrainWindowReader>> inputs_;
+};
+
+std::vector<Vec3> WindowReader::read(const Box2& window, const SampleQa* qa, TerrainSamples* grid) {
+  const JobConfig& cfg = cfg_;
+  const JobPlan& plan = plan_;
   std::vector<Vec3> out;
   const bool fail = cfg.rules.on_bad_sample == "fail";
   if (grid) *grid = TerrainSamples{};
-  for (const auto& t : cfg.terrain) {
-    TerrainSamples s =
-        read_terrain_window(t, cfg.file.parent_path(), plan.wkt, window, cfg.rules.on_bad_sample);
+  for (std::size_t ti = 0; ti < cfg.terrain.size(); ++ti) {
+    const TerrainInput& t = cfg.terrain[ti];
+    if (!inputs_[ti])
+      inputs_[ti] =
+          std::make_unique<TerrainWindowReader>(t, cfg.file.parent_path(), plan.wkt, cfg.rules.on_bad_sample);
+    TerrainSamples s = inputs_[ti]->read(window);
     // index of s.points[i] in out (kNone: removed), for the post grid
     std::vector<std::uint32_t> kept;
     const bool keep_grid = grid && cfg.terrain.size() == 1 && s.grid_cols > 0 && s.grid_rows > 0;
@@ -133,6 +150,12 @@ std::vector<Vec3> window_samples(const JobConfig& cfg, const JobPlan& plan, cons
   return out;
 }
 
+// One window's samples (WindowReader::read with a reader of its own).
+std::vector<Vec3> window_samples(const JobConfig& cfg, const JobPlan& plan, const Box2& window,
+                                 const SampleQa* qa = nullptr, TerrainSamples* grid = nullptr) {
+  return WindowReader(cfg, plan).read(window, qa, grid);
+}
+
 // The terrain inputs, for messages: "a.tif" or "a.tif, b.csv".
 std::string terrain_names(const JobConfig& cfg) {
   std::string s;
@@ -148,35 +171,73 @@ double margin(const JobConfig& cfg, const JobPlan& plan) {
   return std::max(cfg.tiling.halo, 4 * plan.post_spacing);
 }
 
-// Heights at query points, answered tile by tile from the tile's window plus a
-// margin: the grouping depends on the plan only, so the answers are deterministic.
-// Tiles are answered in parallel; an error is reported for the first tile (in tile
-// order) that has one, whatever the thread count.
+// Posts on a side of the sampler's blocks: a block's window holds about (256 + 2 x
+// margin)^2 samples, however large the tiles are.
+constexpr double kSamplerBlockPosts = 256;
+
+// Heights at query points, for the network pre-pass. The queries of a tile are grouped
+// into square blocks of kSamplerBlockPosts posts from the tile's south-west corner, and
+// each block is answered from the samples around its queries plus a margin; an answer
+// certified there is the one of all samples, whatever the window (sample_heights'
+// window mode). The rest (in nodata holes wider than the margin, outside the samples'
+// hull, in sparse data) are answered from the tile's window plus a margin, as they were
+// before blocks. The grouping and the windows depend on the plan and the queries only,
+// so the answers are deterministic. Blocks keep the pre-pass memory small: a 4M-cell
+// tile's whole window held about 300 MB, and its freed heap did not fit the tile's
+// arrays after it (a 1-tile job's peak went from 665 to 568 MiB). Tiles are answered in
+// parallel, each with its inputs opened once; an error is reported for the first tile
+// (in tile order) that has one, whatever the thread count.
 HeightSampler make_sampler(const JobConfig& cfg, const JobPlan& plan) {
   return [&cfg, &plan](std::span<const Vec2> q) {
     std::vector<double> z(q.size(), std::nan(""));
-    std::map<TileKey, std::vector<std::size_t>> by_tile;
-    for (std::size_t i = 0; i < q.size(); ++i) by_tile[plan.scheme.tile_of(q[i].x, q[i].y)].push_back(i);
-    const std::vector<std::pair<TileKey, std::vector<std::size_t>>> groups(by_tile.begin(), by_tile.end());
+    const double side = kSamplerBlockPosts * plan.post_spacing;
+    using Blocks = std::map<std::pair<std::int64_t, std::int64_t>, std::vector<std::size_t>>;
+    std::map<TileKey, Blocks> by_tile;
+    for (std::size_t i = 0; i < q.size(); ++i) {
+      const TileKey key = plan.scheme.tile_of(q[i].x, q[i].y);
+      const Box2 box = plan.scheme.tile_box(key);
+      const auto block = [&](double d) {
+        return side > 0 && std::isfinite(d / side) ? static_cast<std::int64_t>(std::floor(d / side)) : 0;
+      };
+      by_tile[key][{block(q[i].y - box.min_y), block(q[i].x - box.min_x)}].push_back(i);
+    }
+    const std::vector<std::pair<TileKey, Blocks>> groups(by_tile.begin(), by_tile.end());
     std::vector<std::exception_ptr> errors(groups.size());
     tbb::parallel_for(std::size_t{0}, groups.size(), [&](std::size_t g) {
       try {
-        const auto& [key, idx] = groups[g];
-        Box2 win;
-        for (std::size_t i : idx) win.expand(q[i].x, q[i].y);
-        win.expand(plan.scheme.tile_box(key));
-        const auto samples = window_samples(cfg, plan, win.inflated(margin(cfg, plan)));
+        WindowReader reader(cfg, plan);
+        std::vector<Vec2> qq;
+        std::vector<std::uint8_t> certified;
+        std::vector<std::size_t> rest;  // not certified in their block
+        for (const auto& [block, idx] : groups[g].second) {
+          Box2 win;
+          for (std::size_t i : idx) win.expand(q[i].x, q[i].y);
+          win = win.inflated(margin(cfg, plan));
+          const auto samples = reader.read(win);
+          qq.clear();
+          for (std::size_t i : idx) qq.push_back(q[i]);
+          const auto h = sample_heights(samples, qq, true, &win, &certified);
+          for (std::size_t j = 0; j < idx.size(); ++j)
+            if (certified[j])
+              z[idx[j]] = h[j];
+            else
+              rest.push_back(idx[j]);
+        }
+        if (rest.empty()) return;
+        Box2 win = plan.scheme.tile_box(groups[g].first);
+        for (std::size_t i : rest) win.expand(q[i].x, q[i].y);
+        const auto samples = reader.read(win.inflated(margin(cfg, plan)));
         if (samples.size() < 3) {
-          const Vec2 p = q[idx.front()];
+          const Vec2 p = q[rest.front()];
           throw InputError(
               fmt::format("{}: no valid sample within {} m of ({}, {}), where a network height is to "
                           "be sampled (is the terrain nodata there?)",
                           terrain_names(cfg), margin(cfg, plan), p.x, p.y));
         }
-        std::vector<Vec2> qq;
-        for (std::size_t i : idx) qq.push_back(q[i]);
+        qq.clear();
+        for (std::size_t i : rest) qq.push_back(q[i]);
         const auto h = sample_heights(samples, qq);
-        for (std::size_t j = 0; j < idx.size(); ++j) z[idx[j]] = h[j];
+        for (std::size_t j = 0; j < rest.size(); ++j) z[rest[j]] = h[j];
       } catch (...) {
         errors[g] = std::current_exception();
       }

@@ -5,6 +5,7 @@ job.yaml, for the resume, crash and fault tests. Local coordinates below are met
 (500000, 5000000). Options:
   --cols N --rows N       posts (default 121 x 91)
   --bump X Y R H          add a cosine bump of height H and radius R at local (X, Y)
+  --hole X Y R            posts within R of local (X, Y) are nodata (a void, or water)
   --road4 X Y             the middle vertex of road 4 (default 380 470)
   --tile-size S           tiling.tile_size (default 300)
   --tolerances A,B,C      levels.tolerances (default 0.25,1,4)
@@ -20,6 +21,7 @@ ap.add_argument("dir")
 ap.add_argument("--cols", type=int, default=121)
 ap.add_argument("--rows", type=int, default=91)
 ap.add_argument("--bump", type=float, nargs=4, action="append", default=[])
+ap.add_argument("--hole", type=float, nargs=3, action="append", default=[])
 ap.add_argument("--road4", type=float, nargs=2, default=[380, 470])
 ap.add_argument("--tile-size", type=float, default=300)
 ap.add_argument("--tolerances", default="0.25,1,4")
@@ -39,11 +41,16 @@ def height(x, y):
     return z
 
 
+def in_hole(x, y):
+    return any(math.hypot(x - hx, y - hy) <= r for hx, hy, r in a.hole)
+
+
 with open(os.path.join(a.dir, "dem.asc"), "w") as f:
     f.write(f"ncols {a.cols}\nnrows {a.rows}\nxllcorner 500000\nyllcorner 5000000\ncellsize 10\nNODATA_value -9999\n")
     for r in range(a.rows):
         y = 5 + (a.rows - 1 - r) * 10.0
-        f.write(" ".join("%.3f" % height(5 + c * 10.0, y) for c in range(a.cols)) + "\n")
+        f.write(" ".join("%.3f" % height(5 + c * 10.0, y) if not in_hole(5 + c * 10.0, y) else "-9999"
+                         for c in range(a.cols)) + "\n")
 
 CRS = '"crs":{"type":"name","properties":{"name":"urn:ogc:def:crs:EPSG::32633"}}'
 

@@ -64,6 +64,54 @@ TEST(SampleHeights, SparseQueriesOnClusteredData) {
   expect_same(s, {{2500, 50}, {50, 50}, {5050, 20}, {2500, 3000}, {-100, -100}});
 }
 
+// The heights of queries well inside a window are those of the whole sample set bit
+// for bit, whatever the window and whichever path answers: the network height sampler
+// reads a window per block of queries, and a tile's answer must not change by a
+// rounding when its blocks change.
+void expect_window_independent(std::span<const Vec3> samples, const std::vector<Vec2>& queries, double margin,
+                               int windows, std::uint64_t seed) {
+  const std::vector<double> full = sample_heights(samples, queries, false);
+  Box2 ext;
+  for (const Vec3& p : samples) ext.expand(p.x, p.y);
+  test::Rng rng(seed);
+  int answered = 0;
+  for (int k = 0; k < windows; ++k) {
+    // A random window, and the queries at least `margin` inside it.
+    const double w = ext.width() * rng.uniform(0.1, 0.5), h = ext.height() * rng.uniform(0.1, 0.5);
+    const double x = rng.uniform(ext.min_x, ext.max_x - w), y = rng.uniform(ext.min_y, ext.max_y - h);
+    const Box2 win{x, y, x + w, y + h};
+    const Box2 inner = win.inflated(-margin);
+    std::vector<Vec3> sub;
+    for (const Vec3& p : samples)
+      if (win.contains(p.x, p.y)) sub.push_back(p);
+    std::vector<Vec2> q;
+    std::vector<std::size_t> idx;
+    for (std::size_t i = 0; i < queries.size(); ++i)
+      if (inner.contains(queries[i].x, queries[i].y)) {
+        q.push_back(queries[i]);
+        idx.push_back(i);
+      }
+    if (q.empty() || sub.size() < 3) continue;
+    for (const bool local : {true, false}) {
+      const std::vector<double> z = sample_heights(sub, q, local);
+      for (std::size_t j = 0; j < q.size(); ++j)
+        ASSERT_EQ(z[j], full[idx[j]]) << "window " << k << (local ? " local" : " full") << ", query ("
+                                      << q[j].x << ", " << q[j].y << ")";
+    }
+    answered += static_cast<int>(q.size());
+  }
+  EXPECT_GT(answered, 100);
+}
+
+TEST(SampleHeights, WindowsAnswerLikeTheWholeSetBitForBit) {
+  // A grid (four cocircular posts in every cell) and scattered points.
+  const test::Grid g = test::fractal_grid(240, 180, 2.0, 12);
+  expect_window_independent(g.posts(), polyline_queries({0, 0, 478, 358}, 21, 6, 150), 10.0, 12, 5);
+  const Box2 box{0, 0, 1000, 1000};
+  const TerrainSamples t = test::scattered_terrain(box, 30000, 8);
+  expect_window_independent(t.points, polyline_queries(box, 41, 6, 150), 60.0, 12, 6);
+}
+
 // The grid of a few neighbourhoods is the full grid with only those cells filled: the
 // same cells, the same points in them in the same order, the same regions.
 TEST(PointGrid, NeighbourhoodsOnlyMatchTheFullGridThere) {
