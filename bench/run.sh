@@ -22,6 +22,8 @@ bench="$build/bench/tnm_bench"
 mkdir -p "$work"
 trap 'rm -rf "$work"' EXIT
 
+verdict() { [[ $(echo "$1" | bc -l) == 1 ]] && echo met || echo MISSED; }
+
 # Tiled pipeline, 4 x 4 tiles: `tnm run --threads 1` vs `--threads 2` (never a made-up
 # number), and peak memory of a 1-tile vs the 16-tile domain of the same tile size.
 tiled="n/a (tiled pipeline not available)"
@@ -65,13 +67,29 @@ if [[ -n "$tnm" && -x "$tnm" ]]; then
     # shares its minute, so a drift through the run cancels (the verdict stays on the
     # minimums).
     median=$(tr ' ' '\n' <<<"${pairs# }" | sort -g | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}')
-    verdict() { [[ $(echo "$1" | bc -l) == 1 ]] && echo met || echo MISSED; }
     tiled=$(printf '%s cells, %s tiles, min of %s runs: 1 thread %.2f s (%s), 2 threads %.2f s (%s), speed-up %.2fx (%s >= 1.9; paired runs %s, median %.2fx); peak memory 1 thread: 16 tiles %s MiB, 1 tile %s MiB (ratio %.2f, %s <= 1.15)' \
       "$cells" "$tiles" "$reps" "$t1" "${all1# }" "$t2" "${all2# }" "$speedup" "$(verdict "$speedup >= 1.9")" "${pairs# }" "$median" \
       "$m16" "$m1" "$ratio" "$(verdict "$ratio <= 1.15")")
   else
     tiled="n/a (tiled pipeline not available: tnm run failed, see log)"
     tail -5 "$work"/tiled/run*.log "$work"/tile1/run*.log >&2 || true
+  fi
+fi
+
+# Memory through the CLI: one large tile (4.2M cells; 262k in the quick run), one
+# thread, the process's whole peak RSS (code, GDAL, PROJ and the pre-pass included) over
+# the tile's cells, against the 150 B/cell bar. The table's in-process cases report the
+# same bar above the RSS before each case; this is what a user of `tnm run` sees.
+if [[ -n "$tnm" && -x "$tnm" && $ok == 1 ]]; then
+  big=$([[ $quick == 1 ]] && echo 262144 || echo 4194304)
+  bcfg="$("$bench" --gen-tiled "$work/big" "$big" 1)"
+  if bt=$(t "$bcfg" 1) && bpeak=$(peak "$work/big/run1.log") && [[ -n "$bpeak" ]]; then
+    per=$(echo "$bpeak * 1048576 / $big" | bc -l)
+    tiled+=$(printf '; one %s-cell tile through tnm run, 1 thread: %.2f s, peak %s MiB, %.0f B/cell of the whole process (%s <= 150)' \
+      "$big" "$bt" "$bpeak" "$per" "$(verdict "$per <= 150")")
+  else
+    tiled+="; one-tile memory run: n/a (tnm run failed, see log)"
+    tail -5 "$work"/big/run*.log >&2 || true
   fi
 fi
 
