@@ -79,14 +79,26 @@ fi
 # Memory through the CLI: one large tile (4.2M cells; 262k in the quick run), one
 # thread, the process's whole peak RSS (code, GDAL, PROJ and the pre-pass included) over
 # the tile's cells, against the 150 B/cell bar. The table's in-process cases report the
-# same bar above the RSS before each case; this is what a user of `tnm run` sees.
+# same bar above the RSS before each case; this is what a user of `tnm run` sees. The
+# median of 3 runs: the same run's peak has come out 567 or 664 MiB minutes apart
+# (session 14; the kernel's huge pages, not reproduced on demand), and every run is
+# printed.
 if [[ -n "$tnm" && -x "$tnm" && $ok == 1 ]]; then
   big=$([[ $quick == 1 ]] && echo 262144 || echo 4194304)
   bcfg="$("$bench" --gen-tiled "$work/big" "$big" 1)"
-  if bt=$(t "$bcfg" 1) && bpeak=$(peak "$work/big/run1.log") && [[ -n "$bpeak" ]]; then
-    per=$(echo "$bpeak * 1048576 / $big" | bc -l)
-    tiled+=$(printf '; one %s-cell tile through tnm run, 1 thread: %.2f s, peak %s MiB, %.0f B/cell of the whole process (%s <= 150)' \
-      "$big" "$bt" "$bpeak" "$per" "$(verdict "$per <= 150")")
+  peaks=""; btimes=""; bok=1
+  for ((i = 0; i < 3 && bok; ++i)); do
+    if bt=$(t "$bcfg" 1) && bpeak=$(peak "$work/big/run1.log") && [[ -n "$bpeak" ]]; then
+      peaks+=" $bpeak"; btimes+=$(printf ' %.2f' "$bt")
+    else
+      bok=0
+    fi
+  done
+  if [[ $bok == 1 ]]; then
+    bmed=$(tr ' ' '\n' <<<"${peaks# }" | sort -g | sed -n 2p)
+    per=$(echo "$bmed * 1048576 / $big" | bc -l)
+    tiled+=$(printf '; one %s-cell tile through tnm run, 1 thread, 3 runs: %s s, peak%s MiB, median %.0f B/cell of the whole process (%s <= 150)' \
+      "$big" "${btimes# }" "$peaks" "$per" "$(verdict "$per <= 150")")
   else
     tiled+="; one-tile memory run: n/a (tnm run failed, see log)"
     tail -5 "$work"/big/run*.log >&2 || true
