@@ -70,6 +70,17 @@ Box2 terrain_extent(const TerrainInput& in, const std::filesystem::path& base_di
 std::vector<Vec2> terrain_outline(const TerrainInput& in, const std::filesystem::path& base_dir,
                                   const std::string& working_wkt);
 
+// The domain networks are clipped to: one input's outline, or for several the convex
+// hull of their outlines. Adjacent tiles of a mosaic, whose outlines run through their
+// outer posts and so leave a strip one post wide between them, make one domain; a
+// point cloud over part of a raster adds only what it covers beyond the raster. When
+// the inputs cover less than 95 % of the hull (an L-shaped or gapped mosaic), a warning
+// says so: networks over the gaps are kept, with heights from the samples around them
+// (the network height sampler fails where a tile has none near them).
+std::vector<Vec2> terrain_domain(const std::vector<TerrainInput>& inputs,
+                                 const std::filesystem::path& base_dir, const std::string& working_wkt,
+                                 std::vector<std::string>* warnings);
+
 // The samples read_terrain would return whose working-CRS position lies in the closed
 // box `window`, in read_terrain's relative order, coordinates and heights bit for bit.
 // Reads only what the window needs (raster: one RasterIO of the posts around the

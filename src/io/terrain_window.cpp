@@ -3,10 +3,13 @@
 // samples of one working-CRS window, identical to read_terrain's there.
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
 #include <memory>
 #include <optional>
 
 #include "core/error.hpp"
+#include "io/convex_hull.hpp"
 #include "io/crs.hpp"
 #include "io/input_shape.hpp"
 #include "io/readers.hpp"
@@ -45,6 +48,28 @@ std::vector<Vec2> terrain_outline(const TerrainInput& in, const std::filesystem:
   const std::string path = io_detail::resolve_path(in.path, base_dir);
   io_detail::OpenedTerrain o = io_detail::open_terrain(in, path);
   return io_detail::input_shape(in, path, working_wkt, o)->outline;
+}
+
+std::vector<Vec2> terrain_domain(const std::vector<TerrainInput>& inputs,
+                                 const std::filesystem::path& base_dir, const std::string& working_wkt,
+                                 std::vector<std::string>* warnings) {
+  if (inputs.size() == 1) return terrain_outline(inputs[0], base_dir, working_wkt);
+  std::vector<Vec3> corners;
+  double covered = 0;  // the inputs' areas summed (overlaps counted twice)
+  for (const TerrainInput& in : inputs) {
+    const std::vector<Vec2> o = terrain_outline(in, base_dir, working_wkt);
+    covered += std::abs(io_detail::signed_area2(o)) / 2;
+    for (const Vec2& p : o) corners.push_back({p.x, p.y, 0});
+  }
+  std::vector<Vec2> hull = io_detail::convex_hull(corners);
+  const double area = std::abs(io_detail::signed_area2(hull)) / 2;
+  if (warnings && covered < 0.95 * area)
+    warnings->push_back(fmt::format(
+        "terrain: the {} inputs cover about {:.0f} % of their convex hull, the domain networks are "
+        "clipped to: networks over the gaps are kept, with heights from the samples around them "
+        "(where a tile has no sample near them, the run stops with an error)",
+        inputs.size(), 100 * covered / std::max(area, 1e-300)));
+  return hull;
 }
 
 struct TerrainWindowReader::Impl {

@@ -26,12 +26,12 @@ JobPlan make_plan(const JobConfig& cfg, int threads) {
     const TerrainInfo info = inspect_terrain(t, base);
     plan.total_samples += info.count;
     if (i == 0) {
-      plan.outline = terrain_outline(t, base, plan.wkt);
       if (const auto lat = raster_lattice(info, plan.wkt); lat && cfg.terrain.size() == 1)
         lattice = PostLattice{lat->x_first, lat->y_first, lat->dx, lat->dy, lat->cols, lat->rows};
     }
   }
   if (plan.domain.empty()) throw InputError("terrain: the inputs have no extent");
+  plan.outline = terrain_domain(cfg.terrain, base, plan.wkt, &plan.warnings);
   plan.lattice = lattice.has_value();
   const double area = std::max(plan.domain.width() * plan.domain.height(), 1e-9);
   plan.post_spacing = lattice ? std::max(lattice->dx, lattice->dy)

@@ -151,6 +151,9 @@ set_tests_properties(cli.lake_islands PROPERTIES LABELS integration)
 add_test(NAME cli.nodata_hole
          COMMAND python3 ${HERE}/check_nodata_hole.py $<TARGET_FILE:tnm> ${CMAKE_CURRENT_BINARY_DIR}/nodata_hole)
 set_tests_properties(cli.nodata_hole PROPERTIES LABELS integration)
+add_test(NAME cli.terrain_mosaic
+         COMMAND python3 ${HERE}/check_terrain_mosaic.py $<TARGET_FILE:tnm> ${CMAKE_CURRENT_BINARY_DIR}/terrain_mosaic)
+set_tests_properties(cli.terrain_mosaic PROPERTIES LABELS integration)
 
 # Random rivers, roads, lakes (half with an island) and a railway over the synthetic DEM
 # in tiled jobs, seeds fixed. 7 and 27 found a causeway along a border that qa failed
