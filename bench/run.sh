@@ -80,9 +80,10 @@ fi
 # thread, the process's whole peak RSS (code, GDAL, PROJ and the pre-pass included) over
 # the tile's cells, against the 150 B/cell bar. The table's in-process cases report the
 # same bar above the RSS before each case; this is what a user of `tnm run` sees. The
-# median of 3 runs: the same run's peak has come out 567 or 664 MiB minutes apart
-# (session 14; the kernel's huge pages, not reproduced on demand), and every run is
-# printed.
+# median of 3 runs, every run printed. The peak also depends on where the job lies: the
+# path's strings shift the heap's layout (session 14: at glibc's 32 MiB mmap threshold
+# this job peaked at 567 or 664 MiB by directory; at 1 MiB, 555 MiB for 10 of 11
+# directories and 602 for one).
 if [[ -n "$tnm" && -x "$tnm" && $ok == 1 ]]; then
   big=$([[ $quick == 1 ]] && echo 262144 || echo 4194304)
   bcfg="$("$bench" --gen-tiled "$work/big" "$big" 1)"

@@ -27,11 +27,20 @@ bool set_tunables(HeapUse use, std::string* old_value, bool* had_old) {
   std::string line;
   if (std::getline(mode, line) && line.find("[madvise]") != std::string::npos)
     changed |= add("glibc.malloc.hugetlb", "1");
-  // Arrays up to 32 MiB (glibc's largest threshold) come from the heap instead of fresh
-  // mappings: a tile's short-lived arrays reuse pages freed before. On a 4 x 4-tile
-  // 4.2M-cell job at one thread: 9,200 -> 4,600 page faults, 12.3 -> 10.6 s (A/B in one
-  // sitting).
-  changed |= add("glibc.malloc.mmap_threshold", "33554432");
+  // A fixed mmap threshold (glibc's own moves up to 32 MiB with the frees it sees):
+  // arrays of 1 MiB and more get mappings of their own, returned when freed, smaller
+  // ones come from the heap. Session 6 set 32 MiB, so that a tile's short-lived arrays
+  // reused heap pages freed before (then 9,200 -> 4,600 page faults on a 4 x 4-tile
+  // 4.2M-cell job). With huge pages and the trim threshold below, the heap's freed room
+  // then fragmented: one 4.2M-cell tile peaked at 567 or 664 MiB depending on nothing
+  // but the job's path (the small strings shift the big arrays' layout). Session 14,
+  // 1 MiB: that tile 555 MiB for 10 of 11 paths (602 for one), the in-process 4M case
+  // 555 -> 511 MB, the 1M cases 141 / 140 -> 141 / 138 B/cell, times unchanged (A/B:
+  // the 4 x 4-tile job 5.2 / 2.7 s at 1 / 2 threads, a 1M tile 1.85 s). 256 KiB gave
+  // 555 MiB for all 11 paths but a 1M tile 8 % slower and the in-process fractal 1M
+  // case 151 B/cell (mappings of less than a huge page each take one); 2 and 4 MiB
+  // left 602 and 634 MiB for that path.
+  changed |= add("glibc.malloc.mmap_threshold", "1048576");
   // A trim threshold of 4 GiB keeps freed heap for the next tile: on that job at two
   // threads 114,000 -> 21,000 page faults, 6.3 -> 5.9 s (peak 197 -> 188 MiB). In a
   // process that builds cases of different sizes the kept heap fragments (a 4M case

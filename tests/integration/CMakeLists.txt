@@ -122,7 +122,7 @@ set_tests_properties(cli.border_networks PROPERTIES LABELS integration)
 
 # The tnm launcher starts tnm-core with the allocator's tunables (one start of the core,
 # not two), passes the exit code through, and says so when the core is missing.
-tnm_cli_case(launcher_sets_tunables 0 "allocator tunables: .*glibc.malloc.mmap_threshold=33554432.*glibc.malloc.top_pad=67108864"
+tnm_cli_case(launcher_sets_tunables 0 "allocator tunables: .*glibc.malloc.mmap_threshold=1048576.*glibc.malloc.top_pad=67108864"
              --log-level debug validate good.yaml)
 add_test(NAME cli.launcher_without_tunables
          COMMAND ${CMAKE_COMMAND} -E env TNM_NO_HUGEPAGES=1
