@@ -74,7 +74,7 @@ void expect_window_independent(std::span<const Vec3> samples, const std::vector<
   Box2 ext;
   for (const Vec3& p : samples) ext.expand(p.x, p.y);
   test::Rng rng(seed);
-  int answered = 0;
+  int answered = 0, certified_inner = 0, uncertified = 0;
   for (int k = 0; k < windows; ++k) {
     // A random window, and the queries at least `margin` inside it.
     const double w = ext.width() * rng.uniform(0.1, 0.5), h = ext.height() * rng.uniform(0.1, 0.5);
@@ -99,8 +99,32 @@ void expect_window_independent(std::span<const Vec3> samples, const std::vector<
                                       << q[j].x << ", " << q[j].y << ")";
     }
     answered += static_cast<int>(q.size());
+    // Window mode, over every query in the window (near its edge too): what it
+    // certifies is the whole set's answer, and it certifies those well inside.
+    std::vector<Vec2> all;
+    std::vector<std::size_t> all_idx;
+    for (std::size_t i = 0; i < queries.size(); ++i)
+      if (win.contains(queries[i].x, queries[i].y)) {
+        all.push_back(queries[i]);
+        all_idx.push_back(i);
+      }
+    for (const bool local : {true, false}) {
+      std::vector<std::uint8_t> certified;
+      const std::vector<double> z = sample_heights(sub, all, local, &win, &certified);
+      ASSERT_EQ(certified.size(), all.size());
+      for (std::size_t j = 0; j < all.size(); ++j) {
+        if (certified[j]) {
+          ASSERT_EQ(z[j], full[all_idx[j]])
+              << "window " << k << ", certified query (" << all[j].x << ", " << all[j].y << ")";
+        }
+        certified_inner += certified[j] && inner.contains(all[j].x, all[j].y);
+        uncertified += !certified[j];
+      }
+    }
   }
   EXPECT_GT(answered, 100);
+  EXPECT_GT(certified_inner, 2 * answered * 9 / 10);  // nearly all, in both modes
+  EXPECT_GT(uncertified, 0);                          // and not those at the window's edge
 }
 
 TEST(SampleHeights, WindowsAnswerLikeTheWholeSetBitForBit) {
