@@ -73,6 +73,14 @@ void expect_window_independent(std::span<const Vec3> samples, const std::vector<
   const std::vector<double> full = sample_heights(samples, queries, false);
   Box2 ext;
   for (const Vec3& p : samples) ext.expand(p.x, p.y);
+  // The queries inside box, and their indices in `queries`.
+  const auto queries_in = [&](const Box2& box, std::vector<Vec2>* q, std::vector<std::size_t>* idx) {
+    for (std::size_t i = 0; i < queries.size(); ++i)
+      if (box.contains(queries[i].x, queries[i].y)) {
+        q->push_back(queries[i]);
+        idx->push_back(i);
+      }
+  };
   test::Rng rng(seed);
   int answered = 0, certified_inner = 0, uncertified = 0;
   for (int k = 0; k < windows; ++k) {
@@ -86,11 +94,7 @@ void expect_window_independent(std::span<const Vec3> samples, const std::vector<
       if (win.contains(p.x, p.y)) sub.push_back(p);
     std::vector<Vec2> q;
     std::vector<std::size_t> idx;
-    for (std::size_t i = 0; i < queries.size(); ++i)
-      if (inner.contains(queries[i].x, queries[i].y)) {
-        q.push_back(queries[i]);
-        idx.push_back(i);
-      }
+    queries_in(inner, &q, &idx);
     if (q.empty() || sub.size() < 3) continue;
     for (const bool local : {true, false}) {
       const std::vector<double> z = sample_heights(sub, q, local);
@@ -103,11 +107,7 @@ void expect_window_independent(std::span<const Vec3> samples, const std::vector<
     // certifies is the whole set's answer, and it certifies those well inside.
     std::vector<Vec2> all;
     std::vector<std::size_t> all_idx;
-    for (std::size_t i = 0; i < queries.size(); ++i)
-      if (win.contains(queries[i].x, queries[i].y)) {
-        all.push_back(queries[i]);
-        all_idx.push_back(i);
-      }
+    queries_in(win, &all, &all_idx);
     for (const bool local : {true, false}) {
       std::vector<std::uint8_t> certified;
       const std::vector<double> z = sample_heights(sub, all, local, &win, &certified);
