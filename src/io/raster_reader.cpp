@@ -263,7 +263,8 @@ struct RasterBoxReader::Impl {
         path(p),
         tr(crs, working_wkt, p),
         inverse(working_wkt, crs, p),
-        nodata(nodata_rule(*band, in)) {
+        nodata(nodata_rule(*band, in)),
+        band_no(in.band) {
     require_posts(path, cols, rows);
   }
 };
@@ -271,9 +272,7 @@ struct RasterBoxReader::Impl {
 RasterBoxReader::RasterBoxReader(GDALDataset& ds, const TerrainInput& in, const std::string& path,
                                  const std::string& working_wkt)
     : impl_(std::make_unique<Impl>(ds, in, path, working_wkt,
-                                   terrain_crs(ds.GetSpatialRef(), in, path, "raster"))) {
-  impl_->band_no = in.band;
-}
+                                   terrain_crs(ds.GetSpatialRef(), in, path, "raster"))) {}
 
 RasterBoxReader::~RasterBoxReader() = default;
 

@@ -51,7 +51,6 @@ TerrainSamples read_all_terrain(const JobConfig& cfg, const std::string& wkt) {
     all.nodata_skipped += s.nodata_skipped;
     all.invalid_skipped += s.invalid_skipped;
     all.duplicates_skipped += s.duplicates_skipped;
-    if (s.domain.size() > all.domain.size()) all.domain = s.domain;
   }
   return all;
 }
@@ -62,10 +61,10 @@ std::vector<std::string> validate_job(const JobConfig& cfg) {
   std::vector<std::string> warnings;
   const std::string wkt = working_crs(cfg, &warnings);
   const fs::path base = cfg.file.parent_path();
-  std::vector<Vec2> domain;
   for (const auto& t : cfg.terrain) inspect_terrain(t, base);
-  // Networks are read in full (clipping needs a domain): use the first terrain's.
   const TerrainSamples terrain = read_all_terrain(cfg, wkt);
+  // Networks are clipped to the domain `tnm run` uses (the plan's).
+  const std::vector<Vec2> domain = terrain_domain(cfg.terrain, base, wkt, &warnings);
   const RulesSection& r = cfg.rules;
   std::uint64_t outliers = 0;
   for (const Vec3& p : terrain.points)
@@ -80,7 +79,7 @@ std::vector<std::string> validate_job(const JobConfig& cfg) {
     warnings.push_back(fmt::format("terrain: {} sample(s) outside rules.outliers [{}, {}] will be skipped", outliers,
                                    r.outlier_min_z, r.outlier_max_z));
   for (const auto& n : cfg.networks) {
-    NetworkData net{n, read_network(n, base, wkt, terrain.domain, cfg.rules.on_bad_feature, &warnings)};
+    NetworkData net{n, read_network(n, base, wkt, domain, cfg.rules.on_bad_feature, &warnings)};
     check_network_features(net, cfg.rules, &warnings);
   }
   return warnings;

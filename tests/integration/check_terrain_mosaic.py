@@ -5,7 +5,8 @@ their outer posts, one post apart, and the networks cross from one to the other.
 job must keep every network (the domain is the inputs' hull, not the first input's
 outline, which dropped the east half's rivers, roads and lake without a word): the same
 nodes, links and bridges as the whole DEM, the same finest level, `tnm qa` passing and
-byte-identical tiles and borders at 1 and 2 threads. An L-shaped mosaic (the south-east
+byte-identical tiles and borders at 1 and 2 threads; `tnm validate` clips them the same
+way. An L-shaped mosaic (the south-east
 quarter missing) gets a warning from `tnm plan` that the inputs cover only part of the
 domain, and `tnm run` stops with exit code 3 where a road crosses the hole."""
 import filecmp
@@ -47,6 +48,9 @@ for key in ("nodes", "links", "bridges", "samples"):
         problems.append("%s: %s in the mosaic, %s in the whole DEM" % (key, summary("mosaic1")[key], summary("whole")[key]))
 if "reaches the terrain domain" in logs["mosaic1"]:
     problems.append("a network layer fell outside the mosaic's domain")
+validate = subprocess.run([TNM, "validate", "mosaic1.yaml"], capture_output=True, text=True, cwd=WORK)
+if validate.returncode != 0 or "reaches the terrain domain" in validate.stdout + validate.stderr:
+    problems.append("tnm validate clips the mosaic's networks otherwise than tnm run: " + validate.stderr[-300:])
 finest = lambda name: json.load(open(os.path.join(out(name), "manifest.json")))["levels"][-1]
 if finest("mosaic1").get("triangles") != finest("whole").get("triangles"):
     problems.append("finest level: %s triangles in the mosaic, %s in the whole DEM"
