@@ -4,6 +4,6 @@
 tnm_module(io
   SOURCES crs.cpp readers.cpp raster_reader.cpp point_reader.cpp vector_reader.cpp
           gdal_support.cpp convex_hull.cpp self_intersection.cpp domain_clipper.cpp
-          input_shape.cpp terrain_window.cpp point_index.cpp
+          input_shape.cpp terrain_window.cpp point_index.cpp csv_points.cpp
   PUBLIC_DEPS tnm_model
-  PRIVATE_DEPS GDAL::GDAL fmt::fmt)
+  PRIVATE_DEPS GDAL::GDAL fmt::fmt TBB::tbb)

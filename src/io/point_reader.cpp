@@ -15,6 +15,7 @@
 #include "core/log.hpp"
 #include "io/convex_hull.hpp"
 #include "io/crs.hpp"
+#include "io/csv_points.hpp"
 #include "io/point_index.hpp"
 #include "io/terrain_readers.hpp"
 
@@ -41,14 +42,38 @@ int z_field_index(OGRLayer& layer, const TerrainInput& in, const std::string& wh
   return i;
 }
 
+// A feature as walk_points meets it: its FID and its geometry's envelope (if any).
+struct FeatureSeen {
+  GIntBig fid = OGRNullFID;
+  const OGRGeometry* geometry = nullptr;  // (GDAL's feature)
+  bool parsed = false;                    // a parsed line: the point (x, y)
+  double x = 0, y = 0;
+};
+
 // Visits the points of the layer's current reading (filters applied), in reading
-// order: feature(f) once per feature, then valid(x, y, z, fid) for each point with
+// order: feature(seen) once per feature, then valid(x, y, z, fid) for each point with
 // a finite x, y and height, or bad(fid, what, located, x, y) for one without (located:
 // its x, y are finite, so it has a position). Throws InputError for a point without Z
-// when no z_field is set, a geometry that is not a point, or a read error.
+// when no z_field is set, a geometry that is not a point, or a read error. A plain
+// text file's lines (csv_points.hpp) are parsed directly up to the first that is not
+// plain; GDAL's driver reads the rest.
 template <class Feature, class Valid, class Bad>
-void walk_points(OGRLayer& layer, const TerrainInput& in, int zf, const std::string& where, Feature&& feature,
-                 Valid&& valid, Bad&& bad) {
+void walk_points(OGRLayer& layer, const TerrainInput& in, int zf, const std::string& where,
+                 const std::optional<PlainCsv>& plain, Feature&& feature, Valid&& valid, Bad&& bad) {
+  std::uint64_t skip = 0;
+  if (plain) {
+    const PlainCsvRead r = read_plain_csv(*plain, [&](std::span<const CsvPoint> pts, std::uint64_t fid0) {
+      for (std::size_t i = 0; i < pts.size(); ++i) {
+        const GIntBig fid = static_cast<GIntBig>(fid0 + i);
+        feature(FeatureSeen{fid, nullptr, true, pts[i].x, pts[i].y});
+        valid(pts[i].x, pts[i].y, pts[i].z, fid);
+      }
+    });
+    if (r.complete) return;
+    skip = r.rows;
+    spdlog::debug("{}: {} lines parsed directly, the rest through GDAL's driver (from feature {})", where,
+                  r.rows, r.rows + 1);
+  }
   // A text column (CSV) is parsed here: GetFieldAsDouble reads "" or "abc" as 0.
   const bool z_text = zf >= 0 && layer.GetLayerDefn()->GetFieldDefn(zf)->GetType() == OFTString;
   const auto add = [&](const OGRPoint& p, OGRFeature& f) {
@@ -85,8 +110,10 @@ void walk_points(OGRLayer& layer, const TerrainInput& in, int zf, const std::str
   };
   GdalErrorCapture errors;
   layer.ResetReading();
-  for (const auto& f : layer) {
-    feature(*f);
+  if (skip > 0 && layer.SetNextByIndex(static_cast<GIntBig>(skip)) != OGRERR_NONE)
+    throw InputError(fmt::format("{}: read error at feature {}{}", where, skip + 1, errors.suffix()));
+  for (std::unique_ptr<OGRFeature> f(layer.GetNextFeature()); f; f.reset(layer.GetNextFeature())) {
+    feature(FeatureSeen{f->GetFID(), f->GetGeometryRef()});
     const OGRGeometry* g = f->GetGeometryRef();
     if (g == nullptr || g->IsEmpty()) {
       bad(f->GetFID(), std::string("no geometry"), false, 0.0, 0.0);
@@ -146,12 +173,23 @@ struct LayerTally {
   std::uint64_t features = 0;
   OGREnvelope env;
   bool any = false;
-  void add(const OGRFeature& f) {
+  void add(const OGRFeature& f) { add(f.GetGeometryRef()); }
+  void add(const OGRGeometry* g) {
     ++features;
-    const OGRGeometry* g = f.GetGeometryRef();
     if (g == nullptr || g->IsEmpty()) return;
     OGREnvelope e;
     g->getEnvelope(&e);
+    merge(e);
+  }
+  void add(const FeatureSeen& f) {
+    if (!f.parsed) return add(f.geometry);
+    ++features;
+    OGREnvelope e;
+    e.MinX = e.MaxX = f.x;
+    e.MinY = e.MaxY = f.y;
+    merge(e);
+  }
+  void merge(const OGREnvelope& e) {
     if (any) {
       env.Merge(e);
     } else {
@@ -311,7 +349,7 @@ TerrainSamples read_points(GDALDataset& ds, const TerrainInput& in, const std::s
     fids.reserve(n);
   }
   walk_points(
-      *layer, in, zf, where, [](const OGRFeature&) {},
+      *layer, in, zf, where, plain_csv(ds, *layer, zf, path), [](const FeatureSeen&) {},
       [&](double x, double y, double z, GIntBig fid) {
         xs.push_back(x);
         ys.push_back(y);
@@ -388,15 +426,15 @@ PointsSummary scan_points(GDALDataset& ds, const TerrainInput& in, const std::st
   std::vector<double> xs, ys, zs;
   std::vector<GIntBig> fids;
   std::vector<std::uint64_t> seqs;
-  std::vector<Vec3> buf;
+  std::vector<Vec2> xy;
+  RunningHull hull;
   std::uint64_t valid = 0, seq = 0;
   const auto flush = [&] {
     if (xs.empty()) return;
     tr.apply(xs, ys, where);
-    buf.clear();
-    for (const Vec2& h : sum.hull) buf.push_back({h.x, h.y, 0});
-    for (std::size_t i = 0; i < xs.size(); ++i) buf.push_back({xs[i], ys[i], 0});
-    sum.hull = convex_hull(buf);
+    xy.clear();
+    for (std::size_t i = 0; i < xs.size(); ++i) xy.push_back({xs[i], ys[i]});
+    hull.add(xy);
     to_index([&](PointIndex::Builder& b) {
       for (std::size_t i = 0; i < xs.size(); ++i) b.add(xs[i], ys[i], zs[i], fids[i], seqs[i]);
     });
@@ -418,10 +456,10 @@ PointsSummary scan_points(GDALDataset& ds, const TerrainInput& in, const std::st
   GIntBig last_fid = 0;
   bool first = true;
   walk_points(
-      *layer, in, zf, where,
-      [&](const OGRFeature& f) {
+      *layer, in, zf, where, plain_csv(ds, *layer, zf, path),
+      [&](const FeatureSeen& f) {
         tally.add(f);
-        const GIntBig fid = f.GetFID();
+        const GIntBig fid = f.fid;
         if (fid == OGRNullFID || (!first && fid <= last_fid)) sum.fid_order = false;
         last_fid = fid;
         first = false;
@@ -449,6 +487,7 @@ PointsSummary scan_points(GDALDataset& ds, const TerrainInput& in, const std::st
   flush();
   if (index) flush_bad();
   to_index([&](PointIndex::Builder& b) { sum.index = b.finish(); });
+  sum.hull = hull.hull();
   sum.features = tally.features;
   sum.layer_extent = tally.extent();
   sum.where = where;
@@ -534,7 +573,7 @@ TerrainSamples read_points_box(GDALDataset& ds, const TerrainInput& in, const st
     });
   };
   walk_points(
-      *layer, in, zf, where, [](const OGRFeature&) {},
+      *layer, in, zf, where, plain_csv(ds, *layer, zf, path), [](const FeatureSeen&) {},
       [&](double x, double y, double z, GIntBig fid) {
         cx.push_back(x);
         cy.push_back(y);

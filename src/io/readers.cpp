@@ -9,6 +9,7 @@
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "io/crs.hpp"
+#include "io/csv_points.hpp"
 #include "io/input_shape.hpp"
 #include "io/terrain_readers.hpp"
 
@@ -69,8 +70,9 @@ OpenedTerrain open_terrain(const TerrainInput& in, const std::string& path) {
   // Heights come from the z column as an attribute (z_field), not through the driver's
   // Z_POSSIBLE_NAMES: a z text that is not a number then is a bad sample that
   // rules.on_bad_sample skips or reports with its text, not a point without Z.
-  const char* csv_xy[] = {"X_POSSIBLE_NAMES=x,X,easting,lon,longitude,field_1",
-                          "Y_POSSIBLE_NAMES=y,Y,northing,lat,latitude,field_2", nullptr};
+  const std::string x_names = std::string("X_POSSIBLE_NAMES=") + io_detail::kCsvXNames;
+  const std::string y_names = std::string("Y_POSSIBLE_NAMES=") + io_detail::kCsvYNames;
+  const char* csv_xy[] = {x_names.c_str(), y_names.c_str(), nullptr};
   const bool csv = looks_like_csv(path);
   const char* const* options = csv ? csv_xy : nullptr;
   const std::string open_path = csv && path.rfind("CSV:", 0) != 0 ? "CSV:" + path : path;
