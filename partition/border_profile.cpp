@@ -22,7 +22,8 @@ double chord_error(std::span<const double> s, std::span<const double> z, std::si
 
 std::vector<std::uint8_t> decimate_profile(std::span<const double> s, std::span<const double> z,
                                            std::span<const std::uint8_t> locked,
-                                           std::span<const double> tolerances, double max_first_chord) {
+                                           std::span<const double> tolerances, double max_first_chord,
+                                           std::span<const NearSample> near, double sliver) {
   const std::size_t n = s.size();
   const auto levels = static_cast<std::uint8_t>(tolerances.size());
   std::vector<std::uint8_t> min_level(n, levels);
@@ -34,13 +35,28 @@ std::vector<std::uint8_t> decimate_profile(std::span<const double> s, std::span<
     next[i] = i + 1;
   }
   double max_chord = max_first_chord;
+  bool first = true;
+  // Whether no near sample lies under the chord a-b within sliver * its length.
+  const auto clear = [&](std::size_t a, std::size_t b) {
+    if (!first || near.empty() || sliver <= 0) return true;
+    const double limit = sliver * (s[b] - s[a]);
+    auto it = std::upper_bound(near.begin(), near.end(), s[a],
+                               [](double v, const NearSample& w) { return v < w.s; });
+    for (; it != near.end() && it->s < s[b]; ++it)
+      if (it->d < limit) return false;
+    return true;
+  };
   auto removable = [&](std::size_t i) {
-    return !locked[i] && prev[i] != n && next[i] < n && s[next[i]] - s[prev[i]] <= max_chord;
+    return !locked[i] && prev[i] != n && next[i] < n && s[next[i]] - s[prev[i]] <= max_chord &&
+           clear(prev[i], next[i]);
   };
   using Item = std::pair<double, std::size_t>;  // (error, index): min-heap, ties by index
   for (std::size_t k = 0; k < tolerances.size(); ++k) {
     const double eps = tolerances[k];
-    if (k > 0) max_chord = std::numeric_limits<double>::infinity();
+    if (k > 0) {
+      max_chord = std::numeric_limits<double>::infinity();
+      first = false;
+    }
     const auto level = static_cast<std::uint8_t>(levels - 1 - k);  // level this pass builds
     std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
     std::vector<double> cost(n, 0);

@@ -21,9 +21,20 @@ namespace tnm {
 // A tile removes a border vertex of that level while the rows of posts beside the
 // border are all still there, so a long chord needs triangles too thin to make: the
 // removal would be vetoed, usually by one tile only, and the other tile built again.
+//
+// near: samples beside the border line as (position along it, distance from it),
+// ascending in position. A first-level chord of length L is not made over one (its
+// position strictly between the chord's ends) closer than sliver * L to the line: the
+// tile's triangle on that chord could take it as its apex, and a triangle with
+// 2 area < 1e-3 (longest edge)^2 fails the decimator's shape bound, so the removal would
+// be vetoed. Scattered points lie at any distance from a border, down to millimetres.
+struct NearSample {
+  double s, d;
+};
 std::vector<std::uint8_t> decimate_profile(std::span<const double> s, std::span<const double> z,
                                            std::span<const std::uint8_t> locked,
                                            std::span<const double> tolerances_fine_to_coarse,
-                                           double max_first_chord = std::numeric_limits<double>::infinity());
+                                           double max_first_chord = std::numeric_limits<double>::infinity(),
+                                           std::span<const NearSample> near = {}, double sliver = 0);
 
 }  // namespace tnm

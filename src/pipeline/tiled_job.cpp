@@ -150,6 +150,12 @@ std::vector<Vec3> WindowReader::read(const Box2& window, const SampleQa* qa, Ter
   return out;
 }
 
+// Whether the environment variable `name` is `value` (the TNM_TEST_* switches).
+bool env_is(const char* name, const char* value) {
+  const char* e = std::getenv(name);
+  return e && std::string(e) == value;
+}
+
 // One window's samples (WindowReader::read with a reader of its own).
 std::vector<Vec3> window_samples(const JobConfig& cfg, const JobPlan& plan, const Box2& window,
                                  const SampleQa* qa = nullptr, TerrainSamples* grid = nullptr) {
@@ -732,7 +738,21 @@ BorderData build_border(const JobConfig& cfg, const JobPlan& plan, const LakeLev
   std::vector<double> profile_tolerances = cfg.levels.tolerances;
   for (std::size_t k = 1; k < profile_tolerances.size(); ++k)
     profile_tolerances[k] = std::max(profile_tolerances[k - 1], kCoarseProfileShare * profile_tolerances[k]);
-  out.min_level = decimate_profile(s, z, locked, profile_tolerances, max_first_chord);
+  // Samples beside the line, for the first level's chords (decimate_profile's near):
+  // twice the decimator's shape bound, as the chord's triangle may be longer than it.
+  // TNM_TEST_NO_NEAR_SAMPLES=1 leaves them out (tests that need more vetoes).
+  constexpr double kSliver = 2e-3;
+  std::vector<NearSample> near;
+  if (std::isfinite(max_first_chord) && !env_is("TNM_TEST_NO_NEAR_SAMPLES", "1")) {
+    const double reach = kSliver * max_first_chord;
+    for (const Vec3& p : samples) {
+      const double d = vertical ? std::abs(p.x - a.x) : std::abs(p.y - a.y);
+      if (d > snap_eps(plan) && d < reach) near.push_back({vertical ? p.y : p.x, d});
+    }
+    std::sort(near.begin(), near.end(),
+              [](const NearSample& u, const NearSample& v) { return u.s != v.s ? u.s < v.s : u.d < v.d; });
+  }
+  out.min_level = decimate_profile(s, z, locked, profile_tolerances, max_first_chord, near, kSliver);
   if (!out.points.empty())
     spdlog::debug("border {}: {} points, from ({}, {}) to ({}, {})", out.name, out.points.size(),
                   out.points.front().x, out.points.front().y, out.points.back().x, out.points.back().y);
@@ -847,11 +867,6 @@ struct Construction {
 // kBytesPerSample, and the copies stay within that one extra tile.
 constexpr std::uint64_t kKeptBytesPerSample = 96;
 constexpr std::size_t kMaxKept = kBytesPerSample / kKeptBytesPerSample;
-
-bool env_is(const char* name, const char* value) {
-  const char* e = std::getenv(name);
-  return e && std::string(e) == value;
-}
 
 fs::path checkpoint_path(const fs::path& store, const TileKey& key) {
   return store / "checkpoints" / (key.name() + ".tnc");

@@ -15,12 +15,13 @@ diff -r demo1/exports demo2/exports # ... and exports
 # Second-round tiles built ahead of their borders whenever one can be (one thread): some
 # builds are taken, some dropped (a neighbour's vetoes then changed a border), and the
 # store is the same. With more vetoes than the demo has now (TNM_TEST_NO_LATE_REMOVALS:
-# no retries of a blocked border removal), so that both happen.
+# no retries of a blocked border removal; TNM_TEST_NO_NEAR_SAMPLES: border profiles that
+# do not know the samples beside their lines), so that both happen.
 sed -e "s#output: [^,}]*#output: $WORK/demo_ahead#" demo1.yaml > demo_ahead.yaml
 sed -e "s#output: [^,}]*#output: $WORK/demo_more_vetoes#" demo1.yaml > demo_more_vetoes.yaml
 rm -rf demo_ahead demo_more_vetoes
-TNM_TEST_NO_LATE_REMOVALS=1 "$TNM" run demo_more_vetoes.yaml --threads 1 > /dev/null 2>&1
-TNM_TEST_NO_LATE_REMOVALS=1 TNM_TEST_AHEAD_FIRST=1 "$TNM" --log-level debug run demo_ahead.yaml --threads 1 > /dev/null 2> ahead.txt
+TNM_TEST_NO_LATE_REMOVALS=1 TNM_TEST_NO_NEAR_SAMPLES=1 "$TNM" run demo_more_vetoes.yaml --threads 1 > /dev/null 2>&1
+TNM_TEST_NO_LATE_REMOVALS=1 TNM_TEST_NO_NEAR_SAMPLES=1 TNM_TEST_AHEAD_FIRST=1 "$TNM" --log-level debug run demo_ahead.yaml --threads 1 > /dev/null 2> ahead.txt
 diff -r demo_more_vetoes/tiles demo_ahead/tiles
 diff -r demo_more_vetoes/borders demo_ahead/borders
 diff <(grep -v '"config_hash"' demo_more_vetoes/manifest.json) <(grep -v '"config_hash"' demo_ahead/manifest.json)  # (output path)
@@ -32,7 +33,7 @@ if [[ $taken -lt 1 || $built -le $taken ]]; then echo "expected builds ahead bot
 # (TNM_TEST_KEEP): builds from a kept construction give the same store.
 sed -e "s#output: [^,}]*#output: $WORK/demo_kept#" demo1.yaml > demo_kept.yaml
 rm -rf demo_kept
-TNM_TEST_NO_LATE_REMOVALS=1 TNM_TEST_AHEAD_FIRST=1 TNM_TEST_KEEP=1 "$TNM" --log-level debug run demo_kept.yaml --threads 1 > /dev/null 2> kept.txt
+TNM_TEST_NO_LATE_REMOVALS=1 TNM_TEST_NO_NEAR_SAMPLES=1 TNM_TEST_AHEAD_FIRST=1 TNM_TEST_KEEP=1 "$TNM" --log-level debug run demo_kept.yaml --threads 1 > /dev/null 2> kept.txt
 diff -r demo_more_vetoes/tiles demo_kept/tiles
 diff -r demo_more_vetoes/borders demo_kept/borders
 diff <(grep -v '"config_hash"' demo_more_vetoes/manifest.json) <(grep -v '"config_hash"' demo_kept/manifest.json)

@@ -160,23 +160,29 @@ TEST(ForcedRemoval, AStarTheEarsCannotCloseIsTriangulatedAnotherWay) {
 // Scattered samples: some lie a few millimetres beside the border, and a triangle on a
 // border chord has no apex but them while the finer mesh is there (the shape bound
 // refuses it). Those removals are made on the level's own mesh instead: most vetoes
-// go, and the levels keep their certificate and mesh.
+// go, and the levels keep their certificate and mesh. A profile told of the samples
+// beside the line (decimate_profile's near, as build_border gives it) makes no first-level
+// chord over them, and most of the vetoes left go too.
 TEST(ForcedRemoval, RemovalsBlockedBySamplesBesideTheBorderAreMadeOnTheLevelsMesh) {
-  std::size_t vetoes_early = 0, vetoes_late = 0, scheduled = 0;
+  enum Mode { early, late, near_known };
+  std::size_t vetoes[3] = {0, 0, 0}, first_level[3] = {0, 0, 0}, scheduled = 0;
   for (std::uint32_t seed = 1; seed <= 6; ++seed)
-    for (const bool late : {false, true}) {
+    for (const Mode mode : {early, late, near_known}) {
       test::Rng rng(seed);
       TerrainSamples t;
       const double side = 300;
       const auto height = [](double x, double y) {
         return 20 * std::sin(x / 37.0) * std::cos(y / 23.0) + 0.05 * x;
       };
+      std::vector<NearSample> near;
       for (int i = 0; i < 2500; ++i) {
         const double x = rng.uniform(0.5, side - 0.5);
         const double y = i % 10 == 0 ? rng.uniform(0.001, 0.05) : rng.uniform(0.5, side - 0.5);
         t.points.push_back({x, y, height(x, y) + rng.uniform(-0.2, 0.2)});
         t.point_flags.push_back(kPointTerrain);
+        if (y < 2e-3 * 60) near.push_back({x, y});
       }
+      std::sort(near.begin(), near.end(), [](const NearSample& a, const NearSample& b) { return a.s < b.s; });
       // The south border: points every 2 m on y = 0 (a border's crossings), the rest of
       // the outline through the four corners.
       const std::size_t first = t.points.size();
@@ -204,7 +210,9 @@ TEST(ForcedRemoval, RemovalsBlockedBySamplesBesideTheBorderAreMadeOnTheLevelsMes
         z.push_back(t.points[i].z);
         locked.push_back(i == first || i == first + 150);
       }
-      const auto min_level = decimate_profile(s, z, locked, levels.tolerances, 60);
+      const auto min_level = mode == near_known
+                                 ? decimate_profile(s, z, locked, levels.tolerances, 60, near, 2e-3)
+                                 : decimate_profile(s, z, locked, levels.tolerances, 60);
       std::vector<std::uint32_t> remove_at(m.points.size(), kNone);
       for (std::size_t i = 0; i < s.size(); ++i) {
         const std::uint32_t v = test_find(m, {s[i], 0});
@@ -212,13 +220,14 @@ TEST(ForcedRemoval, RemovalsBlockedBySamplesBesideTheBorderAreMadeOnTheLevelsMes
         m.points.add_flags(v, kPointLocked);
         if (min_level[i] > 0)
           remove_at[v] = static_cast<std::uint32_t>(levels.tolerances.size() - min_level[i]);
-        if (late && min_level[i] > 0) ++scheduled;
+        if (mode == late && min_level[i] > 0) ++scheduled;
       }
-      if (!late) setenv("TNM_TEST_NO_LATE_REMOVALS", "1", 1);
+      if (mode == early) setenv("TNM_TEST_NO_LATE_REMOVALS", "1", 1);
       std::vector<Vec3> vetoed;
       TNModel again = m;
       build_levels(m, levels, remove_at, &vetoed);
-      (late ? vetoes_late : vetoes_early) += vetoed.size();
+      vetoes[mode] += vetoed.size();
+      for (const Vec3& p : vetoed) first_level[mode] += remove_at[test_find(again, p.xy())] == 0;
       // A failed removal changed nothing: built with the vetoed points kept from the
       // start (what a tile keeping its build stands for), the tile is the same.
       for (const Vec3& p : vetoed) remove_at[test_find(again, p.xy())] = kNone;
@@ -234,10 +243,14 @@ TEST(ForcedRemoval, RemovalsBlockedBySamplesBesideTheBorderAreMadeOnTheLevelsMes
             << "seed " << seed << " level " << k;
       }
     }
-  std::printf("scheduled %zu; vetoes on the finer mesh only %zu, also on the level's %zu\n", scheduled,
-              vetoes_early, vetoes_late);
-  EXPECT_GT(vetoes_early, scheduled / 20);
-  EXPECT_LT(vetoes_late * 3, vetoes_early);
+  std::printf(
+      "scheduled %zu; vetoes (first level) on the finer mesh only %zu (%zu), also on the level's %zu (%zu), "
+      "with the samples beside the line known %zu (%zu)\n",
+      scheduled, vetoes[early], first_level[early], vetoes[late], first_level[late], vetoes[near_known],
+      first_level[near_known]);
+  EXPECT_GT(vetoes[early], scheduled / 20);
+  EXPECT_LT(vetoes[late] * 3, vetoes[early]);
+  EXPECT_LT(first_level[near_known] * 2, first_level[late]);
 }
 
 // The first level's checkpoint (LevelCheckpoint): building again from it gives the

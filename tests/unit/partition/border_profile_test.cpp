@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "support/synthetic.hpp"
@@ -54,7 +55,9 @@ TEST(BorderProfile, NestedWithinToleranceAndLockedKept) {
       EXPECT_LE(profile_error(s, z, m, level), eps + 1e-9) << "seed " << seed << " level " << level;
     }
     for (std::size_t i = 0; i < n; ++i)
-      if (locked[i]) EXPECT_EQ(m[i], 0) << i;
+      if (locked[i]) {
+        EXPECT_EQ(m[i], 0) << i;
+      }
     EXPECT_EQ(decimate_profile(s, z, locked, tol), m);  // deterministic
   }
 }
@@ -90,6 +93,62 @@ TEST(BorderProfile, FirstLevelChordsWithinTheCap) {
   std::size_t coarsest = 0;
   for (auto v : m) coarsest += v == 0;
   EXPECT_EQ(coarsest, 2u);  // flat: the coarsest level keeps the locked ends alone
+}
+
+}  // namespace tnm
+
+namespace tnm {
+
+// Samples beside the line: no first-level chord (over a removed vertex) passes over one
+// closer than sliver times its length; coarser levels and chords over farther ones are
+// free; no near samples is the plain profile.
+TEST(BorderProfile, FirstLevelChordsAvoidSamplesBesideTheLine) {
+  for (std::uint32_t seed = 1; seed <= 20; ++seed) {
+    test::Rng rng(seed);
+    const std::size_t n = 200;
+    std::vector<double> s(n), z(n);
+    std::vector<std::uint8_t> locked(n, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      s[i] = i * 5.0 + rng.uniform(0, 2);
+      z[i] = 100 + 0.01 * s[i] + rng.uniform(-0.2, 0.2);
+    }
+    locked.front() = locked.back() = 1;
+    std::vector<NearSample> near;
+    for (int k = 0; k < 30; ++k) near.push_back({rng.uniform(0, 1000), rng.uniform(0.001, 0.3)});
+    std::sort(near.begin(), near.end(), [](const NearSample& a, const NearSample& b) { return a.s < b.s; });
+    const double sliver = 2e-3;
+    const std::vector<double> tol{1, 4};
+    const auto plain = decimate_profile(s, z, locked, tol, 150.0);
+    EXPECT_EQ(decimate_profile(s, z, locked, tol, 150.0, {}, sliver), plain);
+    const auto m = decimate_profile(s, z, locked, tol, 150.0, near, sliver);
+    EXPECT_LE(profile_error(s, z, m, 1), 1 + 1e-9);
+    std::size_t a = 0, kept_plain = 0, kept = 0, blocked = 0;
+    for (std::size_t b = 1; b < n; ++b) {
+      kept_plain += plain[b] <= 1;
+      if (m[b] > 1) continue;
+      ++kept;
+      for (const NearSample& w : near)
+        if (b > a + 1 && s[a] < w.s && w.s < s[b]) {  // (a finest edge is no chord)
+          EXPECT_GE(w.d, sliver * (s[b] - s[a])) << "seed " << seed;
+        }
+      a = b;
+    }
+    for (std::size_t b = 1, p = 0; b < n; ++b)
+      if (plain[b] <= 1) {
+        for (const NearSample& w : near)
+          blocked += b > p + 1 && s[p] < w.s && w.s < s[b] && w.d < sliver * (s[b] - s[p]);
+        p = b;
+      }
+    if (blocked > 0) {
+      EXPECT_GT(kept, kept_plain) << "seed " << seed;  // it changed what it had to
+    }
+    std::size_t coarse = 0, coarse_plain = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      coarse += m[i] == 0;
+      coarse_plain += plain[i] == 0;
+    }
+    EXPECT_LE(coarse, coarse_plain + 3) << "seed " << seed;  // coarser levels barely pay
+  }
 }
 
 }  // namespace tnm
