@@ -312,7 +312,7 @@ TerrainInfo inspect_points(GDALDataset& ds, const TerrainInput& in, const std::s
   OGRLayer* layer = find_layer(ds, path, in.layer);
   const std::string where = fmt::format("{}:{}", path, layer->GetName());
   terrain_crs(layer->GetSpatialRef(), in, where, "layer");  // its errors before a pass
-  z_field_index(*layer, in, where);
+  const int zf = z_field_index(*layer, in, where);
   GdalErrorCapture errors;
   if (layer->TestCapability(OLCFastGetExtent) || layer->TestCapability(OLCFastFeatureCount)) {
     OGREnvelope env;
@@ -321,8 +321,15 @@ TerrainInfo inspect_points(GDALDataset& ds, const TerrainInput& in, const std::s
     const GIntBig n = layer->GetFeatureCount(TRUE);
     return points_info(ds, in, path, n > 0 ? static_cast<std::uint64_t>(n) : 0, extent);
   }
-  // Both would be a pass over the layer (a CSV is parsed again for each): one pass.
+  // Both would be a pass over the layer (a CSV is parsed again for each): one pass, a
+  // plain text file's lines parsed directly.
   LayerTally tally;
+  if (const auto plain = plain_csv(ds, *layer, zf, path)) {
+    const auto none = [](auto&&...) {};
+    walk_points(
+        *layer, in, zf, where, plain, [&](const FeatureSeen& f) { tally.add(f); }, none, none);
+    return points_info(ds, in, path, tally.features, tally.extent());
+  }
   layer->ResetReading();
   for (const auto& f : *layer) tally.add(*f);
   if (CPLGetLastErrorType() == CE_Failure)

@@ -141,8 +141,8 @@ TEST(PlainCsv, LayoutOfHeadersSeparatorsAndHeaderlessText) {
 
 // Random files, plain or with a fault at a random line (blank line, quotes, a bad or
 // missing height, a sign, a field too many or too few, an overflow, spaces), read both
-// ways: read_terrain (skip and fail), terrain_outline and a window read agree in
-// points, outline, counts, skipped samples and error messages.
+// ways: read_terrain (skip and fail), terrain_outline, a window read and inspect_terrain
+// agree in points, outline, counts, extents, skipped samples and error messages.
 TEST(PlainCsv, RandomFilesReadAsGdalsDriverReadsThem) {
   test::TempDir dir;
   const std::string utm = resolve_crs("EPSG:32613", "crs");
@@ -249,6 +249,15 @@ TEST(PlainCsv, RandomFilesReadAsGdalsDriverReadsThem) {
     }
     EXPECT_EQ(oa, ob);
     EXPECT_EQ(ea.empty(), eb.empty());
+    // inspect_terrain: the feature count and the extent of the geometries.
+    const TerrainInfo ia = inspect_terrain(input(fast), {});
+    TerrainInfo ib;
+    {
+      const NoPlainCsv off(true);
+      ib = inspect_terrain(input(slow), {});
+    }
+    EXPECT_EQ(ia.count, ib.count);
+    EXPECT_EQ(ia.extent, ib.extent);
   }
   EXPECT_GE(plain_files, 30);  // the direct path was taken (a fault in the first lines keeps it off)
 }
