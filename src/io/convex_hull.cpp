@@ -8,10 +8,10 @@
 
 namespace tnm::io_detail {
 
-std::vector<Vec2> convex_hull(std::span<const Vec3> points) {
-  std::vector<Vec2> p;
-  p.reserve(points.size());
-  for (const Vec3& q : points) p.push_back(q.xy());
+namespace {
+
+// Andrew's monotone chain over p (sorted and deduplicated here).
+std::vector<Vec2> monotone_chain(std::vector<Vec2> p) {
   std::sort(p.begin(), p.end(), [](Vec2 a, Vec2 b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
   p.erase(std::unique(p.begin(), p.end()), p.end());
   if (p.size() < 3) return p;
@@ -29,8 +29,6 @@ std::vector<Vec2> convex_hull(std::span<const Vec3> points) {
   return h;
 }
 
-namespace {
-
 // orient2d(a, b, p) > 0, decided in doubles when Shewchuk's error bound (ccwerrboundA)
 // allows, else exactly.
 bool left_of(Vec2 a, Vec2 b, Vec2 p) {
@@ -42,12 +40,11 @@ bool left_of(Vec2 a, Vec2 b, Vec2 p) {
   return orient2d(a, b, p) > 0;
 }
 
-}  // namespace
-
-void RunningHull::add(std::span<const Vec2> points) {
-  // The octagon of the points extreme in x, y, x + y and x - y among the hull so far and
-  // the new points (Akl and Toussaint's filter): a point strictly inside it is strictly
-  // inside the hull of all, so it is left out before the sort.
+// The points of a and b that may be hull vertices of them all: those not strictly
+// inside the hull of the points extreme in x, y, x + y and x - y (Akl and Toussaint's
+// filter; that hull's vertices are input points, so a point strictly inside it is
+// strictly inside the hull of all). A pass of at most 8 orientations a point.
+std::vector<Vec2> candidates(std::span<const Vec2> a, std::span<const Vec2> b) {
   std::array<Vec2, 8> ext;
   bool any = false;
   const auto see = [&](const Vec2& p) {
@@ -65,28 +62,33 @@ void RunningHull::add(std::span<const Vec2> points) {
     if (p.x - p.y < ext[6].x - ext[6].y) ext[6] = p;
     if (p.x - p.y > ext[7].x - ext[7].y) ext[7] = p;
   };
-  for (const Vec2& h : hull_) see(h);
-  for (const Vec2& p : points) see(p);
-  // Their hull: strictly convex, counterclockwise, its vertices input points.
+  for (const Vec2& p : a) see(p);
+  for (const Vec2& p : b) see(p);
   std::vector<Vec2> oct;
-  if (any) {
-    std::array<Vec3, 8> e;
-    for (std::size_t k = 0; k < 8; ++k) e[k] = {ext[k].x, ext[k].y, 0};
-    oct = convex_hull(e);
-    if (oct.size() < 3) oct.clear();
-  }
-  const auto inside = [&](const Vec2& p) {
-    for (std::size_t i = 0, n = oct.size(); i < n; ++i)
-      if (!left_of(oct[i], oct[(i + 1) % n], p)) return false;
-    return true;
+  if (any) oct = monotone_chain(std::vector<Vec2>(ext.begin(), ext.end()));
+  std::vector<Vec2> out;
+  const auto keep = [&](const Vec2& p) {
+    bool inside = oct.size() >= 3;
+    for (std::size_t i = 0, n = oct.size(); inside && i < n; ++i)
+      inside = left_of(oct[i], oct[(i + 1) % n], p);
+    if (!inside) out.push_back(p);
   };
-  buf_.clear();
-  for (const Vec2& h : hull_) buf_.push_back({h.x, h.y, 0});
-  for (const Vec2& p : oct) buf_.push_back({p.x, p.y, 0});
-  for (const Vec2& p : points)
-    if (oct.empty() || !inside(p)) buf_.push_back({p.x, p.y, 0});
-  hull_ = convex_hull(buf_);
+  for (const Vec2& p : a) keep(p);
+  for (const Vec2& p : b) keep(p);
+  return out;
 }
+
+}  // namespace
+
+std::vector<Vec2> convex_hull(std::span<const Vec3> points) {
+  std::vector<Vec2> p;
+  p.reserve(points.size());
+  for (const Vec3& q : points) p.push_back(q.xy());
+  if (p.size() <= 64) return monotone_chain(std::move(p));
+  return monotone_chain(candidates(p, {}));
+}
+
+void RunningHull::add(std::span<const Vec2> points) { hull_ = monotone_chain(candidates(hull_, points)); }
 
 double signed_area2(std::span<const Vec2> ring) {
   double a = 0;

@@ -1,5 +1,8 @@
 #pragma once
-// Convex hull of scattered points (Andrew's monotone chain, A. M. Andrew 1979).
+// Convex hull of scattered points (Andrew's monotone chain, A. M. Andrew 1979, over the
+// points that Akl and Toussaint's octagon filter leaves: those strictly inside the hull
+// of the 8 extreme points cannot be vertices, so a large cloud costs a pass of at most
+// 8 orientations a point and a sort of the few left).
 // Guarantee: with the exact orient2d of model/predicates.hpp the result is the exact
 // hull of the input doubles: counterclockwise, no repeated closing point, no three
 // consecutive vertices collinear. Fewer than 3 vertices means the points span no area.
@@ -13,9 +16,7 @@ namespace tnm::io_detail {
 std::vector<Vec2> convex_hull(std::span<const Vec3> points);
 
 // The hull of points added in parts: after any sequence of add(), hull() equals
-// convex_hull of all of them. A part's points strictly inside the octagon of the hull's
-// extreme vertices (exact orientation) cannot be vertices and are left out first, so a
-// large cloud costs a pass of 8 orientations a point, not a sort of every part.
+// convex_hull of all of them.
 class RunningHull {
  public:
   void add(std::span<const Vec2> points);
@@ -23,7 +24,6 @@ class RunningHull {
 
  private:
   std::vector<Vec2> hull_;
-  std::vector<Vec3> buf_;
 };
 
 // Twice the signed area of a closed outline (positive for counterclockwise).

@@ -19,6 +19,7 @@
 #include "io/crs.hpp"
 #include "io/readers.hpp"
 #include "io/terrain_readers.hpp"
+#include "model/predicates.hpp"
 #include "support/synthetic.hpp"
 
 namespace tnm {
@@ -285,7 +286,14 @@ TEST(RunningHull, EqualsTheHullOfAllParts) {
         all.push_back({part.back().x, part.back().y, 0});
       }
       running.add(part);
-      EXPECT_EQ(running.hull(), io_detail::convex_hull(all));
+      const std::vector<Vec2>& h = running.hull();
+      ASSERT_EQ(h, io_detail::convex_hull(all));
+      if (h.size() < 3) continue;
+      for (std::size_t i = 0; i < h.size(); ++i)  // strictly convex, counterclockwise, holding all
+        ASSERT_EQ(orient2d(h[i], h[(i + 1) % h.size()], h[(i + 2) % h.size()]), 1);
+      for (const Vec3& p : all)
+        for (std::size_t i = 0; i < h.size(); ++i)
+          ASSERT_GE(orient2d(h[i], h[(i + 1) % h.size()], p.xy()), 0);
     }
   }
 }
