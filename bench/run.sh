@@ -46,8 +46,12 @@ if [[ -n "$tnm" && -x "$tnm" ]]; then
   # a VM's timings drift by 20-35 % between minutes, and the minimum is the run least
   # disturbed by its neighbours (the quick run does one of each). Five, not three: the
   # 2-thread runs, which need both vCPUs undisturbed at once, spread the most (2.68 to
-  # 2.99 s within one minute, session 13), and every run is printed.
-  reps=$([[ $quick == 1 ]] && echo 1 || echo 5)
+  # 2.99 s within one minute, session 13), and every run is printed. Seven since
+  # session 15: noise only adds time, and more to a 2-thread run than to a 1-thread one,
+  # so with few runs the ratio of minimums is biased low (the same code gave 2-thread
+  # minimums of 2.66 to 2.85 s in one day; two independent 1-thread runs side by side
+  # each took 8-10 % longer than one alone).
+  reps=$([[ $quick == 1 ]] && echo 1 || echo 7)
   min() { echo "if ($1 < $2) $1 else $2" | bc -l; }
   ok=1; t1=1000000; t2=1000000; all1=""; all2=""; pairs=""
   for ((i = 0; i < reps && ok; ++i)); do
@@ -107,15 +111,20 @@ if [[ -n "$tnm" && -x "$tnm" && $ok == 1 ]]; then
 fi
 
 # Scattered points: the same kind of job with its terrain as a CSV of the posts, each
-# moved up to 3 m (the reader's index and the CDT of scattered samples), 16 tiles, one
-# run at each thread count.
+# moved up to 3 m (the reader's index and the CDT of scattered samples), 16 tiles, the
+# minimum of 3 runs at each thread count (1 in the quick run).
 points="n/a (tiled pipeline not available)"
 if [[ -n "$tnm" && -x "$tnm" && $ok == 1 ]]; then
   np=$([[ $quick == 1 ]] && echo 65536 || echo 1048576)
   pcfg="$("$bench" --gen-tiled "$work/points" "$np" 4 --points)"
-  if a=$(t "$pcfg" 1) && b=$(t "$pcfg" 2); then
-    points=$(printf '%s points (CSV), 4 x 4 tiles: 1 thread %.2f s (%.0f points/s), 2 threads %.2f s, speed-up %.2fx' \
-      "$np" "$a" "$(echo "$np / $a" | bc -l)" "$b" "$(echo "$a / $b" | bc -l)")
+  preps=$([[ $quick == 1 ]] && echo 1 || echo 3)
+  a=1000000; b=1000000; pok=1
+  for ((i = 0; i < preps && pok; ++i)); do
+    if x=$(t "$pcfg" 1) && y=$(t "$pcfg" 2); then a=$(min "$x" "$a"); b=$(min "$y" "$b"); else pok=0; fi
+  done
+  if [[ $pok == 1 ]]; then
+    points=$(printf '%s points (CSV), 4 x 4 tiles, min of %s runs: 1 thread %.2f s (%.0f points/s), 2 threads %.2f s, speed-up %.2fx' \
+      "$np" "$preps" "$a" "$(echo "$np / $a" | bc -l)" "$b" "$(echo "$a / $b" | bc -l)")
   else
     points="n/a (tnm run failed on the points job, see log)"
     tail -5 "$work"/points/run*.log >&2 || true
