@@ -31,7 +31,14 @@ int main(int argc, char** argv) {
     init_logging(log_level);
     const char* tunables = std::getenv("GLIBC_TUNABLES");
     spdlog::debug("allocator tunables: {}", tunables ? tunables : "none");
-    return run_selected_command(app);
+    const int rc = run_selected_command(app);
+    // Done: every file is written and closed. Exit without running the static
+    // destructors and exit handlers of the ~120 libraries GDAL brings (about 8 ms
+    // after a run, longer than some commands), once the output is flushed.
+    std::cout.flush();
+    spdlog::shutdown();
+    std::fflush(nullptr);
+    std::_Exit(rc);
   } catch (const Error& e) {
     std::fprintf(stderr, "tnm: error: %s\n", e.what());
     return static_cast<int>(e.code());
