@@ -110,6 +110,25 @@ if [[ -n "$tnm" && -x "$tnm" && $ok == 1 ]]; then
   fi
 fi
 
+# A 4x larger domain (16.8M cells, 8 x 8 tiles of the same size), full run only: the
+# 2-thread speed-up where the process's fixed serial part (about 0.07 s to load GDAL's
+# libraries, the plan, the finalize) weighs a quarter as much. Information, not a
+# second verdict: the bar above is judged on the 4.2M-cell job.
+if [[ -n "$tnm" && -x "$tnm" && $ok == 1 && $quick == 0 ]]; then
+  lcfg="$("$bench" --gen-tiled "$work/large" 16777216 8)"
+  l1=1000000; l2=1000000; lok=1
+  for ((i = 0; i < 3 && lok; ++i)); do
+    if x=$(t "$lcfg" 1) && y=$(t "$lcfg" 2); then l1=$(min "$x" "$l1"); l2=$(min "$y" "$l2"); else lok=0; fi
+  done
+  if [[ $lok == 1 ]]; then
+    tiled+=$(printf '; 16777216 cells in 64 tiles, min of 3 runs: 1 thread %.2f s, 2 threads %.2f s, speed-up %.2fx' \
+      "$l1" "$l2" "$(echo "$l1 / $l2" | bc -l)")
+  else
+    tiled+="; 64-tile run: n/a (tnm run failed, see log)"
+  fi
+  rm -rf "$work/large"
+fi
+
 # Scattered points: the same kind of job with its terrain as a CSV of the posts, each
 # moved up to 3 m (the reader's index and the CDT of scattered samples), 16 tiles, the
 # minimum of 3 runs at each thread count (1 in the quick run).
