@@ -1953,9 +1953,18 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
       last[r.key] = std::move(r);
     }
   }
-  // The checkpoints only serve the rounds (a shard leaves them to --finalize).
+  // The checkpoints only serve the rounds (a shard leaves them to --finalize). Removed
+  // in parallel: an unlink of one (about 5 bytes a cell, in the page cache) took 0.5 ms,
+  // 8 ms for 16 tiles on one thread while the other waited.
   if (whole) {
     std::error_code ec;
+    std::vector<fs::path> files;
+    for (fs::directory_iterator it(store / "checkpoints", ec), end; !ec && it != end; it.increment(ec))
+      files.push_back(it->path());
+    tbb::parallel_for(std::size_t{0}, files.size(), [&](std::size_t i) {
+      std::error_code e;
+      fs::remove(files[i], e);
+    });
     fs::remove_all(store / "checkpoints", ec);
   }
   // Each tile's record: its file and exactly this run's evaluations, as a fresh run

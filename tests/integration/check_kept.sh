@@ -8,6 +8,9 @@
 # builds came from a kept construction.
 set -euo pipefail
 TNM=$1; BENCH=$2; WORK=$3
+# Border profiles that do not know the samples beside their lines: the points job then
+# has the vetoes (and so the evaluations from a kept construction) this test is about.
+export TNM_TEST_NO_NEAR_SAMPLES=1
 rm -rf "$WORK"; mkdir -p "$WORK"
 kept=0
 for spec in "1 524288 3" "6 262144 4 --points"; do
