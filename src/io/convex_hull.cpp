@@ -29,17 +29,6 @@ std::vector<Vec2> monotone_chain(std::vector<Vec2> p) {
   return h;
 }
 
-// orient2d(a, b, p) > 0, decided in doubles when Shewchuk's error bound (ccwerrboundA)
-// allows, else exactly.
-bool left_of(Vec2 a, Vec2 b, Vec2 p) {
-  const double l = (b.x - a.x) * (p.y - a.y), r = (b.y - a.y) * (p.x - a.x), det = l - r;
-  constexpr double kEps = 0x1p-53, kBound = (3 + 16 * kEps) * kEps;
-  const double bound = kBound * (std::abs(l) + std::abs(r));
-  if (det > bound) return true;
-  if (det < -bound) return false;
-  return orient2d(a, b, p) > 0;
-}
-
 // The points of a and b that may be hull vertices of them all: those not strictly
 // inside the hull of the points extreme in x, y, x + y and x - y (Akl and Toussaint's
 // filter; that hull's vertices are input points, so a point strictly inside it is
@@ -70,7 +59,7 @@ std::vector<Vec2> candidates(std::span<const Vec2> a, std::span<const Vec2> b) {
   const auto keep = [&](const Vec2& p) {
     bool inside = oct.size() >= 3;
     for (std::size_t i = 0, n = oct.size(); inside && i < n; ++i)
-      inside = left_of(oct[i], oct[(i + 1) % n], p);
+      inside = orient2d_filtered(oct[i], oct[(i + 1) % n], p) > 0;
     if (!inside) out.push_back(p);
   };
   for (const Vec2& p : a) keep(p);
