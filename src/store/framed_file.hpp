@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -22,13 +23,16 @@ struct FileKind {
   const char* noun;                   // "tile": "not a tnm tile file (bad magic)"
   std::array<char, 8> magic;          // first 8 bytes
   std::uint32_t version;              // the one version this tnm reads
-  std::span<const char* const> tags;  // required sections, in the order they are written
+  std::span<const char* const> tags;  // the sections it knows; unless the kind says
+                                      // otherwise each is required once, in this order
 };
 
 class FramedWriter {
  public:
-  // Writes the magic, the version and the section count (kind.tags.size()).
-  FramedWriter(const FileKind& kind, std::size_t reserve);
+  // Writes the magic, the version and the section count (kind.tags.size(), or
+  // `sections` for a kind whose sections repeat).
+  FramedWriter(const FileKind& kind, std::size_t reserve,
+               std::optional<std::uint32_t> sections = std::nullopt);
 
   // Appends one section: fn(ByteWriter&) writes its payload.
   template <class Fn>
@@ -55,8 +59,9 @@ class FramedWriter {
 // payload is streamed; the section and file checksums are computed on the way.
 class FramedStream {
  public:
-  // Sends the magic, the version and the section count.
-  FramedStream(const FileKind& kind, std::function<void(std::string_view)> out);
+  // Sends the magic, the version and the section count (as FramedWriter's).
+  FramedStream(const FileKind& kind, std::function<void(std::string_view)> out,
+               std::optional<std::uint32_t> sections = std::nullopt);
   FramedStream(const FramedStream&) = delete;
   FramedStream& operator=(const FramedStream&) = delete;
 
@@ -95,11 +100,37 @@ struct SectionView {
   bool present = false;
 };
 
+// One section as found in a file: its tag, its payload and where the section starts.
+struct FoundSection {
+  std::string_view tag;
+  SectionView view;
+  std::size_t header = 0;  // absolute offset of the section's tag
+};
+
 // Checks the magic, version, every section's framing and CRC, the trailer and the file
-// CRC, and that every section of kind.tags is present exactly once (sections with
-// unknown tags are skipped after their CRC is checked). Returns one view per tag of
-// kind.tags, in that order. Throws RuntimeError prefixed with `what`.
+// CRC. Returns the sections of kind.tags in file order (sections with unknown tags are
+// skipped after their CRC is checked). Throws RuntimeError prefixed with `what`.
+std::vector<FoundSection> frame_sections(std::string_view bytes, const std::string& what,
+                                         const FileKind& kind);
+
+// frame_sections, and every section of kind.tags present exactly once. Returns one view
+// per tag of kind.tags, in that order.
 std::vector<SectionView> read_sections(std::string_view bytes, const std::string& what, const FileKind& kind);
+
+// The sections at a file's start, read one after the other (pread) until `last` says
+// the one just read is the last wanted, or the file's sections end: the magic, version,
+// the sections' framing and CRCs are checked, and when every section was read the
+// trailer and the file CRC too. The other sections are never read. Unknown tags are
+// skipped as in frame_sections. Throws RuntimeError prefixed with `what`, with
+// frame_sections' messages.
+struct SectionPrefix {
+  std::vector<std::string> payloads;  // one per section in `found`, which views them
+  std::vector<FoundSection> found;
+  bool whole = false;  // every section was read (and the trailer checked)
+};
+SectionPrefix read_section_prefix(const std::filesystem::path& path, const std::string& what,
+                                  const FileKind& kind,
+                                  const std::function<bool(std::string_view tag)>& last);
 
 // The payload of a file's first section (its tag must be kind.tags[0]), read from the
 // file's start without reading the rest: the magic, version, the section's framing and

@@ -19,8 +19,10 @@ using store_detail::ByteReader;
 using store_detail::ByteWriter;
 using store_detail::read_enum;
 
-// Section tags in the order they are written.
-constexpr std::array<const char*, 6> kTags = {"HEAD", "PNTS", "NETW", "LEVL", "BRDG", "REPT"};
+// Section tags: the four that come once, in the order they are written, then one
+// PNTS and one LEVL section per level, coarsest first (store/README.md).
+constexpr std::array<const char*, 6> kTags = {"HEAD", "NETW", "BRDG", "REPT", "PNTS", "LEVL"};
+constexpr std::size_t kSingles = 4;
 constexpr store_detail::FileKind kTileKind{
     "tile", {'T', 'N', 'M', 'T', 'I', 'L', 'E', '\0'}, kTileFormatVersion, kTags};
 
@@ -30,7 +32,6 @@ constexpr std::size_t kNodeBytes = 4 + 4 + 1 + 1 + 8;
 constexpr std::size_t kMinLink = 4 + 4 + 4 + 8 + 4 + 8;
 constexpr std::size_t kMinNetwork = 8 + 1 + 8 + 8 + 8;
 constexpr std::size_t kMinChains = 8 + 8;
-constexpr std::size_t kMinLevel = 4 * 8 + 3 * 8;
 constexpr std::size_t kBridgeBytes = 5 * 4 + 2 * 8;
 constexpr std::size_t kLevelSummaryBytes = 4 * 8 + 3 * 8;
 
@@ -39,19 +40,31 @@ constexpr std::size_t kLevelSummaryBytes = 4 * 8 + 3 * 8;
 std::optional<std::string> structural_problem(const TNModel& m) {
   const std::size_t np = m.points.size();
   const auto& ls = m.points.level_sizes();
+  // Each level's points are stored with it (format 4): one size per level, the finest
+  // holding every point.
+  if (ls.size() != m.levels.size())
+    return std::to_string(ls.size()) + " level sizes for " + std::to_string(m.levels.size()) + " levels";
+  if (!ls.empty() && ls.back() != np)
+    return "the finest level has " + std::to_string(ls.back()) + " of the " + std::to_string(np) + " points";
+  if (ls.empty() && np) return std::to_string(np) + " points and no level";
   for (std::size_t k = 0; k < ls.size(); ++k) {
     if (ls[k] > np)
       return "level_sizes[" + std::to_string(k) + "] = " + std::to_string(ls[k]) + " > " +
              std::to_string(np) + " points";
     if (k && ls[k] < ls[k - 1]) return "level_sizes decrease at " + std::to_string(k);
   }
-  const auto in_points = [np](VertexId v) { return v < np; };
+  // The point sets are nested: level k uses the first level_sizes[k] points, and the
+  // nodes (bridges included), which every level has, are among the coarsest level's. A
+  // read of the levels up to k then holds every point they use.
+  const std::size_t coarsest = ls.empty() ? 0 : ls[0];
+  const auto in_points = [coarsest](VertexId v) { return v < coarsest; };
   for (std::size_t n = 0; n < m.networks.size(); ++n) {
     const CurveNetwork& net = m.networks[n];
     for (std::size_t i = 0; i < net.nodes.size(); ++i)
       if (net.nodes[i].vertex != kNone && !in_points(net.nodes[i].vertex))
         return "network " + net.name + " node " + std::to_string(i) + ": vertex " +
-               std::to_string(net.nodes[i].vertex) + " out of range";
+               std::to_string(net.nodes[i].vertex) + " out of range (level 0 has " +
+               std::to_string(coarsest) + " points)";
     for (std::size_t i = 0; i < net.links.size(); ++i) {
       const Link& l = net.links[i];
       if ((l.from != kNone && l.from >= net.nodes.size()) || (l.to != kNone && l.to >= net.nodes.size()))
@@ -61,6 +74,7 @@ std::optional<std::string> structural_problem(const TNModel& m) {
   for (std::size_t k = 0; k < m.levels.size(); ++k) {
     const Level& lv = m.levels[k];
     const std::string where = "level " + std::to_string(k);
+    const auto in_points = [n = ls[k]](VertexId v) { return v < n; };
     const std::size_t nh = lv.mesh.num_half_edges();
     if (nh % 3 || lv.mesh.twins().size() != nh || lv.mesh.all_flags().size() != nh)
       return where + ": mesh arrays have inconsistent lengths";
@@ -98,7 +112,7 @@ std::optional<std::string> structural_problem(const TNModel& m) {
       return net < m.networks.size() && (node == kNone || node < m.networks[net].nodes.size());
     };
     if (!node_ok(b.upper_network, b.upper_node) || !node_ok(b.lower_network, b.lower_node) ||
-        (b.vertex != kNone && !in_points(b.vertex)))
+        (b.vertex != kNone && !in_points(b.vertex)))  // a node's: in level 0
       return "bridge " + std::to_string(i) + ": network, node or vertex out of range";
   }
   return std::nullopt;
@@ -134,13 +148,14 @@ void release(std::vector<T>* a) {
   if (a) std::vector<T>().swap(*a);
 }
 
-void encode_points(ByteWriter& w, const PointStore& p, PointStore* owner) {
+// The points level k adds to the coarser ones: [level_sizes[k - 1], level_sizes[k]).
+void encode_points(ByteWriter& w, const PointStore& p, std::size_t k) {
   static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be three packed doubles");
-  const std::span<const Vec3> xyz = p.points();
+  const auto& ls = p.level_sizes();
+  const std::size_t begin = k ? ls[k - 1] : 0, n = ls[k] - begin;
+  const std::span<const Vec3> xyz = p.points().subspan(begin, n);
   w.array(std::span<const double>(reinterpret_cast<const double*>(xyz.data()), 3 * xyz.size()));
-  w.array(p.all_flags());
-  w.array(std::span<const std::uint32_t>(p.level_sizes()));
-  if (owner) *owner = PointStore{};
+  w.array(p.all_flags().subspan(begin, n));
 }
 
 void encode_networks(ByteWriter& w, const std::vector<CurveNetwork>& nets) {
@@ -279,29 +294,23 @@ void unpack_mesh(std::string_view packed, std::size_t base, std::size_t nh, Mesh
   if (p != end) fail(std::to_string(end - p) + " bytes left over");
 }
 
-// packed: the levels' pack_mesh, when already made (write_tile packs once for both of
-// its passes); null to pack here.
-void encode_levels(ByteWriter& w, const std::vector<Level>& levels, std::vector<Level>* owner,
-                   const std::vector<std::string>* packed = nullptr) {
-  w.u64(levels.size());
-  for (std::size_t i = 0; i < levels.size(); ++i) {
-    const Level& lv = levels[i];
-    Mesh* own = owner ? &(*owner)[i].mesh : nullptr;
-    w.f64(lv.tolerance);
-    w.f64(lv.horizontal);
-    w.f64(lv.max_error);
-    w.f64(lv.rmse);
-    w.u64(lv.mesh.num_half_edges());
-    if (packed)
-      w.str((*packed)[i]);
-    else
-      w.str(pack_mesh(lv.mesh));
-    if (own) *own = Mesh{};
-    w.u64(lv.chains.size());
-    for (const LinkChains& c : lv.chains) {
-      w.array(std::span<const std::uint32_t>(c.offsets));
-      w.array(std::span<const VertexId>(c.vertices));
-    }
+// One level. packed: its pack_mesh when already made (write_tile packs once for both of
+// its passes); null to pack here. own: the mesh to free once written, or null.
+void encode_level(ByteWriter& w, const Level& lv, Mesh* own, const std::string* packed) {
+  w.f64(lv.tolerance);
+  w.f64(lv.horizontal);
+  w.f64(lv.max_error);
+  w.f64(lv.rmse);
+  w.u64(lv.mesh.num_half_edges());
+  if (packed)
+    w.str(*packed);
+  else
+    w.str(pack_mesh(lv.mesh));
+  if (own) *own = Mesh{};
+  w.u64(lv.chains.size());
+  for (const LinkChains& c : lv.chains) {
+    w.array(std::span<const std::uint32_t>(c.offsets));
+    w.array(std::span<const VertexId>(c.vertices));
   }
 }
 
@@ -391,7 +400,8 @@ std::optional<std::string> summary_mismatch(const TileSummary& head, const TileS
   return std::nullopt;
 }
 
-void decode_points(ByteReader& r, PointStore& p) {
+// Appends one level's points (encode_points) to p; *level_sizes gets the new size.
+void decode_points(ByteReader& r, PointStore& p, std::vector<std::uint32_t>* level_sizes) {
   std::vector<double> xyz;
   r.array(xyz);
   if (xyz.size() % 3) r.fail("coordinate count " + std::to_string(xyz.size()) + " is not a multiple of 3");
@@ -399,12 +409,10 @@ void decode_points(ByteReader& r, PointStore& p) {
   r.array(flags);
   if (flags.size() * 3 != xyz.size())
     r.fail(std::to_string(flags.size()) + " point flags for " + std::to_string(xyz.size() / 3) + " points");
-  std::vector<std::uint32_t> level_sizes;
-  r.array(level_sizes);
-  p.reserve(flags.size());
+  if (flags.size() > 0xFFFFFFFFull - p.size()) r.fail("more than 2^32 - 1 points");
   for (std::size_t i = 0; i < flags.size(); ++i)
     p.add({xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]}, flags[i]);
-  p.set_level_sizes(std::move(level_sizes));
+  level_sizes->push_back(static_cast<std::uint32_t>(p.size()));
 }
 
 void decode_networks(ByteReader& r, std::vector<CurveNetwork>& nets) {
@@ -438,27 +446,23 @@ void decode_networks(ByteReader& r, std::vector<CurveNetwork>& nets) {
   }
 }
 
-// only_level: unpack that level's mesh only (the others' stay empty, their bytes
-// checked by the section's checksum but not decoded); nullopt: every level.
-void decode_levels(ByteReader& r, std::vector<Level>& levels, std::optional<std::size_t> only_level) {
-  levels.resize(r.count(kMinLevel));
-  for (std::size_t k = 0; k < levels.size(); ++k) {
-    Level& lv = levels[k];
-    lv.tolerance = r.f64();
-    lv.horizontal = r.f64();
-    lv.max_error = r.f64();
-    lv.rmse = r.f64();
-    // Every half-edge takes at least a byte (its origin).
-    const std::uint64_t nh = r.count(1);
-    if (nh % 3) r.fail("packed mesh: " + std::to_string(nh) + " half-edges, not a multiple of 3");
-    const std::size_t at = r.offset() + 8;
-    const std::string_view packed = r.bytes(r.count(1));
-    if (!only_level || *only_level == k) unpack_mesh(packed, at, nh, lv.mesh, r);
-    lv.chains.resize(r.count(kMinChains));
-    for (LinkChains& c : lv.chains) {
-      r.array(c.offsets);
-      r.array(c.vertices);
-    }
+// unpack = false: the mesh stays empty (its bytes checked by the section's checksum
+// but not decoded), for an export of another level.
+void decode_level(ByteReader& r, Level& lv, bool unpack) {
+  lv.tolerance = r.f64();
+  lv.horizontal = r.f64();
+  lv.max_error = r.f64();
+  lv.rmse = r.f64();
+  // Every half-edge takes at least a byte (its origin).
+  const std::uint64_t nh = r.count(1);
+  if (nh % 3) r.fail("packed mesh: " + std::to_string(nh) + " half-edges, not a multiple of 3");
+  const std::size_t at = r.offset() + 8;
+  const std::string_view packed = r.bytes(r.count(1));
+  if (unpack) unpack_mesh(packed, at, nh, lv.mesh, r);
+  lv.chains.resize(r.count(kMinChains));
+  for (LinkChains& c : lv.chains) {
+    r.array(c.offsets);
+    r.array(c.vertices);
   }
 }
 
@@ -491,20 +495,33 @@ void decode_report(ByteReader& r, ConstructionReport& rep) {
 
 namespace {
 
+std::uint32_t section_count(const TNModel& m) {
+  return static_cast<std::uint32_t>(kSingles + 2 * m.levels.size());
+}
+
 // owner: m itself, to be freed while it is written (the rvalue encode_tile), or null.
 // Calls section(tag, encoder) for each section of the tile file, in file order; the
-// encoder is fn(ByteWriter&). With an owner, the encoders free what they have written.
-// packed: the levels' packed meshes when made already (see encode_levels).
+// encoder is fn(ByteWriter&). With an owner, the encoders free what they have written
+// (a level's mesh after its LEVL, the points after the last PNTS).
+// packed: the levels' packed meshes when made already (see encode_level).
 template <class Section>
 void for_each_section(const TNModel& m, TNModel* owner, Section&& section,
                       const std::vector<std::string>* packed = nullptr) {
   section("HEAD", [&](ByteWriter& s) { encode_head(s, m); });
-  section("PNTS", [&](ByteWriter& s) { encode_points(s, m.points, owner ? &owner->points : nullptr); });
   section("NETW", [&](ByteWriter& s) { encode_networks(s, m.networks); });
-  section("LEVL",
-          [&](ByteWriter& s) { encode_levels(s, m.levels, owner ? &owner->levels : nullptr, packed); });
   section("BRDG", [&](ByteWriter& s) { encode_bridges(s, m.bridges); });
   section("REPT", [&](ByteWriter& s) { encode_report(s, m.report); });
+  const std::size_t nl = m.levels.size();
+  for (std::size_t k = 0; k < nl; ++k) {
+    section("PNTS", [&](ByteWriter& s) {
+      encode_points(s, m.points, k);
+      if (owner && k + 1 == nl) owner->points = PointStore{};
+    });
+    section("LEVL", [&](ByteWriter& s) {
+      encode_level(s, m.levels[k], owner ? &owner->levels[k].mesh : nullptr,
+                   packed ? &(*packed)[k] : nullptr);
+    });
+  }
 }
 
 std::string encode_tile_from(const TNModel& m, TNModel* owner) {
@@ -523,7 +540,7 @@ std::string encode_tile_from(const TNModel& m, TNModel* owner) {
       for (const std::string& v : l.values) estimate += 8 + v.size();
   }
   estimate += estimate / 64 + 65536;
-  store_detail::FramedWriter w(kTileKind, estimate);
+  store_detail::FramedWriter w(kTileKind, estimate, section_count(m));
   for_each_section(m, owner, [&](const char* tag, auto&& encode) { w.section(tag, encode); });
   return w.finish();
 }
@@ -538,32 +555,102 @@ std::string encode_tile(TNModel&& m) {
   return bytes;
 }
 
-TNModel decode_tile(const std::string& bytes, const std::string& what,
-                    std::optional<std::size_t> only_level) {
-  // Pass 1 (read_sections): frame every section and check its checksum.
-  const std::vector<store_detail::SectionView> sections = store_detail::read_sections(bytes, what, kTileKind);
+namespace {
 
-  // Pass 2: decode each section; each must be consumed exactly.
+// The sections of a tile file in the order the format has them, from the known ones
+// found (all of a file, or its first ones up to a level's LEVL).
+struct TileSections {
+  std::array<const store_detail::SectionView*, kSingles> single{};  // HEAD, NETW, BRDG, REPT
+  std::vector<std::pair<const store_detail::SectionView*, const store_detail::SectionView*>>
+      levels;  // PNTS, LEVL
+};
+
+TileSections arrange(const std::vector<store_detail::FoundSection>& found, const std::string& what) {
+  TileSections t;
+  bool want_levl = false;
+  for (const store_detail::FoundSection& f : found) {
+    const std::string at = " at byte " + std::to_string(f.header);
+    std::size_t i = 0;
+    while (f.tag != kTags[i]) ++i;
+    if (i < kSingles) {
+      if (t.single[i])
+        throw RuntimeError(what + ": section " + kTags[i] + " appears twice (again" + at + ")");
+      if (!t.levels.empty())
+        throw RuntimeError(what + ": section " + kTags[i] + at + " after the level sections");
+      t.single[i] = &f.view;
+      continue;
+    }
+    const bool pnts = f.tag == std::string_view("PNTS");
+    if (pnts == want_levl)
+      throw RuntimeError(what + ": section " + std::string(f.tag) + at + " where " +
+                         (want_levl ? "LEVL" : "PNTS") + " of level " +
+                         std::to_string(t.levels.size() - want_levl) + " was expected");
+    if (pnts) {
+      for (std::size_t j = 0; j < kSingles; ++j)
+        if (!t.single[j]) throw RuntimeError(what + ": missing section " + kTags[j] + " (before the levels)");
+      t.levels.push_back({&f.view, nullptr});
+    } else {
+      t.levels.back().second = &f.view;
+    }
+    want_levl = pnts;
+  }
+  for (std::size_t j = 0; j < kSingles; ++j)
+    if (!t.single[j]) throw RuntimeError(what + ": missing section " + kTags[j]);
+  if (want_levl)
+    throw RuntimeError(what + ": missing section LEVL of level " + std::to_string(t.levels.size() - 1));
+  return t;
+}
+
+// Decodes the sections found. only_level: only that level's mesh is unpacked, and the
+// model ends at that level (the points of the finer levels and their sections are not
+// read); whole: `found` is the whole file (else its first sections, up to that level).
+TNModel decode_found(const std::vector<store_detail::FoundSection>& found, const std::string& what,
+                     std::optional<std::size_t> only_level, bool whole) {
+  const TileSections t = arrange(found, what);
   TNModel m;
   TileSummary head;
-  const auto decode = [&](std::size_t t, auto&& fn) {
-    store_detail::decode_section(sections[t], what, kTags[t], fn);
+  const auto decode = [&](const store_detail::SectionView& v, const char* tag, auto&& fn) {
+    store_detail::decode_section(v, what, tag, fn);
   };
-  decode(0, [&](ByteReader& r) { head = decode_head(r, &m.crs_wkt); });
-  decode(1, [&](ByteReader& r) { decode_points(r, m.points); });
-  decode(2, [&](ByteReader& r) { decode_networks(r, m.networks); });
-  decode(3, [&](ByteReader& r) { decode_levels(r, m.levels, only_level); });
-  decode(4, [&](ByteReader& r) { decode_bridges(r, m.bridges); });
-  decode(5, [&](ByteReader& r) { decode_report(r, m.report); });
+  decode(*t.single[0], "HEAD", [&](ByteReader& r) { head = decode_head(r, &m.crs_wkt); });
+  const std::size_t nl = head.levels.size();
+  const std::size_t take = only_level && *only_level < nl ? *only_level + 1 : nl;
+  if (whole ? t.levels.size() != nl : t.levels.size() != take)
+    throw RuntimeError(what + ": section HEAD declares " + std::to_string(nl) + " levels, the file has " +
+                       (whole ? "" : "at least ") + std::to_string(t.levels.size()) +
+                       " (PNTS and LEVL sections)");
+  decode(*t.single[1], "NETW", [&](ByteReader& r) { decode_networks(r, m.networks); });
+  decode(*t.single[2], "BRDG", [&](ByteReader& r) { decode_bridges(r, m.bridges); });
+  decode(*t.single[3], "REPT", [&](ByteReader& r) { decode_report(r, m.report); });
+  std::vector<std::uint32_t> sizes;
+  m.levels.resize(take);
+  for (std::size_t k = 0; k < take; ++k) {
+    decode(*t.levels[k].first, "PNTS", [&](ByteReader& r) { decode_points(r, m.points, &sizes); });
+    decode(*t.levels[k].second, "LEVL",
+           [&](ByteReader& r) { decode_level(r, m.levels[k], !only_level || *only_level == k); });
+  }
+  m.points.set_level_sizes(std::move(sizes));
 
   // The structure first: summarize_tile indexes level_sizes by level.
   if (auto problem = structural_problem(m)) throw RuntimeError(what + ": inconsistent tile: " + *problem);
-  TileSummary found = summarize_tile(m);
-  if (only_level)  // the levels not decoded have the triangles the head says
-    for (std::size_t k = 0; k < found.levels.size() && k < head.levels.size(); ++k)
-      if (k != *only_level) found.levels[k].triangles = head.levels[k].triangles;
-  if (auto problem = summary_mismatch(head, found)) throw RuntimeError(what + ": " + *problem);
+  TileSummary found_summary = summarize_tile(m);
+  if (only_level)  // the levels not unpacked have the triangles the head says
+    for (std::size_t k = 0; k < found_summary.levels.size(); ++k)
+      if (k != *only_level) found_summary.levels[k].triangles = head.levels[k].triangles;
+  if (take < nl) {  // the figures of the levels read
+    head.levels.resize(take);
+    head.points = take ? head.levels.back().vertices : 0;
+  }
+  if (auto problem = summary_mismatch(head, found_summary)) throw RuntimeError(what + ": " + *problem);
   return m;
+}
+
+}  // namespace
+
+TNModel decode_tile(const std::string& bytes, const std::string& what,
+                    std::optional<std::size_t> only_level) {
+  // Pass 1 (frame_sections): frame every section and check its checksum; pass 2 decodes.
+  return decode_found(store_detail::frame_sections(bytes, what, kTileKind), what, only_level, true);
 }
 
 void write_tile(const std::filesystem::path& path, const TNModel& model) {
@@ -586,15 +673,19 @@ WrittenFile write_tile(const std::filesystem::path& path, TNModel&& m, Durabilit
       &packed);
   WrittenFile info;
   info.bytes = store_detail::FramedStream::file_size(kTileKind, sizes);
+  const std::uint32_t count = section_count(m);
   Hash64 h;  // as content_hash(bytes) hashes a string: its length, then its bytes
   h.add_u64(info.bytes);
   write_file_atomic(
       path,
       [&](const FileOut& out) {
-        store_detail::FramedStream f(kTileKind, [&](std::string_view b) {
-          h.add(b.data(), b.size());
-          out(b);
-        });
+        store_detail::FramedStream f(
+            kTileKind,
+            [&](std::string_view b) {
+              h.add(b.data(), b.size());
+              out(b);
+            },
+            count);
         std::size_t i = 0;
         for_each_section(
             m, &m, [&](const char* tag, auto&& encode) { f.section(tag, sizes[i++], encode); }, &packed);
@@ -607,7 +698,14 @@ WrittenFile write_tile(const std::filesystem::path& path, TNModel&& m, Durabilit
 }
 
 TNModel read_tile(const std::filesystem::path& path, std::optional<std::size_t> only_level) {
-  return decode_tile(read_file(path), path.string(), only_level);
+  if (!only_level) return decode_tile(read_file(path), path.string());
+  // The sections up to the level's LEVL: an export of a coarse level reads a small
+  // prefix of the file (a raster tile's finest level is nearly all of it).
+  std::size_t levl = 0;
+  const store_detail::SectionPrefix prefix = store_detail::read_section_prefix(
+      path, path.string(), kTileKind,
+      [&](std::string_view tag) { return tag == "LEVL" && levl++ == *only_level; });
+  return decode_found(prefix.found, path.string(), only_level, prefix.whole);
 }
 
 TileSummary summarize_tile(const TNModel& m) {

@@ -13,7 +13,7 @@
 
 namespace tnm {
 
-inline constexpr std::uint32_t kTileFormatVersion = 3;
+inline constexpr std::uint32_t kTileFormatVersion = 4;
 
 // What a tile's HEAD section says of it: its counts and each level's figures, enough to
 // sum a store's figures (the manifest) without reading the rest of the file. The
@@ -39,9 +39,11 @@ std::string encode_tile(const TNModel& model);
 // is left empty): a large tile and its encoding are not both whole in memory.
 std::string encode_tile(TNModel&& model);
 // Parses bytes; throws RuntimeError naming `what` (the file) on a bad magic, version,
-// truncation or checksum mismatch. only_level: the mesh of that level only is unpacked
-// (an export of one level); the other levels keep their tolerances, errors and chains
-// and an empty mesh. Every section's checksum is checked either way.
+// truncation or checksum mismatch. only_level (an export of one level): the model ends
+// at that level, as the file's sections up to its LEVL give it: the points of levels
+// 0..only_level, those levels with their tolerances, errors and chains, and only that
+// level's mesh unpacked (the coarser ones empty). Every section's checksum is checked
+// either way.
 TNModel decode_tile(const std::string& bytes, const std::string& what,
                     std::optional<std::size_t> only_level = std::nullopt);
 
@@ -82,6 +84,9 @@ struct WrittenFile {
 // chunks while the model's points and meshes are freed. The model is left empty.
 WrittenFile write_tile(const std::filesystem::path& path, TNModel&& model,
                        Durability durability = Durability::now);
+// only_level: as decode_tile's, reading only the file's sections up to that level's LEVL
+// (their checksums are checked, the rest of the file is not read): a coarse level's
+// export reads a small part of a tile whose finest level is nearly all of it.
 TNModel read_tile(const std::filesystem::path& path, std::optional<std::size_t> only_level = std::nullopt);
 // The summary in a tile file's HEAD section, reading only that section (its CRC is
 // checked, not the rest of the file: decode_tile checks everything). *file_size: the

@@ -1,14 +1,15 @@
 #include "store/tile_file.hpp"
 
-#include <sys/resource.h>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
+#include <algorithm>
+#include <bit>
 #include <cmath>
 #include <csignal>
-#include <filesystem>
 #include <cstring>
+#include <filesystem>
 #include <limits>
 
 #include "core/checksum.hpp"
@@ -107,15 +108,19 @@ TEST(TileFile, LayoutMatchesTheReadme) {
   const auto secs = sections_of(b);
   std::vector<std::string> tags;
   for (const auto& s : secs) tags.push_back(s.tag);
-  EXPECT_THAT(tags, ::testing::ElementsAre("HEAD", "PNTS", "NETW", "LEVL", "BRDG", "REPT"));
+  EXPECT_THAT(tags, ::testing::ElementsAre("HEAD", "NETW", "BRDG", "REPT", "PNTS", "LEVL", "PNTS", "LEVL"));
   for (const auto& s : secs)
     EXPECT_EQ(get_u32(b, s.payload + s.length), crc32(b.data() + s.payload, s.length));
   const std::size_t trailer = secs.back().payload + secs.back().length + 4;
   ASSERT_EQ(trailer + 12, b.size());
   EXPECT_EQ(b.substr(trailer, 8), std::string("TNMEND\0\0", 8));
   EXPECT_EQ(get_u32(b, trailer + 8), crc32(b.data(), trailer));
-  // PNTS starts with the coordinate count (3 per point).
-  EXPECT_EQ(get_u64(b, secs[1].payload), 3u * 20u);
+  // Each PNTS starts with the coordinate count (3 per point) of the points its level
+  // adds: 16 at level 0, 4 more at level 1.
+  EXPECT_EQ(get_u64(b, secs[4].payload), 3u * 16u);
+  EXPECT_EQ(get_u64(b, secs[6].payload), 3u * 4u);
+  // Each LEVL starts with its level's tolerance.
+  EXPECT_EQ(get_u64(b, secs[5].payload), std::bit_cast<std::uint64_t>(0.5));
   // HEAD: crs, 4 counts, nodes, links, snapped, then 7 figures per level.
   const std::size_t crs = get_u64(b, secs[0].payload);
   std::size_t at = secs[0].payload + 8 + crs;
@@ -230,16 +235,21 @@ TNModel random_model(std::uint64_t seed) {
   };
   TNModel m;
   m.crs_wkt = text();
-  const std::size_t np = pick(300);
+  // Every point belongs to a level (the finest holds them all), so no level, no point.
+  const std::size_t nk = pick(4);
+  const std::size_t np = nk ? pick(300) : 0;
   for (std::size_t i = 0; i < np; ++i) {
     Vec3 p{value(), value(), value()};
     if (pick(50) == 0) p.z = std::numeric_limits<double>::quiet_NaN();
     m.points.add(p, static_cast<std::uint8_t>(rng.next()));
   }
-  const auto vertex = [&] { return np ? static_cast<VertexId>(pick(np)) : kNone; };
   std::vector<std::uint32_t> ls;
-  for (std::size_t k = 0, n = pick(4); k < n; ++k) ls.push_back(static_cast<std::uint32_t>(np * (k + 1) / n));
+  for (std::size_t k = 0; k < nk; ++k)
+    ls.push_back(k + 1 == nk ? static_cast<std::uint32_t>(np) : static_cast<std::uint32_t>(pick(np + 1)));
+  std::sort(ls.begin(), ls.end());
   m.points.set_level_sizes(ls);
+  // A node's (and a bridge's) vertex is in every level: among the coarsest's points.
+  const auto vertex = [&] { return nk && ls[0] ? static_cast<VertexId>(pick(ls[0])) : kNone; };
   for (std::size_t n = 0, nn = pick(4); n < nn; ++n) {
     CurveNetwork net{text(), static_cast<NetworkClass>(pick(6)), {}, {}, {}};
     for (std::size_t f = 0, nf = pick(4); f < nf; ++f)
@@ -263,14 +273,16 @@ TNModel random_model(std::uint64_t seed) {
     }
     m.networks.push_back(net);
   }
-  for (std::size_t k = 0, nk = np ? pick(4) : 0; k < nk; ++k) {
+  for (std::size_t k = 0; k < nk; ++k) {
+    // The level's points are the first ls[k] (none: no triangle, no chain vertex).
+    const auto in_level = [&] { return static_cast<VertexId>(pick(ls[k])); };
     Level lv;
     lv.tolerance = value();
     lv.horizontal = value();
     lv.max_error = value();
     lv.rmse = value();
-    const std::size_t nt = pick(50);
-    for (std::size_t t = 0; t < nt; ++t) lv.mesh.add_triangle(vertex(), vertex(), vertex());
+    const std::size_t nt = ls[k] ? pick(50) : 0;
+    for (std::size_t t = 0; t < nt; ++t) lv.mesh.add_triangle(in_level(), in_level(), in_level());
     // Twins: a random pairing of the half-edges (any two may pair), the rest boundary;
     // flags in runs of random lengths.
     std::vector<HalfEdgeId> order(lv.mesh.num_half_edges());
@@ -287,8 +299,8 @@ TNModel random_model(std::uint64_t seed) {
     for (const auto& net : m.networks) {
       LinkChains c;
       for (std::size_t l = 0; l < net.links.size(); ++l) {
-        std::vector<VertexId> chain(pick(5));
-        for (auto& v : chain) v = vertex();
+        std::vector<VertexId> chain(ls[k] ? pick(5) : 0);
+        for (auto& v : chain) v = in_level();
         c.add_chain(chain);
       }
       lv.chains.push_back(c);
@@ -322,36 +334,88 @@ TEST(TileFile, RandomModelsRoundTripBitExactly) {
   }
 }
 
-// An export of one level decodes only that level's mesh: the same mesh as a full read,
-// the other levels with their figures and chains but no mesh, and a byte flipped
-// anywhere (the levels skipped included) still refused.
-TEST(TileFile, OneLevelReadDecodesThatMeshOnlyAndChecksEverything) {
+// An export of one level reads the tile up to that level's LEVL section: the model
+// ends at that level (the first level_sizes[k] points, the coarser levels with their
+// figures and chains but no mesh, that level's mesh as a full read has it), in memory
+// (decode_tile) and from a file (read_tile). read_tile reads only that prefix: a byte
+// flipped in it is refused, one beyond it is never read. decode_tile, which holds the
+// whole file, checks every byte.
+TEST(TileFile, OneLevelReadEndsAtThatLevelAndReadsOnlyItsPrefix) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "tnm_tile_level_read_test";
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path path = dir / "t.tnt";
   for (std::uint64_t seed = 1; seed <= 40; ++seed) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     const TNModel m = random_model(seed);
     const std::string bytes = encode_tile(m);
-    for (std::size_t k = 0; k <= m.levels.size(); ++k) {
-      const TNModel one = decode_tile(bytes, "random", k);
-      ASSERT_EQ(one.levels.size(), m.levels.size());
-      EXPECT_EQ(one.points.level_sizes(), m.points.level_sizes());
-      EXPECT_EQ(one.networks, m.networks);
-      for (std::size_t j = 0; j < m.levels.size(); ++j) {
-        EXPECT_EQ(one.levels[j].tolerance, m.levels[j].tolerance);
-        EXPECT_EQ(one.levels[j].chains, m.levels[j].chains);
-        if (j == k)
-          EXPECT_EQ(one.levels[j].mesh, m.levels[j].mesh);
-        else
-          EXPECT_EQ(one.levels[j].mesh.num_half_edges(), 0u);
+    write_file_atomic(path, bytes);
+    const std::size_t nl = m.levels.size();
+    for (std::size_t k = 0; k <= nl; ++k) {
+      SCOPED_TRACE("level " + std::to_string(k));
+      for (const TNModel& one : {decode_tile(bytes, "random", k), read_tile(path, k)}) {
+        const std::size_t take = k < nl ? k + 1 : nl;
+        ASSERT_EQ(one.levels.size(), take);
+        const std::vector<std::uint32_t> sizes(
+            m.points.level_sizes().begin(),
+            m.points.level_sizes().begin() + static_cast<std::ptrdiff_t>(take));
+        EXPECT_EQ(one.points.level_sizes(), sizes);
+        ASSERT_EQ(one.points.size(), take ? sizes.back() : 0u);
+        if (one.points.size())
+          EXPECT_EQ(std::memcmp(one.points.points().data(), m.points.points().data(),
+                                one.points.size() * sizeof(Vec3)),
+                    0);
+        EXPECT_TRUE(std::equal(one.points.all_flags().begin(), one.points.all_flags().end(),
+                               m.points.all_flags().begin()));
+        EXPECT_EQ(one.crs_wkt, m.crs_wkt);
+        EXPECT_EQ(one.networks, m.networks);
+        EXPECT_EQ(one.bridges, m.bridges);
+        EXPECT_EQ(one.report, m.report);
+        for (std::size_t j = 0; j < take; ++j) {
+          EXPECT_EQ(std::bit_cast<std::uint64_t>(one.levels[j].tolerance),
+                    std::bit_cast<std::uint64_t>(m.levels[j].tolerance));
+          EXPECT_EQ(one.levels[j].chains, m.levels[j].chains);
+          if (j == k)
+            EXPECT_EQ(one.levels[j].mesh, m.levels[j].mesh);
+          else
+            EXPECT_EQ(one.levels[j].mesh.num_half_edges(), 0u);
+        }
       }
     }
     if (::testing::Test::HasFailure()) break;
   }
+  // The tiny model's level 0 ends with its sixth section (HEAD NETW BRDG REPT PNTS LEVL).
   const std::string good = encode_tile(test::tiny_model());
-  for (std::size_t at = 0; at < good.size(); at += 7) {
+  const auto secs = sections_of(good);
+  ASSERT_EQ(secs.size(), 8u);
+  const std::size_t prefix_end = secs[5].payload + secs[5].length + 4;
+  int unread = 0;
+  for (std::size_t at = 0; at < good.size(); at += 3) {
     std::string b = good;
     b[at] = static_cast<char>(b[at] ^ 0x01);
     EXPECT_THROW(decode_tile(b, "tiny", 0), RuntimeError) << "byte " << at;
+    write_file_atomic(path, b);
+    EXPECT_THROW(read_tile(path, 1), RuntimeError) << "byte " << at;
+    if (at == 12) continue;  // the section count's low bit: 9 bounds the 6 read as well as 8
+    if (at < prefix_end) {
+      EXPECT_THROW(read_tile(path, 0), RuntimeError) << "byte " << at;
+    } else {
+      const TNModel one = read_tile(path, 0);
+      EXPECT_EQ(one.levels.size(), 1u);
+      EXPECT_EQ(one.levels[0].mesh, test::tiny_model().levels[0].mesh);
+      ++unread;
+    }
   }
+  EXPECT_GT(unread, 10);
+  // A file cut after level 0's sections still gives level 0, and is refused for level 1.
+  write_file_atomic(path, good.substr(0, prefix_end));
+  EXPECT_EQ(read_tile(path, 0).levels.size(), 1u);
+  try {
+    read_tile(path, 1);
+    FAIL() << "no error";
+  } catch (const RuntimeError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("truncated at byte " + std::to_string(prefix_end)));
+  }
+  std::filesystem::remove_all(dir);
 }
 
 // One level over an n x n fractal grid, two triangles per cell.
@@ -492,8 +556,8 @@ TEST(TileFile, ImplausibleCountsAreRefusedBeforeAllocating) {
   const auto secs = sections_of(good);
   // The network count (first u64 of NETW), the coordinate count (first u64 of PNTS) and
   // the first level's half-edge count, each set to 2^62 with valid checksums.
-  const std::size_t levl_first_mesh = secs[3].payload + 8 + 32;
-  for (auto [at, tag] : {std::pair{secs[2].payload, "NETW"}, std::pair{secs[1].payload, "PNTS"},
+  const std::size_t levl_first_mesh = secs[5].payload + 32;
+  for (auto [at, tag] : {std::pair{secs[1].payload, "NETW"}, std::pair{secs[4].payload, "PNTS"},
                          std::pair{levl_first_mesh, "LEVL"}}) {
     std::string b = good;
     put_u64(b, at, 1ull << 62);
@@ -503,7 +567,7 @@ TEST(TileFile, ImplausibleCountsAreRefusedBeforeAllocating) {
   }
   // A section length beyond the end of the file.
   std::string b = good;
-  put_u64(b, secs[3].header + 4, ~0ull);
+  put_u64(b, secs[5].header + 4, ~0ull);
   EXPECT_THAT(decode_error(b),
               HasSubstr("truncated at byte " + std::to_string(good.size()) + " (section LEVL"));
 }
@@ -514,11 +578,11 @@ TEST(TileFile, OutOfRangeIndicesAreRefusedEvenWithValidChecksums) {
   std::string b = good;
   // Level 0's packed mesh follows its 4 figures, half-edge count and byte count; its
   // first byte is the first origin's zigzag delta: 0x7E is +63, beyond the 20 points.
-  b[secs[3].payload + 8 + 32 + 8 + 8] = 0x7E;
+  b[secs[5].payload + 32 + 8 + 8] = 0x7E;
   reseal(b);
   EXPECT_THAT(decode_error(b), HasSubstr("inconsistent tile: level 0: half-edge 0 origin 63 out of range"));
   b = good;
-  b[secs[2].payload + 8 + 8 + 6] = 9;  // class byte of network "rivers"
+  b[secs[1].payload + 8 + 8 + 6] = 9;  // class byte of network "rivers"
   reseal(b);
   EXPECT_THAT(decode_error(b), HasSubstr("section NETW: unknown network class 9"));
 }
@@ -531,7 +595,7 @@ TEST(TileFile, MeshesArePackedAndBadPackingIsRefused) {
   const std::string big = encode_tile(grid);
   const auto gsecs = sections_of(big);
   const double cells = 299.0 * 299.0;
-  EXPECT_LT(gsecs[3].length / cells, 14.0) << gsecs[3].length << " LEVL bytes";
+  EXPECT_LT(gsecs[5].length / cells, 14.0) << gsecs[5].length << " LEVL bytes";
   EXPECT_LT(big.size() / cells, 40.0) << big.size() << " bytes";
 
   // A long strip of triangles packs to under 2 bytes per half-edge, and reads back.
@@ -547,13 +611,13 @@ TEST(TileFile, MeshesArePackedAndBadPackingIsRefused) {
   strip.levels.push_back(sl);
   strip.points.set_level_sizes({3000});
   const std::string sb = encode_tile(strip);
-  EXPECT_LT(static_cast<double>(sections_of(sb)[3].length) / sl.mesh.num_half_edges(), 2.0);
+  EXPECT_LT(static_cast<double>(sections_of(sb)[5].length) / sl.mesh.num_half_edges(), 2.0);
   expect_same_model(decode_tile(sb, "strip"), strip);
 
   const TNModel tiny = test::tiny_model();
   const std::string good = encode_tile(tiny);
   const auto secs = sections_of(good);
-  const std::size_t lv0 = secs[3].payload + 8 + 32;  // level 0: half-edge count, then the packed bytes
+  const std::size_t lv0 = secs[5].payload + 32;  // level 0: half-edge count, then the packed bytes
   EXPECT_EQ(get_u64(good, lv0), tiny.levels[0].mesh.num_half_edges());
   const std::size_t packed = get_u64(good, lv0 + 8), at = lv0 + 16;
   // The first origin's zigzag delta (from 0), then after every origin the twins.
@@ -590,14 +654,34 @@ TEST(TileFile, UnknownSectionsAreSkippedAndMissingOnesRefused) {
   put_u64(extra, 4, 5);
   put_u32(extra, 17, crc32("hello", 5));
   std::string b = good.substr(0, good.size() - 12) + extra + good.substr(good.size() - 12);
-  put_u32(b, 12, 7);
+  put_u32(b, 12, static_cast<std::uint32_t>(secs.size() + 1));
   reseal(b);
   expect_same_model(decode_tile(b, "extra"), test::tiny_model());
   // Renaming BRDG makes it unknown, so the tile lacks its bridges.
   b = good;
-  b.replace(secs[4].header, 4, "BRDX");
+  b.replace(secs[2].header, 4, "BRDX");
   reseal(b);
   EXPECT_THAT(decode_error(b), HasSubstr("missing section BRDG"));
+  // The level sections come in pairs, PNTS then LEVL, one pair per level HEAD declares,
+  // after the four others.
+  const auto swapped = [&](std::size_t i, const char* tag) {
+    std::string c = good;
+    c.replace(secs[i].header, 4, tag);
+    reseal(c);
+    return decode_error(c);
+  };
+  EXPECT_THAT(swapped(5, "PNTS"), HasSubstr("section PNTS at byte " + std::to_string(secs[5].header) +
+                                            " where LEVL of level 0 was expected"));
+  EXPECT_THAT(swapped(4, "LEVL"), HasSubstr("where PNTS of level 0 was expected"));
+  EXPECT_THAT(swapped(6, "REPT"), HasSubstr("section REPT appears twice"));
+  std::string one_level = good.substr(0, secs[6].header) + good.substr(good.size() - 12);
+  put_u32(one_level, 12, 6);
+  reseal(one_level);
+  EXPECT_THAT(decode_error(one_level), HasSubstr("section HEAD declares 2 levels, the file has 1"));
+  std::string no_levl = good.substr(0, secs[7].header) + good.substr(good.size() - 12);
+  put_u32(no_levl, 12, 7);
+  reseal(no_levl);
+  EXPECT_THAT(decode_error(no_levl), HasSubstr("missing section LEVL of level 1"));
 }
 
 }  // namespace
