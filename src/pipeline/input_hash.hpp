@@ -30,7 +30,7 @@ namespace tnm {
 
 // The version written into manifests and input hashes: bump it when an algorithm
 // change makes tiles or borders differ for the same inputs, so --resume rebuilds.
-inline constexpr const char* kTnmVersion = "0.2.2";
+inline constexpr const char* kTnmVersion = "0.3.0";
 
 // Hash (hex) of the configuration sections that shape tiles and borders.
 std::string tile_config_hash(const JobConfig& cfg);
