@@ -49,7 +49,11 @@ int resolve_level(const Manifest& m, std::optional<int> level, std::optional<dou
 namespace {}  // namespace
 
 void add_export_area_options(CLI::App& exp, ExportAreaArgs& a) {
-  exp.add_option("--aoi", a.aoi, "area of interest minx,miny,maxx,maxy in the store's CRS");
+  exp.add_option("--aoi", a.aoi, "area of interest minx,miny,maxx,maxy in the store's CRS (or --aoi-crs)");
+  exp.add_option(
+      "--aoi-crs", a.aoi_crs,
+      "CRS of --aoi (EPSG:n, WKT or PROJ; lon,lat order for EPSG:4326): its box becomes the polygon "
+      "it covers in the store's CRS");
   exp.add_option("--aoi-file", a.aoi_file, "area of interest: the polygons of a vector file (any CRS)");
   exp.add_flag("--whole-triangles", a.whole_triangles,
                "keep whole every triangle that meets the AOI (no clip)");
@@ -59,10 +63,11 @@ void add_export_area_options(CLI::App& exp, ExportAreaArgs& a) {
 }
 
 bool export_area_handles(const std::string& format, const ExportAreaArgs& a) {
-  const bool area = !a.aoi.empty() || !a.aoi_file.empty() || !a.crs.empty() || a.whole_triangles;
+  const bool area =
+      !a.aoi.empty() || !a.aoi_file.empty() || !a.aoi_crs.empty() || !a.crs.empty() || a.whole_triangles;
   if (format == "tiles3d" && !a.network_graph && (area || a.resolution > 0))
     throw ConfigError(
-        "--format tiles3d writes every level whole in ECEF: drop --aoi, --aoi-file, "
+        "--format tiles3d writes every level whole in ECEF: drop --aoi, --aoi-crs, --aoi-file, "
         "--whole-triangles, --crs and --resolution");
   if (format == "glb") return area || a.network_graph;
   return a.network_graph || is_store_export_format(format);
@@ -82,7 +87,11 @@ int run_export_area(const std::string& store, std::optional<int> level, std::opt
   if (!a.aoi.empty() && !a.aoi_file.empty()) throw ConfigError("export: give --aoi or --aoi-file, not both");
   if (a.whole_triangles && a.aoi.empty() && a.aoi_file.empty())
     throw ConfigError("--whole-triangles: needs --aoi or --aoi-file");
-  if (!a.aoi.empty()) r.aoi = parse_aoi_box(a.aoi);
+  if (!a.aoi_crs.empty() && a.aoi.empty()) throw ConfigError("--aoi-crs: needs --aoi (a box in that CRS)");
+  if (!a.aoi.empty()) {
+    const Aoi box = parse_aoi_box(a.aoi);
+    r.aoi = a.aoi_crs.empty() ? box : aoi_box_in_crs(box.bounds(), a.aoi_crs, m.crs_wkt);
+  }
   if (!a.aoi_file.empty()) r.aoi = read_aoi_file(a.aoi_file, m.crs_wkt);
   r.mode = a.whole_triangles ? ClipMode::whole_triangles : ClipMode::exact;
   r.crs = a.crs;

@@ -9,7 +9,8 @@
 namespace tnm {
 
 struct ExportAreaArgs {
-  std::string aoi;       // --aoi minx,miny,maxx,maxy (store CRS)
+  std::string aoi;       // --aoi minx,miny,maxx,maxy (store CRS, or --aoi-crs)
+  std::string aoi_crs;   // --aoi-crs the CRS of --aoi
   std::string aoi_file;  // --aoi-file polygon file (reprojected to the store CRS)
   bool whole_triangles = false;
   std::string crs;        // --crs target CRS

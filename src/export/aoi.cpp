@@ -16,6 +16,7 @@
 
 #include "core/error.hpp"
 #include "core/log.hpp"
+#include "io/crs.hpp"
 #include "model/predicates.hpp"
 
 namespace tnm {
@@ -355,6 +356,33 @@ Aoi parse_aoi_box(const std::string& text) {
   if (v.size() != 4)
     throw ConfigError("--aoi: '" + text + "' is not minx,miny,maxx,maxy (4 numbers separated by commas)");
   return Aoi::box(Box2{v[0], v[1], v[2], v[3]});
+}
+
+Aoi aoi_box_in_crs(const Box2& box, const std::string& box_crs, const std::string& target_crs_wkt) {
+  const Aoi b = Aoi::box(box);  // its checks first
+  const std::string wkt = resolve_crs(box_crs, "--aoi-crs");
+  const Transform to_store(wkt, target_crs_wkt, "--aoi-crs");
+  if (to_store.identity()) return b;
+  // Straight in the box's CRS, curved in the store's: 64 points an edge follow the
+  // curve within centimetres over a degree of longitude.
+  constexpr int kSteps = 64;
+  const std::array<Vec2, 4> corner{Vec2{box.min_x, box.min_y}, Vec2{box.max_x, box.min_y},
+                                   Vec2{box.max_x, box.max_y}, Vec2{box.min_x, box.max_y}};
+  std::vector<double> x, y;
+  for (int e = 0; e < 4; ++e)
+    for (int i = 0; i < kSteps; ++i) {
+      const Vec2 a = corner[e], c = corner[(e + 1) % 4];
+      const double t = static_cast<double>(i) / kSteps;
+      x.push_back(a.x + (c.x - a.x) * t);
+      y.push_back(a.y + (c.y - a.y) * t);
+    }
+  const std::string what = "--aoi " + std::to_string(box.min_x) + "," + std::to_string(box.min_y) + "," +
+                           std::to_string(box.max_x) + "," + std::to_string(box.max_y) + " in " +
+                           crs_name(wkt);
+  to_store.apply(x, y, what);
+  std::vector<Vec2> ring(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) ring[i] = {x[i], y[i]};
+  return Aoi::polygon({std::move(ring)}, what);
 }
 
 Aoi read_aoi_file(const std::filesystem::path& file, const std::string& target_crs_wkt) {

@@ -63,6 +63,14 @@ class Aoi {
 // --aoi for anything else.
 Aoi parse_aoi_box(const std::string& text);
 
+// The box [min_x, max_x] x [min_y, max_y] given in another CRS (`box_crs`: EPSG:n, WKT
+// or PROJ; x and y in traditional GIS order, longitude first), as the polygon it covers
+// in the store's CRS: its edges densified (64 points each) and transformed. The box
+// itself (Aoi::box) when the two CRSs are the same. ConfigError naming --aoi-crs for a
+// CRS it cannot resolve; InputError when a point cannot be transformed (a local CRS,
+// or outside the projection's domain).
+Aoi aoi_box_in_crs(const Box2& box, const std::string& box_crs, const std::string& target_crs_wkt);
+
 // Every polygon of every layer of a vector file (GDAL/OGR: GeoPackage, GeoJSON,
 // Shapefile, ...), unioned, reprojected from the file's CRS to `target_crs_wkt` (the
 // store's) when they differ; a file without a CRS is taken to be in the target CRS (with

@@ -101,6 +101,31 @@ JSON
 ogr2ogr -f GPKG $E/aoi.gpkg $E/aoi.geojson
 "$TNM" export $S --level 2 --format ply --aoi-file $E/aoi.gpkg -o $E/l2-file.ply | tee -a $E/log.txt
 python3 "$HERE/check_watertight.py" $E/l2-file.ply 0 0 0 0 $S > /dev/null
+# A lon/lat box (--aoi-crs): clipped to the curved polygon it covers in UTM, so every
+# vertex maps back (gdaltransform) into the box and the clip reaches each of its edges.
+BOX="-107.25,43.1,-105.4,44.05"
+"$TNM" export $S --level 2 --format ply --aoi $BOX --aoi-crs EPSG:4326 -o $E/l2-4326box.ply | tee -a $E/log.txt
+python3 "$HERE/check_watertight.py" $E/l2-4326box.ply 0 0 0 0 $S > /dev/null
+python3 - $E/l2-4326box.ply ${BOX//,/ } <<'PY'
+import struct, subprocess, sys
+f = open(sys.argv[1], "rb"); head = b""
+while not head.endswith(b"end_header\n"):
+    head += f.readline()
+nv = int(head.decode().split("element vertex ")[1].split()[0])
+data = f.read(24 * nv)
+xy = "".join("%.6f %.6f\n" % struct.unpack_from("<dd", data, 24 * i) for i in range(nv))
+out = subprocess.run(["gdaltransform", "-s_srs", "EPSG:32613", "-t_srs", "EPSG:4326", "-output_xy"],
+                     input=xy, capture_output=True, text=True, check=True).stdout.split()
+lon, lat = [float(v) for v in out[0::2]], [float(v) for v in out[1::2]]
+x0, y0, x1, y1 = map(float, sys.argv[2:6])
+e = 1e-6
+assert nv > 100 and len(lon) == nv, (nv, len(lon))
+assert all(x0 - e <= a <= x1 + e and y0 - e <= b <= y1 + e for a, b in zip(lon, lat)), (min(lon), max(lon), min(lat), max(lat))
+assert abs(min(lon) - x0) < 1e-4 and abs(max(lon) - x1) < 1e-4 and abs(min(lat) - y0) < 1e-4 and abs(max(lat) - y1) < 1e-4, \
+    (min(lon), max(lon), min(lat), max(lat))
+print("aoi-crs ok: %d vertices within the lon/lat box" % nv)
+PY
+grep -q "read 2 of 9 tiles (AOI, clipped)" <(tail -1 $E/log.txt)
 
 # glb of an AOI (the 3D helper's writer fed by the clipped extract): a valid glb container
 # whose terrain has the clipped vertex count.
@@ -146,6 +171,9 @@ set +e
 "$TNM" export $S --level 1 --format ply --crs EPSG:999999 -o $E/x.ply 2>&1 | grep -q -- "--crs"; r4=${PIPESTATUS[0]}
 "$TNM" export $S --network-graph --format ply -o $E/x.ply 2>&1 | grep -q -- "--network-graph"; r5=${PIPESTATUS[0]}
 "$TNM" export $S --format tiles3d --aoi $AOI -o $E/t3 2>&1 | grep -q -- "tiles3d"; r6=${PIPESTATUS[0]}
+"$TNM" export $S --level 1 --format ply --aoi-crs EPSG:4326 -o $E/x.ply 2>&1 | grep -q -- "--aoi-crs: needs --aoi"; r7=${PIPESTATUS[0]}
+"$TNM" export $S --level 1 --format ply --aoi $BOX --aoi-crs EPSG:999999 -o $E/x.ply 2>&1 | grep -q -- "--aoi-crs: cannot resolve"; r8=${PIPESTATUS[0]}
 set -e
-[ "$r1 $r2 $r3 $r4 $r5 $r6" = "2 2 2 2 2 2" ] || { echo "FAIL: bad requests exit $r1 $r2 $r3 $r4 $r5 $r6, expected 2"; exit 1; }
+[ "$r1 $r2 $r3 $r4 $r5 $r6 $r7 $r8" = "2 2 2 2 2 2 2 2" ] ||
+  { echo "FAIL: bad requests exit $r1 $r2 $r3 $r4 $r5 $r6 $r7 $r8, expected 2"; exit 1; }
 echo "export checks passed"

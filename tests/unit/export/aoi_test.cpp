@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <ogrsf_frmts.h>
 
+#include <cmath>
 #include <fstream>
 
 #include "clip_test_util.hpp"
@@ -29,6 +30,39 @@ TEST(Aoi, ParsesABoxAndRefusesAnythingElse) {
   EXPECT_DOUBLE_EQ(a.area(), 2.5 * 38);
   for (const char* bad : {"", "1,2,3", "1,2,3,4,5", "1,2,x,4", "3,2,1,4", "1,2,3,2", "1,,3,4", "nan,2,3,4"})
     EXPECT_THAT(test::error_of<ConfigError>([&] { parse_aoi_box(bad); }), HasSubstr("--aoi")) << bad;
+}
+
+// A box in lon/lat is the curved polygon it covers in UTM: the points just inside each
+// edge (in lon/lat) are in it, those just outside are not, even midway along the edges
+// where the projected edge bends away from the chord between the corners.
+TEST(Aoi, BoxInAnotherCrsIsThePolygonItCovers) {
+  const std::string utm = resolve_crs("EPSG:32613", "test");
+  const Box2 ll{-107.25, 43.1, -105.4, 44.05};
+  const Aoi a = aoi_box_in_crs(ll, "EPSG:4326", utm);
+  EXPECT_FALSE(a.is_box());
+  EXPECT_EQ(a.parts().size(), 1u);
+  const Transform to_utm(resolve_crs("EPSG:4326", "test"), utm);
+  int checked = 0;
+  for (int i = 1; i < 20; ++i) {  // along the edges, not at the corners (on two edges)
+    const double t = i / 20.0, x = ll.min_x + t * ll.width(), y = ll.min_y + t * ll.height();
+    const double d = 1e-4;  // about 10 m
+    for (const auto& [in, out] : {std::pair{Vec2{x, ll.min_y + d}, Vec2{x, ll.min_y - d}},
+                                  std::pair{Vec2{x, ll.max_y - d}, Vec2{x, ll.max_y + d}},
+                                  std::pair{Vec2{ll.min_x + d, y}, Vec2{ll.min_x - d, y}},
+                                  std::pair{Vec2{ll.max_x - d, y}, Vec2{ll.max_x + d, y}}}) {
+      EXPECT_TRUE(a.contains(to_utm.apply(in, "test"))) << in.x << ", " << in.y;
+      EXPECT_FALSE(a.contains(to_utm.apply(out, "test"))) << out.x << ", " << out.y;
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 76);
+  // Its area is the box's on the ground: 1.85 x 0.95 degrees near 43.6 N.
+  EXPECT_NEAR(a.area() / 1e6, 1.85 * 111.32 * std::cos(43.575 * M_PI / 180) * 0.95 * 111.13,
+              0.01 * a.area() / 1e6);
+  // In the store's own CRS it is the box itself; a CRS that does not resolve is refused.
+  EXPECT_TRUE(aoi_box_in_crs({1, 2, 3, 4}, "EPSG:32613", utm).is_box());
+  EXPECT_THROW(aoi_box_in_crs(ll, "EPSG:999999", utm), ConfigError);
+  EXPECT_THROW(aoi_box_in_crs({3, 2, 1, 4}, "EPSG:4326", utm), ConfigError);
 }
 
 TEST(Aoi, CleansRingsAndRefusesInvalidPolygons) {
