@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_pipeline.h>
@@ -190,9 +191,9 @@ constexpr double kSamplerBlockPosts = 256;
 // before blocks. The grouping and the windows depend on the plan and the queries only,
 // so the answers are deterministic. Blocks keep the pre-pass memory small: a 4M-cell
 // tile's whole window held about 300 MB, and its freed heap did not fit the tile's
-// arrays after it (a 1-tile job's peak went from 665 to 568 MiB). Tiles are answered in
-// parallel, each with its inputs opened once; an error is reported for the first tile
-// (in tile order) that has one, whatever the thread count.
+// arrays after it (a 1-tile job's peak went from 665 to 568 MiB). Blocks are answered in
+// parallel, each thread with its inputs opened once; an error is reported for the first
+// tile (in tile order) that has one, whatever the thread count.
 HeightSampler make_sampler(const JobConfig& cfg, const JobPlan& plan) {
   return [&cfg, &plan](std::span<const Vec2> q) {
     std::vector<double> z(q.size(), std::nan(""));
@@ -208,42 +209,68 @@ HeightSampler make_sampler(const JobConfig& cfg, const JobPlan& plan) {
       by_tile[key][{block(q[i].y - box.min_y), block(q[i].x - box.min_x)}].push_back(i);
     }
     const std::vector<std::pair<TileKey, Blocks>> groups(by_tile.begin(), by_tile.end());
-    std::vector<std::exception_ptr> errors(groups.size());
-    tbb::parallel_for(std::size_t{0}, groups.size(), [&](std::size_t g) {
+    // The blocks in (tile, block) order, answered in parallel: a tile's blocks are as
+    // many tasks, so a tile with many queries does not hold one thread alone. Each
+    // thread opens the inputs once.
+    struct Block {
+      std::size_t group;
+      const std::vector<std::size_t>* idx;
+      std::vector<std::size_t> rest;  // not certified in the block
+      std::exception_ptr error;
+    };
+    std::vector<Block> blocks;
+    for (std::size_t g = 0; g < groups.size(); ++g)
+      for (const auto& entry : groups[g].second) blocks.push_back({g, &entry.second, {}, nullptr});
+    tbb::enumerable_thread_specific<std::optional<WindowReader>> readers;
+    tbb::parallel_for(std::size_t{0}, blocks.size(), [&](std::size_t b) {
+      Block& blk = blocks[b];
       try {
-        WindowReader reader(cfg, plan);
+        std::optional<WindowReader>& reader = readers.local();
+        if (!reader) reader.emplace(cfg, plan);
+        Box2 win;
+        for (std::size_t i : *blk.idx) win.expand(q[i].x, q[i].y);
+        win = win.inflated(margin(cfg, plan));
+        const auto samples = reader->read(win);
         std::vector<Vec2> qq;
+        for (std::size_t i : *blk.idx) qq.push_back(q[i]);
         std::vector<std::uint8_t> certified;
-        std::vector<std::size_t> rest;  // not certified in their block
-        for (const auto& [block, idx] : groups[g].second) {
-          Box2 win;
-          for (std::size_t i : idx) win.expand(q[i].x, q[i].y);
-          win = win.inflated(margin(cfg, plan));
-          const auto samples = reader.read(win);
-          qq.clear();
-          for (std::size_t i : idx) qq.push_back(q[i]);
-          const auto h = sample_heights(samples, qq, true, &win, &certified);
-          for (std::size_t j = 0; j < idx.size(); ++j)
-            if (certified[j])
-              z[idx[j]] = h[j];
-            else
-              rest.push_back(idx[j]);
-        }
-        if (rest.empty()) return;
+        const auto h = sample_heights(samples, qq, true, &win, &certified);
+        for (std::size_t j = 0; j < blk.idx->size(); ++j)
+          if (certified[j])
+            z[(*blk.idx)[j]] = h[j];
+          else
+            blk.rest.push_back((*blk.idx)[j]);
+      } catch (...) {
+        blk.error = std::current_exception();
+      }
+    });
+    // Then per tile the queries its blocks left, in block order, from the tile's window;
+    // an error is the first block's of the tile that has one, else the tile's own.
+    std::vector<std::exception_ptr> errors(groups.size());
+    std::vector<std::vector<std::size_t>> rest(groups.size());
+    for (Block& blk : blocks) {
+      if (blk.error && !errors[blk.group]) errors[blk.group] = blk.error;
+      rest[blk.group].insert(rest[blk.group].end(), blk.rest.begin(), blk.rest.end());
+    }
+    tbb::parallel_for(std::size_t{0}, groups.size(), [&](std::size_t g) {
+      if (errors[g] || rest[g].empty()) return;
+      try {
+        std::optional<WindowReader>& reader = readers.local();
+        if (!reader) reader.emplace(cfg, plan);
         Box2 win = plan.scheme.tile_box(groups[g].first);
-        for (std::size_t i : rest) win.expand(q[i].x, q[i].y);
-        const auto samples = reader.read(win.inflated(margin(cfg, plan)));
+        for (std::size_t i : rest[g]) win.expand(q[i].x, q[i].y);
+        const auto samples = reader->read(win.inflated(margin(cfg, plan)));
         if (samples.size() < 3) {
-          const Vec2 p = q[rest.front()];
+          const Vec2 p = q[rest[g].front()];
           throw InputError(
               fmt::format("{}: no valid sample within {} m of ({}, {}), where a network height is to "
                           "be sampled (is the terrain nodata there?)",
                           terrain_names(cfg), margin(cfg, plan), p.x, p.y));
         }
-        qq.clear();
-        for (std::size_t i : rest) qq.push_back(q[i]);
+        std::vector<Vec2> qq;
+        for (std::size_t i : rest[g]) qq.push_back(q[i]);
         const auto h = sample_heights(samples, qq);
-        for (std::size_t j = 0; j < rest.size(); ++j) z[rest[j]] = h[j];
+        for (std::size_t j = 0; j < rest[g].size(); ++j) z[rest[g][j]] = h[j];
       } catch (...) {
         errors[g] = std::current_exception();
       }
