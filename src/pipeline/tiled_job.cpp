@@ -543,7 +543,7 @@ CutNetworks cut_networks(const std::vector<NetworkData>& nets, const TilingSchem
 // The corner vertex at a grid corner inside the data: z interpolated from the samples
 // around it (lake level inside a lake). Returns nullopt outside the data.
 std::optional<Vec3> corner_vertex(const JobConfig& cfg, const JobPlan& plan, const LakeLevels& lakes,
-                                  Vec2 c) {
+                                  WindowReader& reader, Vec2 c) {
   // Inside or on the data outline only (a corner on the domain edge is usually a post).
   bool inside = false, on_outline = false;
   const auto& o = plan.outline;
@@ -557,7 +557,7 @@ std::optional<Vec3> corner_vertex(const JobConfig& cfg, const JobPlan& plan, con
   inside = inside || on_outline;
   if (!inside) return std::nullopt;
   const double m = margin(cfg, plan);
-  const auto samples = window_samples(cfg, plan, Box2{c.x, c.y, c.x, c.y}.inflated(m));
+  const auto samples = reader.read(Box2{c.x, c.y, c.x, c.y}.inflated(m));
   if (samples.size() < 3) return std::nullopt;
   const Vec2 q[1] = {c};
   double z = sample_heights(samples, q)[0];
@@ -574,7 +574,7 @@ struct BorderInputs {
 };
 
 BorderInputs border_inputs(const JobConfig& cfg, const JobPlan& plan, const LakeLevels& lakes,
-                           const BorderKey& key,
+                           WindowReader& reader, const BorderKey& key,
                            const std::map<std::pair<int, int>, std::optional<Vec3>>& corners,
                            const BorderNetworks& nets, const std::string& config_hash) {
   BorderInputs in;
@@ -582,7 +582,7 @@ BorderInputs border_inputs(const JobConfig& cfg, const JobPlan& plan, const Lake
   const bool vertical = key.axis == BorderAxis::vertical;
   Box2 strip{std::min(a.x, b.x), std::min(a.y, b.y), std::max(a.x, b.x), std::max(a.y, b.y)};
   strip = strip.inflated(margin(cfg, plan));
-  in.samples = window_samples(cfg, plan, strip);
+  in.samples = reader.read(strip);
   for (auto& p : in.samples)
     if (const auto lv = lakes.level_at(p.xy())) p.z = *lv;
   const int c0 = key.col, r0 = key.row;
@@ -1860,9 +1860,18 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   std::vector<std::pair<int, int>> corner_keys;
   for (const auto& [k, v] : corners) corner_keys.push_back(k);
   std::vector<std::optional<Vec3>> corner_values(corner_keys.size());
+  // One reader a thread for the corners and the borders (each opens the inputs and
+  // sets up their transformations once, about 0.5 ms, instead of once a window).
+  tbb::enumerable_thread_specific<std::optional<WindowReader>> readers;
+  const auto reader = [&]() -> WindowReader& {
+    std::optional<WindowReader>& r = readers.local();
+    if (!r) r.emplace(cfg, plan);
+    return *r;
+  };
   tbb::parallel_for(std::size_t{0}, corner_keys.size(), [&](std::size_t i) {
     const auto [c, r] = corner_keys[i];
-    corner_values[i] = corner_vertex(cfg, plan, lakes, {plan.scheme.line_x(c), plan.scheme.line_y(r)});
+    corner_values[i] =
+        corner_vertex(cfg, plan, lakes, reader(), {plan.scheme.line_x(c), plan.scheme.line_y(r)});
   });
   // A network through a corner gives the corner its height, as it gives every border
   // point it passes (resolve_border_heights): the tiles' topology gives that vertex the
@@ -1883,11 +1892,12 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
     const auto it = cut.borders.find(plan.borders[i]);
     const BorderNetworks& border_nets = it == cut.borders.end() ? kNoNetworks : it->second;
     const BorderInputs in =
-        border_inputs(cfg, plan, lakes, plan.borders[i], corners, border_nets, config_hash);
+        border_inputs(cfg, plan, lakes, reader(), plan.borders[i], corners, border_nets, config_hash);
     borders[i] = build_border(cfg, plan, lakes, plan.borders[i], in, border_nets);
     border_unchanged[i] =
         resume && same_border_inputs(store / "borders" / (borders[i].name + ".tnb"), in.hash);
   });
+  readers.clear();  // their inputs closed before the tiles open theirs
   std::map<BorderKey, std::size_t> border_index;
   for (std::size_t i = 0; i < plan.borders.size(); ++i) border_index[plan.borders[i]] = i;
   sum.borders_reused =
