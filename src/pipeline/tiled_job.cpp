@@ -157,12 +157,6 @@ bool env_is(const char* name, const char* value) {
   return e && std::string(e) == value;
 }
 
-// One window's samples (WindowReader::read with a reader of its own).
-std::vector<Vec3> window_samples(const JobConfig& cfg, const JobPlan& plan, const Box2& window,
-                                 const SampleQa* qa = nullptr, TerrainSamples* grid = nullptr) {
-  return WindowReader(cfg, plan).read(window, qa, grid);
-}
-
 // The terrain inputs, for messages: "a.tif" or "a.tif, b.csv".
 std::string terrain_names(const JobConfig& cfg) {
   std::string s;
@@ -809,7 +803,7 @@ struct TileResult {
 // The tile's own terrain samples: those strictly inside its rectangle (the ones on a
 // grid line are border points), lake interiors at their level (or dropped).
 TerrainSamples tile_samples(const JobConfig& cfg, const JobPlan& plan, const LakeLevels& lakes,
-                            const TileKey& key, const SampleQa* qa) {
+                            WindowReader& reader, const TileKey& key, const SampleQa* qa) {
   const Box2 box = plan.scheme.tile_box(key);
   TerrainSamples terrain;
   const double eps = snap_eps(plan);
@@ -818,7 +812,7 @@ TerrainSamples tile_samples(const JobConfig& cfg, const JobPlan& plan, const Lak
   // CGAL; cells with a post that is not the tile's own (on or beyond the tile border,
   // dropped in a lake) are left to CGAL with the border points.
   TerrainSamples grid;
-  const std::vector<Vec3> window = window_samples(cfg, plan, box, qa, &grid);
+  const std::vector<Vec3> window = reader.read(box, qa, &grid);
   // Room for the border points build_tile appends and the network vertices that
   // construction adds, so that neither grows (copies) the samples again.
   terrain.points.reserve(window.size() + window.size() / 16 + 4096);
@@ -1059,6 +1053,14 @@ struct RoundContext {
   TileKey first_tile;  // reports the input-wide sample counts
   int threads = 1;
   BackgroundSync* syncer = nullptr;  // takes each tile file written
+  // One window reader a thread for the tiles' samples (opening the inputs and setting
+  // up their transformations takes about 1.2 ms a reader).
+  tbb::enumerable_thread_specific<std::optional<WindowReader>>* readers = nullptr;
+  WindowReader& reader() const {
+    std::optional<WindowReader>& r = readers->local();
+    if (!r) r.emplace(cfg, plan);
+    return *r;
+  }
 };
 
 BorderVetoes veto_names(const RoundContext& c, const std::vector<std::pair<std::size_t, std::size_t>>& v) {
@@ -1121,7 +1123,7 @@ TileInputs read_tile_inputs(const RoundContext& c, const TileKey& k, const Sampl
   } else if (prefix) {
     in.prefix = *prefix;
   } else {
-    in.own = tile_samples(c.cfg, c.plan, c.lakes, k, sq);
+    in.own = tile_samples(c.cfg, c.plan, c.lakes, c.reader(), k, sq);
     in.prefix = tile_input_prefix(c.config_hash, c.plan, k, in.own, c.cut.tiles.at(k));
   }
   const double read_s = t.seconds();
@@ -1922,8 +1924,9 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   std::set<TileKey> built;             // tiles built at least once by this run
   std::vector<std::pair<std::size_t, std::size_t>> vetoes, first_vetoes;
   BackgroundSync syncer;  // the tile files made durable while the job goes on
+  tbb::enumerable_thread_specific<std::optional<WindowReader>> tile_readers;
   const RoundContext ctx{cfg,   plan,    lakes,   cut,        borders,     border_index, config_hash,
-                         store, records, history, first_tile, opt.threads, &syncer};
+                         store, records, history, first_tile, opt.threads, &syncer,      &tile_readers};
   // Progress: tiles done out of tiles to evaluate (a round of vetoes adds its tiles).
   std::size_t tiles_total = 0, tiles_done = 0, cells_done = 0;
   Timer tiles_timer;
@@ -2026,6 +2029,7 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
     }
     write_file_atomic(file, bytes, Durability::deferred);
   });
+  tile_readers.clear();
   stage("tiles");
 
   std::vector<ManifestTile> entries;
