@@ -7,7 +7,9 @@
 
 #include "core/error.hpp"
 #include "core/timer.hpp"
+#include "io/crs.hpp"
 #include "qa/render_store.hpp"
+#include "store/manifest.hpp"
 
 namespace tnm {
 namespace {
@@ -17,6 +19,7 @@ struct RenderArgs {
   std::optional<int> level;
   std::string compare;
   std::string aoi;
+  std::string aoi_crs;  // --aoi-crs: the CRS --aoi is in
   bool wireframe = false;
   bool no_networks = false;
   int size = 1024;
@@ -63,6 +66,9 @@ void register_render(CLI::App& app) {
   r->add_option("--compare", render_args.compare, "K1,K2: two levels side by side, same area and scale");
   r->add_option("--aoi", render_args.aoi,
                 "minx,miny,maxx,maxy in the working CRS (default: the whole store)");
+  r->add_option("--aoi-crs", render_args.aoi_crs,
+                "CRS of --aoi (EPSG:n, WKT or PROJ; lon,lat order for EPSG:4326): the picture covers the "
+                "box's extent in the working CRS");
   r->add_flag("--wireframe", render_args.wireframe, "draw the triangle edges");
   r->add_flag("--no-networks", render_args.no_networks, "terrain only");
   r->add_option("--size", render_args.size, "width in pixels (of each panel)")->check(CLI::Range(16, 16384));
@@ -95,6 +101,13 @@ int run_render() {
       throw ConfigError(
           fmt::format("--aoi: {} is empty (expected minx,miny,maxx,maxy with min < max)", render_args.aoi));
     req.aoi = Box2{v[0], v[1], v[2], v[3]};
+    if (!render_args.aoi_crs.empty()) {
+      const Transform to_store(resolve_crs(render_args.aoi_crs, "--aoi-crs"),
+                               read_manifest(render_args.store).crs_wkt, "--aoi-crs");
+      req.aoi = to_store.apply_bounds(*req.aoi, "--aoi " + render_args.aoi);
+    }
+  } else if (!render_args.aoi_crs.empty()) {
+    throw ConfigError("--aoi-crs: needs --aoi (a box in that CRS)");
   }
   req.width = render_args.size;
   req.style.wireframe = render_args.wireframe;

@@ -45,12 +45,31 @@ stddev_ok render_l0.png 10
 "$TNM" render qa_demo --compare 4,0 --wireframe --size 300 --aoi 300000,4700000,500000,4850000 -o render_cmp.png
 size_is render_cmp.png 608 225
 stddev_ok render_cmp.png 10
+# A lon/lat box (--aoi-crs): the picture covers its extent in UTM (edges densified).
+"$TNM" render qa_demo --level 2 --size 400 --aoi -107.25,43.1,-105.4,44.05 --aoi-crs EPSG:4326 -o render_ll.png
+H=$(python3 - <<'PY'
+import subprocess
+x0, y0, x1, y1 = -107.25, 43.1, -105.4, 44.05
+pts = [(x0 + (x1 - x0) * i / 20, y) for i in range(21) for y in (y0, y1)] + \
+      [(x, y0 + (y1 - y0) * i / 20) for i in range(21) for x in (x0, x1)]
+out = subprocess.run(["gdaltransform", "-s_srs", "EPSG:4326", "-t_srs", "EPSG:32613", "-output_xy"],
+                     input="".join("%r %r\n" % p for p in pts), capture_output=True, text=True, check=True).stdout.split()
+xs, ys = [float(v) for v in out[0::2]], [float(v) for v in out[1::2]]
+print(round(400 * (max(ys) - min(ys)) / (max(xs) - min(xs))))
+PY
+)
+python3 -c "
+import struct, sys; b = open('render_ll.png', 'rb').read(24); w, h = struct.unpack('>II', b[16:24])
+assert w == 400 and abs(h - $H) <= 1, (w, h, $H); print('render --aoi-crs ok: %dx%d' % (w, h))"
+stddev_ok render_ll.png 10
 # Bad requests are usage errors.
 set +e
 "$TNM" render qa_demo --level 7 -o bad.png; rc1=$?
 "$TNM" render qa_demo --level 1 --aoi 1,2,3 -o bad.png; rc2=$?
+"$TNM" render qa_demo --level 1 --aoi-crs EPSG:4326 -o bad.png; rc3=$?
 set -e
-[ "$rc1" -eq 2 ] && [ "$rc2" -eq 2 ] || { echo "bad render requests: exit $rc1, $rc2 (expected 2)"; exit 1; }
+[ "$rc1" -eq 2 ] && [ "$rc2" -eq 2 ] && [ "$rc3" -eq 2 ] ||
+  { echo "bad render requests: exit $rc1, $rc2, $rc3 (expected 2)"; exit 1; }
 
 # A store whose manifest no longer matches a tile fails, with exit code 1.
 rm -rf qa_broken qa_broken_report; cp -r qa_demo qa_broken
