@@ -43,6 +43,66 @@ GDALRasterBand& band_of(GDALDataset& ds, const TerrainInput& in, const std::stri
   return *ds.GetRasterBand(in.band);
 }
 
+}  // namespace
+
+HeightScale height_scale(GDALRasterBand& band, const std::string& path) {
+  HeightScale h;
+  int has = 0;
+  const double scale = band.GetScale(&has);
+  if (has && std::isfinite(scale) && scale != 0) h.scale = scale;
+  const double offset = band.GetOffset(&has);
+  if (has && std::isfinite(offset)) h.offset = offset;
+  std::string unit = band.GetUnitType() ? band.GetUnitType() : "";
+  std::string u;
+  for (const char c : unit) u += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  while (!u.empty() && u.back() == ' ') u.pop_back();
+  static const std::pair<const char*, double> kUnits[] = {{"", 1},
+                                                          {"m", 1},
+                                                          {"metre", 1},
+                                                          {"metres", 1},
+                                                          {"meter", 1},
+                                                          {"meters", 1},
+                                                          {"ft", 0.3048},
+                                                          {"foot", 0.3048},
+                                                          {"feet", 0.3048},
+                                                          {"international foot", 0.3048},
+                                                          {"ft (international)", 0.3048},
+                                                          {"us survey foot", 1200.0 / 3937},
+                                                          {"us survey feet", 1200.0 / 3937},
+                                                          {"us-ft", 1200.0 / 3937},
+                                                          {"ftus", 1200.0 / 3937},
+                                                          {"us_survey_foot", 1200.0 / 3937},
+                                                          {"foot_us", 1200.0 / 3937},
+                                                          {"survey foot", 1200.0 / 3937},
+                                                          {"cm", 0.01},
+                                                          {"centimetre", 0.01},
+                                                          {"centimeter", 0.01},
+                                                          {"mm", 0.001},
+                                                          {"millimetre", 0.001},
+                                                          {"millimeter", 0.001},
+                                                          {"dm", 0.1},
+                                                          {"decimetre", 0.1}};
+  bool known = false;
+  for (const auto& [name, factor] : kUnits)
+    if (u == name) {
+      h.to_metres = factor;
+      known = true;
+    }
+  std::vector<std::string> parts;
+  if (h.scale != 1 || h.offset != 0)
+    parts.push_back(fmt::format("the band's scale {} and offset {} applied (height = value x scale + offset)",
+                                h.scale, h.offset));
+  if (!known)
+    parts.push_back(
+        fmt::format("the band's unit '{}' is not a length unit tnm knows: heights taken as metres", unit));
+  else if (h.to_metres != 1)
+    parts.push_back(fmt::format("heights converted from '{}' to metres (x {})", unit, h.to_metres));
+  for (const std::string& part : parts) h.note += (h.note.empty() ? path + ": " : "; ") + part;
+  return h;
+}
+
+namespace {
+
 // Which heights are nodata: the band's value, or TerrainInput::nodata instead.
 struct NodataRule {
   bool has = false;
@@ -135,7 +195,7 @@ TerrainInfo inspect_raster(GDALDataset& ds, const TerrainInput& in, const std::s
   info.path = path;
   info.is_raster = true;
   info.crs_wkt = terrain_crs(ds.GetSpatialRef(), in, path, "raster");
-  band_of(ds, in, path);
+  info.height_note = height_scale(band_of(ds, in, path), path).note;
   const Georef g = georef(ds, path);
   info.cols = ds.GetRasterXSize();
   info.rows = ds.GetRasterYSize();
@@ -177,6 +237,7 @@ TerrainSamples read_raster_window(GDALDataset& ds, const TerrainInput& in, const
     }
   }
   const NodataRule nodata = nodata_rule(band, in);
+  const HeightScale height = height_scale(band, path);
   const bool fail = on_bad_sample == "fail";
 
   TerrainSamples s;
@@ -187,11 +248,11 @@ TerrainSamples read_raster_window(GDALDataset& ds, const TerrainInput& in, const
   for (int r = 0; r < w.rows; ++r) {
     for (int c = 0; c < w.cols; ++c) {
       const std::size_t k = static_cast<std::size_t>(r) * w.cols + c;
-      const double v = z[k];
-      if (nodata.is(v)) {
+      if (nodata.is(z[k])) {
         ++s.nodata_skipped;
         continue;
       }
+      const double v = height(z[k]);
       if (!std::isfinite(v)) {
         if (fail) {
           throw InputError(fmt::format("{}: invalid height {} at column {}, row {} (on_bad_sample: fail)",
@@ -252,6 +313,7 @@ struct RasterBoxReader::Impl {
   std::string path;
   Transform tr, inverse;  // input CRS to working CRS, and back (for the window)
   NodataRule nodata;
+  HeightScale height;
   int band_no = 1;
 
   Impl(GDALDataset& ds, const TerrainInput& in, const std::string& p, const std::string& working_wkt,
@@ -264,6 +326,7 @@ struct RasterBoxReader::Impl {
         tr(crs, working_wkt, p),
         inverse(working_wkt, crs, p),
         nodata(nodata_rule(*band, in)),
+        height(height_scale(*band, p)),
         band_no(in.band) {
     require_posts(path, cols, rows);
   }
@@ -354,8 +417,8 @@ TerrainSamples RasterBoxReader::read(const Box2& box, const std::string& on_bad_
   for (int r = 0; r < w.rows; ++r) {
     for (int c = 0; c < w.cols; ++c) {
       const std::size_t k = static_cast<std::size_t>(r) * w.cols + c;
-      const double v = z[k];
-      const bool valid = !nodata.is(v) && std::isfinite(v);
+      const double v = nodata.is(z[k]) ? z[k] : m.height(z[k]);
+      const bool valid = !nodata.is(z[k]) && std::isfinite(v);
       if (!ok[k]) {
         // read_terrain transforms every valid post and fails on any it cannot.
         if (!valid) continue;
@@ -366,7 +429,7 @@ TerrainSamples RasterBoxReader::read(const Box2& box, const std::string& on_bad_
                         path, w.col0 + c, w.row0 + r, p.x, p.y));
       }
       if (!box.contains(xs[k], ys[k])) continue;
-      if (nodata.is(v)) {
+      if (nodata.is(z[k])) {
         ++s.nodata_skipped;
         continue;
       }

@@ -27,6 +27,9 @@ struct TerrainInfo {
   // Raster: GDAL geotransform; the centre of post (c, r) is (gt0 + (c+.5) gt1 + (r+.5) gt2,
   // gt3 + (c+.5) gt4 + (r+.5) gt5) in crs_wkt. All zero for points.
   std::array<double, 6> geotransform{};
+  // Raster: what turned the band's values into metres (its scale and offset, its
+  // unit), naming the file; empty when they are heights in metres as stored.
+  std::string height_note;
 };
 
 // Raster posts as an axis-aligned lattice in the working CRS (tile lines snap to it):

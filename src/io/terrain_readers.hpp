@@ -21,6 +21,19 @@ struct RasterWindow {
   int col0 = 0, row0 = 0, cols = 0, rows = 0;
 };
 
+// A raster band's stored values as heights in metres: GDAL's scale and offset (height
+// = value x scale + offset), then the band's unit (GetUnitType: feet, US survey feet,
+// centimetres, ... to metres; none or metres: as is). note: what was applied, for the
+// plan's warnings, naming the file ("" when nothing). Nodata is compared with the
+// stored value, before scaling.
+struct HeightScale {
+  double scale = 1, offset = 0, to_metres = 1;
+  std::string note;
+  bool identity() const { return scale == 1 && offset == 0 && to_metres == 1; }
+  double operator()(double value) const { return identity() ? value : (value * scale + offset) * to_metres; }
+};
+HeightScale height_scale(GDALRasterBand& band, const std::string& path);
+
 // An opened terrain input (GDALOpenEx as raster, else as a point vector).
 struct OpenedTerrain {
   GDALDatasetUniquePtr ds;

@@ -24,6 +24,7 @@ JobPlan make_plan(const JobConfig& cfg, int threads) {
     const TerrainInput& t = cfg.terrain[i];
     plan.domain.expand(terrain_extent(t, base, plan.wkt));
     const TerrainInfo info = inspect_terrain(t, base);
+    if (!info.height_note.empty()) plan.warnings.push_back(info.height_note);
     plan.total_samples += info.count;
     if (i == 0) {
       if (const auto lat = raster_lattice(info, plan.wkt); lat && cfg.terrain.size() == 1)

@@ -61,7 +61,9 @@ std::vector<std::string> validate_job(const JobConfig& cfg) {
   std::vector<std::string> warnings;
   const std::string wkt = working_crs(cfg, &warnings);
   const fs::path base = cfg.file.parent_path();
-  for (const auto& t : cfg.terrain) inspect_terrain(t, base);
+  for (const auto& t : cfg.terrain)
+    if (const TerrainInfo info = inspect_terrain(t, base); !info.height_note.empty())
+      warnings.push_back(info.height_note);
   const TerrainSamples terrain = read_all_terrain(cfg, wkt);
   // Networks are clipped to the domain `tnm run` uses (the plan's).
   const std::vector<Vec2> domain = terrain_domain(cfg.terrain, base, wkt, &warnings);

@@ -151,6 +151,11 @@ set_tests_properties(cli.lake_islands PROPERTIES LABELS integration)
 add_test(NAME cli.nodata_hole
          COMMAND python3 ${HERE}/check_nodata_hole.py $<TARGET_FILE:tnm> ${CMAKE_CURRENT_BINARY_DIR}/nodata_hole)
 set_tests_properties(cli.nodata_hole PROPERTIES LABELS integration)
+# A DEM stored in decimetres (Int16, GDAL scale 0.1 and offset 100) and one in feet (band
+# unit ft) give the metre DEM's heights; before, both were read as stored, silently.
+add_test(NAME cli.height_units
+         COMMAND python3 ${HERE}/check_height_units.py $<TARGET_FILE:tnm> ${CMAKE_CURRENT_BINARY_DIR}/height_units)
+set_tests_properties(cli.height_units PROPERTIES LABELS integration)
 add_test(NAME cli.terrain_mosaic
          COMMAND python3 ${HERE}/check_terrain_mosaic.py $<TARGET_FILE:tnm> ${CMAKE_CURRENT_BINARY_DIR}/terrain_mosaic)
 set_tests_properties(cli.terrain_mosaic PROPERTIES LABELS integration)

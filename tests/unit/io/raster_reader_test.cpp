@@ -1,10 +1,13 @@
+#include <gdal_priv.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <tuple>
 
 #include "core/error.hpp"
 #include "core/timer.hpp"
@@ -165,6 +168,59 @@ TEST(RasterReader, NodataIsSkippedAndCounted) {
   EXPECT_EQ(o.nodata_skipped, 1u);
   EXPECT_EQ(o.points.size(), 8u);  // -9999 now counts as a height
   EXPECT_EQ(o.points[1].z, -9999.0);
+}
+
+// A band's scale, offset and unit make its values heights in metres, in every read
+// (the whole raster, a window, a window reader); nodata is the stored value; the plan
+// is told what was applied.
+TEST(RasterReader, BandScaleOffsetAndFeetBecomeMetres) {
+  test::TempDir dir;
+  const double gt[6] = {500000, 10, 0, 5000030, 0, -10};
+  const std::vector<double> stored{100, -9999, 300, 400, 500, 600, 700, 800, 900};
+  const auto make = [&](const std::string& name, double scale, double offset, const char* unit) {
+    test::write_geotiff(dir.file(name), 3, 3, stored, gt, test::epsg_wkt(32613), -9999.0);
+    GDALDatasetUniquePtr ds(GDALDataset::Open(dir.file(name).c_str(), GDAL_OF_RASTER | GDAL_OF_UPDATE));
+    GDALRasterBand* b = ds->GetRasterBand(1);
+    b->SetScale(scale);
+    b->SetOffset(offset);
+    b->SetUnitType(unit);
+  };
+  make("dm.tif", 0.1, 50, "m");
+  make("ft.tif", 1, 0, "ft");
+  make("usft.tif", 0.5, 0, "US survey foot");
+  make("odd.tif", 1, 0, "DN");
+  make("plain.tif", 1, 0, "metre");
+  const Box2 all{499990, 4999990, 500040, 5000040};
+  for (const auto& [name, factor, note] :
+       {std::tuple{"dm.tif", 0.0, "scale 0.1 and offset 50 applied"},
+        std::tuple{"ft.tif", 0.3048, "converted from 'ft' to metres (x 0.3048)"},
+        std::tuple{"usft.tif", 0.5 * 1200.0 / 3937, "converted from 'US survey foot' to metres"},
+        std::tuple{"odd.tif", 1.0, "the band's unit 'DN' is not a length unit tnm knows"},
+        std::tuple{"plain.tif", 1.0, ""}}) {
+    SCOPED_TRACE(name);
+    const TerrainInput in = test::terrain(dir.file(name));
+    const TerrainInfo info = inspect_terrain(in, {});
+    if (std::string(note).empty())
+      EXPECT_EQ(info.height_note, "");
+    else
+      EXPECT_THAT(info.height_note, HasSubstr(note));
+    const auto expected = [&](double v) { return factor == 0 ? v * 0.1 + 50 : v * factor; };
+    const TerrainSamples whole = read_terrain(in, {}, utm13(), "fail");
+    const TerrainSamples window = read_terrain_window(in, {}, utm13(), all, "fail");
+    TerrainWindowReader reader(in, {}, utm13(), "fail");
+    const TerrainSamples again = reader.read(all);
+    for (const TerrainSamples* s : {&whole, &window, &again}) {
+      ASSERT_EQ(s->points.size(), 8u);  // -9999 is nodata as stored, whatever the scale
+      EXPECT_EQ(s->nodata_skipped, 1u);
+      std::vector<double> z;
+      for (const Vec3& p : s->points) z.push_back(p.z);
+      std::vector<double> want;
+      for (const double v : stored)
+        if (v != -9999) want.push_back(expected(v));
+      std::sort(z.begin(), z.end());
+      EXPECT_EQ(z, want);
+    }
+  }
 }
 
 TEST(RasterReader, NaNSkippedOrFatal) {
