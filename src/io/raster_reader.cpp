@@ -46,6 +46,8 @@ GDALRasterBand& band_of(GDALDataset& ds, const TerrainInput& in, const std::stri
 }  // namespace
 
 HeightScale height_scale(GDALRasterBand& band, const std::string& path) {
+  const GDALDataset* ds = band.GetDataset();
+  const OGRSpatialReference* srs = ds ? ds->GetSpatialRef() : nullptr;
   HeightScale h;
   int has = 0;
   const double scale = band.GetScale(&has);
@@ -83,11 +85,21 @@ HeightScale height_scale(GDALRasterBand& band, const std::string& path) {
                                                           {"dm", 0.1},
                                                           {"decimetre", 0.1}};
   bool known = false;
+  std::string from = "'" + unit + "'";
   for (const auto& [name, factor] : kUnits)
     if (u == name) {
       h.to_metres = factor;
       known = true;
     }
+  // No unit on the band: a compound CRS's vertical part says it (NAVD88 height (ftUS)).
+  if (u.empty() && srs && (srs->IsCompound() || srs->IsVertical())) {
+    const char* name = nullptr;
+    const double f = srs->GetTargetLinearUnits("VERT_CS", &name);
+    if (f > 0 && std::isfinite(f) && f != 1) {
+      h.to_metres = f;
+      from = std::string("the vertical CRS's unit '") + (name ? name : "?") + "'";
+    }
+  }
   std::vector<std::string> parts;
   if (h.scale != 1 || h.offset != 0)
     parts.push_back(fmt::format("the band's scale {} and offset {} applied (height = value x scale + offset)",
@@ -96,7 +108,7 @@ HeightScale height_scale(GDALRasterBand& band, const std::string& path) {
     parts.push_back(
         fmt::format("the band's unit '{}' is not a length unit tnm knows: heights taken as metres", unit));
   else if (h.to_metres != 1)
-    parts.push_back(fmt::format("heights converted from '{}' to metres (x {})", unit, h.to_metres));
+    parts.push_back(fmt::format("heights converted from {} to metres (x {})", from, h.to_metres));
   for (const std::string& part : parts) h.note += (h.note.empty() ? path + ": " : "; ") + part;
   return h;
 }

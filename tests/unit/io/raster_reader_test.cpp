@@ -190,13 +190,24 @@ TEST(RasterReader, BandScaleOffsetAndFeetBecomeMetres) {
   make("usft.tif", 0.5, 0, "US survey foot");
   make("odd.tif", 1, 0, "DN");
   make("plain.tif", 1, 0, "metre");
+  // No band unit, a compound CRS whose heights are NAVD88 (ftUS) (EPSG:6360).
+  make("cmp.tif", 1, 0, "");
+  {
+    std::ofstream vrt(dir.file("cmp.vrt"));
+    vrt << "<VRTDataset rasterXSize=\"3\" rasterYSize=\"3\"><SRS>EPSG:32613+6360</SRS>"
+           "<GeoTransform>500000, 10, 0, 5000030, 0, -10</GeoTransform>"
+           "<VRTRasterBand dataType=\"Float64\" band=\"1\"><NoDataValue>-9999</NoDataValue>"
+           "<SimpleSource><SourceFilename relativeToVRT=\"1\">cmp.tif</SourceFilename>"
+           "<SourceBand>1</SourceBand></SimpleSource></VRTRasterBand></VRTDataset>";
+  }
   const Box2 all{499990, 4999990, 500040, 5000040};
   for (const auto& [name, factor, note] :
        {std::tuple{"dm.tif", 0.0, "scale 0.1 and offset 50 applied"},
         std::tuple{"ft.tif", 0.3048, "converted from 'ft' to metres (x 0.3048)"},
         std::tuple{"usft.tif", 0.5 * 1200.0 / 3937, "converted from 'US survey foot' to metres"},
         std::tuple{"odd.tif", 1.0, "the band's unit 'DN' is not a length unit tnm knows"},
-        std::tuple{"plain.tif", 1.0, ""}}) {
+        std::tuple{"plain.tif", 1.0, ""},
+        std::tuple{"cmp.vrt", 1200.0 / 3937, "converted from the vertical CRS's unit 'US survey foot'"}}) {
     SCOPED_TRACE(name);
     const TerrainInput in = test::terrain(dir.file(name));
     const TerrainInfo info = inspect_terrain(in, {});
@@ -218,7 +229,8 @@ TEST(RasterReader, BandScaleOffsetAndFeetBecomeMetres) {
       for (const double v : stored)
         if (v != -9999) want.push_back(expected(v));
       std::sort(z.begin(), z.end());
-      EXPECT_EQ(z, want);
+      ASSERT_EQ(z.size(), want.size());
+      for (std::size_t i = 0; i < z.size(); ++i) EXPECT_NEAR(z[i], want[i], 1e-12 * std::abs(want[i]));
     }
   }
 }
