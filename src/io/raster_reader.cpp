@@ -383,6 +383,10 @@ TerrainSamples RasterBoxReader::read(const Box2& box, const std::string& on_bad_
         throw InputError(fmt::format("{}: cannot read band {}{}", path, m.band_no, errors.suffix()));
       }
     }
+    // The blocks read leave GDAL's cache: a reader serves many windows (a thread's
+    // tiles), and a dataset's cached blocks are otherwise freed only when it closes, so
+    // they would pile up over the job up to GDAL_CACHEMAX (5 % of RAM by default).
+    band.FlushCache(false);
     // Every post is positioned, nodata ones too (the counts refer to the window), with
     // read_raster_window's formula and transform call, so coordinates agree bit for bit.
     xs.resize(n);
