@@ -151,6 +151,24 @@ std::vector<Vec3> WindowReader::read(const Box2& window, const SampleQa* qa, Ter
   return out;
 }
 
+// One WindowReader a thread, opened on first use, for a phase that reads many windows
+// (opening the inputs and setting up their transformations takes about 1.2 ms a reader).
+class ThreadReaders {
+ public:
+  ThreadReaders(const JobConfig& cfg, const JobPlan& plan) : cfg_(cfg), plan_(plan) {}
+  WindowReader& local() {
+    std::optional<WindowReader>& r = readers_.local();
+    if (!r) r.emplace(cfg_, plan_);
+    return *r;
+  }
+  void clear() { readers_.clear(); }  // closes their inputs
+
+ private:
+  const JobConfig& cfg_;
+  const JobPlan& plan_;
+  tbb::enumerable_thread_specific<std::optional<WindowReader>> readers_;
+};
+
 // Whether the environment variable `name` is `value` (the TNM_TEST_* switches).
 bool env_is(const char* name, const char* value) {
   const char* e = std::getenv(name);
@@ -215,16 +233,15 @@ HeightSampler make_sampler(const JobConfig& cfg, const JobPlan& plan) {
     std::vector<Block> blocks;
     for (std::size_t g = 0; g < groups.size(); ++g)
       for (const auto& entry : groups[g].second) blocks.push_back({g, &entry.second, {}, nullptr});
-    tbb::enumerable_thread_specific<std::optional<WindowReader>> readers;
+    ThreadReaders readers(cfg, plan);
     tbb::parallel_for(std::size_t{0}, blocks.size(), [&](std::size_t b) {
       Block& blk = blocks[b];
       try {
-        std::optional<WindowReader>& reader = readers.local();
-        if (!reader) reader.emplace(cfg, plan);
+        WindowReader& reader = readers.local();
         Box2 win;
         for (std::size_t i : *blk.idx) win.expand(q[i].x, q[i].y);
         win = win.inflated(margin(cfg, plan));
-        const auto samples = reader->read(win);
+        const auto samples = reader.read(win);
         std::vector<Vec2> qq;
         for (std::size_t i : *blk.idx) qq.push_back(q[i]);
         std::vector<std::uint8_t> certified;
@@ -249,11 +266,10 @@ HeightSampler make_sampler(const JobConfig& cfg, const JobPlan& plan) {
     tbb::parallel_for(std::size_t{0}, groups.size(), [&](std::size_t g) {
       if (errors[g] || rest[g].empty()) return;
       try {
-        std::optional<WindowReader>& reader = readers.local();
-        if (!reader) reader.emplace(cfg, plan);
+        WindowReader& reader = readers.local();
         Box2 win = plan.scheme.tile_box(groups[g].first);
         for (std::size_t i : rest[g]) win.expand(q[i].x, q[i].y);
-        const auto samples = reader->read(win.inflated(margin(cfg, plan)));
+        const auto samples = reader.read(win.inflated(margin(cfg, plan)));
         if (samples.size() < 3) {
           const Vec2 p = q[rest[g].front()];
           throw InputError(
@@ -1053,14 +1069,8 @@ struct RoundContext {
   TileKey first_tile;  // reports the input-wide sample counts
   int threads = 1;
   BackgroundSync* syncer = nullptr;  // takes each tile file written
-  // One window reader a thread for the tiles' samples (opening the inputs and setting
-  // up their transformations takes about 1.2 ms a reader).
-  tbb::enumerable_thread_specific<std::optional<WindowReader>>* readers = nullptr;
-  WindowReader& reader() const {
-    std::optional<WindowReader>& r = readers->local();
-    if (!r) r.emplace(cfg, plan);
-    return *r;
-  }
+  ThreadReaders* readers = nullptr;  // for the tiles' samples
+  WindowReader& reader() const { return readers->local(); }
 };
 
 BorderVetoes veto_names(const RoundContext& c, const std::vector<std::pair<std::size_t, std::size_t>>& v) {
@@ -1862,14 +1872,8 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   std::vector<std::pair<int, int>> corner_keys;
   for (const auto& [k, v] : corners) corner_keys.push_back(k);
   std::vector<std::optional<Vec3>> corner_values(corner_keys.size());
-  // One reader a thread for the corners and the borders (each opens the inputs and
-  // sets up their transformations once, about 0.5 ms, instead of once a window).
-  tbb::enumerable_thread_specific<std::optional<WindowReader>> readers;
-  const auto reader = [&]() -> WindowReader& {
-    std::optional<WindowReader>& r = readers.local();
-    if (!r) r.emplace(cfg, plan);
-    return *r;
-  };
+  ThreadReaders readers(cfg, plan);  // for the corners and the borders
+  const auto reader = [&]() -> WindowReader& { return readers.local(); };
   tbb::parallel_for(std::size_t{0}, corner_keys.size(), [&](std::size_t i) {
     const auto [c, r] = corner_keys[i];
     corner_values[i] =
@@ -1924,7 +1928,7 @@ RunSummary run_tiled_job(const JobConfig& cfg, const JobPlan& plan, const TiledO
   std::set<TileKey> built;             // tiles built at least once by this run
   std::vector<std::pair<std::size_t, std::size_t>> vetoes, first_vetoes;
   BackgroundSync syncer;  // the tile files made durable while the job goes on
-  tbb::enumerable_thread_specific<std::optional<WindowReader>> tile_readers;
+  ThreadReaders tile_readers(cfg, plan);
   const RoundContext ctx{cfg,   plan,    lakes,   cut,        borders,     border_index, config_hash,
                          store, records, history, first_tile, opt.threads, &syncer,      &tile_readers};
   // Progress: tiles done out of tiles to evaluate (a round of vetoes adds its tiles).
