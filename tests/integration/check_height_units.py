@@ -13,6 +13,9 @@ import struct
 import subprocess
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from job_util import read_ply  # noqa: E402
+
 TNM, WORK = sys.argv[1], sys.argv[2]
 shutil.rmtree(WORK, ignore_errors=True)
 os.makedirs(WORK)
@@ -66,14 +69,7 @@ def run(name, dem):
     finest = len(json.loads(info.stdout)["levels"]) - 1
     subprocess.run([TNM, "export", f"out/{name}", "--level", str(finest), "--format", "ply", "-o", f"{name}.ply"],
                    stdout=subprocess.DEVNULL, check=True)
-    with open(f"{name}.ply", "rb") as f:
-        head = b""
-        while not head.endswith(b"end_header\n"):
-            head += f.readline()
-        nv = int(head.decode().split("element vertex ")[1].split()[0])
-        data = f.read(24 * nv)
-    pts = sorted(struct.unpack_from("<ddd", data, 24 * i) for i in range(nv))
-    return p.stdout, pts
+    return p.stdout, sorted(read_ply(f"{name}.ply")[0])
 
 
 _, ref = run("metres", "m.tif")
